@@ -1,0 +1,1 @@
+//! Contact manifolds for simulation.

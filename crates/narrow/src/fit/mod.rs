@@ -1,0 +1,1 @@
+//! Fitting volumes to point sets, and their tightness.

@@ -1,0 +1,12 @@
+use super::{segment_box_distance_squared, symmetric, Overlaps};
+use crate::{Aabb, Capsule};
+
+impl Overlaps<Capsule> for Aabb {
+    #[inline]
+    fn overlaps(&self, other: &Capsule) -> bool {
+        let c = self.center();
+        let d2 = segment_box_distance_squared(other.a - c, other.b - c, self.half_extents());
+        d2 <= other.radius * other.radius
+    }
+}
+symmetric!(Aabb, Capsule);

@@ -1,0 +1,52 @@
+//! Boolean overlap tests between every pair of volumes. Closed sets: touching counts.
+//!
+//! One file per unordered pair; each implements [`Overlaps`] for one order and the
+//! [`symmetric!`] macro adds the other, so `a.overlaps(&b) == b.overlaps(&a)` by
+//! construction.
+
+mod aabb_aabb;
+mod aabb_capsule;
+mod aabb_kdop;
+mod aabb_obb;
+mod capsule_capsule;
+mod capsule_kdop;
+mod kdop_kdop;
+mod obb_capsule;
+mod obb_kdop;
+mod obb_obb;
+mod sphere_aabb;
+mod sphere_capsule;
+mod sphere_kdop;
+mod sphere_obb;
+mod sphere_sphere;
+
+pub use capsule_box::segment_box_distance_squared;
+
+mod capsule_box;
+
+/// `self ∩ other ≠ ∅`, both closed.
+pub trait Overlaps<Rhs: ?Sized> {
+    /// Whether the two closed volumes share at least one point.
+    fn overlaps(&self, other: &Rhs) -> bool;
+}
+
+/// Implements `Overlaps<A> for B` from an existing `Overlaps<B> for A`.
+macro_rules! symmetric {
+    ($a:ty, $b:ty) => {
+        impl $crate::overlap::Overlaps<$a> for $b {
+            #[inline]
+            fn overlaps(&self, other: &$a) -> bool {
+                $crate::overlap::Overlaps::<$b>::overlaps(other, self)
+            }
+        }
+    };
+    (const $k:ident: $a:ty, $b:ty) => {
+        impl<const $k: usize> $crate::overlap::Overlaps<$a> for $b {
+            #[inline]
+            fn overlaps(&self, other: &$a) -> bool {
+                $crate::overlap::Overlaps::<$b>::overlaps(other, self)
+            }
+        }
+    };
+}
+pub(crate) use symmetric;

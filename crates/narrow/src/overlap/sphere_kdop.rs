@@ -1,0 +1,10 @@
+// PLACEHOLDER: replaced by the k-DOP work before landing.
+use super::{symmetric, Overlaps};
+use crate::{Kdop, Sphere};
+
+impl<const K: usize> Overlaps<Kdop<K>> for Sphere {
+    fn overlaps(&self, _other: &Kdop<K>) -> bool {
+        unimplemented!("k-DOP overlap")
+    }
+}
+symmetric!(const K: Sphere, Kdop<K>);

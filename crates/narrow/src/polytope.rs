@@ -1,0 +1,1 @@
+//! Convex polytopes built from half-spaces (the polytope of a k-DOP).
