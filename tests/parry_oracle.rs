@@ -1,0 +1,319 @@
+//! parry3d as the oracle for every overlap pair and every ray cast.
+//!
+//! Run: `cargo test --release --test parry_oracle -- --nocapture`.
+//!
+//! For each of the 15 unordered volume pairs, 100,000 seeded poses: sizes log-uniform in
+//! [1e-2, 1e2], random rotations, half of the poses placed within ±1 % of touching (found by
+//! bisection on parry's verdict). Our verdict (both argument orders) must equal parry's
+//! `intersection_test` on every pose farther than `BAND` × the pair's size from touching.
+//!
+//! "Farther than the band" is decided with parry's own test: a pose is judged when parry's
+//! verdict stays the same with both volumes grown and both shrunk by the band. This needs no
+//! distance query, which matters because parry's `distance` is itself unreliable on some
+//! cuboid pairs (it reported 1.8e-3 for boxes 1.7e-8 apart).
+//!
+//! Where our verdict differs, a third check decides: parry's `distance`/`contact` (another
+//! code path). If that signed distance is beyond the band and agrees with us, the pose is
+//! counted as `parry_wrong` rather than a mismatch. This happens on capsule pairs, where
+//! parry 0.31's GJK intersection test reports overlap for capsules a few 1e-4 of their size
+//! apart (pinned, with an f64 reference, in `parry_capsule_false_positive_f64_reference`).
+
+mod common;
+
+use common::{
+    all_pairs, inflated, random_volume, reference, size, to_parry, translated, Kind, Rng,
+};
+use glam::Vec3;
+use impact_narrow::{overlaps, Ray, Volume};
+use parry3d::query;
+
+const CASES: usize = 100_000;
+const BAND: f32 = 1e-5;
+
+/// Signed distance by parry: distance when apart, minus the penetration depth when
+/// overlapping.
+fn parry_signed_distance(a: &Volume, b: &Volume) -> (bool, f32) {
+    let (pa, sa) = to_parry(a);
+    let (pb, sb) = to_parry(b);
+    let hit = query::intersection_test(&pa, sa.as_ref(), &pb, sb.as_ref())
+        .expect("supported pair")
+        .intersecting;
+    let d = if hit {
+        query::contact(&pa, sa.as_ref(), &pb, sb.as_ref(), 0.0)
+            .expect("supported pair")
+            .map_or(0.0, |c| c.dist)
+    } else {
+        query::distance(&pa, sa.as_ref(), &pb, sb.as_ref())
+            .expect("supported pair")
+            .distance
+    };
+    (hit, d)
+}
+
+enum Verdict {
+    ParryWrong,
+    InBand,
+    OursWrong,
+}
+
+/// Decides a disagreement with a check independent of parry's intersection test: the f64
+/// reference where one exists (sphere and capsule pairs), else parry's signed distance.
+/// "Parry wrong" needs the reference to hold robustly: separated even with both volumes
+/// grown by the band, or overlapping even with both shrunk by it.
+fn third_check(a: &Volume, b: &Volume, ours_ab: bool, ours_ba: bool, band: f32) -> Verdict {
+    if ours_ab != ours_ba {
+        return Verdict::OursWrong;
+    }
+    if let Some(d) = reference::distance(a, b) {
+        let robust = if ours_ab {
+            reference::distance(&inflated(a, -band), &inflated(b, -band)) == Some(0.0)
+        } else {
+            reference::distance(&inflated(a, band), &inflated(b, band)).is_some_and(|d| d > 0.0)
+        };
+        return if robust {
+            Verdict::ParryWrong
+        } else if (d == 0.0) != ours_ab && (d == 0.0 || d > band as f64) {
+            Verdict::OursWrong
+        } else {
+            Verdict::InBand
+        };
+    }
+    let (_, d) = parry_signed_distance(a, b);
+    if d.abs() > band && (d <= 0.0) == ours_ab {
+        Verdict::ParryWrong
+    } else {
+        Verdict::OursWrong
+    }
+}
+
+fn parry_overlaps(a: &Volume, b: &Volume) -> bool {
+    let (pa, sa) = to_parry(a);
+    let (pb, sb) = to_parry(b);
+    query::intersection_test(&pa, sa.as_ref(), &pb, sb.as_ref())
+        .unwrap()
+        .intersecting
+}
+
+/// Places `b` along `dir` from `a`: near touching for half the cases, anywhere otherwise.
+fn place(a: &Volume, b: &Volume, dir: Vec3, rng: &mut Rng, near: bool) -> Volume {
+    let far = (size(a) + size(b)) * 1.01;
+    if !near {
+        return translated(b, dir * rng.range(0.0, far * 1.2));
+    }
+    let (mut lo, mut hi) = (0.0f32, far);
+    for _ in 0..40 {
+        let mid = 0.5 * (lo + hi);
+        if parry_overlaps(a, &translated(b, dir * mid)) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    let touch = 0.5 * (lo + hi);
+    let delta = rng.log_uniform(1e-7, 1e-2) * if rng.unit() < 0.5 { -1.0 } else { 1.0 };
+    translated(b, dir * (touch + delta * far))
+}
+
+#[test]
+fn overlap_pairs_agree_with_parry() {
+    let mut total_mismatches = 0;
+    for (pair_index, (ka, kb)) in all_pairs().into_iter().enumerate() {
+        if !selected(&format!("{}_{}", ka.name(), kb.name())) {
+            continue;
+        }
+        let mut rng = Rng::new(0x1234_5678 + pair_index as u64);
+        let (mut judged, mut mismatches, mut parry_wrong) = (0usize, 0usize, 0usize);
+        for case in 0..CASES {
+            let sa = rng_size(&mut rng);
+            let a = random_volume(ka, &mut rng, sa, case);
+            let a = translated(&a, rng.vec_in(1.0) * size(&a));
+            let sb = rng_size(&mut rng);
+            let b0 = random_volume(kb, &mut rng, sb, case / 4);
+            let b0 = translated(&b0, a_center(&a));
+            let dir = rng.unit_vec();
+            let b = place(&a, &b0, dir, &mut rng, case % 2 == 0);
+
+            let truth = parry_overlaps(&a, &b);
+            let ours_ab = overlaps(&a, &b);
+            let ours_ba = overlaps(&b, &a);
+            let band = BAND * size(&a).max(size(&b));
+            let grown = parry_overlaps(&inflated(&a, band), &inflated(&b, band));
+            let shrunk = parry_overlaps(&inflated(&a, -band), &inflated(&b, -band));
+            if grown != truth || shrunk != truth {
+                continue;
+            }
+            judged += 1;
+            if ours_ab != truth || ours_ba != truth {
+                match third_check(&a, &b, ours_ab, ours_ba, band) {
+                    Verdict::ParryWrong => {
+                        parry_wrong += 1;
+                        continue;
+                    }
+                    Verdict::InBand => {
+                        judged -= 1;
+                        continue;
+                    }
+                    Verdict::OursWrong => {}
+                }
+                let (_, d) = parry_signed_distance(&a, &b);
+                mismatches += 1;
+                if mismatches <= 5 {
+                    eprintln!(
+                        "  mismatch {}_{} case {case}: parry {truth} (signed distance {d:e}, band {band:e}), ours {ours_ab}/{ours_ba}\n    a = {a:?}\n    b = {b:?}",
+                        ka.name(),
+                        kb.name()
+                    );
+                }
+            }
+        }
+        println!(
+            "oracle {}_{} cases={CASES} judged={judged} mismatches={mismatches} parry_wrong={parry_wrong}",
+            ka.name(),
+            kb.name()
+        );
+        assert!(
+            judged > CASES / 2,
+            "too few judged cases: the pose generator is off"
+        );
+        total_mismatches += mismatches;
+    }
+    assert_eq!(
+        total_mismatches, 0,
+        "overlap verdicts disagree with parry3d"
+    );
+}
+
+/// `ORACLE_ONLY=obb,capsule` narrows a development run to names containing one of the
+/// words; CI sets nothing and runs every pair.
+fn selected(name: &str) -> bool {
+    match std::env::var("ORACLE_ONLY") {
+        Ok(words) => words.split(',').any(|w| name.contains(w.trim())),
+        Err(_) => true,
+    }
+}
+
+fn rng_size(rng: &mut Rng) -> f32 {
+    rng.log_uniform(1e-2, 1e2)
+}
+
+fn a_center(v: &Volume) -> Vec3 {
+    let b = match v {
+        Volume::Sphere(s) => s.aabb(),
+        Volume::Aabb(b) => *b,
+        Volume::Obb(b) => b.aabb(),
+        Volume::Capsule(c) => c.aabb(),
+        Volume::Kdop6(k) => k.aabb(),
+        Volume::Kdop14(k) => k.aabb(),
+        Volume::Kdop18(k) => k.aabb(),
+        Volume::Kdop26(k) => k.aabb(),
+    };
+    b.center()
+}
+
+#[test]
+fn ray_casts_agree_with_parry() {
+    let mut total_mismatches = 0;
+    for (index, kind) in Kind::ALL.into_iter().enumerate() {
+        if !selected(&format!("ray_{}", kind.name())) {
+            continue;
+        }
+        let mut rng = Rng::new(0xABCD + index as u64);
+        let (mut judged, mut mismatches) = (0usize, 0usize);
+        for case in 0..CASES {
+            let s = rng_size(&mut rng);
+            let v = random_volume(kind, &mut rng, s, case);
+            let v = translated(&v, rng.vec_in(1.0) * s);
+            let extent = size(&v);
+            let c = a_center(&v);
+            // Aim from outside (or, one case in eight, from inside) at a point near the
+            // volume, so that hits, misses and grazes are all common.
+            let origin = if case % 8 == 0 {
+                c + rng.vec_in(0.3) * extent
+            } else {
+                c + rng.unit_vec() * extent * rng.range(1.2, 4.0)
+            };
+            let target = c + rng.vec_in(1.2) * extent;
+            let dir = (target - origin) * rng.log_uniform(0.1, 10.0);
+            let max_t = if case % 3 == 0 {
+                f32::MAX
+            } else {
+                rng.range(0.2, 2.0)
+            };
+            let ray = Ray::new(origin, dir);
+            let ours = v.ray_cast(&ray, max_t);
+
+            let (pose, shape) = to_parry(&v);
+            let pray = parry3d::query::Ray::new(origin, dir);
+            let truth = shape.cast_ray(&pose, &pray, max_t, true);
+
+            // Judged when parry's hit/miss is the same against the volume grown and shrunk
+            // by the band; then our t must lie between parry's t for the grown and the
+            // shrunk volume, widened by the band (a grazing ray's t is ill-conditioned, so
+            // a fixed t tolerance would either excuse real errors or fail honest ones).
+            let band = BAND * extent;
+            let cast = |vol: &Volume| {
+                let (pose, shape) = to_parry(vol);
+                shape.cast_ray(&pose, &pray, max_t, true)
+            };
+            let (grown, shrunk) = (cast(&inflated(&v, band)), cast(&inflated(&v, -band)));
+            if grown.is_some() != truth.is_some() || shrunk.is_some() != truth.is_some() {
+                continue;
+            }
+            judged += 1;
+            let speed = dir.length();
+            let ok = match (ours, truth, grown, shrunk) {
+                (None, None, _, _) => true,
+                (Some(h), Some(t), Some(tg), Some(ts)) => {
+                    let finite = h.t.is_finite() && h.normal.is_finite();
+                    let tol = (band + BAND * t * speed) / speed;
+                    let bracket = h.t >= tg.min(t) - tol && h.t <= ts.max(t) + tol;
+                    finite && (bracket || (h.t - t).abs() <= tol)
+                }
+                _ => false,
+            };
+            if !ok {
+                mismatches += 1;
+                if mismatches <= 5 {
+                    eprintln!("  ray mismatch {} case {case}: parry {truth:?}, ours {ours:?}\n    v = {v:?}\n    ray = {ray:?} max_t = {max_t}", kind.name());
+                }
+            }
+        }
+        println!(
+            "oracle ray_{} cases={CASES} judged={judged} mismatches={mismatches}",
+            kind.name()
+        );
+        assert!(
+            judged > CASES / 4,
+            "too few judged rays: the generator is off"
+        );
+        total_mismatches += mismatches;
+    }
+    assert_eq!(total_mismatches, 0, "ray casts disagree with parry3d");
+}
+
+/// Pins why `parry_wrong` exists: parry3d 0.31's `intersection_test` (GJK on the capsules'
+/// support maps) reports these two capsules as intersecting, while an f64 reference puts
+/// them 4.75e-5 apart — 3e-3 of the small capsule's size, far outside the band. Our verdict
+/// follows the reference.
+#[test]
+fn parry_capsule_false_positive_f64_reference() {
+    use impact_narrow::Capsule;
+    let a = Volume::Capsule(Capsule {
+        a: Vec3::new(-0.018725242, -0.072084785, -0.002605714),
+        b: Vec3::new(0.034771387, -0.06542303, 0.080336586),
+        radius: 0.017076498,
+    });
+    let b = Volume::Capsule(Capsule {
+        a: Vec3::new(0.15479502, -0.08292441, 0.14225715),
+        b: Vec3::new(-0.17583361, -0.109870344, -0.009703131),
+        radius: 0.010971947,
+    });
+    let d = reference::distance(&a, &b).unwrap();
+    assert!((d - 4.754e-5).abs() < 1e-7, "f64 reference distance {d}");
+    assert!(!overlaps(&a, &b) && !overlaps(&b, &a));
+    assert!(
+        parry_overlaps(&a, &b),
+        "parry3d no longer reports this pose as overlapping: its capsule test was fixed, \
+         and the oracle's parry_wrong path may be obsolete"
+    );
+}

@@ -12,27 +12,37 @@ const PARALLEL_EPSILON: f32 = 1e-6;
 
 /// SAT between box A `[-ha, ha]` at the origin and box B with half extents `hb`, axes
 /// `r` (columns, in A's frame) and centre `t` (in A's frame).
+///
+/// Plain arrays rather than `Vec3` indexing: with constant indices after unrolling, the
+/// 15 tests compile to straight-line code.
 #[inline]
 pub(crate) fn boxes_overlap_in_a_frame(ha: Vec3, hb: Vec3, r: Mat3, t: Vec3) -> bool {
-    // Row-major access r[i][j] = A_i · B_j.
-    let rows = r.transpose();
-    let rm = [rows.x_axis, rows.y_axis, rows.z_axis];
-    let abs = [
-        rm[0].abs() + PARALLEL_EPSILON,
-        rm[1].abs() + PARALLEL_EPSILON,
-        rm[2].abs() + PARALLEL_EPSILON,
+    let (ha, hb, t) = (ha.to_array(), hb.to_array(), t.to_array());
+    let cols = r.to_cols_array_2d();
+    // m[i][j] = A_i · B_j.
+    let m = [
+        [cols[0][0], cols[1][0], cols[2][0]],
+        [cols[0][1], cols[1][1], cols[2][1]],
+        [cols[0][2], cols[1][2], cols[2][2]],
     ];
+    let mut abs = [[0.0f32; 3]; 3];
+    for i in 0..3 {
+        for j in 0..3 {
+            abs[i][j] = m[i][j].abs() + PARALLEL_EPSILON;
+        }
+    }
 
     // A's face axes.
     for i in 0..3 {
-        if t[i].abs() > ha[i] + hb.dot(abs[i]) {
+        let rb = hb[0] * abs[i][0] + hb[1] * abs[i][1] + hb[2] * abs[i][2];
+        if t[i].abs() > ha[i] + rb {
             return false;
         }
     }
-    // B's face axes: t·B_j = Σ_i t_i r_ij.
+    // B's face axes: t·B_j = Σ_i t_i m_ij.
     for j in 0..3 {
-        let tb = t.x * rm[0][j] + t.y * rm[1][j] + t.z * rm[2][j];
-        let ra = ha.x * abs[0][j] + ha.y * abs[1][j] + ha.z * abs[2][j];
+        let tb = t[0] * m[0][j] + t[1] * m[1][j] + t[2] * m[2][j];
+        let ra = ha[0] * abs[0][j] + ha[1] * abs[1][j] + ha[2] * abs[2][j];
         if tb.abs() > ra + hb[j] {
             return false;
         }
@@ -44,7 +54,7 @@ pub(crate) fn boxes_overlap_in_a_frame(ha: Vec3, hb: Vec3, r: Mat3, t: Vec3) -> 
             let (j1, j2) = ((j + 1) % 3, (j + 2) % 3);
             let ra = ha[i1] * abs[i2][j] + ha[i2] * abs[i1][j];
             let rb = hb[j1] * abs[i][j2] + hb[j2] * abs[i][j1];
-            let tl = t[i2] * rm[i1][j] - t[i1] * rm[i2][j];
+            let tl = t[i2] * m[i1][j] - t[i1] * m[i2][j];
             if tl.abs() > ra + rb {
                 return false;
             }
