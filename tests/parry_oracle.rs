@@ -197,17 +197,7 @@ fn rng_size(rng: &mut Rng) -> f32 {
 }
 
 fn a_center(v: &Volume) -> Vec3 {
-    let b = match v {
-        Volume::Sphere(s) => s.aabb(),
-        Volume::Aabb(b) => *b,
-        Volume::Obb(b) => b.aabb(),
-        Volume::Capsule(c) => c.aabb(),
-        Volume::Kdop6(k) => k.aabb(),
-        Volume::Kdop14(k) => k.aabb(),
-        Volume::Kdop18(k) => k.aabb(),
-        Volume::Kdop26(k) => k.aabb(),
-    };
-    b.center()
+    v.aabb().center()
 }
 
 #[test]

@@ -183,17 +183,7 @@ pub fn translated(v: &Volume, d: Vec3) -> Volume {
 
 /// Half the diagonal of the volume's bounding box: the length that tolerances scale by.
 pub fn size(v: &Volume) -> f32 {
-    let b = match v {
-        Volume::Sphere(s) => s.aabb(),
-        Volume::Aabb(b) => *b,
-        Volume::Obb(b) => b.aabb(),
-        Volume::Capsule(c) => c.aabb(),
-        Volume::Kdop6(k) => k.aabb(),
-        Volume::Kdop14(k) => k.aabb(),
-        Volume::Kdop18(k) => k.aabb(),
-        Volume::Kdop26(k) => k.aabb(),
-    };
-    b.half_extents().length()
+    v.aabb().half_extents().length()
 }
 
 /// The vertices of a k-DOP's polytope by brute force over plane triples in f64 —

@@ -59,6 +59,20 @@ impl Volume {
         }
     }
 
+    /// The tightest AABB of the volume (for a k-DOP, the box of its face slabs).
+    pub fn aabb(&self) -> Aabb {
+        match self {
+            Volume::Aabb(b) => *b,
+            Volume::Sphere(v) => v.aabb(),
+            Volume::Obb(v) => v.aabb(),
+            Volume::Capsule(v) => v.aabb(),
+            Volume::Kdop6(v) => v.aabb(),
+            Volume::Kdop14(v) => v.aabb(),
+            Volume::Kdop18(v) => v.aabb(),
+            Volume::Kdop26(v) => v.aabb(),
+        }
+    }
+
     /// Closed point containment.
     pub fn contains(&self, p: Vec3) -> bool {
         with_volume!(self, v => v.contains(p))
