@@ -1,10 +1,17 @@
-// PLACEHOLDER: replaced by the k-DOP work before landing.
+//! AABB against k-DOP: exact. The box is the 6-DOP of its own slabs, so this is the
+//! k-DOP–k-DOP test (see `kdop_kdop.rs`): intersect the face slabs, reject on any empty
+//! interval, else an exact linear program on the remaining slabs.
+
 use super::{symmetric, Overlaps};
-use crate::{Kdop, Aabb};
+use crate::polytope::feasible::SlabSystem;
+use crate::{Aabb, Kdop};
 
 impl<const K: usize> Overlaps<Kdop<K>> for Aabb {
-    fn overlaps(&self, _other: &Kdop<K>) -> bool {
-        unimplemented!("k-DOP overlap")
+    fn overlaps(&self, kdop: &Kdop<K>) -> bool {
+        let mut system = SlabSystem::of(kdop);
+        let tol = system.tolerance();
+        system.add_aabb(self);
+        system.feasible(&[], tol)
     }
 }
 symmetric!(const K: Aabb, Kdop<K>);

@@ -1,5 +1,7 @@
 use crate::error::ShapeError;
-use crate::Aabb;
+use crate::polytope::feasible::SlabSystem;
+use crate::polytope::ConvexPolytope;
+use crate::{Aabb, Pose};
 use glam::Vec3;
 
 /// The 13 directions every k-DOP here draws its axes from, deliberately *not* normalised:
@@ -157,5 +159,92 @@ impl<const K: usize> Kdop<K> {
             min: Vec3::new(self.slabs[0], self.slabs[2], self.slabs[4]),
             max: Vec3::new(self.slabs[1], self.slabs[3], self.slabs[5]),
         }
+    }
+
+    /// The exact shape: the intersection of the slabs (empty for inconsistent slabs).
+    pub fn polytope(&self) -> ConvexPolytope {
+        ConvexPolytope::from_kdop(self)
+    }
+
+    /// Exact volume of the polytope (0 when flat or empty).
+    ///
+    /// ```
+    /// use impact_narrow::Kdop;
+    /// use glam::Vec3;
+    /// // The 26-DOP of an octahedron |x| + |y| + |z| <= 1 is the octahedron: volume 4/3.
+    /// let corners = [Vec3::X, -Vec3::X, Vec3::Y, -Vec3::Y, Vec3::Z, -Vec3::Z];
+    /// let k = Kdop::<26>::from_points(corners).unwrap();
+    /// assert!((k.volume() - 4.0 / 3.0).abs() < 1e-5);
+    /// ```
+    pub fn volume(&self) -> f32 {
+        self.polytope().volume()
+    }
+
+    /// Whether the slabs have no common point. Decided by a small exact linear program on
+    /// the slabs (no polytope is built), with the same f32-precision tolerance as
+    /// [`ConvexPolytope::tolerance`], so a k-DOP of a single point is not empty.
+    ///
+    /// ```
+    /// use impact_narrow::Kdop;
+    /// // Inside the unit cube, but x + y + z >= 3.5: nothing left.
+    /// let mut slabs = [0.0f32; 14];
+    /// for i in 0..7 { slabs[2 * i] = -10.0; slabs[2 * i + 1] = 10.0; }
+    /// for i in 0..3 { slabs[2 * i] = 0.0; slabs[2 * i + 1] = 1.0; }
+    /// slabs[6] = 3.5;
+    /// assert!(Kdop::<14>::new(slabs).unwrap().is_empty());
+    /// slabs[6] = 3.0; // only the corner (1, 1, 1) is left
+    /// assert!(!Kdop::<14>::new(slabs).unwrap().is_empty());
+    /// ```
+    pub fn is_empty(&self) -> bool {
+        if self.slabs.iter().any(|s| !s.is_finite()) {
+            return true;
+        }
+        let system = SlabSystem::of(self);
+        !system.feasible(&[], system.tolerance())
+    }
+
+    /// The k-DOP of this one's polytope moved by `pose`: every transformed vertex is inside
+    /// (each slab is widened by the polytope's tolerance and by the rounding of the
+    /// projections), so the result is conservative. An empty k-DOP stays empty.
+    ///
+    /// ```
+    /// use impact_narrow::{Kdop, Pose};
+    /// use glam::{Quat, Vec3};
+    /// let k = Kdop::<18>::from_points([Vec3::ZERO, Vec3::new(2.0, 1.0, 0.5)]).unwrap();
+    /// let pose = Pose::new(Vec3::X, Quat::from_rotation_z(0.7)).unwrap();
+    /// let moved = k.rebound(&pose);
+    /// for v in k.polytope().vertices() {
+    ///     assert!(moved.contains(pose.transform_point(*v)));
+    /// }
+    /// ```
+    pub fn rebound(&self, pose: &Pose) -> Kdop<K> {
+        let poly = self.polytope();
+        let Some(mut out) =
+            Kdop::from_points(poly.vertices().iter().map(|&v| pose.transform_point(v)))
+        else {
+            return *self;
+        };
+        for i in 0..Self::AXIS_COUNT {
+            let axis = Self::axis(i);
+            let magnitude = out.min(i).abs().max(out.max(i).abs());
+            let margin = poly.tolerance() * axis.length() + 4.0 * f32::EPSILON * magnitude;
+            out.slabs[2 * i] -= margin;
+            out.slabs[2 * i + 1] += margin;
+        }
+        out
+    }
+
+    /// The same k-DOP shifted by `t` (exact up to the rounding of `axis · t`, so each slab
+    /// is widened by that rounding to stay conservative).
+    pub fn translated(&self, t: Vec3) -> Kdop<K> {
+        let mut out = *self;
+        for i in 0..Self::AXIS_COUNT {
+            let shift = Self::axis(i).dot(t);
+            let margin =
+                2.0 * f32::EPSILON * (shift.abs() + self.min(i).abs().max(self.max(i).abs()));
+            out.slabs[2 * i] += shift - margin;
+            out.slabs[2 * i + 1] += shift + margin;
+        }
+        out
     }
 }

@@ -1,0 +1,262 @@
+//! Exact emptiness test for an intersection of half-spaces in 3D (Seidel's incremental
+//! linear program, deterministic order, f64).
+//!
+//! Used by every overlap between polytopes (k-DOP against AABB, OBB or k-DOP): two
+//! convex polytopes given by half-spaces overlap exactly when the union of their
+//! half-spaces has a common point. Unlike SAT over face normals and edge crosses, this
+//! needs neither polytope's vertices, and unlike GJK it has no iteration tolerance:
+//! each step solves a 2D or 1D sub-problem in closed form.
+
+use super::build::Plane64;
+use crate::{Aabb, Kdop, KDOP_AXES};
+use glam::{DVec2, DVec3, Vec3};
+use smallvec::SmallVec;
+
+/// A generic objective: any direction works for a feasibility test, but one off every
+/// k-DOP edge direction keeps optima at unique vertices, which keeps the sub-problems
+/// small.
+const OBJECTIVE: DVec3 = DVec3::new(1.0, 0.577_350_269_189_625_8, 0.211_324_865_405_187_1);
+
+/// Below this |cosine| a constraint counts as parallel to a sub-problem's plane or line.
+const PARALLEL: f64 = 1e-12;
+
+/// Whether the box `[lo, hi]` and the half-spaces `extra` (unit normals, same frame)
+/// have a common point when every constraint is relaxed by `tol`. The box bounds the
+/// problem; `center` should be its centre (the frame origin is best placed near it).
+pub(crate) fn feasible(lo: DVec3, hi: DVec3, extra: &[Plane64], tol: f64) -> bool {
+    if (lo - hi).max_element() > tol {
+        return false;
+    }
+    let lo = lo.min(hi);
+    let center = (lo + hi) * 0.5;
+    let reach = (hi - lo).length() * 0.5 + 4.0 * tol;
+    let mut all: SmallVec<[Plane64; 40]> = SmallVec::new();
+    for k in 0..3 {
+        let e = DVec3::AXES[k];
+        all.push(Plane64 { n: e, d: hi[k] });
+        all.push(Plane64 { n: -e, d: -lo[k] });
+    }
+    all.extend_from_slice(extra);
+    let mut x = DVec3::select(OBJECTIVE.cmpge(DVec3::ZERO), hi, lo);
+    for i in 6..all.len() {
+        let h = all[i];
+        if h.n.dot(x) - h.d <= tol {
+            continue;
+        }
+        match optimum_on_plane(&all[..i], h, center, reach, tol) {
+            Some(p) => x = p,
+            None => return false,
+        }
+    }
+    true
+}
+
+/// The optimum of [`OBJECTIVE`] on the plane of `h` subject to `cons` (relaxed by `tol`),
+/// or `None` if that set is empty. `reach` bounds the distance of any feasible point
+/// from `center`, which keeps the 2D problem bounded before `cons` do.
+fn optimum_on_plane(
+    cons: &[Plane64],
+    h: Plane64,
+    center: DVec3,
+    reach: f64,
+    tol: f64,
+) -> Option<DVec3> {
+    let p0 = center - h.n * (h.n.dot(center) - h.d);
+    let (u, v) = h.n.any_orthonormal_pair();
+    let goal = DVec2::new(OBJECTIVE.dot(u), OBJECTIVE.dot(v));
+    let mut lines: SmallVec<[(DVec2, f64); 48]> = SmallVec::new();
+    for e in [DVec2::X, DVec2::Y, -DVec2::X, -DVec2::Y] {
+        lines.push((e, reach));
+    }
+    for c in cons {
+        lines.push((DVec2::new(c.n.dot(u), c.n.dot(v)), c.d - c.n.dot(p0)));
+    }
+    let mut y = DVec2::select(
+        goal.cmpge(DVec2::ZERO),
+        DVec2::splat(reach),
+        DVec2::splat(-reach),
+    );
+    for j in 4..lines.len() {
+        let (a, b) = lines[j];
+        if a.dot(y) - b <= tol {
+            continue;
+        }
+        let len = a.length();
+        if len < PARALLEL {
+            return None; // parallel to the plane and violated everywhere on it
+        }
+        let y0 = a * (b / (len * len));
+        let w = a.perp() / len;
+        let (mut t_lo, mut t_hi) = (f64::NEG_INFINITY, f64::INFINITY);
+        for &(ak, bk) in &lines[..j] {
+            let coef = ak.dot(w);
+            let rhs = bk - ak.dot(y0) + tol;
+            if coef.abs() < PARALLEL {
+                if rhs < 0.0 {
+                    return None;
+                }
+            } else if coef > 0.0 {
+                t_hi = t_hi.min(rhs / coef);
+            } else {
+                t_lo = t_lo.max(rhs / coef);
+            }
+        }
+        if t_lo > t_hi || t_lo.is_nan() || t_hi.is_nan() {
+            return None;
+        }
+        y = y0 + w * if goal.dot(w) >= 0.0 { t_hi } else { t_lo };
+    }
+    Some(p0 + u * y.x + v * y.y)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn plane(n: DVec3, d: f64) -> Plane64 {
+        let l = n.length();
+        Plane64 { n: n / l, d: d / l }
+    }
+
+    /// A unit box cut by x + y + z <= s is empty exactly for s < -3/2 (corner at -1/2).
+    #[test]
+    fn corner_cut_threshold() {
+        let (lo, hi) = (DVec3::splat(-0.5), DVec3::splat(0.5));
+        for (s, expect) in [(-1.4, true), (-1.5, true), (-1.6, false), (2.0, true)] {
+            let cut = [plane(DVec3::ONE, s)];
+            assert_eq!(feasible(lo, hi, &cut, 1e-12), expect, "s = {s}");
+        }
+    }
+
+    /// Two opposite diagonal half-spaces leave a slab that misses the box; an edge-cross
+    /// separation that no single box axis shows.
+    #[test]
+    fn slab_missing_box() {
+        let (lo, hi) = (DVec3::ZERO, DVec3::ONE);
+        let cuts = [
+            plane(DVec3::new(1.0, 1.0, 0.0), 2.5),
+            plane(DVec3::new(-1.0, -1.0, 0.0), -2.1),
+        ];
+        assert!(!feasible(lo, hi, &cuts, 1e-12));
+        let cuts = [
+            plane(DVec3::new(1.0, 1.0, 0.0), 2.5),
+            plane(DVec3::new(-1.0, -1.0, 0.0), -1.9),
+        ];
+        assert!(feasible(lo, hi, &cuts, 1e-12));
+    }
+}
+
+/// The slabs of one or more k-DOPs (and boxes) over the 13 shared axes of
+/// [`KDOP_AXES`](crate::KDOP_AXES), intersected: axes no input constrains stay
+/// unbounded. Any two volumes with k-DOP axes overlap exactly when their slab system is
+/// feasible.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct SlabSystem {
+    lo: [f32; 13],
+    hi: [f32; 13],
+}
+
+/// `1 / |KDOP_AXES[i]|`.
+const INV_AXIS_LEN: [f64; 13] = {
+    let s2 = std::f64::consts::FRAC_1_SQRT_2;
+    let s3 = 0.577_350_269_189_625_8;
+    [1.0, 1.0, 1.0, s3, s3, s3, s3, s2, s2, s2, s2, s2, s2]
+};
+
+impl SlabSystem {
+    /// The slabs of one k-DOP.
+    #[inline]
+    pub fn of<const K: usize>(kdop: &Kdop<K>) -> Self {
+        let mut s = SlabSystem {
+            lo: [f32::NEG_INFINITY; 13],
+            hi: [f32::INFINITY; 13],
+        };
+        s.add(kdop);
+        s
+    }
+
+    /// Intersects with another k-DOP's slabs.
+    #[inline]
+    pub fn add<const K: usize>(&mut self, kdop: &Kdop<K>) {
+        for (i, &id) in Kdop::<K>::axis_ids().iter().enumerate() {
+            let id = id as usize;
+            self.lo[id] = self.lo[id].max(kdop.min(i));
+            self.hi[id] = self.hi[id].min(kdop.max(i));
+        }
+    }
+
+    /// Intersects with a box.
+    #[inline]
+    pub fn add_aabb(&mut self, aabb: &Aabb) {
+        for k in 0..3 {
+            self.lo[k] = self.lo[k].max(aabb.min[k]);
+            self.hi[k] = self.hi[k].min(aabb.max[k]);
+        }
+    }
+
+    /// The box of the face slabs (finite for any k-DOP input).
+    #[inline]
+    pub fn aabb(&self) -> Aabb {
+        Aabb {
+            min: Vec3::new(self.lo[0], self.lo[1], self.lo[2]),
+            max: Vec3::new(self.hi[0], self.hi[1], self.hi[2]),
+        }
+    }
+
+    /// The tolerance of a polytope with this system's face box (see
+    /// [`ConvexPolytope::tolerance`](super::ConvexPolytope::tolerance)).
+    #[inline]
+    pub fn tolerance(&self) -> f64 {
+        let b = self.aabb();
+        let size = (b.max - b.min).abs().as_dvec3().length();
+        let magnitude = b.min.abs().max(b.max.abs()).max_element() as f64;
+        super::build::tolerance(size, magnitude)
+    }
+
+    /// Whether every slab is consistent on its own (`lo <= hi` up to `tol`): the cheap
+    /// exact rejection. All of them holding does not make the system feasible.
+    #[inline]
+    pub fn intervals_consistent(&self, tol: f64) -> bool {
+        (0..13).all(|i| (self.lo[i] as f64 - self.hi[i] as f64) * INV_AXIS_LEN[i] <= tol)
+    }
+
+    /// Whether the slabs and the half-spaces `first` (world frame, unit normals, checked
+    /// before the slabs because they are the likeliest to separate) have a common point,
+    /// every constraint relaxed by `tol`.
+    pub fn feasible(&self, first: &[(DVec3, f64)], tol: f64) -> bool {
+        if !self.intervals_consistent(tol) {
+            return false;
+        }
+        let b = self.aabb();
+        let (lo, hi) = (b.min.as_dvec3(), b.max.as_dvec3());
+        let origin = (lo + hi) * 0.5;
+        let mut planes: SmallVec<[Plane64; 32]> = SmallVec::new();
+        for &(n, d) in first {
+            planes.push(Plane64 {
+                n,
+                d: d - n.dot(origin),
+            });
+        }
+        for i in 3..13 {
+            let n = KDOP_AXES[i].as_dvec3() * INV_AXIS_LEN[i];
+            let o = n.dot(origin);
+            if self.hi[i].is_finite() {
+                planes.push(Plane64 {
+                    n,
+                    d: self.hi[i] as f64 * INV_AXIS_LEN[i] - o,
+                });
+            }
+            if self.lo[i].is_finite() {
+                planes.push(Plane64 {
+                    n: -n,
+                    d: o - self.lo[i] as f64 * INV_AXIS_LEN[i],
+                });
+            }
+        }
+        // Cheap exact acceptance: the box centre already satisfies everything.
+        if planes.iter().all(|p| p.d >= -tol) {
+            return true;
+        }
+        feasible(lo - origin, hi - origin, &planes, tol)
+    }
+}

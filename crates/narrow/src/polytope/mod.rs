@@ -1,0 +1,306 @@
+//! Convex polytopes built from half-spaces: the exact shape of a k-DOP, an AABB or an
+//! OBB, and their intersections.
+//!
+//! [`ConvexPolytope`] stores its vertices, supporting planes, faces and edges inline
+//! (`smallvec`) with room for the worst case of a 26-DOP (26 faces, 48 vertices, 72
+//! edges), so building one allocates nothing. Construction runs in f64 around a local
+//! origin and merges vertices closer than a tolerance relative to the polytope's size
+//! (and to the f32 precision of its coordinates), so degenerate inputs (a k-DOP of one
+//! point, a segment or a flat quad) give a flat polytope with the right vertices.
+//!
+//! ```
+//! use impact_narrow::{polytope::ConvexPolytope, Kdop};
+//! use glam::Vec3;
+//! // The 14-DOP of the corners of the unit cube is the cube (each corner plane only
+//! // touches a corner); of a segment along x it is that segment.
+//! let corners = (0..8).map(|i| Vec3::new((i & 1) as f32, (i >> 1 & 1) as f32, (i >> 2) as f32));
+//! let cube = ConvexPolytope::from_kdop(&Kdop::<14>::from_points(corners).unwrap());
+//! assert_eq!((cube.vertices().len(), cube.faces().count()), (8, 6));
+//! assert!((cube.volume() - 1.0).abs() < 1e-6);
+//! let rod = ConvexPolytope::from_kdop(&Kdop::<14>::from_points([Vec3::ZERO, Vec3::X]).unwrap());
+//! assert_eq!(rod.vertices().len(), 2);
+//! assert_eq!(rod.edges().len(), 1);
+//! ```
+
+mod build;
+mod distance;
+pub(crate) mod feasible;
+
+use crate::{Aabb, Kdop, Obb, Pose};
+use build::{Builder, Plane64};
+use glam::{DVec3, Vec3};
+use smallvec::SmallVec;
+
+/// A face of a [`ConvexPolytope`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Face<'a> {
+    /// Outward unit normal.
+    pub normal: Vec3,
+    /// The face's plane is `normal · x = offset`; the polytope is on `normal · x <= offset`.
+    pub offset: f32,
+    /// Indices into [`ConvexPolytope::vertices`], counter-clockwise seen from outside.
+    pub vertices: &'a [u8],
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub(crate) struct FaceRecord {
+    pub plane: u8,
+    pub start: u16,
+    pub len: u8,
+}
+
+/// A closed convex polytope: vertices, faces (plane plus counter-clockwise vertex
+/// cycle) and edges. It may be empty, or flat (a polygon, a segment, a point), in which
+/// case [`volume`](Self::volume) is 0 and faces/edges describe what is left (a flat
+/// polygon has its two faces back to back; a segment has one edge and no face).
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct ConvexPolytope {
+    vertices: SmallVec<[Vec3; 48]>,
+    /// Every plane of the input that touches the polytope (faces, and planes touching it
+    /// only along an edge or at a vertex): unit normal and offset.
+    planes: SmallVec<[(Vec3, f32); 26]>,
+    faces: SmallVec<[FaceRecord; 26]>,
+    face_indices: SmallVec<[u8; 144]>,
+    edges: SmallVec<[[u8; 2]; 72]>,
+    tolerance: f32,
+}
+
+/// The unit normal and offset (f64) of k-DOP slab `i` of `kdop`, max side and min side.
+pub(crate) fn kdop_planes<const K: usize>(kdop: &Kdop<K>, i: usize) -> (DVec3, f64, f64) {
+    let axis = Kdop::<K>::axis(i).as_dvec3();
+    let inv = 1.0 / axis.length();
+    (
+        axis * inv,
+        kdop.max(i) as f64 * inv,
+        kdop.min(i) as f64 * inv,
+    )
+}
+
+impl ConvexPolytope {
+    /// The polytope of a k-DOP: the intersection of its slabs. Empty when the slabs are
+    /// inconsistent (or not finite, which only direct writes to `slabs` can cause).
+    ///
+    /// ```
+    /// use impact_narrow::{polytope::ConvexPolytope, Kdop};
+    /// use glam::Vec3;
+    /// let cube = Kdop::<6>::from_points([Vec3::ZERO, Vec3::splat(2.0)]).unwrap();
+    /// let p = ConvexPolytope::from_kdop(&cube);
+    /// assert_eq!((p.vertices().len(), p.faces().count(), p.edges().len()), (8, 6, 12));
+    /// assert!((p.volume() - 8.0).abs() < 1e-5);
+    /// ```
+    pub fn from_kdop<const K: usize>(kdop: &Kdop<K>) -> ConvexPolytope {
+        if kdop.slabs.iter().any(|s| !s.is_finite()) {
+            return ConvexPolytope::default();
+        }
+        let aabb = kdop.aabb();
+        if aabb.min.cmpgt(aabb.max).any() {
+            return ConvexPolytope::default();
+        }
+        let lo = aabb.min.as_dvec3();
+        let hi = aabb.max.as_dvec3();
+        let mut b = Builder::from_box(
+            (lo + hi) * 0.5,
+            [DVec3::X, DVec3::Y, DVec3::Z],
+            (hi - lo) * 0.5,
+        );
+        for i in 3..Kdop::<K>::AXIS_COUNT {
+            let (n, dmax, dmin) = kdop_planes(kdop, i);
+            let o = n.dot(b.origin);
+            b.clip(Plane64 { n, d: dmax - o });
+            b.clip(Plane64 { n: -n, d: o - dmin });
+        }
+        b.finish()
+    }
+
+    /// The polytope of an axis-aligned box.
+    pub fn from_aabb(aabb: &Aabb) -> ConvexPolytope {
+        let lo = aabb.min.as_dvec3();
+        let hi = aabb.max.as_dvec3();
+        Builder::from_box(
+            (lo + hi) * 0.5,
+            [DVec3::X, DVec3::Y, DVec3::Z],
+            (hi - lo) * 0.5,
+        )
+        .finish()
+    }
+
+    /// The polytope of an oriented box.
+    pub fn from_obb(obb: &Obb) -> ConvexPolytope {
+        let axes =
+            [obb.axes.x_axis, obb.axes.y_axis, obb.axes.z_axis].map(|a| a.as_dvec3().normalize());
+        Builder::from_box(obb.center.as_dvec3(), axes, obb.half_extents.as_dvec3()).finish()
+    }
+
+    /// The intersection of the half-spaces `normal · x <= offset` (normals need not be
+    /// unit). The caller makes sure the set is bounded; an unbounded set gives only the
+    /// vertices it has (possibly none). At most 128 half-spaces are used; zero normals
+    /// are vacuous (offset >= 0) or make the set empty. Runs in `O(n^4)`: for k-DOPs and
+    /// boxes the dedicated constructors are much faster.
+    ///
+    /// ```
+    /// use impact_narrow::polytope::ConvexPolytope;
+    /// use glam::Vec3;
+    /// // The tetrahedron x, y, z >= 0, x + y + z <= 1.
+    /// let t = ConvexPolytope::from_planes(&[
+    ///     (-Vec3::X, 0.0), (-Vec3::Y, 0.0), (-Vec3::Z, 0.0), (Vec3::ONE, 1.0),
+    /// ]);
+    /// assert_eq!(t.vertices().len(), 4);
+    /// assert!((t.volume() - 1.0 / 6.0).abs() < 1e-6);
+    /// ```
+    pub fn from_planes(planes: &[(Vec3, f32)]) -> ConvexPolytope {
+        Builder::from_planes(planes).finish()
+    }
+
+    /// This polytope cut by the half-space `normal · x <= offset` (normal need not be unit;
+    /// a zero normal keeps the polytope when `offset >= 0` and empties it otherwise).
+    ///
+    /// ```
+    /// use impact_narrow::{polytope::ConvexPolytope, Aabb};
+    /// use glam::Vec3;
+    /// let cube = ConvexPolytope::from_aabb(&Aabb::new(Vec3::ZERO, Vec3::ONE).unwrap());
+    /// let half = cube.clipped(Vec3::new(1.0, 1.0, 0.0), 1.0); // a triangular prism
+    /// assert_eq!(half.vertices().len(), 6);
+    /// assert!((half.volume() - 0.5).abs() < 1e-6);
+    /// ```
+    pub fn clipped(&self, normal: Vec3, offset: f32) -> ConvexPolytope {
+        let n = normal.as_dvec3();
+        let len = n.length();
+        if len.is_nan() || len <= 0.0 || !len.is_finite() || !offset.is_finite() {
+            return if offset >= 0.0 {
+                self.clone()
+            } else {
+                ConvexPolytope::default()
+            };
+        }
+        if self.is_empty() {
+            return ConvexPolytope::default();
+        }
+        let mut b = Builder::from_polytope(self);
+        let n = n / len;
+        b.clip(Plane64 {
+            n,
+            d: offset as f64 / len - n.dot(b.origin),
+        });
+        b.finish()
+    }
+
+    /// The vertices, each once.
+    #[inline]
+    pub fn vertices(&self) -> &[Vec3] {
+        &self.vertices
+    }
+
+    /// The faces (planes holding a polygon of non-zero area).
+    pub fn faces(&self) -> impl Iterator<Item = Face<'_>> + '_ {
+        self.faces.iter().map(move |f| {
+            let (normal, offset) = self.planes[f.plane as usize];
+            Face {
+                normal,
+                offset,
+                vertices: &self.face_indices[f.start as usize..f.start as usize + f.len as usize],
+            }
+        })
+    }
+
+    /// Every plane that touches the polytope, as `(unit normal, offset)`: the faces'
+    /// planes and those touching only along an edge or at a vertex. The polytope is
+    /// exactly the intersection of their half-spaces.
+    #[inline]
+    pub fn planes(&self) -> &[(Vec3, f32)] {
+        &self.planes
+    }
+
+    /// The edges, each once, as pairs of vertex indices.
+    #[inline]
+    pub fn edges(&self) -> &[[u8; 2]] {
+        &self.edges
+    }
+
+    /// Whether the polytope has no point at all.
+    #[inline]
+    pub fn is_empty(&self) -> bool {
+        self.vertices.is_empty()
+    }
+
+    /// The distance under which construction merged vertices and counted a vertex as on
+    /// a plane: a small multiple of f32 precision, relative to the polytope's size and
+    /// coordinates.
+    #[inline]
+    pub fn tolerance(&self) -> f32 {
+        self.tolerance
+    }
+
+    /// Exact volume from the faces (a fan of tetrahedra from one vertex, in f64); 0 for
+    /// flat and empty polytopes.
+    pub fn volume(&self) -> f32 {
+        let Some(&apex) = self.vertices.first() else {
+            return 0.0;
+        };
+        let apex = apex.as_dvec3();
+        let at = |i: u8| self.vertices[i as usize].as_dvec3() - apex;
+        let mut six_v = 0.0f64;
+        for f in self.faces() {
+            let ids = f.vertices;
+            let a = at(ids[0]);
+            for k in 1..ids.len() - 1 {
+                six_v += a.dot(at(ids[k]).cross(at(ids[k + 1])));
+            }
+        }
+        (six_v / 6.0).max(0.0) as f32
+    }
+
+    /// The vertex furthest along `dir` (the first one on ties); the origin when empty.
+    pub fn support(&self, dir: Vec3) -> Vec3 {
+        let mut best = Vec3::ZERO;
+        let mut best_d = f32::NEG_INFINITY;
+        for &v in &self.vertices {
+            let d = v.dot(dir);
+            if d > best_d {
+                best_d = d;
+                best = v;
+            }
+        }
+        best
+    }
+
+    /// Closed containment, within [`tolerance`](Self::tolerance) of the planes.
+    pub fn contains(&self, p: Vec3) -> bool {
+        !self.is_empty()
+            && self
+                .planes
+                .iter()
+                .all(|&(n, d)| n.dot(p) - d <= self.tolerance)
+    }
+
+    /// The same polytope moved by `pose`.
+    pub fn transformed(&self, pose: &Pose) -> ConvexPolytope {
+        let mut out = self.clone();
+        for v in out.vertices.iter_mut() {
+            *v = pose.transform_point(*v);
+        }
+        for (n, d) in out.planes.iter_mut() {
+            *n = pose.transform_vector(*n);
+            *d += n.dot(pose.translation);
+        }
+        let magnitude = out.aabb().min.abs().max(out.aabb().max.abs()).max_element();
+        out.tolerance = self
+            .tolerance
+            .max(build::tolerance(0.0, magnitude as f64) as f32);
+        out
+    }
+
+    /// The tightest box around the vertices; a point box at the origin when empty.
+    pub fn aabb(&self) -> Aabb {
+        let Some(&first) = self.vertices.first() else {
+            return Aabb {
+                min: Vec3::ZERO,
+                max: Vec3::ZERO,
+            };
+        };
+        let (min, max) = self
+            .vertices
+            .iter()
+            .fold((first, first), |(lo, hi), &v| (lo.min(v), hi.max(v)));
+        Aabb { min, max }
+    }
+}
