@@ -21,7 +21,7 @@
 mod common;
 
 use common::{
-    all_pairs, inflated, random_volume, reference, size, to_parry, translated, Kind, Rng,
+    all_pairs, inflated, random_volume, reference, size, translated, try_to_parry, Kind, Rng,
 };
 use glam::Vec3;
 use impact_narrow::{overlaps, Ray, Volume};
@@ -30,68 +30,43 @@ use parry3d::query;
 const CASES: usize = 100_000;
 const BAND: f32 = 1e-5;
 
-/// Signed distance by parry: distance when apart, minus the penetration depth when
-/// overlapping.
-fn parry_signed_distance(a: &Volume, b: &Volume) -> (bool, f32) {
-    let (pa, sa) = to_parry(a);
-    let (pb, sb) = to_parry(b);
-    let hit = query::intersection_test(&pa, sa.as_ref(), &pb, sb.as_ref())
-        .expect("supported pair")
-        .intersecting;
-    let d = if hit {
-        query::contact(&pa, sa.as_ref(), &pb, sb.as_ref(), 0.0)
-            .expect("supported pair")
-            .map_or(0.0, |c| c.dist)
-    } else {
-        query::distance(&pa, sa.as_ref(), &pb, sb.as_ref())
-            .expect("supported pair")
-            .distance
-    };
-    (hit, d)
-}
-
 enum Verdict {
     ParryWrong,
     InBand,
     OursWrong,
 }
 
-/// Decides a disagreement with a check independent of parry's intersection test: the f64
-/// reference where one exists (sphere and capsule pairs), else parry's signed distance.
-/// "Parry wrong" needs the reference to hold robustly: separated even with both volumes
-/// grown by the band, or overlapping even with both shrunk by it.
+/// Decides a disagreement with the f64 reference (tests/common/reference.rs), which shares
+/// no code with the engine or parry. "Parry wrong" needs the reference to hold robustly:
+/// separated even with both volumes grown by the band, or overlapping even with both
+/// shrunk by it. A reference that agrees with us only without that margin puts the pose in
+/// the band after all.
 fn third_check(a: &Volume, b: &Volume, ours_ab: bool, ours_ba: bool, band: f32) -> Verdict {
     if ours_ab != ours_ba {
         return Verdict::OursWrong;
     }
-    if let Some(d) = reference::distance(a, b) {
-        let robust = if ours_ab {
-            reference::distance(&inflated(a, -band), &inflated(b, -band)) == Some(0.0)
-        } else {
-            reference::distance(&inflated(a, band), &inflated(b, band)).is_some_and(|d| d > 0.0)
-        };
-        return if robust {
-            Verdict::ParryWrong
-        } else if (d == 0.0) != ours_ab && (d == 0.0 || d > band as f64) {
-            Verdict::OursWrong
-        } else {
-            Verdict::InBand
-        };
-    }
-    let (_, d) = parry_signed_distance(a, b);
-    if d.abs() > band && (d <= 0.0) == ours_ab {
+    // Inflating towards the other verdict: shrink when we say overlap, grow when we say
+    // apart. The reference agreeing even then proves parry wrong; agreeing only after the
+    // opposite inflation puts the pose within the band of touching.
+    let d = if ours_ab { -band } else { band };
+    if reference::overlaps(&inflated(a, d), &inflated(b, d)) == ours_ab {
         Verdict::ParryWrong
+    } else if reference::overlaps(&inflated(a, -d), &inflated(b, -d)) == ours_ab {
+        Verdict::InBand
     } else {
         Verdict::OursWrong
     }
 }
 
-fn parry_overlaps(a: &Volume, b: &Volume) -> bool {
-    let (pa, sa) = to_parry(a);
-    let (pb, sb) = to_parry(b);
-    query::intersection_test(&pa, sa.as_ref(), &pb, sb.as_ref())
-        .unwrap()
-        .intersecting
+/// parry's verdict, or `None` where parry cannot represent the volume (a flat k-DOP hull).
+fn parry_overlaps(a: &Volume, b: &Volume) -> Option<bool> {
+    let (pa, sa) = try_to_parry(a)?;
+    let (pb, sb) = try_to_parry(b)?;
+    Some(
+        query::intersection_test(&pa, sa.as_ref(), &pb, sb.as_ref())
+            .expect("supported pair")
+            .intersecting,
+    )
 }
 
 /// Places `b` along `dir` from `a`: near touching for half the cases, anywhere otherwise.
@@ -103,7 +78,7 @@ fn place(a: &Volume, b: &Volume, dir: Vec3, rng: &mut Rng, near: bool) -> Volume
     let (mut lo, mut hi) = (0.0f32, far);
     for _ in 0..40 {
         let mid = 0.5 * (lo + hi);
-        if parry_overlaps(a, &translated(b, dir * mid)) {
+        if parry_overlaps(a, &translated(b, dir * mid)).unwrap_or(false) {
             lo = mid;
         } else {
             hi = mid;
@@ -133,13 +108,14 @@ fn overlap_pairs_agree_with_parry() {
             let dir = rng.unit_vec();
             let b = place(&a, &b0, dir, &mut rng, case % 2 == 0);
 
-            let truth = parry_overlaps(&a, &b);
             let ours_ab = overlaps(&a, &b);
             let ours_ba = overlaps(&b, &a);
             let band = BAND * size(&a).max(size(&b));
+            let truth = parry_overlaps(&a, &b);
             let grown = parry_overlaps(&inflated(&a, band), &inflated(&b, band));
             let shrunk = parry_overlaps(&inflated(&a, -band), &inflated(&b, -band));
-            if grown != truth || shrunk != truth {
+            let Some(truth) = truth else { continue };
+            if grown != Some(truth) || shrunk != Some(truth) {
                 continue;
             }
             judged += 1;
@@ -155,11 +131,10 @@ fn overlap_pairs_agree_with_parry() {
                     }
                     Verdict::OursWrong => {}
                 }
-                let (_, d) = parry_signed_distance(&a, &b);
                 mismatches += 1;
                 if mismatches <= 5 {
                     eprintln!(
-                        "  mismatch {}_{} case {case}: parry {truth} (signed distance {d:e}, band {band:e}), ours {ours_ab}/{ours_ba}\n    a = {a:?}\n    b = {b:?}",
+                        "  mismatch {}_{} case {case}: parry {truth} (band {band:e}), ours {ours_ab}/{ours_ba}\n    a = {a:?}\n    b = {b:?}",
                         ka.name(),
                         kb.name()
                     );
@@ -208,7 +183,7 @@ fn ray_casts_agree_with_parry() {
             continue;
         }
         let mut rng = Rng::new(0xABCD + index as u64);
-        let (mut judged, mut mismatches) = (0usize, 0usize);
+        let (mut judged, mut mismatches, mut parry_wrong) = (0usize, 0usize, 0usize);
         for case in 0..CASES {
             let s = rng_size(&mut rng);
             let v = random_volume(kind, &mut rng, s, case);
@@ -232,35 +207,61 @@ fn ray_casts_agree_with_parry() {
             let ray = Ray::new(origin, dir);
             let ours = v.ray_cast(&ray, max_t);
 
-            let (pose, shape) = to_parry(&v);
             let pray = parry3d::query::Ray::new(origin, dir);
-            let truth = shape.cast_ray(&pose, &pray, max_t, true);
-
+            let cast = |vol: &Volume| {
+                try_to_parry(vol).map(|(pose, shape)| shape.cast_ray(&pose, &pray, max_t, true))
+            };
             // Judged when parry's hit/miss is the same against the volume grown and shrunk
             // by the band; then our t must lie between parry's t for the grown and the
             // shrunk volume, widened by the band (a grazing ray's t is ill-conditioned, so
             // a fixed t tolerance would either excuse real errors or fail honest ones).
             let band = BAND * extent;
-            let cast = |vol: &Volume| {
-                let (pose, shape) = to_parry(vol);
-                shape.cast_ray(&pose, &pray, max_t, true)
+            let (Some(truth), Some(grown), Some(shrunk)) = (
+                cast(&v),
+                cast(&inflated(&v, band)),
+                cast(&inflated(&v, -band)),
+            ) else {
+                continue;
             };
-            let (grown, shrunk) = (cast(&inflated(&v, band)), cast(&inflated(&v, -band)));
             if grown.is_some() != truth.is_some() || shrunk.is_some() != truth.is_some() {
                 continue;
             }
             judged += 1;
-            let speed = dir.length();
-            let ok = match (ours, truth, grown, shrunk) {
-                (None, None, _, _) => true,
-                (Some(h), Some(t), Some(tg), Some(ts)) => {
-                    let finite = h.t.is_finite() && h.normal.is_finite();
-                    let tol = (band + BAND * t * speed) / speed;
-                    let bracket = h.t >= tg.min(t) - tol && h.t <= ts.max(t) + tol;
-                    finite && (bracket || (h.t - t).abs() <= tol)
+            let speed = dir.length() as f64;
+            let tol = |t: f64| (band as f64 + BAND as f64 * t * speed) / speed;
+            let agrees =
+                |ours: Option<f32>, truth: Option<f64>, grown: Option<f64>, shrunk: Option<f64>| {
+                    match (ours, truth, grown, shrunk) {
+                        (None, None, _, _) => true,
+                        (Some(h), Some(t), Some(tg), Some(ts)) => {
+                            let h = h as f64;
+                            (h >= tg.min(t) - tol(t) && h <= ts.max(t) + tol(t))
+                                || (h - t).abs() <= tol(t)
+                        }
+                        _ => false,
+                    }
+                };
+            let f64t = |x: Option<f32>| x.map(|t| t as f64);
+            let finite = ours.is_none_or(|h| h.t.is_finite() && h.normal.is_finite());
+            let mut ok =
+                finite && agrees(ours.map(|h| h.t), f64t(truth), f64t(grown), f64t(shrunk));
+            if !ok && finite {
+                // Third check: the f64 slab clip (polytope volumes), robust in the band.
+                let r = |vol: &Volume| reference::ray_cast(vol, origin, dir, max_t).flatten();
+                if let Some(rt) = reference::ray_cast(&v, origin, dir, max_t) {
+                    let (rg, rs) = (r(&inflated(&v, band)), r(&inflated(&v, -band)));
+                    let robust = rg.is_some() == rt.is_some() && rs.is_some() == rt.is_some();
+                    let ours_t = ours.map(|h| h.t);
+                    if robust && agrees(ours_t, rt, rg, rs) {
+                        parry_wrong += 1;
+                        ok = true;
+                    } else if !robust && [rt, rg, rs].iter().any(|r| agrees(ours_t, *r, *r, *r)) {
+                        // The reference itself flips within the band (a grazing ray).
+                        judged -= 1;
+                        ok = true;
+                    }
                 }
-                _ => false,
-            };
+            }
             if !ok {
                 mismatches += 1;
                 if mismatches <= 5 {
@@ -269,7 +270,7 @@ fn ray_casts_agree_with_parry() {
             }
         }
         println!(
-            "oracle ray_{} cases={CASES} judged={judged} mismatches={mismatches}",
+            "oracle ray_{} cases={CASES} judged={judged} mismatches={mismatches} parry_wrong={parry_wrong}",
             kind.name()
         );
         assert!(
@@ -299,10 +300,11 @@ fn parry_capsule_false_positive_f64_reference() {
         radius: 0.010971947,
     });
     let d = reference::distance(&a, &b).unwrap();
+    assert!(!reference::overlaps(&a, &b));
     assert!((d - 4.754e-5).abs() < 1e-7, "f64 reference distance {d}");
     assert!(!overlaps(&a, &b) && !overlaps(&b, &a));
     assert!(
-        parry_overlaps(&a, &b),
+        parry_overlaps(&a, &b) == Some(true),
         "parry3d no longer reports this pose as overlapping: its capsule test was fixed, \
          and the oracle's parry_wrong path may be obsolete"
     );

@@ -236,7 +236,13 @@ pub fn kdop_vertices<const K: usize>(k: &Kdop<K>) -> Vec<Vec3> {
 
 /// parry3d's twin of a volume: the shape and its pose.
 pub fn to_parry(v: &Volume) -> (PPose, SharedShape) {
-    match v {
+    try_to_parry(v).expect("parry3d could not build the k-DOP's hull")
+}
+
+/// As [`to_parry`], or `None` where parry3d cannot build a hull of the k-DOP's vertices
+/// (a flat k-DOP).
+pub fn try_to_parry(v: &Volume) -> Option<(PPose, SharedShape)> {
+    Some(match v {
         Volume::Sphere(s) => (
             PPose::from_translation(s.center),
             SharedShape::ball(s.radius),
@@ -256,22 +262,25 @@ pub fn to_parry(v: &Volume) -> (PPose, SharedShape) {
             )
         }
         Volume::Capsule(c) => (PPose::IDENTITY, SharedShape::capsule(c.a, c.b, c.radius)),
-        Volume::Kdop6(k) => convex(&kdop_vertices(k)),
-        Volume::Kdop14(k) => convex(&kdop_vertices(k)),
-        Volume::Kdop18(k) => convex(&kdop_vertices(k)),
-        Volume::Kdop26(k) => convex(&kdop_vertices(k)),
-    }
+        Volume::Kdop6(k) => convex(&kdop_vertices(k))?,
+        Volume::Kdop14(k) => convex(&kdop_vertices(k))?,
+        Volume::Kdop18(k) => convex(&kdop_vertices(k))?,
+        Volume::Kdop26(k) => convex(&kdop_vertices(k))?,
+    })
 }
 
 /// A convex polytope as parry's hull, expressed about its centroid so parry's internal
 /// tolerances see local coordinates.
-fn convex(vertices: &[Vec3]) -> (PPose, SharedShape) {
+fn convex(vertices: &[Vec3]) -> Option<(PPose, SharedShape)> {
+    if vertices.len() < 4 {
+        return None;
+    }
     let c = vertices.iter().copied().sum::<Vec3>() / vertices.len() as f32;
     let local: Vec<Vec3> = vertices.iter().map(|v| *v - c).collect();
-    (
+    Some((
         PPose::from_translation(c),
-        SharedShape::convex_hull(&local).expect("k-DOP hull"),
-    )
+        SharedShape::convex_hull(&local)?,
+    ))
 }
 
 /// Rotation matrix helper for tests.

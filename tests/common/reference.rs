@@ -1,10 +1,14 @@
-//! An f64 reference distance for the pairs whose cores are points or segments (sphere,
-//! capsule) against spheres, boxes and capsules: the third check where parry3d and we
-//! disagree. Deliberately a different method from the engine's: the distance from a point
-//! of the core segment to the other volume is convex along the segment, so a ternary search
-//! finds its minimum to f64 precision.
+//! f64 reference checks, independent of both the engine and parry3d: the third check where
+//! the two disagree.
+//!
+//! * Sphere and capsule against anything: the distance from a point of the core segment
+//!   to the other volume is convex along the segment, so a ternary search finds its
+//!   minimum; the point–volume distance is closed-form for spheres, boxes and capsules and
+//!   an active-set enumeration over the half-spaces for k-DOPs.
+//! * Polytope against polytope (AABB, OBB, k-DOP): the intersection of both half-space sets
+//!   is non-empty iff some plane triple meets at a point inside every half-space.
 
-use impact_narrow::Volume;
+use impact_narrow::{Kdop, Volume};
 
 type V = [f64; 3];
 
@@ -14,23 +18,134 @@ fn v(x: glam::Vec3) -> V {
 fn sub(a: V, b: V) -> V {
     [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
 }
+fn add_scaled(a: V, b: V, s: f64) -> V {
+    [a[0] + b[0] * s, a[1] + b[1] * s, a[2] + b[2] * s]
+}
 fn dot(a: V, b: V) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
-fn lerp(a: V, b: V, s: f64) -> V {
+fn cross(a: V, b: V) -> V {
     [
-        a[0] + (b[0] - a[0]) * s,
-        a[1] + (b[1] - a[1]) * s,
-        a[2] + (b[2] - a[2]) * s,
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
     ]
+}
+fn lerp(a: V, b: V, s: f64) -> V {
+    add_scaled(a, sub(b, a), s)
 }
 fn len(a: V) -> f64 {
     dot(a, a).sqrt()
 }
 
-/// Distance from a point to the volume (0 inside), for sphere, AABB, OBB and capsule.
-fn point_distance(p: V, vol: &Volume) -> Option<f64> {
+/// Unit-normal half-spaces `n · x <= d` of a polytope volume.
+fn half_spaces(vol: &Volume) -> Option<Vec<(V, f64)>> {
+    fn boxed(c: V, axes: [V; 3], h: V) -> Vec<(V, f64)> {
+        let mut out = Vec::new();
+        for i in 0..3 {
+            let n = axes[i];
+            out.push((n, dot(n, c) + h[i]));
+            out.push(([-n[0], -n[1], -n[2]], -dot(n, c) + h[i]));
+        }
+        out
+    }
+    fn kdop<const K: usize>(k: &Kdop<K>) -> Vec<(V, f64)> {
+        let mut out = Vec::new();
+        for i in 0..Kdop::<K>::AXIS_COUNT {
+            let a = v(Kdop::<K>::axis(i));
+            let l = len(a);
+            let n = [a[0] / l, a[1] / l, a[2] / l];
+            out.push((n, k.max(i) as f64 / l));
+            out.push(([-n[0], -n[1], -n[2]], -(k.min(i) as f64) / l));
+        }
+        out
+    }
+    let id = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
     Some(match vol {
+        Volume::Aabb(b) => boxed(v(b.center()), id, v(b.half_extents())),
+        Volume::Obb(b) => boxed(
+            v(b.center),
+            [v(b.axes.x_axis), v(b.axes.y_axis), v(b.axes.z_axis)],
+            v(b.half_extents),
+        ),
+        Volume::Kdop6(k) => kdop(k),
+        Volume::Kdop14(k) => kdop(k),
+        Volume::Kdop18(k) => kdop(k),
+        Volume::Kdop26(k) => kdop(k),
+        _ => return None,
+    })
+}
+
+fn scale_of(planes: &[(V, f64)]) -> f64 {
+    planes.iter().map(|p| p.1.abs()).fold(1e-30, f64::max)
+}
+
+fn feasible(planes: &[(V, f64)], x: V, tol: f64) -> bool {
+    planes.iter().all(|(n, d)| dot(*n, x) <= d + tol)
+}
+
+/// Distance from `p` to the polytope `∩ {n·x <= d}`: the closest point lies on a face, an
+/// edge or a vertex, each the projection of `p` onto the intersection of 1, 2 or 3 planes;
+/// the nearest feasible candidate is the answer.
+fn point_polytope_distance(p: V, planes: &[(V, f64)]) -> f64 {
+    let tol = 1e-9 * scale_of(planes).max(len(p));
+    if feasible(planes, p, 0.0) {
+        return 0.0;
+    }
+    let mut best = f64::INFINITY;
+    let mut consider = |x: V| {
+        if feasible(planes, x, tol) {
+            best = best.min(len(sub(x, p)));
+        }
+    };
+    let n = planes.len();
+    for i in 0..n {
+        let (a, d) = planes[i];
+        consider(add_scaled(p, a, d - dot(a, p)));
+        for j in i + 1..n {
+            let (b, e) = planes[j];
+            let dir = cross(a, b);
+            let dd = dot(dir, dir);
+            if dd < 1e-18 {
+                continue;
+            }
+            // The point of the line a·x = d, b·x = e nearest p.
+            let x0 = {
+                // Solve in the plane spanned by a, b: x = p + α a + β b.
+                let (aa, ab, bb) = (dot(a, a), dot(a, b), dot(b, b));
+                let (ra, rb) = (d - dot(a, p), e - dot(b, p));
+                let det = aa * bb - ab * ab;
+                let alpha = (ra * bb - rb * ab) / det;
+                let beta = (rb * aa - ra * ab) / det;
+                add_scaled(add_scaled(p, a, alpha), b, beta)
+            };
+            consider(x0);
+            for l in j + 1..n {
+                let (c, f) = planes[l];
+                let det = dot(a, cross(b, c));
+                if det.abs() < 1e-9 {
+                    continue;
+                }
+                // x = (d (b×c) + e (c×a) + f (a×b)) / det.
+                let x = add_scaled(
+                    add_scaled(
+                        add_scaled([0.0; 3], cross(b, c), d / det),
+                        cross(c, a),
+                        e / det,
+                    ),
+                    dir,
+                    f / det,
+                );
+                consider(x);
+            }
+        }
+    }
+    best
+}
+
+/// Distance from a point to the volume (0 inside).
+fn point_distance(p: V, vol: &Volume) -> f64 {
+    match vol {
         Volume::Sphere(s) => (len(sub(p, v(s.center))) - s.radius as f64).max(0.0),
         Volume::Aabb(b) => box_excess(sub(p, v(b.center())), v(b.half_extents())),
         Volume::Obb(b) => {
@@ -53,8 +168,8 @@ fn point_distance(p: V, vol: &Volume) -> Option<f64> {
             };
             (len(sub(p, lerp(a, b, t))) - c.radius as f64).max(0.0)
         }
-        _ => return None,
-    })
+        other => point_polytope_distance(p, &half_spaces(other).unwrap()),
+    }
 }
 
 fn box_excess(local: V, h: V) -> f64 {
@@ -66,8 +181,7 @@ fn box_excess(local: V, h: V) -> f64 {
     len(e)
 }
 
-/// The f64 distance between two volumes (0 when they overlap), when one of them is a
-/// sphere or capsule and the other is not a k-DOP; `None` otherwise.
+/// The f64 distance (0 when overlapping) when one volume is a sphere or capsule.
 pub fn distance(a: &Volume, b: &Volume) -> Option<f64> {
     let (core, radius, other) = match (a, b) {
         (Volume::Sphere(s), o) | (o, Volume::Sphere(s)) => {
@@ -77,17 +191,83 @@ pub fn distance(a: &Volume, b: &Volume) -> Option<f64> {
         _ => return None,
     };
     let f = |s: f64| point_distance(lerp(core.0, core.1, s), other);
-    f(0.0)?;
     let (mut lo, mut hi) = (0.0f64, 1.0f64);
-    for _ in 0..200 {
-        let m1 = lo + (hi - lo) / 3.0;
-        let m2 = hi - (hi - lo) / 3.0;
-        if f(m1)? <= f(m2)? {
-            hi = m2;
-        } else {
-            lo = m1;
+    // A point core needs no search; the polytope distance is costly, so 80 steps
+    // ((2/3)^80 ≈ 1e-14 of the segment) rather than more.
+    if core.0 != core.1 {
+        for _ in 0..80 {
+            let m1 = lo + (hi - lo) / 3.0;
+            let m2 = hi - (hi - lo) / 3.0;
+            if f(m1) <= f(m2) {
+                hi = m2;
+            } else {
+                lo = m1;
+            }
         }
     }
-    let best = f(0.5 * (lo + hi))?.min(f(0.0)?).min(f(1.0)?);
+    let best = f(0.5 * (lo + hi)).min(f(0.0)).min(f(1.0));
     Some((best - radius as f64).max(0.0))
+}
+
+/// Exact (f64) overlap verdict for any pair.
+pub fn overlaps(a: &Volume, b: &Volume) -> bool {
+    if let Some(d) = distance(a, b) {
+        return d == 0.0;
+    }
+    let mut planes = half_spaces(a).unwrap();
+    planes.extend(half_spaces(b).unwrap());
+    let tol = 1e-9 * scale_of(&planes);
+    let n = planes.len();
+    for i in 0..n {
+        for j in i + 1..n {
+            for l in j + 1..n {
+                let ((pa, d), (pb, e), (pc, f)) = (planes[i], planes[j], planes[l]);
+                let det = dot(pa, cross(pb, pc));
+                if det.abs() < 1e-9 {
+                    continue;
+                }
+                let x = add_scaled(
+                    add_scaled(
+                        add_scaled([0.0; 3], cross(pb, pc), d / det),
+                        cross(pc, pa),
+                        e / det,
+                    ),
+                    cross(pa, pb),
+                    f / det,
+                );
+                if feasible(&planes, x, tol) {
+                    return true;
+                }
+            }
+        }
+    }
+    false
+}
+
+/// The f64 ray cast against a polytope volume (AABB, OBB, k-DOP) by clipping the ray
+/// against each half-space; `None` for other kinds. The inner option is hit (entry `t`,
+/// 0 when starting inside) or miss.
+pub fn ray_cast(
+    vol: &Volume,
+    origin: glam::Vec3,
+    dir: glam::Vec3,
+    max_t: f32,
+) -> Option<Option<f64>> {
+    let planes = half_spaces(vol)?;
+    let (o, d) = (v(origin), v(dir));
+    let (mut enter, mut exit) = (0.0f64, max_t as f64);
+    for (n, off) in planes {
+        let denom = dot(n, d);
+        let num = off - dot(n, o);
+        if denom.abs() < 1e-300 {
+            if num < 0.0 {
+                return Some(None);
+            }
+        } else if denom > 0.0 {
+            exit = exit.min(num / denom);
+        } else {
+            enter = enter.max(num / denom);
+        }
+    }
+    Some((enter <= exit).then_some(enter))
 }
