@@ -1,0 +1,201 @@
+//! Writes the point-set fixtures of `fixtures/shapes/` (see its README.md).
+//!
+//! ```sh
+//! cargo run -p impact-narrow --example gen_shapes            # into fixtures/shapes/
+//! cargo run -p impact-narrow --example gen_shapes -- DIR     # elsewhere
+//! ```
+//!
+//! Seeded (SplitMix64, one seed per shape): the same files every run on one platform.
+//! Each shape is rotated off the world axes, so that OBBs have something to find.
+
+use glam::{Quat, Vec3};
+use std::f32::consts::{PI, TAU};
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+/// SplitMix64 (no `rand` dependency in the narrow crate).
+struct Rng(u64);
+
+impl Rng {
+    fn unit(&mut self) -> f32 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        ((z ^ (z >> 31)) >> 40) as f32 / (1u64 << 24) as f32
+    }
+
+    fn range(&mut self, lo: f32, hi: f32) -> f32 {
+        lo + (hi - lo) * self.unit()
+    }
+
+    /// Uniform on the unit sphere (Archimedes: uniform height, uniform angle).
+    fn direction(&mut self) -> Vec3 {
+        let z = self.range(-1.0, 1.0);
+        let phi = self.range(0.0, TAU);
+        let s = (1.0 - z * z).max(0.0).sqrt();
+        Vec3::new(s * phi.cos(), s * phi.sin(), z)
+    }
+
+    /// Standard normal (Box–Muller).
+    fn normal(&mut self) -> f32 {
+        let u = self.unit().max(1e-7);
+        (-2.0 * u.ln()).sqrt() * (TAU * self.unit()).cos()
+    }
+}
+
+/// Points on the surface of the box `[lo, hi]`, area-weighted, plus its 8 corners.
+fn box_surface(rng: &mut Rng, lo: Vec3, hi: Vec3, n: usize) -> Vec<Vec3> {
+    let d = hi - lo;
+    let areas = [d.y * d.z, d.x * d.z, d.x * d.y];
+    let total: f32 = areas.iter().sum();
+    let mut out: Vec<Vec3> = (0..8)
+        .map(|i| Vec3::select(glam::BVec3::new(i & 1 != 0, i & 2 != 0, i & 4 != 0), hi, lo))
+        .collect();
+    for _ in 0..n {
+        let mut pick = rng.range(0.0, total);
+        let mut axis = 0;
+        while axis < 2 && pick > areas[axis] {
+            pick -= areas[axis];
+            axis += 1;
+        }
+        let mut p = lo + d * Vec3::new(rng.unit(), rng.unit(), rng.unit());
+        p[axis] = if rng.unit() < 0.5 { lo[axis] } else { hi[axis] };
+        out.push(p);
+    }
+    out
+}
+
+struct Shape {
+    file: &'static str,
+    description: &'static str,
+    points: Vec<Vec3>,
+}
+
+fn shapes() -> Vec<Shape> {
+    let place =
+        |q: Quat, t: Vec3, pts: Vec<Vec3>| pts.into_iter().map(|p| q * p + t).collect::<Vec<_>>();
+
+    let mut rng = Rng(1);
+    let ellipsoid = (0..1500)
+        .map(|_| rng.direction() * Vec3::new(3.0, 1.0, 0.6))
+        .collect();
+    let ellipsoid = place(
+        Quat::from_axis_angle(Vec3::new(1.0, 2.0, 3.0).normalize(), 0.8),
+        Vec3::new(1.0, -2.0, 0.5),
+        ellipsoid,
+    );
+
+    let mut rng = Rng(2);
+    let plank = box_surface(
+        &mut rng,
+        Vec3::new(-2.0, -0.5, -0.05),
+        Vec3::new(2.0, 0.5, 0.05),
+        600,
+    );
+    let plank = place(
+        Quat::from_axis_angle(Vec3::new(0.3, 1.0, 0.2).normalize(), 1.1),
+        Vec3::new(-3.0, 0.0, 2.0),
+        plank,
+    );
+
+    let mut rng = Rng(3);
+    let (arm_x, arm_y) = (
+        (Vec3::ZERO, Vec3::new(3.0, 1.0, 1.0)),
+        (Vec3::ZERO, Vec3::new(1.0, 3.0, 1.0)),
+    );
+    let strictly_inside = |p: Vec3, (lo, hi): (Vec3, Vec3)| p.cmpgt(lo).all() && p.cmplt(hi).all();
+    let mut l_block = box_surface(&mut rng, arm_x.0, arm_x.1, 500);
+    l_block.retain(|&p| !strictly_inside(p, arm_y));
+    let mut other = box_surface(&mut rng, arm_y.0, arm_y.1, 500);
+    other.retain(|&p| !strictly_inside(p, arm_x));
+    l_block.extend(other);
+    let l_block = place(
+        Quat::from_axis_angle(Vec3::new(1.0, 1.0, 0.0).normalize(), 0.5),
+        Vec3::new(0.0, 4.0, -1.0),
+        l_block,
+    );
+
+    let mut rng = Rng(4);
+    let (big, small) = (2.0, 0.5);
+    let torus = (0..1500)
+        .map(|_| {
+            let (u, v) = (rng.range(0.0, TAU), rng.range(0.0, TAU));
+            let ring = big + small * v.cos();
+            Vec3::new(ring * u.cos(), ring * u.sin(), small * v.sin())
+        })
+        .collect();
+    let torus = place(
+        Quat::from_axis_angle(Vec3::new(1.0, 0.0, 1.0).normalize(), 0.7),
+        Vec3::new(2.0, 2.0, 2.0),
+        torus,
+    );
+
+    let mut rng = Rng(5);
+    let spin = Quat::from_axis_angle(rng.direction(), rng.range(0.0, PI));
+    let blob = (0..800)
+        .map(|_| {
+            spin * (Vec3::new(rng.normal(), rng.normal(), rng.normal()) * Vec3::new(2.0, 1.2, 0.8))
+        })
+        .collect();
+    let blob = place(Quat::IDENTITY, Vec3::new(-1.0, -1.0, -4.0), blob);
+
+    vec![
+        Shape {
+            file: "ellipsoid.xyz",
+            description: "elongated ellipsoid, semi-axes 3 x 1 x 0.6, 1500 surface points",
+            points: ellipsoid,
+        },
+        Shape {
+            file: "plank.xyz",
+            description: "thin plank 4 x 1 x 0.1, 8 corners + 600 surface points",
+            points: plank,
+        },
+        Shape {
+            file: "l_block.xyz",
+            description: "L-shaped block, arms 3 x 1 x 1 and 1 x 3 x 1, corners + surface points",
+            points: l_block,
+        },
+        Shape {
+            file: "torus.xyz",
+            description: "torus, radii 2 and 0.5, 1500 surface points",
+            points: torus,
+        },
+        Shape {
+            file: "blob.xyz",
+            description:
+                "random convex blob: 800 Gaussian points, sigma 2 x 1.2 x 0.8, random rotation",
+            points: blob,
+        },
+    ]
+}
+
+fn main() -> std::io::Result<()> {
+    let dir = std::env::args()
+        .nth(1)
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/shapes"));
+    std::fs::create_dir_all(&dir)?;
+    for shape in shapes() {
+        let mut text = String::new();
+        writeln!(text, "# {}", shape.description).unwrap();
+        writeln!(
+            text,
+            "# regenerate: cargo run -p impact-narrow --example gen_shapes"
+        )
+        .unwrap();
+        writeln!(
+            text,
+            "# points: {}; one `x y z` per line",
+            shape.points.len()
+        )
+        .unwrap();
+        for p in &shape.points {
+            writeln!(text, "{} {} {}", p.x, p.y, p.z).unwrap();
+        }
+        let path = dir.join(shape.file);
+        std::fs::write(&path, text)?;
+        println!("{:>5} points  {}", shape.points.len(), path.display());
+    }
+    Ok(())
+}
