@@ -179,12 +179,17 @@ struct Face {
     v: [usize; 3],
     /// Exact (unnormalised) outward normal.
     normal: I3,
+    /// The same normal in f64, also exact: its components are differences of products
+    /// of integers below 2²⁴, so they need at most 50 bits.
+    normal_f64: DVec3,
     alive: bool,
 }
 
 struct Builder<'a> {
     g: &'a [[i64; 3]],
     faces: Vec<Face>,
+    /// Indices of the alive faces, in creation order (scanned for every new point).
+    active: Vec<usize>,
     /// Directed edge `a → b` (counter-clockwise in its face) to that face. Looked up only,
     /// never iterated, so its order cannot leak into the result.
     edges: HashMap<(usize, usize), usize>,
@@ -195,6 +200,7 @@ impl<'a> Builder<'a> {
         let mut builder = Builder {
             g,
             faces: Vec::new(),
+            active: Vec::new(),
             edges: HashMap::new(),
         };
         // Orient the base (a, b, c) away from d; the sides follow from it.
@@ -210,9 +216,11 @@ impl<'a> Builder<'a> {
         let g = self.g;
         let normal = cross(sub(g[v[1]], g[v[0]]), sub(g[v[2]], g[v[0]]));
         let id = self.faces.len();
+        self.active.push(id);
         self.faces.push(Face {
             v,
             normal,
+            normal_f64: DVec3::from_array(normal.map(|x| x as f64)),
             alive: true,
         });
         for k in 0..3 {
@@ -220,10 +228,24 @@ impl<'a> Builder<'a> {
         }
     }
 
-    /// Strictly above face `f`'s plane (exact).
+    /// Strictly above face `f`'s plane (exact). An f64 evaluation decides unless it is
+    /// within its rounding bound of zero (a static filter, as in Shewchuk's predicates):
+    /// the inputs are exact in f64, only the three products and two sums round, by at
+    /// most 3 ulps of the sum of the products' magnitudes. Only then is `i128` needed.
     fn sees(&self, f: usize, i: usize) -> bool {
         let face = &self.faces[f];
-        dot(face.normal, sub(self.g[i], self.g[face.v[0]])) > 0
+        let (p, o) = (self.g[i], self.g[face.v[0]]);
+        let d = DVec3::new(
+            (p[0] - o[0]) as f64,
+            (p[1] - o[1]) as f64,
+            (p[2] - o[2]) as f64,
+        );
+        let h = face.normal_f64.dot(d);
+        let bound = 4.0 * f64::EPSILON * (face.normal_f64 * d).abs().element_sum();
+        if h.abs() > bound {
+            return h > 0.0;
+        }
+        dot(face.normal, sub(p, o)) > 0
     }
 
     /// Edges of removed faces whose neighbour stays, in the removal order.
@@ -244,8 +266,11 @@ impl<'a> Builder<'a> {
     }
 
     fn add(&mut self, i: usize) {
-        let mut removed: Vec<usize> = (0..self.faces.len())
-            .filter(|&f| self.faces[f].alive && self.sees(f, i))
+        let mut removed: Vec<usize> = self
+            .active
+            .iter()
+            .copied()
+            .filter(|&f| self.sees(f, i))
             .collect();
         if removed.is_empty() {
             return; // inside or on the hull
@@ -280,6 +305,8 @@ impl<'a> Builder<'a> {
                 }
             }
         }
+        let faces = &self.faces;
+        self.active.retain(|&f| faces[f].alive);
         for (a, b) in horizon {
             self.push([a, b, i]);
         }

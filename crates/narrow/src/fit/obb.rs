@@ -13,7 +13,7 @@ const FACE_CANDIDATES: usize = 64;
 /// 1. Convex hull; PCA of the hull *surface* (area-weighted covariance, Gottschalk et al.
 ///    1996), so that the axes do not depend on the sampling density.
 /// 2. Refinement: for each candidate axis `n` — the three world axes, the three PCA axes
-///    and the normals of the [`FACE_CANDIDATES`] largest hull faces — the hull is
+///    and the normals of the 64 largest hull faces — the hull is
 ///    projected onto the plane normal to `n` and the minimum-area enclosing rectangle of
 ///    the projection (one side flush with an edge of its 2D hull, Freeman & Shapira 1975)
 ///    gives the best box with `n` as an axis. The smallest volume wins. This includes
