@@ -71,6 +71,9 @@ impl ConvexHull {
 /// an integer grid of 2²⁴ steps across their bounding box (a move of at most 3·10⁻⁸ of
 /// the box size, below f32 resolution of the box), after which every predicate is an
 /// exact `i128` determinant — no tolerance to tune, no sliver or fold from rounding.
+/// Points wait in the conflict list of one face they see (quickhull's outside sets,
+/// Barber, Dobkin, Huhdanpaa 1996); each step adds the farthest point of a face's list,
+/// so extreme points come first and most others are found inside early and dropped.
 /// A face is visible from a new point if the point is strictly above its plane (a point
 /// outside a convex polytope is strictly above at least one facet, so in-plane points
 /// never need adding). The visible faces are removed and the horizon fanned to the new
@@ -101,11 +104,7 @@ pub fn convex_hull(points: &[Vec3]) -> Result<ConvexHull, ShapeError> {
         return Ok(flat());
     };
     let mut hull = Builder::new(&grid, simplex);
-    for i in 0..grid.len() {
-        if !simplex.contains(&i) {
-            hull.add(i);
-        }
-    }
+    hull.run();
     Ok(hull.finish(points))
 }
 
@@ -188,8 +187,8 @@ struct Face {
 struct Builder<'a> {
     g: &'a [[i64; 3]],
     faces: Vec<Face>,
-    /// Indices of the alive faces, in creation order (scanned for every new point).
-    active: Vec<usize>,
+    /// Per face: the not-yet-added points that see it (each point in one list only).
+    conflicts: Vec<Vec<usize>>,
     /// Directed edge `a → b` (counter-clockwise in its face) to that face. Looked up only,
     /// never iterated, so its order cannot leak into the result.
     edges: HashMap<(usize, usize), usize>,
@@ -200,7 +199,7 @@ impl<'a> Builder<'a> {
         let mut builder = Builder {
             g,
             faces: Vec::new(),
-            active: Vec::new(),
+            conflicts: Vec::new(),
             edges: HashMap::new(),
         };
         // Orient the base (a, b, c) away from d; the sides follow from it.
@@ -209,30 +208,41 @@ impl<'a> Builder<'a> {
         for f in [[a, b, c], [a, d, b], [b, d, c], [c, d, a]] {
             builder.push(f);
         }
+        let simplex = [a, b, c, d];
+        let rest: Vec<usize> = (0..g.len()).filter(|i| !simplex.contains(i)).collect();
+        builder.assign(&rest, 0..4);
         builder
     }
 
-    fn push(&mut self, v: [usize; 3]) {
+    fn push(&mut self, v: [usize; 3]) -> usize {
         let g = self.g;
         let normal = cross(sub(g[v[1]], g[v[0]]), sub(g[v[2]], g[v[0]]));
         let id = self.faces.len();
-        self.active.push(id);
         self.faces.push(Face {
             v,
             normal,
             normal_f64: DVec3::from_array(normal.map(|x| x as f64)),
             alive: true,
         });
+        self.conflicts.push(Vec::new());
         for k in 0..3 {
             self.edges.insert((v[k], v[(k + 1) % 3]), id);
         }
+        id
     }
 
-    /// Strictly above face `f`'s plane (exact). An f64 evaluation decides unless it is
-    /// within its rounding bound of zero (a static filter, as in Shewchuk's predicates):
-    /// the inputs are exact in f64, only the three products and two sums round, by at
-    /// most 3 ulps of the sum of the products' magnitudes. Only then is `i128` needed.
-    fn sees(&self, f: usize, i: usize) -> bool {
+    /// Puts each point in the list of the first face in `faces` it sees; points that see
+    /// none are inside the hull for good.
+    fn assign(&mut self, points: &[usize], faces: std::ops::Range<usize>) {
+        for &i in points {
+            if let Some(f) = faces.clone().find(|&f| self.sees(f, i)) {
+                self.conflicts[f].push(i);
+            }
+        }
+    }
+
+    /// Height of point `i` over face `f`'s plane in f64 (times the normal's length).
+    fn height(&self, f: usize, i: usize) -> (f64, DVec3) {
         let face = &self.faces[f];
         let (p, o) = (self.g[i], self.g[face.v[0]]);
         let d = DVec3::new(
@@ -240,12 +250,21 @@ impl<'a> Builder<'a> {
             (p[1] - o[1]) as f64,
             (p[2] - o[2]) as f64,
         );
-        let h = face.normal_f64.dot(d);
-        let bound = 4.0 * f64::EPSILON * (face.normal_f64 * d).abs().element_sum();
+        (face.normal_f64.dot(d), d)
+    }
+
+    /// Strictly above face `f`'s plane (exact). The f64 height decides unless it is
+    /// within its rounding bound of zero (a static filter, as in Shewchuk's predicates):
+    /// the inputs are exact in f64, only the three products and two sums round, by at
+    /// most 3 ulps of the sum of the products' magnitudes. Only then is `i128` needed.
+    fn sees(&self, f: usize, i: usize) -> bool {
+        let (h, d) = self.height(f, i);
+        let bound = 4.0 * f64::EPSILON * (self.faces[f].normal_f64 * d).abs().element_sum();
         if h.abs() > bound {
             return h > 0.0;
         }
-        dot(face.normal, sub(p, o)) > 0
+        let face = &self.faces[f];
+        dot(face.normal, sub(self.g[i], self.g[face.v[0]])) > 0
     }
 
     /// Edges of removed faces whose neighbour stays, in the removal order.
@@ -265,18 +284,49 @@ impl<'a> Builder<'a> {
         horizon
     }
 
-    fn add(&mut self, i: usize) {
-        let mut removed: Vec<usize> = self
-            .active
-            .iter()
-            .copied()
-            .filter(|&f| self.sees(f, i))
-            .collect();
-        if removed.is_empty() {
-            return; // inside or on the hull
+    /// Adds the farthest point of each face's conflict list until all lists are empty.
+    /// New faces are appended, so one pass in face order reaches them all.
+    fn run(&mut self) {
+        let mut f = 0;
+        while f < self.faces.len() {
+            if !self.faces[f].alive || self.conflicts[f].is_empty() {
+                f += 1;
+                continue;
+            }
+            let far = self.conflicts[f]
+                .iter()
+                .copied()
+                .fold(None, |best: Option<(usize, f64)>, i| {
+                    let h = self.height(f, i).0;
+                    match best {
+                        Some((_, bh)) if bh >= h => best,
+                        _ => Some((i, h)),
+                    }
+                })
+                .map(|(i, _)| i)
+                .expect("non-empty list");
+            self.add(far, f);
         }
-        for &f in &removed {
-            self.faces[f].alive = false;
+    }
+
+    /// Adds point `i`, which sees face `seed`.
+    fn add(&mut self, i: usize, seed: usize) {
+        // The faces a point outside a convex polytope sees form a connected patch: walk it.
+        let mut removed = vec![seed];
+        self.faces[seed].alive = false;
+        let mut k = 0;
+        while k < removed.len() {
+            let v = self.faces[removed[k]].v;
+            for e in 0..3 {
+                let Some(&n) = self.edges.get(&(v[(e + 1) % 3], v[e])) else {
+                    continue;
+                };
+                if self.faces[n].alive && self.sees(n, i) {
+                    self.faces[n].alive = false;
+                    removed.push(n);
+                }
+            }
+            k += 1;
         }
         let g = self.g;
         let horizon = loop {
@@ -296,7 +346,9 @@ impl<'a> Builder<'a> {
                 }
             }
         };
+        let mut orphans = Vec::new();
         for &f in &removed {
+            orphans.append(&mut self.conflicts[f]);
             let v = self.faces[f].v;
             for e in 0..3 {
                 let key = (v[e], v[(e + 1) % 3]);
@@ -305,11 +357,14 @@ impl<'a> Builder<'a> {
                 }
             }
         }
-        let faces = &self.faces;
-        self.active.retain(|&f| faces[f].alive);
+        orphans.retain(|&q| q != i);
+        let first = self.faces.len();
         for (a, b) in horizon {
             self.push([a, b, i]);
         }
+        // A point that saw a removed face and is still outside sees one of the new ones.
+        let end = self.faces.len();
+        self.assign(&orphans, first..end);
     }
 
     fn finish(self, points: &[Vec3]) -> ConvexHull {
