@@ -1,9 +1,58 @@
 //! # impact-broad
 //!
 //! Broad phases: find the pairs of bodies whose AABBs overlap, among many moving bodies.
+//!
+//! Every phase implements [`BroadPhase`] and reports exactly the pairs [`BruteForce`]
+//! reports, sorted by `(lo, hi)`, each once:
+//!
+//! - [`BruteForce`]: the O(n²) oracle.
+//! - [`SweepAndPrune`]: sorted endpoints on the axis of largest variance, kept sorted by
+//!   an insertion sort between frames; space is cut into columns across the other two
+//!   axes (multi-SAP) so it holds at 10⁵–10⁶ bodies.
+//! - [`UniformGrid`]: a hashed grid, bodies in every cell they touch, pairs deduplicated
+//!   by the cell that owns their overlap.
+//! - [`DynamicBvh`]: fat AABBs, SAH insertion with rotations, refit, incremental
+//!   rebalancing and a cached pair set updated by a self-traversal of changed subtrees.
+//!
+//! ```
+//! use impact_broad::{BroadPhase, BruteForce, DynamicBvh, Pair};
+//! use impact_narrow::Aabb;
+//! use glam::Vec3;
+//!
+//! let boxes = [
+//!     Aabb::new(Vec3::ZERO, Vec3::ONE).unwrap(),
+//!     Aabb::new(Vec3::splat(0.5), Vec3::splat(2.0)).unwrap(),
+//!     Aabb::new(Vec3::splat(5.0), Vec3::splat(6.0)).unwrap(),
+//! ];
+//! let mut bvh = DynamicBvh::new(0.1);
+//! let mut oracle = BruteForce::new();
+//! for (id, b) in boxes.iter().enumerate() {
+//!     bvh.insert(id as u32, *b);
+//!     oracle.insert(id as u32, *b);
+//! }
+//! let (mut a, mut b) = (Vec::new(), Vec::new());
+//! bvh.pairs(&mut a);
+//! oracle.pairs(&mut b);
+//! assert_eq!(a, vec![Pair::new(0, 1)]);
+//! assert_eq!(a, b);
+//! ```
 #![warn(missing_docs)]
 
-use impact_narrow::Aabb;
+use glam::Vec3;
+use impact_narrow::{Aabb, Ray};
+
+mod brute_force;
+mod cells;
+mod dynamic_bvh;
+mod pair_sort;
+mod sweep_and_prune;
+mod uniform_grid;
+
+pub use brute_force::BruteForce;
+pub use dynamic_bvh::{BvhStats, DynamicBvh};
+pub use pair_sort::PairSorter;
+pub use sweep_and_prune::SweepAndPrune;
+pub use uniform_grid::UniformGrid;
 
 /// An unordered pair of caller ids, stored with `lo < hi`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
@@ -27,6 +76,10 @@ impl Pair {
 }
 
 /// What every broad phase does. Ids are the caller's dense `u32`s.
+///
+/// Inserting an id that is present replaces its box; updating or removing an absent id
+/// does nothing. Boxes with a NaN coordinate never overlap anything (every comparison
+/// with NaN is false, as in [`BruteForce`]).
 pub trait BroadPhase {
     /// Adds a body.
     fn insert(&mut self, id: u32, aabb: Aabb);
@@ -37,4 +90,90 @@ pub trait BroadPhase {
     /// Clears `out` and fills it with every pair whose AABBs overlap (closed), each once,
     /// sorted by `(lo, hi)`.
     fn pairs(&mut self, out: &mut Vec<Pair>);
+}
+
+/// A body a ray reaches: its id and the ray parameter where the ray enters its box.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RayCandidate {
+    /// The caller's id.
+    pub id: u32,
+    /// Entry parameter in units of the ray's `dir`, in `[0, max_t]` (0 when the origin is
+    /// inside the box).
+    pub t: f32,
+}
+
+/// Spatial queries, for the phases whose structure answers them faster than a scan.
+pub trait BroadQuery {
+    /// Clears `out` and fills it with the ids whose boxes overlap `aabb` (closed), sorted.
+    fn query_aabb(&self, aabb: &Aabb, out: &mut Vec<u32>);
+    /// Clears `out` and fills it with the bodies whose boxes the ray meets for
+    /// `0 <= t <= max_t`, sorted by `(t, id)`.
+    fn ray_cast(&self, ray: &Ray, max_t: f32, out: &mut Vec<RayCandidate>);
+}
+
+/// Closed overlap of two boxes; false when a coordinate is NaN.
+#[inline(always)]
+pub(crate) fn boxes_overlap(a: &Aabb, b: &Aabb) -> bool {
+    a.min.x <= b.max.x
+        && b.min.x <= a.max.x
+        && a.min.y <= b.max.y
+        && b.min.y <= a.max.y
+        && a.min.z <= b.max.z
+        && b.min.z <= a.max.z
+}
+
+/// The parameter where the ray enters `aabb` within `[0, max_t]`, by slabs. An axis the
+/// ray does not move along is a containment test on that axis, so `dir = 0` never makes
+/// `0 · inf = NaN`.
+pub(crate) fn ray_enters(ray: &Ray, aabb: &Aabb, max_t: f32) -> Option<f32> {
+    let mut t_in = 0.0f32;
+    let mut t_out = max_t;
+    for axis in 0..3 {
+        let o = ray.origin[axis];
+        let d = ray.dir[axis];
+        let (lo, hi) = (aabb.min[axis], aabb.max[axis]);
+        if d == 0.0 {
+            if !(lo <= o && o <= hi) {
+                return None;
+            }
+            continue;
+        }
+        let inv = 1.0 / d;
+        let (mut t0, mut t1) = ((lo - o) * inv, (hi - o) * inv);
+        if t0 > t1 {
+            std::mem::swap(&mut t0, &mut t1);
+        }
+        // NaN-safe: `max`/`min` keep the finite side, and the final test rejects NaN.
+        t_in = t_in.max(t0);
+        t_out = t_out.min(t1);
+        if t_in.is_nan() || t_out.is_nan() || t_in > t_out {
+            return None;
+        }
+    }
+    Some(t_in)
+}
+
+/// Mean and variance of the box centres on each axis, over `boxes`.
+pub(crate) fn centre_variance<'a>(boxes: impl Iterator<Item = &'a Aabb>) -> (Vec3, Vec3) {
+    let (mut n, mut sum, mut sum2) = (0.0f64, [0.0f64; 3], [0.0f64; 3]);
+    for b in boxes {
+        let c = b.center();
+        if !c.is_finite() {
+            continue;
+        }
+        n += 1.0;
+        for k in 0..3 {
+            sum[k] += c[k] as f64;
+            sum2[k] += (c[k] as f64) * (c[k] as f64);
+        }
+    }
+    if n == 0.0 {
+        return (Vec3::ZERO, Vec3::ZERO);
+    }
+    let mean = [sum[0] / n, sum[1] / n, sum[2] / n];
+    let var = |k: usize| (sum2[k] / n - mean[k] * mean[k]).max(0.0) as f32;
+    (
+        Vec3::new(mean[0] as f32, mean[1] as f32, mean[2] as f32),
+        Vec3::new(var(0), var(1), var(2)),
+    )
 }

@@ -1,0 +1,191 @@
+//! The benchmark scene shared by `benches/broad.rs`, `examples/scaling.rs` and the tests:
+//! boxes on a jittered lattice (ids in lattice order, as bodies created row by row),
+//! oscillating about their rest point and spinning, so their AABBs drift and grow and
+//! shrink coherently from frame to frame. The lattice spacing keeps the density, and so
+//! the pairs per body, constant as `n` grows.
+#![allow(dead_code)]
+
+use glam::{Mat3, Quat, Vec3};
+use impact_broad::BroadPhase;
+use impact_narrow::Aabb;
+use std::f32::consts::TAU;
+
+/// A small deterministic generator (SplitMix64).
+#[derive(Clone, Debug)]
+pub struct Rng(pub u64);
+
+impl Rng {
+    /// The next 64 random bits.
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+
+    /// Uniform in `[0, 1)`.
+    pub fn unit(&mut self) -> f32 {
+        (self.next_u64() >> 40) as f32 / (1u64 << 24) as f32
+    }
+
+    /// Uniform in `[lo, hi)`.
+    pub fn range(&mut self, lo: f32, hi: f32) -> f32 {
+        lo + (hi - lo) * self.unit()
+    }
+
+    /// Uniform integer in `[0, n)`.
+    pub fn below(&mut self, n: u32) -> u32 {
+        (((self.next_u64() >> 32) * n as u64) >> 32) as u32
+    }
+
+    /// A random unit vector.
+    pub fn direction(&mut self) -> Vec3 {
+        loop {
+            let v = Vec3::new(
+                self.range(-1.0, 1.0),
+                self.range(-1.0, 1.0),
+                self.range(-1.0, 1.0),
+            );
+            let l = v.length_squared();
+            if l > 1e-4 && l <= 1.0 {
+                return v / l.sqrt();
+            }
+        }
+    }
+}
+
+/// Which sizes the boxes have.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Sizes {
+    /// Half extents log-uniform over an 8x range, one box in 100 four times larger.
+    Mixed,
+    /// Every box a cube of half extent 0.5.
+    Uniform,
+}
+
+impl Sizes {
+    /// The scene name used in benchmark ids.
+    pub fn name(self) -> &'static str {
+        match self {
+            Sizes::Mixed => "mixed",
+            Sizes::Uniform => "uniform",
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug)]
+struct Body {
+    rest: Vec3,
+    amplitude: Vec3,
+    phase: Vec3,
+    half: Vec3,
+    spin_axis: Vec3,
+    spin: f32,
+}
+
+/// `n` moving boxes.
+#[derive(Clone, Debug)]
+pub struct MovingBoxes {
+    bodies: Vec<Body>,
+}
+
+/// Lattice spacing: about one overlapping neighbour per box on the mixed scene.
+pub const SPACING: f32 = 2.0;
+/// One oscillation every this many frames (per-frame drift about 0.03).
+pub const PERIOD: f32 = 180.0;
+
+impl MovingBoxes {
+    /// A scene of `n` boxes of the given sizes, from `seed`.
+    pub fn new(sizes: Sizes, n: usize, seed: u64) -> Self {
+        let mut rng = Rng(seed);
+        let side = (n as f64).cbrt().ceil().max(1.0) as usize;
+        let bodies = (0..n)
+            .map(|i| {
+                let cell = Vec3::new(
+                    (i % side) as f32,
+                    ((i / side) % side) as f32,
+                    (i / (side * side)) as f32,
+                );
+                let jitter = Vec3::new(
+                    rng.range(-0.3, 0.3),
+                    rng.range(-0.3, 0.3),
+                    rng.range(-0.3, 0.3),
+                );
+                let half = match sizes {
+                    Sizes::Uniform => Vec3::splat(0.5),
+                    Sizes::Mixed => {
+                        let base = 0.15 * 8f32.powf(rng.unit());
+                        let big = if rng.below(100) == 0 { 4.0 } else { 1.0 };
+                        Vec3::new(
+                            rng.range(0.6, 1.4),
+                            rng.range(0.6, 1.4),
+                            rng.range(0.6, 1.4),
+                        ) * base
+                            * big
+                    }
+                };
+                Body {
+                    rest: (cell + jitter) * SPACING,
+                    amplitude: Vec3::new(
+                        rng.range(0.3, 0.9),
+                        rng.range(0.3, 0.9),
+                        rng.range(0.3, 0.9),
+                    ),
+                    phase: Vec3::new(
+                        rng.range(0.0, TAU),
+                        rng.range(0.0, TAU),
+                        rng.range(0.0, TAU),
+                    ),
+                    half,
+                    spin_axis: rng.direction(),
+                    spin: rng.range(-0.03, 0.03),
+                }
+            })
+            .collect();
+        MovingBoxes { bodies }
+    }
+
+    /// Number of boxes.
+    pub fn len(&self) -> usize {
+        self.bodies.len()
+    }
+
+    /// Whether the scene is empty.
+    pub fn is_empty(&self) -> bool {
+        self.bodies.is_empty()
+    }
+
+    /// The boxes' AABBs at `frame`, into `out` (cleared first).
+    pub fn aabbs_at(&self, frame: u32, out: &mut Vec<Aabb>) {
+        out.clear();
+        let t = frame as f32;
+        let w = TAU / PERIOD;
+        out.extend(self.bodies.iter().map(|b| {
+            let s = Vec3::new(
+                (w * t + b.phase.x).sin(),
+                (w * t + b.phase.y).sin(),
+                (w * t + b.phase.z).sin(),
+            );
+            let centre = b.rest + b.amplitude * s;
+            let r = Mat3::from_quat(Quat::from_axis_angle(b.spin_axis, b.spin * t));
+            // The AABB of a rotated box: |R| times the half extents.
+            let h = Mat3::from_cols(r.x_axis.abs(), r.y_axis.abs(), r.z_axis.abs()) * b.half;
+            Aabb {
+                min: centre - h,
+                max: centre + h,
+            }
+        }));
+    }
+}
+
+/// Feeds one frame of boxes (ids = indices): inserted on the first frame, updated after.
+pub fn feed(phase: &mut dyn BroadPhase, boxes: &[Aabb], first: bool) {
+    for (id, b) in boxes.iter().enumerate() {
+        if first {
+            phase.insert(id as u32, *b);
+        } else {
+            phase.update(id as u32, *b);
+        }
+    }
+}

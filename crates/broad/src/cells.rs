@@ -1,0 +1,123 @@
+//! What the grid and the column sweep share: body storage, a monotone map from
+//! coordinates to cell indices, the owner-cell rule that reports a pair once, and the
+//! overflow list for bodies too large to bin.
+
+use crate::{boxes_overlap, Pair};
+use impact_narrow::Aabb;
+
+/// Boxes by caller id, with liveness.
+#[derive(Debug, Default, Clone)]
+pub(crate) struct Bodies {
+    pub boxes: Vec<Aabb>,
+    pub alive: Vec<bool>,
+    pub live: usize,
+}
+
+const EMPTY: Aabb = Aabb {
+    min: glam::Vec3::ZERO,
+    max: glam::Vec3::ZERO,
+};
+
+impl Bodies {
+    /// Stores `aabb` for `id`; true when the id was not present.
+    pub fn insert(&mut self, id: u32, aabb: Aabb) -> bool {
+        let i = id as usize;
+        if i >= self.boxes.len() {
+            self.boxes.resize(i + 1, EMPTY);
+            self.alive.resize(i + 1, false);
+        }
+        self.boxes[i] = aabb;
+        let new = !self.alive[i];
+        self.alive[i] = true;
+        self.live += new as usize;
+        new
+    }
+
+    /// Replaces the box of a present id; false when absent.
+    pub fn update(&mut self, id: u32, aabb: Aabb) -> bool {
+        let i = id as usize;
+        if self.alive.get(i) == Some(&true) {
+            self.boxes[i] = aabb;
+            true
+        } else {
+            false
+        }
+    }
+
+    /// Marks `id` absent; false when it already was.
+    pub fn remove(&mut self, id: u32) -> bool {
+        let i = id as usize;
+        if self.alive.get(i) == Some(&true) {
+            self.alive[i] = false;
+            self.live -= 1;
+            true
+        } else {
+            false
+        }
+    }
+
+    /// The live boxes.
+    pub fn live_boxes(&self) -> impl Iterator<Item = &Aabb> {
+        self.boxes
+            .iter()
+            .zip(&self.alive)
+            .filter(|(_, a)| **a)
+            .map(|(b, _)| b)
+    }
+
+    /// `factor` times the mean largest side of the live boxes (1 when there are none).
+    pub fn cell_size(&self, factor: f32) -> f32 {
+        let (mut n, mut sum) = (0.0f64, 0.0f64);
+        for b in self.live_boxes() {
+            let side = (b.max - b.min).max_element();
+            if side.is_finite() {
+                n += 1.0;
+                sum += side as f64;
+            }
+        }
+        let size = if n > 0.0 {
+            (sum / n) as f32 * factor
+        } else {
+            1.0
+        };
+        if size.is_finite() && size > 0.0 {
+            size
+        } else {
+            1.0
+        }
+    }
+}
+
+/// Cell index of `x` on one axis: `floor((x - origin) / size)` clamped to `[0, max]`.
+/// Monotone in `x` (NaN maps to 0), which is all the owner rule needs: clamping only
+/// crowds the border cells.
+#[inline(always)]
+pub(crate) fn cell_of(x: f32, origin: f32, inv_size: f32, max: i32) -> i32 {
+    (((x - origin) * inv_size).floor() as i32).clamp(0, max)
+}
+
+/// Whether the cell `c` (one coordinate) owns the overlap of two bodies whose first
+/// cells are `a` and `b`: the overlap starts at `max(min_a, min_b)`, whose cell is
+/// `max(a, b)` because [`cell_of`] is monotone, and both bodies cover that cell.
+#[inline(always)]
+pub(crate) fn owns(c: i32, a: i32, b: i32) -> bool {
+    c == a.max(b)
+}
+
+/// Pairs between the overflow bodies `big` (ascending ids) and every live body: big
+/// against big once, big against each binned body once.
+pub(crate) fn overflow_pairs(bodies: &Bodies, big: &[u32], is_big: &[bool], out: &mut Vec<Pair>) {
+    for (k, &a) in big.iter().enumerate() {
+        let ba = &bodies.boxes[a as usize];
+        for &b in &big[k + 1..] {
+            if boxes_overlap(ba, &bodies.boxes[b as usize]) {
+                out.push(Pair::new(a, b));
+            }
+        }
+        for (id, bb) in bodies.boxes.iter().enumerate() {
+            if bodies.alive[id] && !is_big[id] && boxes_overlap(ba, bb) {
+                out.push(Pair::new(a, id as u32));
+            }
+        }
+    }
+}

@@ -1,0 +1,164 @@
+//! `DynamicBvh` invariants after every operation, and its queries against `BruteForce`.
+
+mod common;
+
+use common::{moved_box, random_box, Rng, Style};
+use glam::Vec3;
+use impact_broad::{BroadPhase, BroadQuery, BruteForce, DynamicBvh};
+use impact_narrow::{Aabb, Ray};
+
+fn check_queries(rng: &mut Rng, bvh: &DynamicBvh, oracle: &BruteForce, style: &Style) {
+    let (mut a, mut b) = (Vec::new(), Vec::new());
+    let q = random_box(rng, style);
+    bvh.query_aabb(&q, &mut a);
+    oracle.query_aabb(&q, &mut b);
+    assert_eq!(a, b, "query_aabb {q:?}");
+    let ray = Ray::new(
+        Vec3::new(
+            rng.range(-1.0, 1.0),
+            rng.range(-1.0, 1.0),
+            rng.range(-1.0, 1.0),
+        ) * style.world,
+        rng.direction() * style.world,
+    );
+    let (mut ra, mut rb) = (Vec::new(), Vec::new());
+    bvh.ray_cast(&ray, 2.0, &mut ra);
+    oracle.ray_cast(&ray, 2.0, &mut rb);
+    assert_eq!(ra, rb, "ray_cast {ray:?}");
+}
+
+#[test]
+fn invariants_hold_after_every_operation() {
+    let style = Style {
+        decades: 2.0,
+        world: 200.0,
+        snap: 0.0,
+    };
+    let mut rng = Rng(7);
+    let mut bvh = DynamicBvh::new(0.2);
+    let mut oracle = BruteForce::new();
+    let mut boxes: Vec<Option<Aabb>> = vec![None; 200];
+    let mut pairs = Vec::new();
+    for step in 0..4000 {
+        let id = rng.below(200);
+        match boxes[id as usize] {
+            None => {
+                let b = random_box(&mut rng, &style);
+                boxes[id as usize] = Some(b);
+                bvh.insert(id, b);
+                oracle.insert(id, b);
+            }
+            Some(_) if rng.below(10) == 0 => {
+                boxes[id as usize] = None;
+                bvh.remove(id);
+                oracle.remove(id);
+            }
+            Some(old) => {
+                let b = moved_box(&mut rng, &old, &style);
+                boxes[id as usize] = Some(b);
+                bvh.update(id, b);
+                oracle.update(id, b);
+            }
+        }
+        // Queries see pending changes before any refit.
+        check_queries(&mut rng, &bvh, &oracle, &style);
+        if step % 7 == 0 {
+            bvh.pairs(&mut pairs);
+        } else {
+            bvh.refit();
+        }
+        bvh.validate()
+            .unwrap_or_else(|e| panic!("step {step}: {e}"));
+        check_queries(&mut rng, &bvh, &oracle, &style);
+    }
+    let s = bvh.stats();
+    assert!(s.refits > 0 && s.reinserts > 0 && s.rotations > 0, "{s:?}");
+}
+
+#[test]
+fn height_bounded_after_sorted_insertions() {
+    // Boxes inserted one by one along a line: the classic worst case for incremental
+    // insertion. After the pair pass the height must be within 2·log2(n) + 2.
+    let mut bvh = DynamicBvh::new(0.0);
+    let mut pairs = Vec::new();
+    for i in 0..4096u32 {
+        let x = i as f32;
+        bvh.insert(
+            i,
+            Aabb {
+                min: Vec3::new(x, 0.0, 0.0),
+                max: Vec3::new(x + 0.5, 1.0, 1.0),
+            },
+        );
+        if i % 3 == 0 {
+            bvh.pairs(&mut pairs); // small batches: incremental insertion, not bulk
+        }
+    }
+    bvh.pairs(&mut pairs);
+    bvh.validate().unwrap();
+    assert!(
+        bvh.height() <= bvh.height_bound(),
+        "{} > {}",
+        bvh.height(),
+        bvh.height_bound()
+    );
+    assert!(pairs.is_empty());
+}
+
+#[test]
+fn height_bounded_while_bodies_move_for_many_frames() {
+    let scene = common::moving_boxes::MovingBoxes::new(common::moving_boxes::Sizes::Mixed, 3000, 3);
+    let mut boxes = Vec::new();
+    let mut bvh = DynamicBvh::new(0.1);
+    let mut pairs = Vec::new();
+    for frame in 0..300 {
+        scene.aabbs_at(frame, &mut boxes);
+        common::moving_boxes::feed(&mut bvh, &boxes, frame == 0);
+        bvh.pairs(&mut pairs);
+        bvh.validate()
+            .unwrap_or_else(|e| panic!("frame {frame}: {e}"));
+    }
+    let n = 3000f32;
+    assert!(bvh.height() as f32 <= 2.0 * n.log2() + 2.0);
+}
+
+#[test]
+fn fat_margin_skips_tree_work_for_small_moves() {
+    let mut bvh = DynamicBvh::new(0.5);
+    let b = Aabb {
+        min: Vec3::ZERO,
+        max: Vec3::ONE,
+    };
+    bvh.insert(0, b);
+    bvh.insert(
+        1,
+        Aabb {
+            min: Vec3::splat(3.0),
+            max: Vec3::splat(4.0),
+        },
+    );
+    let mut pairs = Vec::new();
+    bvh.pairs(&mut pairs);
+    let before = bvh.stats();
+    let nudged = Aabb {
+        min: b.min + 0.3,
+        max: b.max + 0.3,
+    };
+    bvh.update(0, nudged);
+    bvh.pairs(&mut pairs);
+    assert_eq!(
+        bvh.stats(),
+        before,
+        "a move inside the fat box touched the tree"
+    );
+    assert_eq!(bvh.fat_aabb(0), Some(b.expanded(0.5)));
+    bvh.update(
+        0,
+        Aabb {
+            min: b.min + 0.6,
+            max: b.max + 0.6,
+        },
+    );
+    bvh.pairs(&mut pairs);
+    assert_eq!(bvh.stats().refits, before.refits + 1);
+}
