@@ -25,9 +25,19 @@ use common::{
 };
 use glam::Vec3;
 use impact_narrow::{overlaps, Ray, Volume};
+use parry3d::math::Pose as PPose;
 use parry3d::query;
+use parry3d::shape::SharedShape;
 
 const CASES: usize = 100_000;
+
+/// `ORACLE_CASES=N` shortens a development run; CI runs the full `CASES`.
+fn cases() -> usize {
+    std::env::var("ORACLE_CASES")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(CASES)
+}
 const BAND: f32 = 1e-5;
 
 enum Verdict {
@@ -69,24 +79,43 @@ fn parry_overlaps(a: &Volume, b: &Volume) -> Option<bool> {
     )
 }
 
-/// Places `b` along `dir` from `a`: near touching for half the cases, anywhere otherwise.
-fn place(a: &Volume, b: &Volume, dir: Vec3, rng: &mut Rng, near: bool) -> Volume {
-    let far = (size(a) + size(b)) * 1.01;
+/// A volume's parry twin, built once (a k-DOP's hull is costly) and then moved by its
+/// pose alone.
+struct Twin {
+    pose: PPose,
+    shape: SharedShape,
+}
+
+fn twin(v: &Volume) -> Option<Twin> {
+    try_to_parry(v).map(|(pose, shape)| Twin { pose, shape })
+}
+
+/// parry's verdict with `b` moved by `offset`.
+fn twins_overlap(a: &Twin, b: &Twin, offset: Vec3) -> bool {
+    let pb = PPose::from_parts(b.pose.translation + offset, b.pose.rotation);
+    query::intersection_test(&a.pose, a.shape.as_ref(), &pb, b.shape.as_ref())
+        .expect("supported pair")
+        .intersecting
+}
+
+/// How far to move `b` along `dir` from `a`: near touching for half the cases (bisection
+/// on parry's verdict, then ±1e-7..1e-2 of the pair's size), anywhere otherwise.
+fn placement(a: &Twin, b: &Twin, reach: f32, dir: Vec3, rng: &mut Rng, near: bool) -> f32 {
+    let far = reach * 1.01;
     if !near {
-        return translated(b, dir * rng.range(0.0, far * 1.2));
+        return rng.range(0.0, far * 1.2);
     }
     let (mut lo, mut hi) = (0.0f32, far);
     for _ in 0..40 {
         let mid = 0.5 * (lo + hi);
-        if parry_overlaps(a, &translated(b, dir * mid)).unwrap_or(false) {
+        if twins_overlap(a, b, dir * mid) {
             lo = mid;
         } else {
             hi = mid;
         }
     }
-    let touch = 0.5 * (lo + hi);
     let delta = rng.log_uniform(1e-7, 1e-2) * if rng.unit() < 0.5 { -1.0 } else { 1.0 };
-    translated(b, dir * (touch + delta * far))
+    0.5 * (lo + hi) + delta * far
 }
 
 #[test]
@@ -98,7 +127,7 @@ fn overlap_pairs_agree_with_parry() {
         }
         let mut rng = Rng::new(0x1234_5678 + pair_index as u64);
         let (mut judged, mut mismatches, mut parry_wrong) = (0usize, 0usize, 0usize);
-        for case in 0..CASES {
+        for case in 0..cases() {
             let sa = rng_size(&mut rng);
             let a = random_volume(ka, &mut rng, sa, case);
             let a = translated(&a, rng.vec_in(1.0) * size(&a));
@@ -106,16 +135,21 @@ fn overlap_pairs_agree_with_parry() {
             let b0 = random_volume(kb, &mut rng, sb, case / 4);
             let b0 = translated(&b0, a_center(&a));
             let dir = rng.unit_vec();
-            let b = place(&a, &b0, dir, &mut rng, case % 2 == 0);
+            let band = BAND * size(&a).max(size(&b0));
+            let twins =
+                [0.0, band, -band].map(|d| (twin(&inflated(&a, d)), twin(&inflated(&b0, d))));
+            let [(Some(ta), Some(tb)), (Some(ga), Some(gb)), (Some(sa), Some(sb))] = &twins else {
+                continue;
+            };
+            let s = placement(ta, tb, size(&a) + size(&b0), dir, &mut rng, case % 2 == 0);
+            let offset = dir * s;
+            let b = translated(&b0, offset);
 
             let ours_ab = overlaps(&a, &b);
             let ours_ba = overlaps(&b, &a);
-            let band = BAND * size(&a).max(size(&b));
-            let truth = parry_overlaps(&a, &b);
-            let grown = parry_overlaps(&inflated(&a, band), &inflated(&b, band));
-            let shrunk = parry_overlaps(&inflated(&a, -band), &inflated(&b, -band));
-            let Some(truth) = truth else { continue };
-            if grown != Some(truth) || shrunk != Some(truth) {
+            // Judged only when parry's verdict survives growing and shrinking both by the band.
+            let truth = twins_overlap(ta, tb, offset);
+            if twins_overlap(ga, gb, offset) != truth || twins_overlap(sa, sb, offset) != truth {
                 continue;
             }
             judged += 1;
@@ -142,12 +176,13 @@ fn overlap_pairs_agree_with_parry() {
             }
         }
         println!(
-            "oracle {}_{} cases={CASES} judged={judged} mismatches={mismatches} parry_wrong={parry_wrong}",
+            "oracle {}_{} cases={} judged={judged} mismatches={mismatches} parry_wrong={parry_wrong}",
             ka.name(),
-            kb.name()
+            kb.name(),
+            cases()
         );
         assert!(
-            judged > CASES / 2,
+            judged > cases() / 2,
             "too few judged cases: the pose generator is off"
         );
         total_mismatches += mismatches;
@@ -184,7 +219,7 @@ fn ray_casts_agree_with_parry() {
         }
         let mut rng = Rng::new(0xABCD + index as u64);
         let (mut judged, mut mismatches, mut parry_wrong) = (0usize, 0usize, 0usize);
-        for case in 0..CASES {
+        for case in 0..cases() {
             let s = rng_size(&mut rng);
             let v = random_volume(kind, &mut rng, s, case);
             let v = translated(&v, rng.vec_in(1.0) * s);
@@ -270,11 +305,12 @@ fn ray_casts_agree_with_parry() {
             }
         }
         println!(
-            "oracle ray_{} cases={CASES} judged={judged} mismatches={mismatches} parry_wrong={parry_wrong}",
-            kind.name()
+            "oracle ray_{} cases={} judged={judged} mismatches={mismatches} parry_wrong={parry_wrong}",
+            kind.name(),
+            cases()
         );
         assert!(
-            judged > CASES / 4,
+            judged > cases() / 4,
             "too few judged rays: the generator is off"
         );
         total_mismatches += mismatches;

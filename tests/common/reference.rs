@@ -98,29 +98,35 @@ fn point_polytope_distance(p: V, planes: &[(V, f64)]) -> f64 {
             best = best.min(len(sub(x, p)));
         }
     };
+    // The closest face, edge or vertex has at least one plane that `p` violates, so the
+    // first plane of every candidate is a violated one.
     let n = planes.len();
-    for i in 0..n {
+    let violated: Vec<usize> = (0..n)
+        .filter(|&i| dot(planes[i].0, p) > planes[i].1)
+        .collect();
+    for &i in &violated {
         let (a, d) = planes[i];
         consider(add_scaled(p, a, d - dot(a, p)));
-        for j in i + 1..n {
-            let (b, e) = planes[j];
-            let dir = cross(a, b);
-            let dd = dot(dir, dir);
-            if dd < 1e-18 {
+        for j in 0..n {
+            if j == i {
                 continue;
             }
-            // The point of the line a·x = d, b·x = e nearest p.
-            let x0 = {
-                // Solve in the plane spanned by a, b: x = p + α a + β b.
-                let (aa, ab, bb) = (dot(a, a), dot(a, b), dot(b, b));
-                let (ra, rb) = (d - dot(a, p), e - dot(b, p));
-                let det = aa * bb - ab * ab;
-                let alpha = (ra * bb - rb * ab) / det;
-                let beta = (rb * aa - ra * ab) / det;
-                add_scaled(add_scaled(p, a, alpha), b, beta)
-            };
-            consider(x0);
+            let (b, e) = planes[j];
+            let dir = cross(a, b);
+            if dot(dir, dir) < 1e-18 {
+                continue;
+            }
+            // The point of the line a·x = d, b·x = e nearest p: x = p + α a + β b.
+            let (aa, ab, bb) = (dot(a, a), dot(a, b), dot(b, b));
+            let (ra, rb) = (d - dot(a, p), e - dot(b, p));
+            let det = aa * bb - ab * ab;
+            let alpha = (ra * bb - rb * ab) / det;
+            let beta = (rb * aa - ra * ab) / det;
+            consider(add_scaled(add_scaled(p, a, alpha), b, beta));
             for l in j + 1..n {
+                if l == i {
+                    continue;
+                }
                 let (c, f) = planes[l];
                 let det = dot(a, cross(b, c));
                 if det.abs() < 1e-9 {
@@ -190,23 +196,35 @@ pub fn distance(a: &Volume, b: &Volume) -> Option<f64> {
         (Volume::Capsule(c), o) | (o, Volume::Capsule(c)) => ((v(c.a), v(c.b)), c.radius, o),
         _ => return None,
     };
+    let r = radius as f64;
     let f = |s: f64| point_distance(lerp(core.0, core.1, s), other);
-    let (mut lo, mut hi) = (0.0f64, 1.0f64);
-    // A point core needs no search; the polytope distance is costly, so 80 steps
-    // ((2/3)^80 ≈ 1e-14 of the segment) rather than more.
-    if core.0 != core.1 {
-        for _ in 0..80 {
-            let m1 = lo + (hi - lo) / 3.0;
-            let m2 = hi - (hi - lo) / 3.0;
-            if f(m1) <= f(m2) {
-                hi = m2;
+    let (mut best, mut lo, mut hi) = (f(0.0).min(f(1.0)), 0.0f64, 1.0f64);
+    // Golden-section search of the convex distance along the core segment; 60 steps leave
+    // 0.618^60 ≈ 3e-13 of it. Stops as soon as a point is within the radius: overlap.
+    if core.0 != core.1 && best > r {
+        let g = (5f64.sqrt() - 1.0) / 2.0;
+        let (mut x1, mut x2) = (hi - g * (hi - lo), lo + g * (hi - lo));
+        let (mut f1, mut f2) = (f(x1), f(x2));
+        for _ in 0..60 {
+            best = best.min(f1).min(f2);
+            if best <= r {
+                break;
+            }
+            if f1 <= f2 {
+                hi = x2;
+                (x2, f2) = (x1, f1);
+                x1 = hi - g * (hi - lo);
+                f1 = f(x1);
             } else {
-                lo = m1;
+                lo = x1;
+                (x1, f1) = (x2, f2);
+                x2 = lo + g * (hi - lo);
+                f2 = f(x2);
             }
         }
+        best = best.min(f1).min(f2);
     }
-    let best = f(0.5 * (lo + hi)).min(f(0.0)).min(f(1.0));
-    Some((best - radius as f64).max(0.0))
+    Some((best - r).max(0.0))
 }
 
 /// Exact (f64) overlap verdict for any pair.
