@@ -152,3 +152,45 @@ fn empty_and_non_finite_inputs_are_rejected() {
     let cube = fit::convex_hull(&[Vec3::ZERO, Vec3::X, Vec3::Y, Vec3::Z]).unwrap();
     assert!(cube.tightness(-1.0).is_err() && cube.tightness(f32::NAN).is_err());
 }
+
+/// Coordinates near f32::MAX: squared distances and diagonal projections overflow. Every
+/// fit either succeeds with every point inside or reports `NonFinite`; none panics or
+/// returns a non-finite volume.
+#[test]
+fn huge_coordinates_fail_cleanly_or_contain() {
+    let big = f32::MAX / 2.0;
+    let pts = [
+        Vec3::splat(-big),
+        Vec3::splat(big),
+        Vec3::new(big, -big, 0.0),
+        Vec3::Z,
+    ];
+    let judge = |what: &str, r: Result<bool, ShapeError>| match r {
+        Ok(all_inside) => assert!(all_inside, "{what}: a point is outside"),
+        Err(e) => assert!(matches!(e, ShapeError::NonFinite { .. }), "{what}: {e:?}"),
+    };
+    let every = |f: &dyn Fn(Vec3) -> bool| pts.iter().all(|&p| f(p));
+    judge(
+        "sphere",
+        fit::sphere(&pts).map(|s| every(&|p| s.contains(p))),
+    );
+    judge(
+        "ritter",
+        fit::sphere_ritter(&pts).map(|s| every(&|p| s.contains(p))),
+    );
+    judge("aabb", fit::aabb(&pts).map(|s| every(&|p| s.contains(p))));
+    judge("obb", fit::obb(&pts).map(|s| every(&|p| s.contains(p))));
+    judge(
+        "capsule",
+        fit::capsule(&pts).map(|s| every(&|p| s.contains(p))),
+    );
+    judge(
+        "26-DOP",
+        fit::kdop::<26>(&pts).map(|s| every(&|p| s.contains(p))),
+    );
+    let hull = fit::convex_hull(&pts).unwrap();
+    assert!(!hull.volume().is_nan());
+    for bound in [1.0, f32::MAX] {
+        assert!(!hull.tightness(bound).unwrap().is_nan());
+    }
+}

@@ -17,7 +17,8 @@ pub fn aabb(points: &[Vec3]) -> Result<Aabb, ShapeError> {
 }
 
 /// The tightest k-DOP around the points: min/max of their projections on each of its
-/// axes (exact: the axes are small integers, see [`crate::KDOP_AXES`]).
+/// axes (exact: the axes are small integers, see [`crate::KDOP_AXES`]). Coordinates so
+/// large that a projection overflows f32 give [`ShapeError::NonFinite`].
 ///
 /// ```
 /// use impact_narrow::{fit, Kdop18};
@@ -27,5 +28,8 @@ pub fn aabb(points: &[Vec3]) -> Result<Aabb, ShapeError> {
 /// ```
 pub fn kdop<const K: usize>(points: &[Vec3]) -> Result<Kdop<K>, ShapeError> {
     check_points(points)?;
-    Kdop::<K>::from_points(points.iter().copied()).ok_or(ShapeError::EmptyPointSet)
+    let k = Kdop::<K>::from_points(points.iter().copied()).ok_or(ShapeError::EmptyPointSet)?;
+    // A projection onto a diagonal axis sums up to three coordinates: near f32::MAX that
+    // overflows, and an infinite slab is not a k-DOP.
+    Kdop::new(k.slabs)
 }

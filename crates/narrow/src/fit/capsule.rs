@@ -50,11 +50,9 @@ pub fn capsule(points: &[Vec3]) -> Result<Capsule, ShapeError> {
         .iter()
         .map(|&p| (p - closest_point_on_segment(p, a, b)).length_squared())
         .fold(0.0f32, f32::max);
-    Ok(Capsule {
-        a,
-        b,
-        radius: radius_covering(r2),
-    })
+    // Overflowing squared distances (points beyond ~1e19) give an infinite radius,
+    // which the constructor rejects.
+    Capsule::new(a, b, radius_covering(r2))
 }
 
 /// Pattern search on the axis direction from the best PCA axis: tilt it by `step`

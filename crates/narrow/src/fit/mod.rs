@@ -67,10 +67,23 @@ pub fn tightness(points: &[Vec3], bound_volume: f32) -> Result<f32, ShapeError> 
     convex_hull(points)?.tightness(bound_volume)
 }
 
+/// The volume of the points' convex hull (see [`convex_hull`]); 0 for flat sets.
+///
+/// ```
+/// use impact_narrow::fit;
+/// use glam::Vec3;
+/// let v = fit::hull_volume(&[Vec3::ZERO, Vec3::X, Vec3::Y, Vec3::Z]).unwrap();
+/// assert!((v - 1.0 / 6.0).abs() < 1e-7);
+/// ```
+pub fn hull_volume(points: &[Vec3]) -> Result<f32, ShapeError> {
+    Ok(convex_hull(points)?.volume())
+}
+
 /// The smallest `f32` whose square is at least `r2` as f32 arithmetic computes it: the
 /// radius that makes `d2 <= r * r` true for every squared distance `d2 <= r2`.
 pub(crate) fn radius_covering(r2: f32) -> f32 {
     let mut r = r2.max(0.0).sqrt();
+    // An infinite r2 ends at r = ∞ (∞ < ∞ is false); the caller rejects it.
     while r * r < r2 {
         r = next_up(r);
     }

@@ -73,7 +73,12 @@ pub fn obb(points: &[Vec3]) -> Result<Obb, ShapeError> {
             best = (v, frame);
         }
     }
-    Ok(box_in_frame(points, &q, best.1))
+    let obb = box_in_frame(points, &q, best.1);
+    // Points near f32::MAX can overflow the local coordinates.
+    if !(obb.center.is_finite() && obb.half_extents.is_finite()) {
+        return Err(ShapeError::NonFinite { what: "fitted OBB" });
+    }
+    Ok(obb)
 }
 
 /// The box with axis `n` of least volume: `n` plus the minimum-area rectangle of the

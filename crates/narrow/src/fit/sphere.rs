@@ -29,7 +29,7 @@ pub fn sphere(points: &[Vec3]) -> Result<Sphere, ShapeError> {
     shuffle(&mut p);
     let mut support = Vec::with_capacity(4);
     let ball = mtf_ball(&mut p, points.len(), &mut support);
-    Ok(covering_sphere(points, ball.center.as_vec3()))
+    covering_sphere(points, ball.center.as_vec3())
 }
 
 /// Ritter's bounding sphere (1990): a ball through two far-apart points, grown to take
@@ -61,19 +61,18 @@ pub fn sphere_ritter(points: &[Vec3]) -> Result<Sphere, ShapeError> {
             ball.radius = radius;
         }
     }
-    Ok(covering_sphere(points, ball.center.as_vec3()))
+    covering_sphere(points, ball.center.as_vec3())
 }
 
-/// The sphere at `center` whose f32 radius covers every point under f32 arithmetic.
-fn covering_sphere(points: &[Vec3], center: Vec3) -> Sphere {
+/// The sphere at `center` whose f32 radius covers every point under f32 arithmetic;
+/// [`ShapeError::NonFinite`] when the points are spread so far (beyond ~1e19) that the
+/// squared radius overflows f32.
+fn covering_sphere(points: &[Vec3], center: Vec3) -> Result<Sphere, ShapeError> {
     let r2 = points
         .iter()
         .map(|&p| (p - center).length_squared())
         .fold(0.0f32, f32::max);
-    Sphere {
-        center,
-        radius: radius_covering(r2),
-    }
+    Sphere::new(center, radius_covering(r2))
 }
 
 #[derive(Clone, Copy, Debug)]
