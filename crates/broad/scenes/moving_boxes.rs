@@ -82,6 +82,8 @@ struct Body {
     half: Vec3,
     spin_axis: Vec3,
     spin: f32,
+    /// Initial angle: the AABBs' size distribution is the same from the first frame on.
+    angle: f32,
 }
 
 /// `n` moving boxes.
@@ -140,6 +142,7 @@ impl MovingBoxes {
                     half,
                     spin_axis: rng.direction(),
                     spin: rng.range(-0.03, 0.03),
+                    angle: rng.range(0.0, TAU),
                 }
             })
             .collect();
@@ -168,7 +171,7 @@ impl MovingBoxes {
                 (w * t + b.phase.z).sin(),
             );
             let centre = b.rest + b.amplitude * s;
-            let r = Mat3::from_quat(Quat::from_axis_angle(b.spin_axis, b.spin * t));
+            let r = Mat3::from_quat(Quat::from_axis_angle(b.spin_axis, b.angle + b.spin * t));
             // The AABB of a rotated box: |R| times the half extents.
             let h = Mat3::from_cols(r.x_axis.abs(), r.y_axis.abs(), r.z_axis.abs()) * b.half;
             Aabb {

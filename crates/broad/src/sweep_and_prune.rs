@@ -9,13 +9,14 @@ use impact_narrow::Aabb;
 /// Columns per cross axis; a column index fits in 16 bits and a column pair in 32.
 const COLUMN_RANGE: i32 = u16::MAX as i32;
 
-/// A body crossing more columns than this goes to the overflow list.
-const MAX_COLUMNS_PER_BODY: i64 = 16;
+/// A body crossing more columns than this goes to the overflow list, tested against every
+/// body (O(n) each, so only for bodies spanning a good part of the world).
+const MAX_COLUMNS_PER_BODY: i64 = 256;
 
 /// Column side in units of the mean largest side of the bodies. Wider columns hold more
 /// bodies per sweep, narrower ones put a body in more columns; 4 balances the two on
 /// mixed-size scenes.
-const COLUMN_FACTOR: f32 = 4.0;
+const COLUMN_FACTOR: f32 = 2.0;
 
 /// Above this fraction of entries changing column in one frame, a full radix sort beats
 /// removing and merging them one by one.
@@ -29,15 +30,26 @@ struct Entry {
     id: u32,
 }
 
-/// A body's box in sweep-axis-first order, gathered in entry order so the sweep reads
-/// memory sequentially.
-#[derive(Clone, Copy, Debug, Default)]
+/// The entries' boxes gathered in entry order, split by use so the sweep's inner loop
+/// reads two dense arrays: sweep-axis bounds, then the cross-axis bounds only for the
+/// candidates that pass.
+#[derive(Debug, Default, Clone)]
 struct Swept {
-    lo: [f32; 3],
-    hi: [f32; 3],
-    id: u32,
-    /// First column `(u0 << 16) | v0` of the body, for the owner rule.
-    first: u32,
+    lo: Vec<f32>,
+    hi: Vec<f32>,
+    /// `[u_min, v_min, u_max, v_max]`.
+    cross: Vec<[f32; 4]>,
+    /// The id and first column `(u0 << 16) | v0` of the body, for the owner rule.
+    meta: Vec<(u32, u32)>,
+}
+
+impl Swept {
+    fn clear(&mut self) {
+        self.lo.clear();
+        self.hi.clear();
+        self.cross.clear();
+        self.meta.clear();
+    }
 }
 
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -58,7 +70,7 @@ impl Span {
 ///
 /// A single sorted axis degrades to O(n²·size/world) as the world grows: every body in
 /// the same slab along the sweep axis is a candidate. So the two cross axes are cut into
-/// square columns (four times the mean body size wide), and each body has one entry per
+/// square columns (twice the mean body size wide), and each body has one entry per
 /// column it crosses. Entries are kept sorted by `(column, min on the sweep axis)`; each
 /// frame the keys are refreshed in place and an insertion sort restores the order in
 /// near-linear time because bodies move little between frames. Bodies that change
@@ -66,7 +78,7 @@ impl Span {
 /// doubles or halves), the sweep axis is re-chosen as the axis of largest variance of the
 /// box centres and all entries are rebuilt with a radix sort. A pair sharing several
 /// columns is reported only by the column holding the low corner of its overlap, and
-/// bodies crossing more than 16 columns are kept in an overflow list tested against all.
+/// bodies crossing more than 256 columns are kept in an overflow list tested against all.
 ///
 /// Suits scenes that move coherently, sparse or dense, and elongated worlds.
 ///
@@ -102,7 +114,7 @@ pub struct SweepAndPrune {
     entries: Vec<Entry>,
     fresh: Vec<Entry>,
     scratch: Vec<Entry>,
-    swept: Vec<Swept>,
+    swept: Swept,
     sorter: PairSorter,
 }
 
@@ -165,6 +177,10 @@ impl SweepAndPrune {
     }
 
     fn emit(&self, id: u32, out: &mut Vec<Entry>) {
+        let b = &self.bodies.boxes[id as usize];
+        if b.min.is_nan() || b.max.is_nan() {
+            return; // overlaps nothing; keeping NaN out lets the sweep compare plainly
+        }
         let s = self.span[id as usize];
         let low = ordered(self.bodies.boxes[id as usize].min[self.axes[0]]) as u64;
         for u in s.u0..=s.u1 {
@@ -261,21 +277,20 @@ impl SweepAndPrune {
 
     fn gather(&mut self) {
         let [s, u, v] = self.axes;
-        self.swept.clear();
+        let sw = &mut self.swept;
+        sw.clear();
         for e in &self.entries {
             let b = &self.bodies.boxes[e.id as usize];
             let sp = &self.span[e.id as usize];
-            self.swept.push(Swept {
-                lo: [b.min[s], b.min[u], b.min[v]],
-                hi: [b.max[s], b.max[u], b.max[v]],
-                id: e.id,
-                first: ((sp.u0 as u32) << 16) | sp.v0 as u32,
-            });
+            sw.lo.push(b.min[s]);
+            sw.hi.push(b.max[s]);
+            sw.cross.push([b.min[u], b.min[v], b.max[u], b.max[v]]);
+            sw.meta.push((e.id, ((sp.u0 as u32) << 16) | sp.v0 as u32));
         }
     }
 
     fn sweep(&self, out: &mut Vec<Pair>) {
-        let (entries, swept) = (&self.entries, &self.swept);
+        let (entries, sw) = (&self.entries, &self.swept);
         let mut start = 0;
         while start < entries.len() {
             let column = (entries[start].key >> 32) as u32;
@@ -285,22 +300,22 @@ impl SweepAndPrune {
             }
             let (cu, cv) = ((column >> 16) as i32, (column & 0xFFFF) as i32);
             for i in start..end {
-                let a = &swept[i];
-                for b in &swept[i + 1..end] {
-                    // Sorted by min: nothing further along starts before `a` ends.
-                    // NaN ends the run too: a NaN box overlaps nothing.
-                    if b.lo[0].partial_cmp(&a.hi[0]).is_none_or(|o| o.is_gt()) {
-                        break;
-                    }
-                    let cross = a.lo[1] <= b.hi[1]
-                        && b.lo[1] <= a.hi[1]
-                        && a.lo[2] <= b.hi[2]
-                        && b.lo[2] <= a.hi[2];
-                    if cross
-                        && owns(cu, (a.first >> 16) as i32, (b.first >> 16) as i32)
-                        && owns(cv, (a.first & 0xFFFF) as i32, (b.first & 0xFFFF) as i32)
-                    {
-                        out.push(Pair::new(a.id, b.id));
+                let hi = sw.hi[i];
+                let a = sw.cross[i];
+                // Sorted by min: nothing further along starts before `a` ends.
+                let stop = sw.lo[i + 1..end]
+                    .iter()
+                    .position(|&lo| lo > hi)
+                    .map_or(end, |k| i + 1 + k);
+                for j in i + 1..stop {
+                    let b = sw.cross[j];
+                    if a[0] <= b[2] && b[0] <= a[2] && a[1] <= b[3] && b[1] <= a[3] {
+                        let ((ia, fa), (ib, fb)) = (sw.meta[i], sw.meta[j]);
+                        if owns(cu, (fa >> 16) as i32, (fb >> 16) as i32)
+                            && owns(cv, (fa & 0xFFFF) as i32, (fb & 0xFFFF) as i32)
+                        {
+                            out.push(Pair::new(ia, ib));
+                        }
                     }
                 }
             }

@@ -6,8 +6,10 @@ use glam::Vec3;
 use impact_narrow::Aabb;
 
 /// A body covering more cells than this goes to the overflow list and is tested against
-/// every body: binning it would cost more entries than the tests it saves.
-const MAX_CELLS_PER_BODY: u64 = 64;
+/// every body: binning it would cost more entries than the tests it saves. The overflow
+/// is O(n) per body, so the limit is high enough that only bodies spanning a good part
+/// of the world land there.
+const MAX_CELLS_PER_BODY: u64 = 4096;
 
 /// Cell coordinates stay within `[0, CELL_RANGE]` per axis (border cells absorb the rest).
 const CELL_RANGE: i32 = 1 << 20;
@@ -24,7 +26,7 @@ struct Entry {
 }
 
 /// A spatial hash over a uniform grid: every body is put in every cell its box touches
-/// (up to 64; larger bodies go to an overflow list tested against all), cells are hashed
+/// (up to 4096; larger bodies go to an overflow list tested against all), cells are hashed
 /// into buckets with one counting sort per frame, and a pair found in several shared
 /// cells is reported only by the cell holding the low corner of the two boxes' overlap,
 /// so no hash set of reported pairs is needed.
@@ -159,11 +161,11 @@ impl UniformGrid {
         } else {
             self.bucket_end.len()
         };
-        let mask = (buckets - 1) as u32;
+        let bits = buckets.trailing_zeros();
         self.bucket_end.clear();
         self.bucket_end.resize(buckets, 0);
         for e in self.entries.iter_mut() {
-            e.bucket = hash_cell(e.cell) & mask;
+            e.bucket = hash_cell(e.cell, bits);
             self.bucket_end[e.bucket as usize] += 1;
         }
         let mut sum = 0u32;
@@ -212,11 +214,12 @@ impl UniformGrid {
     }
 }
 
+/// Fibonacci hashing of the packed cell: the top `bits` bits of the product mix all
+/// three coordinates (low bits of a product would see only the coordinates' low bits).
 #[inline(always)]
-fn hash_cell(c: [i32; 3]) -> u32 {
-    (c[0] as u32).wrapping_mul(0x9E37_79B1)
-        ^ (c[1] as u32).wrapping_mul(0x85EB_CA77)
-        ^ (c[2] as u32).wrapping_mul(0xC2B2_AE3D)
+fn hash_cell(c: [i32; 3], bits: u32) -> u32 {
+    let key = (c[0] as u32 as u64) | ((c[1] as u32 as u64) << 21) | ((c[2] as u32 as u64) << 42);
+    (key.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> (64 - bits)) as u32
 }
 
 impl BroadPhase for UniformGrid {

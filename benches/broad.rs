@@ -1,0 +1,202 @@
+//! Broad phases against parry3d's `Bvh` on the same frames.
+//!
+//! A frame = update every body's AABB + report all overlapping pairs, sorted by
+//! `(lo, hi)`. Groups `broad/<scene>/<N>`; functions `sap`, `grid`, `bvh`, `brute_force`
+//! (N = 1,000 only) and `parry3d`. Scene generation (the new AABBs) is outside the timing.
+//!
+//! `cargo bench --bench broad` (all), or e.g. `cargo bench --bench broad -- broad/mixed/100000`.
+
+#[path = "../crates/broad/scenes/moving_boxes.rs"]
+mod moving_boxes;
+
+use criterion::{criterion_group, criterion_main, BenchmarkGroup, Criterion};
+use impact_broad::{
+    BroadPhase, BruteForce, DynamicBvh, Pair, PairSorter, SweepAndPrune, UniformGrid,
+};
+use impact_narrow::Aabb;
+use moving_boxes::{feed, MovingBoxes, Sizes};
+use parry3d::partitioning::{Bvh, BvhBuildStrategy, BvhWorkspace};
+use std::hint::black_box;
+use std::time::{Duration, Instant};
+
+/// Fat-box margin for both trees (ours and parry's change-detection margin).
+const MARGIN: f32 = 0.1;
+
+/// parry3d's `Bvh` driven the way a broad phase drives it: partial update of moved
+/// leaves with a change-detection margin, refit, incremental optimisation, then the
+/// tree-vs-itself traversal, whose fat pairs are filtered by the tight boxes and sorted
+/// like ours.
+struct ParryBvh {
+    tree: Bvh,
+    workspace: BvhWorkspace,
+    tight: Vec<Aabb>,
+    sorter: PairSorter,
+}
+
+fn to_parry(b: &Aabb) -> parry3d::bounding_volume::Aabb {
+    use parry3d::math::Vector;
+    parry3d::bounding_volume::Aabb::new(
+        Vector::new(b.min.x, b.min.y, b.min.z),
+        Vector::new(b.max.x, b.max.y, b.max.z),
+    )
+}
+
+impl ParryBvh {
+    fn new(boxes: &[Aabb]) -> Self {
+        let leaves: Vec<_> = boxes
+            .iter()
+            .map(|b| to_parry(&b.expanded(MARGIN)))
+            .collect();
+        ParryBvh {
+            tree: Bvh::from_leaves(BvhBuildStrategy::default(), &leaves),
+            workspace: BvhWorkspace::default(),
+            tight: boxes.to_vec(),
+            sorter: PairSorter::default(),
+        }
+    }
+}
+
+fn overlap(a: &Aabb, b: &Aabb) -> bool {
+    a.min.cmple(b.max).all() && b.min.cmple(a.max).all()
+}
+
+impl BroadPhase for ParryBvh {
+    fn insert(&mut self, id: u32, aabb: Aabb) {
+        self.update(id, aabb);
+    }
+    fn update(&mut self, id: u32, aabb: Aabb) {
+        let i = id as usize;
+        if i >= self.tight.len() {
+            self.tight.resize(i + 1, aabb);
+        }
+        self.tight[i] = aabb;
+        self.tree
+            .insert_or_update_partially(to_parry(&aabb), id, MARGIN);
+    }
+    fn remove(&mut self, id: u32) {
+        self.tree.remove(id);
+    }
+    fn pairs(&mut self, out: &mut Vec<Pair>) {
+        out.clear();
+        self.tree.refit(&mut self.workspace);
+        self.tree.optimize_incremental(&mut self.workspace);
+        let tight = &self.tight;
+        self.tree
+            .traverse_bvtt_single_tree::<false>(&mut self.workspace, &mut |a, b| {
+                if overlap(&tight[a as usize], &tight[b as usize]) {
+                    out.push(Pair::new(a, b));
+                }
+            });
+        self.sorter.sort(out);
+    }
+}
+
+/// Warms `phase` up on the scene's first frames (checking it against `reference` when
+/// given), then times frames one after another.
+fn bench_phase(
+    group: &mut BenchmarkGroup<'_, criterion::measurement::WallTime>,
+    name: &str,
+    scene: &MovingBoxes,
+    mut phase: Box<dyn BroadPhase>,
+    reference: Option<&[Vec<Pair>]>,
+) {
+    let (mut boxes, mut out) = (Vec::new(), Vec::new());
+    for frame in 0..WARM_UP_FRAMES {
+        scene.aabbs_at(frame, &mut boxes);
+        feed(phase.as_mut(), &boxes, frame == 0);
+        phase.pairs(&mut out);
+        if let Some(r) = reference {
+            assert_eq!(
+                out, r[frame as usize],
+                "{name} differs from sap at frame {frame}"
+            );
+        }
+    }
+    let mut frame = WARM_UP_FRAMES;
+    group.bench_function(name, |b| {
+        b.iter_custom(|iters| {
+            let mut total = Duration::ZERO;
+            for _ in 0..iters {
+                scene.aabbs_at(frame, &mut boxes);
+                frame += 1;
+                let start = Instant::now();
+                feed(phase.as_mut(), &boxes, false);
+                phase.pairs(&mut out);
+                black_box(out.len());
+                total += start.elapsed();
+            }
+            total
+        })
+    });
+}
+
+const WARM_UP_FRAMES: u32 = 8;
+
+fn reference_pairs(scene: &MovingBoxes) -> Vec<Vec<Pair>> {
+    let mut sap = SweepAndPrune::new();
+    let mut boxes = Vec::new();
+    (0..WARM_UP_FRAMES)
+        .map(|frame| {
+            scene.aabbs_at(frame, &mut boxes);
+            feed(&mut sap, &boxes, frame == 0);
+            let mut out = Vec::new();
+            sap.pairs(&mut out);
+            out
+        })
+        .collect()
+}
+
+fn broad(c: &mut Criterion) {
+    for sizes in [Sizes::Mixed, Sizes::Uniform] {
+        for n in [1_000usize, 10_000, 100_000] {
+            let scene = MovingBoxes::new(sizes, n, 1);
+            let reference = reference_pairs(&scene);
+            let r = Some(reference.as_slice());
+            let mut group = c.benchmark_group(format!("broad/{}/{n}", sizes.name()));
+            group.sample_size(10);
+            group.warm_up_time(Duration::from_millis(500));
+            group.measurement_time(Duration::from_millis(if n >= 100_000 {
+                1500
+            } else {
+                1000
+            }));
+            bench_phase(
+                &mut group,
+                "sap",
+                &scene,
+                Box::new(SweepAndPrune::new()),
+                None,
+            );
+            bench_phase(&mut group, "grid", &scene, Box::new(UniformGrid::new()), r);
+            bench_phase(
+                &mut group,
+                "bvh",
+                &scene,
+                Box::new(DynamicBvh::new(MARGIN)),
+                r,
+            );
+            if n <= 1_000 {
+                bench_phase(
+                    &mut group,
+                    "brute_force",
+                    &scene,
+                    Box::new(BruteForce::new()),
+                    r,
+                );
+            }
+            let mut first = Vec::new();
+            scene.aabbs_at(0, &mut first);
+            bench_phase(
+                &mut group,
+                "parry3d",
+                &scene,
+                Box::new(ParryBvh::new(&first)),
+                r,
+            );
+            group.finish();
+        }
+    }
+}
+
+criterion_group!(benches, broad);
+criterion_main!(benches);

@@ -1,0 +1,114 @@
+//! Scaling run: time per body per frame against N for each of our broad phases on the
+//! benchmark scene (`scenes/moving_boxes.rs`, mixed sizes, constant density).
+//!
+//! `cargo run --release -p impact-broad --example scaling -- --max 1000000`
+//! (`--max N` limits the largest scene, `--frames F` the timed frames per size,
+//! `--scene uniform` picks the uniform-size scene).
+
+#[path = "../scenes/moving_boxes.rs"]
+mod moving_boxes;
+
+use impact_broad::{BroadPhase, DynamicBvh, SweepAndPrune, UniformGrid};
+use moving_boxes::{feed, MovingBoxes, Sizes};
+use std::time::{Duration, Instant};
+
+struct Args {
+    max: usize,
+    frames: u32,
+    sizes: Sizes,
+}
+
+fn parse_args() -> Result<Args, String> {
+    let mut args = Args {
+        max: 1_000_000,
+        frames: 20,
+        sizes: Sizes::Mixed,
+    };
+    let mut it = std::env::args().skip(1);
+    while let Some(flag) = it.next() {
+        let mut value = || it.next().ok_or(format!("{flag} needs a value"));
+        match flag.as_str() {
+            "--max" => args.max = value()?.parse().map_err(|e| format!("--max: {e}"))?,
+            "--frames" => args.frames = value()?.parse().map_err(|e| format!("--frames: {e}"))?,
+            "--scene" => {
+                args.sizes = match value()?.as_str() {
+                    "mixed" => Sizes::Mixed,
+                    "uniform" => Sizes::Uniform,
+                    other => return Err(format!("unknown scene {other}")),
+                }
+            }
+            other => return Err(format!("unknown argument {other}")),
+        }
+    }
+    Ok(args)
+}
+
+/// Mean time of a frame (update all + pairs) over `frames` frames after a warm-up, and
+/// the mean pair count.
+fn time_phase(phase: &mut dyn BroadPhase, scene: &MovingBoxes, frames: u32) -> (Duration, f64) {
+    let (mut boxes, mut out) = (Vec::new(), Vec::new());
+    const WARM_UP: u32 = 5;
+    let mut total = Duration::ZERO;
+    let mut pairs = 0usize;
+    for frame in 0..WARM_UP + frames {
+        scene.aabbs_at(frame, &mut boxes);
+        let start = Instant::now();
+        feed(phase, &boxes, frame == 0);
+        phase.pairs(&mut out);
+        if frame >= WARM_UP {
+            total += start.elapsed();
+            pairs += out.len();
+        }
+    }
+    (total / frames, pairs as f64 / frames as f64)
+}
+
+fn main() {
+    let args = match parse_args() {
+        Ok(a) => a,
+        Err(e) => {
+            eprintln!("scaling: {e}");
+            std::process::exit(2);
+        }
+    };
+    let sizes: Vec<usize> = [1_000, 10_000, 100_000, 1_000_000]
+        .into_iter()
+        .filter(|&n| n <= args.max)
+        .collect();
+    println!(
+        "scene {}, {} timed frames per size",
+        args.sizes.name(),
+        args.frames
+    );
+    println!(
+        "{:>9} {:>6} {:>10} {:>12} {:>14} {:>10}",
+        "N", "phase", "ms/frame", "ns/body/fr", "vs N=10,000", "pairs/body"
+    );
+    let mut at_10k = [None; 3];
+    for &n in &sizes {
+        let scene = MovingBoxes::new(args.sizes, n, 1);
+        let phases: [(&str, Box<dyn BroadPhase>); 3] = [
+            ("sap", Box::new(SweepAndPrune::new())),
+            ("grid", Box::new(UniformGrid::new())),
+            ("bvh", Box::new(DynamicBvh::new(0.1))),
+        ];
+        for (k, (name, mut phase)) in phases.into_iter().enumerate() {
+            let frames = if n >= 1_000_000 {
+                args.frames.div_ceil(4).max(1)
+            } else {
+                args.frames
+            };
+            let (t, pairs) = time_phase(phase.as_mut(), &scene, frames);
+            let per_body = t.as_nanos() as f64 / n as f64;
+            if n == 10_000 {
+                at_10k[k] = Some(per_body);
+            }
+            let ratio = at_10k[k].map_or("-".to_string(), |r| format!("{:.2}x", per_body / r));
+            println!(
+                "{n:>9} {name:>6} {:>10.3} {per_body:>12.1} {ratio:>14} {:>10.2}",
+                t.as_secs_f64() * 1e3,
+                pairs / n as f64
+            );
+        }
+    }
+}
