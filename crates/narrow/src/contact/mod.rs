@@ -1,12 +1,54 @@
 //! Contact manifolds for simulation: where two shapes touch, along which normal, how deep,
 //! with feature ids that persist from frame to frame for warm starting.
 //!
-//! Shapes live in their body's local frame and are placed by a [`Pose`](crate::Pose); the manifold is
-//! in world space.
+//! Shapes live in their body's local frame and are placed by a [`Pose`]; the manifold is
+//! in world space. [`contact`] returns the *raw* manifold (box–box keeps every clipped
+//! vertex, up to 8, as MuJoCo does); [`reduce`] keeps at most 4 points for a solver.
+//!
+//! ```
+//! use impact_narrow::contact::{contact, reduce, Shape};
+//! use impact_narrow::Pose;
+//! use glam::{Quat, Vec3};
+//! let ground = Shape::plane(Vec3::Z, 0.0).unwrap();
+//! let cube = Shape::cuboid(Vec3::splat(0.5)).unwrap();
+//! let resting = Pose::from_translation(Vec3::new(0.0, 0.0, 0.499));
+//! let m = contact(&ground, &Pose::IDENTITY, &cube, &resting, 0.0).unwrap();
+//! assert_eq!(m.normal, Vec3::Z);
+//! assert_eq!(m.points.len(), 4);
+//! assert!((m.deepest().unwrap() + 0.001).abs() < 1e-6);
+//! assert_eq!(reduce(&m).points.len(), 4);
+//! ```
 
-use crate::{Capsule, Sphere};
+// `!(distance <= margin)` is deliberate throughout: it also rejects NaN, which
+// `distance > margin` would let through.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
+mod box_box;
+mod capsule_box;
+mod capsule_capsule;
+pub mod feature;
+mod plane_box;
+mod plane_capsule;
+mod plane_sphere;
+mod reduce;
+mod sphere_box;
+mod sphere_capsule;
+mod sphere_sphere;
+
+pub use box_box::FACE_PREFERENCE;
+pub use reduce::reduce;
+
+use crate::error::{finite_vec, ShapeError};
+use crate::{Capsule, Obb, Pose, Sphere};
 use glam::Vec3;
 use smallvec::SmallVec;
+
+/// Sine of the angle under which two directions count as parallel when deciding
+/// whether a capsule lies along a segment, face or edge (two contact points) rather than
+/// crossing it (one). About 0.6°: wide enough that a capsule resting on a box does not
+/// flip between one and two points from solver jitter, narrow enough that the two
+/// points' depths, measured along the one normal, stay within 1% of the segment length.
+pub(crate) const PARALLEL_SIN: f32 = 0.01;
 
 /// A collision shape in its body's local frame.
 #[derive(Clone, Debug, PartialEq)]
@@ -31,6 +73,61 @@ pub enum Shape {
     },
 }
 
+impl Shape {
+    /// A validated box shape: finite, non-negative half extents.
+    ///
+    /// ```
+    /// use impact_narrow::contact::Shape;
+    /// use glam::Vec3;
+    /// assert!(Shape::cuboid(Vec3::new(1.0, -1.0, 1.0)).is_err());
+    /// assert!(Shape::cuboid(Vec3::ONE).is_ok());
+    /// ```
+    pub fn cuboid(half_extents: Vec3) -> Result<Shape, ShapeError> {
+        crate::volumes::check_half_extents(half_extents, "box half extents")?;
+        Ok(Shape::Box { half_extents })
+    }
+
+    /// A validated ground half-space `normal · p <= offset`; `normal` is normalised and
+    /// must be finite and non-zero.
+    ///
+    /// ```
+    /// use impact_narrow::contact::Shape;
+    /// use glam::Vec3;
+    /// assert!(Shape::plane(Vec3::ZERO, 0.0).is_err());
+    /// assert_eq!(
+    ///     Shape::plane(Vec3::new(0.0, 0.0, 2.0), 1.0).unwrap(),
+    ///     Shape::Plane { normal: Vec3::Z, offset: 1.0 }
+    /// );
+    /// ```
+    pub fn plane(normal: Vec3, offset: f32) -> Result<Shape, ShapeError> {
+        finite_vec(normal, "plane normal")?;
+        if !offset.is_finite() {
+            return Err(ShapeError::NonFinite {
+                what: "plane offset",
+            });
+        }
+        let length = normal.length();
+        if !(length > 0.0 && length.is_finite()) {
+            return Err(ShapeError::BadRotation { length });
+        }
+        Ok(Shape::Plane {
+            normal: normal / length,
+            offset,
+        })
+    }
+
+    /// Dispatch order: a pair is computed with the lower rank first, then flipped.
+    fn rank(&self) -> u8 {
+        match self {
+            Shape::Plane { .. } => 0,
+            Shape::Sphere(_) => 1,
+            Shape::Capsule(_) => 2,
+            Shape::Box { .. } => 3,
+            Shape::Convex(_) => 4,
+        }
+    }
+}
+
 /// One contact point.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ContactPoint {
@@ -40,7 +137,8 @@ pub struct ContactPoint {
     /// within the speculative margin.
     pub distance: f32,
     /// Identifies the pair of features (vertex, edge, face ids of both shapes) that made
-    /// the point, stable while the configuration changes smoothly.
+    /// the point, stable while the configuration changes smoothly; see [`feature`] for
+    /// the encoding.
     pub feature: u32,
 }
 
@@ -57,6 +155,138 @@ pub struct Manifold {
 impl Manifold {
     /// The most negative signed distance, or `None` for an empty manifold.
     pub fn deepest(&self) -> Option<f32> {
-        self.points.iter().map(|p| p.distance).min_by(f32::total_cmp)
+        self.points
+            .iter()
+            .map(|p| p.distance)
+            .min_by(f32::total_cmp)
+    }
+
+    /// At most 4 of the points: the deepest, then the ones spanning the largest area
+    /// (see [`reduce`]).
+    pub fn reduced(&self) -> Manifold {
+        reduce(self)
+    }
+
+    /// The manifold seen from the other shape: normal reversed, feature halves swapped.
+    pub fn flipped(mut self) -> Manifold {
+        self.normal = -self.normal;
+        for p in &mut self.points {
+            p.feature = feature::swapped(p.feature);
+        }
+        self
+    }
+
+    /// A manifold with one normal and no points yet.
+    pub(crate) fn with_normal(normal: Vec3) -> Manifold {
+        Manifold {
+            normal,
+            points: SmallVec::new(),
+        }
+    }
+
+    pub(crate) fn push(&mut self, point: Vec3, distance: f32, feature: u32) {
+        self.points.push(ContactPoint {
+            point,
+            distance,
+            feature,
+        });
+    }
+
+    /// `Some(self)` when at least one point survived the margin test.
+    pub(crate) fn non_empty(self) -> Option<Manifold> {
+        (!self.points.is_empty()).then_some(self)
+    }
+}
+
+/// The contact manifold between shape `a` placed at `pose_a` and shape `b` at `pose_b`,
+/// or `None` when they are further apart than `margin`.
+///
+/// Every point has `distance <= margin`; `margin = 0` reports only touching and
+/// penetrating points (a negative or NaN margin counts as 0). The normal points from `a`
+/// to `b`; swapping the arguments flips it and swaps the feature halves. Two planes never
+/// collide.
+///
+/// Raw counts follow MuJoCo: box–plane keeps `min(corners below, 4)`, capsule–plane the
+/// ends below, box–box every clipped vertex (up to 8; edge–edge is one point), and
+/// capsule–capsule and capsule–box two points when the capsule lies along the other
+/// feature (within [`PARALLEL_SIN`](self)), else one.
+///
+/// ```
+/// use impact_narrow::contact::{contact, Shape};
+/// use impact_narrow::{Pose, Sphere};
+/// use glam::Vec3;
+/// let ball = Shape::Sphere(Sphere::new(Vec3::ZERO, 1.0).unwrap());
+/// let near = Pose::from_translation(Vec3::new(2.05, 0.0, 0.0));
+/// assert!(contact(&ball, &Pose::IDENTITY, &ball, &near, 0.0).is_none());
+/// let m = contact(&ball, &Pose::IDENTITY, &ball, &near, 0.1).unwrap();
+/// assert_eq!(m.normal, Vec3::X);
+/// assert!((m.points[0].distance - 0.05).abs() < 1e-6);
+/// ```
+pub fn contact(
+    a: &Shape,
+    pose_a: &Pose,
+    b: &Shape,
+    pose_b: &Pose,
+    margin: f32,
+) -> Option<Manifold> {
+    let margin = if margin > 0.0 { margin } else { 0.0 };
+    if a.rank() > b.rank() {
+        return ordered(b, pose_b, a, pose_a, margin).map(Manifold::flipped);
+    }
+    ordered(a, pose_a, b, pose_b, margin)
+}
+
+/// [`contact`] for `a.rank() <= b.rank()`.
+fn ordered(a: &Shape, pose_a: &Pose, b: &Shape, pose_b: &Pose, margin: f32) -> Option<Manifold> {
+    use Shape::*;
+    match (a, b) {
+        (Plane { .. }, Plane { .. }) => None,
+        (Plane { normal, offset }, Sphere(s)) => {
+            plane_sphere::plane_sphere(*normal, *offset, &s.transformed(pose_b), margin)
+        }
+        (Plane { normal, offset }, Capsule(c)) => {
+            plane_capsule::plane_capsule(*normal, *offset, &c.transformed(pose_b), margin)
+        }
+        (Plane { normal, offset }, Box { half_extents }) => {
+            plane_box::plane_box(*normal, *offset, &world_box(*half_extents, pose_b), margin)
+        }
+        (Sphere(sa), Sphere(sb)) => {
+            sphere_sphere::sphere_sphere(&sa.transformed(pose_a), &sb.transformed(pose_b), margin)
+        }
+        (Sphere(s), Capsule(c)) => {
+            sphere_capsule::sphere_capsule(&s.transformed(pose_a), &c.transformed(pose_b), margin)
+        }
+        (Sphere(s), Box { half_extents }) => sphere_box::sphere_box(
+            &s.transformed(pose_a),
+            &world_box(*half_extents, pose_b),
+            margin,
+        ),
+        (Capsule(ca), Capsule(cb)) => capsule_capsule::capsule_capsule(
+            &ca.transformed(pose_a),
+            &cb.transformed(pose_b),
+            margin,
+        ),
+        (Capsule(c), Box { half_extents }) => capsule_box::capsule_box(
+            &c.transformed(pose_a),
+            &world_box(*half_extents, pose_b),
+            margin,
+        ),
+        (Box { half_extents: ha }, Box { half_extents: hb }) => {
+            box_box::box_box(&world_box(*ha, pose_a), &world_box(*hb, pose_b), margin)
+        }
+        // Convex polytopes arrive with the k-DOP polytope type.
+        (_, Convex(_)) | (Convex(_), _) => None,
+        // `ordered` is only called with a.rank() <= b.rank().
+        _ => None,
+    }
+}
+
+/// The box shape placed in the world, as an [`Obb`].
+#[inline]
+fn world_box(half_extents: Vec3, pose: &Pose) -> Obb {
+    Obb {
+        center: pose.translation,
+        half_extents,
+        axes: pose.rotation_matrix(),
     }
 }

@@ -17,6 +17,13 @@ use glam::Vec3;
 /// assert_eq!(d2, 1.0);
 /// ```
 pub fn segment_box_distance_squared(p: Vec3, q: Vec3, h: Vec3) -> f32 {
+    segment_box_closest(p, q, h).1
+}
+
+/// The parameter `s` of the point `p + s (q - p)` of the segment closest to the
+/// origin-centred box `[-h, h]`, and its squared distance (used by the capsule–box
+/// contact, which needs the witness as well as the distance).
+pub(crate) fn segment_box_closest(p: Vec3, q: Vec3, h: Vec3) -> (f32, f32) {
     let d = q - p;
     let mut breaks = [0.0f32; 8];
     let mut n = 1;
@@ -42,7 +49,7 @@ pub fn segment_box_distance_squared(p: Vec3, q: Vec3, h: Vec3) -> f32 {
         }
     }
 
-    let mut best = f32::INFINITY;
+    let (mut best, mut best_s) = (f32::INFINITY, 0.0);
     for w in breaks[..n].windows(2) {
         let (s0, s1) = (w[0], w[1]);
         let mid = 0.5 * (s0 + s1);
@@ -67,12 +74,14 @@ pub fn segment_box_distance_squared(p: Vec3, q: Vec3, h: Vec3) -> f32 {
             let e = alpha[i] + beta[i] * s;
             f += e * e;
         }
-        best = best.min(f);
+        if f < best {
+            (best, best_s) = (f, s);
+        }
         if best == 0.0 {
             break;
         }
     }
-    best
+    (best_s, best)
 }
 
 #[cfg(test)]
@@ -99,7 +108,10 @@ mod tests {
                 })
                 .fold(f32::INFINITY, f32::min);
             assert!(exact <= sampled + 1e-5, "exact {exact} > sampled {sampled}");
-            assert!(sampled - exact < 1e-2, "exact {exact} far below sampled {sampled}");
+            assert!(
+                sampled - exact < 1e-2,
+                "exact {exact} far below sampled {sampled}"
+            );
         }
     }
 }

@@ -20,6 +20,7 @@ mod sphere_kdop;
 mod sphere_obb;
 mod sphere_sphere;
 
+pub(crate) use capsule_box::segment_box_closest;
 pub use capsule_box::segment_box_distance_squared;
 
 mod capsule_box;

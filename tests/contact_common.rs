@@ -1,0 +1,273 @@
+//! Shared by the contact tests: a seeded generator, conversion of our shapes to parry3d's,
+//! and the 1.01 × / 0.99 × depth separation judge (HARD_CASES.md, "Metamorphic and
+//! oracle checks", after Jolt's LongCapsuleVsEmbeddedBox).
+#![allow(dead_code)]
+
+use glam::{DQuat, DVec3, Quat, Vec3};
+use impact_narrow::contact::Shape;
+use impact_narrow::{Capsule, Pose, Sphere};
+use parry3d::math::Pose as PPose;
+use parry3d::shape::{Ball, Capsule as PCapsule, Cuboid, HalfSpace, Shape as PShape};
+
+/// SplitMix64: small, seeded, identical on every platform.
+pub struct Rng(pub u64);
+
+impl Rng {
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^ (z >> 31)
+    }
+    /// Uniform in `[lo, hi)`.
+    pub fn range(&mut self, lo: f32, hi: f32) -> f32 {
+        let u = (self.next_u64() >> 40) as f32 / (1u64 << 24) as f32;
+        lo + (hi - lo) * u
+    }
+    pub fn unit(&mut self) -> Vec3 {
+        loop {
+            let v = Vec3::new(
+                self.range(-1.0, 1.0),
+                self.range(-1.0, 1.0),
+                self.range(-1.0, 1.0),
+            );
+            let l = v.length_squared();
+            if l > 1e-4 && l <= 1.0 {
+                return v / l.sqrt();
+            }
+        }
+    }
+    pub fn rotation(&mut self) -> Quat {
+        loop {
+            let q = Quat::from_xyzw(
+                self.range(-1.0, 1.0),
+                self.range(-1.0, 1.0),
+                self.range(-1.0, 1.0),
+                self.range(-1.0, 1.0),
+            );
+            let l = q.length_squared();
+            if l > 1e-4 && l <= 1.0 {
+                return q.normalize();
+            }
+        }
+    }
+}
+
+/// The kinds the generators draw.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Kind {
+    Plane,
+    Sphere,
+    Capsule,
+    Box,
+}
+
+impl Kind {
+    pub fn name(self) -> &'static str {
+        match self {
+            Kind::Plane => "plane",
+            Kind::Sphere => "sphere",
+            Kind::Capsule => "capsule",
+            Kind::Box => "box",
+        }
+    }
+}
+
+/// A random shape of `kind` with sizes in 0.1..1.5 and its bounding radius.
+pub fn random_shape(rng: &mut Rng, kind: Kind) -> (Shape, f32) {
+    match kind {
+        Kind::Plane => {
+            let n = rng.unit();
+            (Shape::plane(n, rng.range(-1.0, 1.0)).unwrap(), 0.0)
+        }
+        Kind::Sphere => {
+            let r = rng.range(0.2, 1.5);
+            (Shape::Sphere(Sphere::new(Vec3::ZERO, r).unwrap()), r)
+        }
+        Kind::Capsule => {
+            let hl = rng.range(0.1, 1.5);
+            let r = rng.range(0.1, 1.0);
+            let c = Capsule::new(Vec3::new(0.0, 0.0, -hl), Vec3::new(0.0, 0.0, hl), r).unwrap();
+            (Shape::Capsule(c), hl + r)
+        }
+        Kind::Box => {
+            let h = Vec3::new(
+                rng.range(0.1, 1.5),
+                rng.range(0.1, 1.5),
+                rng.range(0.1, 1.5),
+            );
+            (Shape::cuboid(h).unwrap(), h.length())
+        }
+    }
+}
+
+/// parry3d's version of a shape, and the pose parry must use for it (a plane is a
+/// half-space through `normal * offset`).
+pub fn to_parry(shape: &Shape, pose: &Pose) -> (Box<dyn PShape>, PPose) {
+    let pp = |p: &Pose| PPose::from_parts(p.translation, p.rotation);
+    match shape {
+        Shape::Sphere(s) => (
+            Box::new(Ball::new(s.radius)),
+            pp(&pose.mul_pose(&Pose::from_translation(s.center))),
+        ),
+        Shape::Capsule(c) => (Box::new(PCapsule::new(c.a, c.b, c.radius)), pp(pose)),
+        Shape::Box { half_extents } => (Box::new(Cuboid::new(*half_extents)), pp(pose)),
+        Shape::Plane { normal, offset } => (
+            Box::new(HalfSpace::new(*normal)),
+            PPose::from_translation(*normal * *offset),
+        ),
+        Shape::Convex(_) => unimplemented!("convex shapes are converted by their own test"),
+    }
+}
+
+/// Whether parry3d says the shapes intersect with b moved by `shift`.
+pub fn intersects(a: &Shape, pa: &Pose, b: &Shape, pb: &Pose, shift: Vec3) -> bool {
+    let moved = Pose {
+        translation: pb.translation + shift,
+        rotation: pb.rotation,
+    };
+    let (sa, qa) = to_parry(a, pa);
+    let (sb, qb) = to_parry(b, &moved);
+    parry3d::query::intersection_test(&qa, &*sa, &qb, &*sb)
+        .unwrap()
+        .intersecting
+}
+
+/// The metamorphic check of a claimed (normal a→b, depth): moving b by `(1 + tau)` ×
+/// depth along the normal separates the shapes, moving it by `(1 - tau)` × depth does
+/// not. `tau = 0.01` is the 1.01 × / 0.99 × test.
+pub fn depth_is_minimal(
+    a: &Shape,
+    pa: &Pose,
+    b: &Shape,
+    pb: &Pose,
+    normal: Vec3,
+    depth: f32,
+    tau: f32,
+) -> bool {
+    !intersects(a, pa, b, pb, normal * ((1.0 + tau) * depth))
+        && intersects(a, pa, b, pb, normal * ((1.0 - tau) * depth))
+}
+
+/// Angle in radians between two unit vectors, accurate for small angles.
+pub fn angle(a: Vec3, b: Vec3) -> f32 {
+    a.cross(b).length().atan2(a.dot(b))
+}
+
+/// An f64 reference for the pairs whose closest features are easy to find by a method
+/// other than ours: capsule–capsule and capsule–box with the capsule's core segment
+/// outside the other shape's core, by nested golden-section search over segment
+/// parameters (the distance is convex in each), and for a capsule core entering a box
+/// the least overlap over the box's 3 face normals and the 3 segment × edge axes, in
+/// f64. Returns the a→b normal and the depth, or `None` for other pairs or when
+/// capsule cores intersect.
+pub fn reference_f64(a: &Shape, pa: &Pose, b: &Shape, pb: &Pose) -> Option<(DVec3, f64)> {
+    let seg = |s: &Shape, p: &Pose| match s {
+        Shape::Capsule(c) => Some((
+            p.transform_point(c.a).as_dvec3(),
+            p.transform_point(c.b).as_dvec3(),
+            c.radius as f64,
+        )),
+        _ => None,
+    };
+    match (a, b) {
+        (Shape::Capsule(_), Shape::Capsule(_)) => {
+            let (a0, a1, ra) = seg(a, pa)?;
+            let (b0, b1, rb) = seg(b, pb)?;
+            let f = |s: f64| {
+                let x = a0.lerp(a1, s);
+                let t = golden(|t| x.distance(b0.lerp(b1, t)));
+                (x, b0.lerp(b1, t))
+            };
+            let s = golden(|s| {
+                let (x, y) = f(s);
+                x.distance(y)
+            });
+            let (x, y) = f(s);
+            let d = y - x;
+            (d.length() > 1e-6).then(|| (d.normalize(), ra + rb - d.length()))
+        }
+        (Shape::Capsule(_), Shape::Box { half_extents }) => {
+            let (a0, a1, ra) = seg(a, pa)?;
+            let h = half_extents.as_dvec3();
+            let rot = DQuat::from_xyzw(
+                pb.rotation.x as f64,
+                pb.rotation.y as f64,
+                pb.rotation.z as f64,
+                pb.rotation.w as f64,
+            )
+            .normalize();
+            let centre = pb.translation.as_dvec3();
+            let local = |p: DVec3| rot.inverse() * (p - centre);
+            let (l0, l1) = (local(a0), local(a1));
+            let dist = |s: f64| {
+                let x = l0.lerp(l1, s);
+                x.distance(x.clamp(-h, h))
+            };
+            let s = golden(dist);
+            let x = l0.lerp(l1, s);
+            let y = x.clamp(-h, h);
+            let d = x - y;
+            if d.length() > 1e-6 {
+                // Normal from the capsule to the box, in the world.
+                return Some((rot * (-d.normalize()), ra - d.length()));
+            }
+            // The core enters the box: the least overlap over the box's face normals
+            // and the segment × edge directions (the face normals of the Minkowski
+            // difference of a segment and a box).
+            let seg = l1 - l0;
+            let mut best = (DVec3::X, f64::INFINITY);
+            for k in 0..3 {
+                let e = DVec3::AXES[k];
+                for u in [e, seg.cross(e)] {
+                    if u.length() < 1e-9 {
+                        continue;
+                    }
+                    let u = u.normalize();
+                    let reach = h.dot(u.abs());
+                    let (p0, p1) = (l0.dot(u), l1.dot(u));
+                    // Pushing the capsule along +u or along -u.
+                    for (n, depth) in [(u, reach - p0.min(p1)), (-u, p0.max(p1) + reach)] {
+                        if depth < best.1 {
+                            best = (n, depth);
+                        }
+                    }
+                }
+            }
+            Some((rot * -best.0, best.1 + ra))
+        }
+        (Shape::Box { .. }, Shape::Capsule(_)) => {
+            reference_f64(b, pb, a, pa).map(|(n, depth)| (-n, depth))
+        }
+        _ => None,
+    }
+}
+
+/// Minimiser of a convex function on [0, 1].
+fn golden(f: impl Fn(f64) -> f64) -> f64 {
+    let g = 0.5 * (5f64.sqrt() - 1.0);
+    let (mut lo, mut hi) = (0.0f64, 1.0f64);
+    let mut x1 = hi - g * (hi - lo);
+    let mut x2 = lo + g * (hi - lo);
+    let (mut f1, mut f2) = (f(x1), f(x2));
+    for _ in 0..90 {
+        if f1 <= f2 {
+            hi = x2;
+            (x2, f2) = (x1, f1);
+            x1 = hi - g * (hi - lo);
+            f1 = f(x1);
+        } else {
+            lo = x1;
+            (x1, f1) = (x2, f2);
+            x2 = lo + g * (hi - lo);
+            f2 = f(x2);
+        }
+    }
+    // The ends are candidates too: golden search never evaluates them.
+    let mid = 0.5 * (lo + hi);
+    [0.0, mid, 1.0]
+        .into_iter()
+        .min_by(|x, y| f(*x).total_cmp(&f(*y)))
+        .unwrap()
+}
