@@ -121,12 +121,18 @@ pub fn to_parry(shape: &Shape, pose: &Pose) -> (Box<dyn PShape>, PPose) {
     }
 }
 
-/// Whether parry3d says the shapes intersect with b moved by `shift`.
+/// Whether the shapes intersect with b moved by `shift`: for capsule–capsule and
+/// capsule–box by the f64 reference distance (parry's GJK-based boolean for these has a
+/// tolerance of about 1e-4 × size, too blunt for a 1% test of a shallow contact), else
+/// by parry3d's `intersection_test`.
 pub fn intersects(a: &Shape, pa: &Pose, b: &Shape, pb: &Pose, shift: Vec3) -> bool {
     let moved = Pose {
         translation: pb.translation + shift,
         rotation: pb.rotation,
     };
+    if let Some(distance) = core_distance_f64(a, pa, b, &moved) {
+        return distance <= 0.0;
+    }
     let (sa, qa) = to_parry(a, pa);
     let (sb, qb) = to_parry(b, &moved);
     parry3d::query::intersection_test(&qa, &*sa, &qb, &*sb)
@@ -191,13 +197,7 @@ pub fn reference_f64(a: &Shape, pa: &Pose, b: &Shape, pb: &Pose) -> Option<(DVec
         (Shape::Capsule(_), Shape::Box { half_extents }) => {
             let (a0, a1, ra) = seg(a, pa)?;
             let h = half_extents.as_dvec3();
-            let rot = DQuat::from_xyzw(
-                pb.rotation.x as f64,
-                pb.rotation.y as f64,
-                pb.rotation.z as f64,
-                pb.rotation.w as f64,
-            )
-            .normalize();
+            let rot = dquat(pb.rotation);
             let centre = pb.translation.as_dvec3();
             let local = |p: DVec3| rot.inverse() * (p - centre);
             let (l0, l1) = (local(a0), local(a1));
@@ -270,4 +270,48 @@ fn golden(f: impl Fn(f64) -> f64) -> f64 {
         .into_iter()
         .min_by(|x, y| f(*x).total_cmp(&f(*y)))
         .unwrap()
+}
+
+/// Signed distance (surface to surface, f64) for capsule–capsule and capsule–box, by
+/// golden-section search; `None` for other pairs. Negative values only mean
+/// "intersecting" (their size is not the depth).
+pub fn core_distance_f64(a: &Shape, pa: &Pose, b: &Shape, pb: &Pose) -> Option<f64> {
+    let seg = |c: &Capsule, p: &Pose| {
+        (
+            p.transform_point(c.a).as_dvec3(),
+            p.transform_point(c.b).as_dvec3(),
+        )
+    };
+    match (a, b) {
+        (Shape::Capsule(ca), Shape::Capsule(cb)) => {
+            let (a0, a1) = seg(ca, pa);
+            let (b0, b1) = seg(cb, pb);
+            let inner = |x: DVec3| {
+                let t = golden(|t| x.distance(b0.lerp(b1, t)));
+                x.distance(b0.lerp(b1, t))
+            };
+            let s = golden(|s| inner(a0.lerp(a1, s)));
+            Some(inner(a0.lerp(a1, s)) - ca.radius as f64 - cb.radius as f64)
+        }
+        (Shape::Capsule(c), Shape::Box { half_extents }) => {
+            let (a0, a1) = seg(c, pa);
+            let h = half_extents.as_dvec3();
+            let rot = dquat(pb.rotation);
+            let centre = pb.translation.as_dvec3();
+            let (l0, l1) = (rot.inverse() * (a0 - centre), rot.inverse() * (a1 - centre));
+            let dist = |s: f64| {
+                let x = l0.lerp(l1, s);
+                x.distance(x.clamp(-h, h))
+            };
+            let s = golden(dist);
+            Some(dist(s) - c.radius as f64)
+        }
+        (Shape::Box { .. }, Shape::Capsule(_)) => core_distance_f64(b, pb, a, pa),
+        _ => None,
+    }
+}
+
+/// A rotation in f64, renormalised there.
+pub fn dquat(q: Quat) -> DQuat {
+    DQuat::from_xyzw(q.x as f64, q.y as f64, q.z as f64, q.w as f64).normalize()
 }

@@ -125,7 +125,6 @@ fn run_pair(ka: Kind, kb: Kind, seed: u64) -> Tally {
             tally.ties += 1;
         } else if ka == Kind::Box
             && kb == Kind::Box
-            && ours_ok
             && (is_face_normal(m.normal, &pa) || is_face_normal(m.normal, &pb))
             && depth >= parry_depth
             && depth <= FACE_PREFERENCE * parry_depth + DEPTH_REL * size

@@ -1,7 +1,8 @@
 //! Box–box: the 15-axis separating axis test picks the reference face or the edge pair
 //! (faces preferred by [`FACE_PREFERENCE`]); a face contact clips the incident face
 //! against the reference face's side planes (Sutherland–Hodgman) and keeps every vertex
-//! within the margin, up to 8; an edge pair gives one point.
+//! within the margin, up to 8 (vertices within 1e-3 of the box size of each other count
+//! once); an edge pair gives one point.
 
 use super::feature::{box_edge, box_face, box_vertex, pair};
 use super::Manifold;
@@ -235,6 +236,10 @@ fn clip_faces(
         });
     }
     let inc_face = box_face(j, inc_positive);
+    // The side planes sit this far outside the reference face, so that an incident
+    // corner a hair outside (equal faces, nearly aligned) is kept as itself rather than
+    // cut into two copies whose ids change with every jitter.
+    let slack = MERGE_FRACTION * hr.max_element().max(hi.max_element());
     let (k1, k2) = ((k + 1) % 3, (k + 2) % 3);
     let mut next: SmallVec<[ClipVertex; 8]> = SmallVec::new();
     for (side, (axis, plus)) in [(k1, true), (k1, false), (k2, true), (k2, false)]
@@ -242,7 +247,7 @@ fn clip_faces(
         .enumerate()
     {
         let sg = if plus { 1.0 } else { -1.0 };
-        let limit = hr[axis];
+        let limit = hr[axis] + slack;
         let mut ref_signs = [false; 3];
         ref_signs[k] = positive;
         ref_signs[axis] = plus;
@@ -284,14 +289,33 @@ fn clip_faces(
             return;
         }
     }
-    let n = Vec3::AXES[k] * sigma;
+    // Nearly aligned faces of equal size cut slivers off the incident face: a corner
+    // and its clipped copy a hair apart. Keep one of each such group (the incident
+    // vertex, whose id survives the jitter that creates and removes the copy).
+    let merge = slack;
+    let mut kept: SmallVec<[ClipVertex; 8]> = SmallVec::new();
     for v in &poly {
+        match kept
+            .iter_mut()
+            .find(|u| (u.p - v.p).length_squared() <= merge * merge)
+        {
+            Some(u) if v.reference == ref_face && u.reference != ref_face => *u = *v,
+            Some(_) => {}
+            None => kept.push(*v),
+        }
+    }
+    let n = Vec3::AXES[k] * sigma;
+    for v in &kept {
         let dist = sigma * v.p[k] - hr[k];
         if dist <= margin {
             emit(v.p - n * (0.5 * dist), dist, v.reference, v.incident);
         }
     }
 }
+
+/// Clipping slack, and the distance under which clipped vertices count as one, as a
+/// fraction of the boxes' size.
+const MERGE_FRACTION: f32 = 1e-3;
 
 /// The `(axis, plus)` of clipping side `side` (in the order the sides are clipped).
 fn side_axis(side: u16, k1: usize, k2: usize) -> (usize, bool) {
