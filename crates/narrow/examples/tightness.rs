@@ -66,6 +66,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "{:<10} {:>6} {:>10}  {:<16} {:>11} {:>7} {:>10}",
         "shape", "points", "hull vol", "bound", "bound vol", "rho", "fit time"
     );
+    // One markdown row of ρ per shape, printed after the detail (the README quotes it).
+    let mut summary: Vec<(String, Vec<(&'static str, f32)>)> = Vec::new();
     for path in files {
         let name = path
             .file_stem()
@@ -87,7 +89,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             "",
             format_time(hull_time)
         );
+        let mut row = Vec::new();
         for (bound, volume, time) in fits(&points)? {
+            row.push((bound, hull.tightness(volume)?));
             println!(
                 "{:<10} {:>6} {:>10}  {:<16} {:>11.4} {:>7.4} {:>10}",
                 name,
@@ -99,6 +103,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 format_time(time)
             );
         }
+        summary.push((name, row));
+    }
+    println!("\nρ = v(hull) / v(bound), 1 is a perfect fit:\n");
+    if let Some((_, first)) = summary.first() {
+        let heads: Vec<&str> = first.iter().map(|(b, _)| *b).collect();
+        println!("| shape | {} |", heads.join(" | "));
+        println!("|---|{}", "---|".repeat(heads.len()));
+    }
+    for (name, row) in &summary {
+        let cells: Vec<String> = row.iter().map(|(_, rho)| format!("{rho:.3}")).collect();
+        println!("| {name} | {} |", cells.join(" | "));
     }
     Ok(())
 }
