@@ -7,10 +7,10 @@ impl Overlaps<Obb> for Aabb {
     fn overlaps(&self, other: &Obb) -> bool {
         // The AABB's frame is the world's shifted to its centre: no rotation to apply.
         boxes_overlap_in_a_frame(
-            self.half_extents(),
-            other.half_extents,
-            other.axes,
-            other.center - self.center(),
+            self.half_extents().into(),
+            other.half_extents.into(),
+            other.axes.into(),
+            (other.center - self.center()).into(),
         )
     }
 }

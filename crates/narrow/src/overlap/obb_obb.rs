@@ -2,7 +2,7 @@
 
 use super::Overlaps;
 use crate::Obb;
-use glam::{Mat3, Vec3};
+use glam::{Mat3A, Vec3A, Vec3Swizzles};
 
 /// Added to every |R_ij|. When two edges are (nearly) parallel their cross product is
 /// ~0 and the "|t·L| > r_a + r_b" test becomes "0 > 0" decided by rounding noise; the
@@ -13,51 +13,50 @@ const PARALLEL_EPSILON: f32 = 1e-6;
 /// SAT between box A `[-ha, ha]` at the origin and box B with half extents `hb`, axes
 /// `r` (columns, in A's frame) and centre `t` (in A's frame).
 ///
-/// Plain arrays rather than `Vec3` indexing: with constant indices after unrolling, the
-/// 15 tests compile to straight-line code.
+/// The 15 axes are tested in five groups of three, each group one SIMD comparison: A's
+/// faces, B's faces, and for each A axis its cross products with all three B axes. The
+/// formulas are RTCD's, lane j of a group holding axis j; a group's early exit costs one
+/// branch instead of three.
 #[inline]
-pub(crate) fn boxes_overlap_in_a_frame(ha: Vec3, hb: Vec3, r: Mat3, t: Vec3) -> bool {
-    let (ha, hb, t) = (ha.to_array(), hb.to_array(), t.to_array());
-    let cols = r.to_cols_array_2d();
-    // m[i][j] = A_i · B_j.
-    let m = [
-        [cols[0][0], cols[1][0], cols[2][0]],
-        [cols[0][1], cols[1][1], cols[2][1]],
-        [cols[0][2], cols[1][2], cols[2][2]],
+pub(crate) fn boxes_overlap_in_a_frame(ha: Vec3A, hb: Vec3A, r: Mat3A, t: Vec3A) -> bool {
+    let eps = Vec3A::splat(PARALLEL_EPSILON);
+    // Columns c_j = B_j in A's frame; rows w_i = (A_i · B_0, A_i · B_1, A_i · B_2).
+    let cols = [r.x_axis, r.y_axis, r.z_axis];
+    let rt = r.transpose();
+    let rows = [rt.x_axis, rt.y_axis, rt.z_axis];
+    let abs_cols = [
+        cols[0].abs() + eps,
+        cols[1].abs() + eps,
+        cols[2].abs() + eps,
     ];
-    let mut abs = [[0.0f32; 3]; 3];
-    for i in 0..3 {
-        for j in 0..3 {
-            abs[i][j] = m[i][j].abs() + PARALLEL_EPSILON;
-        }
-    }
+    let abs_rows = [
+        rows[0].abs() + eps,
+        rows[1].abs() + eps,
+        rows[2].abs() + eps,
+    ];
 
-    // A's face axes.
-    for i in 0..3 {
-        let rb = hb[0] * abs[i][0] + hb[1] * abs[i][1] + hb[2] * abs[i][2];
-        if t[i].abs() > ha[i] + rb {
-            return false;
-        }
+    // A's face axes: |t_i| > ha_i + Σ_j hb_j |r_ij|.
+    let rb = abs_cols[0] * hb.x + abs_cols[1] * hb.y + abs_cols[2] * hb.z;
+    if t.abs().cmpgt(ha + rb).any() {
+        return false;
     }
-    // B's face axes: t·B_j = Σ_i t_i m_ij.
-    for j in 0..3 {
-        let tb = t[0] * m[0][j] + t[1] * m[1][j] + t[2] * m[2][j];
-        let ra = ha[0] * abs[0][j] + ha[1] * abs[1][j] + ha[2] * abs[2][j];
-        if tb.abs() > ra + hb[j] {
-            return false;
-        }
+    // B's face axes: |t · B_j| > Σ_i ha_i |r_ij| + hb_j.
+    let tb = rows[0] * t.x + rows[1] * t.y + rows[2] * t.z;
+    let ra = abs_rows[0] * ha.x + abs_rows[1] * ha.y + abs_rows[2] * ha.z;
+    if tb.abs().cmpgt(ra + hb).any() {
+        return false;
     }
-    // A_i × B_j.
+    // A_i × B_j, j across the lanes (j1 = j + 1, j2 = j + 2 mod 3 by swizzling).
+    let (hb1, hb2) = (hb.yzx(), hb.zxy());
+    let ta = t.to_array();
+    let hr = ha.to_array();
     for i in 0..3 {
         let (i1, i2) = ((i + 1) % 3, (i + 2) % 3);
-        for j in 0..3 {
-            let (j1, j2) = ((j + 1) % 3, (j + 2) % 3);
-            let ra = ha[i1] * abs[i2][j] + ha[i2] * abs[i1][j];
-            let rb = hb[j1] * abs[i][j2] + hb[j2] * abs[i][j1];
-            let tl = t[i2] * m[i1][j] - t[i1] * m[i2][j];
-            if tl.abs() > ra + rb {
-                return false;
-            }
+        let ra = abs_rows[i2] * hr[i1] + abs_rows[i1] * hr[i2];
+        let rb = hb1 * abs_rows[i].zxy() + hb2 * abs_rows[i].yzx();
+        let tl = rows[i1] * ta[i2] - rows[i2] * ta[i1];
+        if tl.abs().cmpgt(ra + rb).any() {
+            return false;
         }
     }
     true
@@ -66,12 +65,12 @@ pub(crate) fn boxes_overlap_in_a_frame(ha: Vec3, hb: Vec3, r: Mat3, t: Vec3) -> 
 impl Overlaps<Obb> for Obb {
     #[inline]
     fn overlaps(&self, other: &Obb) -> bool {
-        let at = self.axes.transpose();
+        let at = Mat3A::from(self.axes).transpose();
         boxes_overlap_in_a_frame(
-            self.half_extents,
-            other.half_extents,
-            at * other.axes,
-            at * (other.center - self.center),
+            self.half_extents.into(),
+            other.half_extents.into(),
+            at * Mat3A::from(other.axes),
+            at * Vec3A::from(other.center - self.center),
         )
     }
 }
