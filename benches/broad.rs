@@ -1,8 +1,9 @@
 //! Broad phases against parry3d's `Bvh` on the same frames.
 //!
-//! A frame = update every body's AABB + report all overlapping pairs, sorted by
-//! `(lo, hi)`. Groups `broad/<scene>/<N>`; functions `sap`, `grid`, `bvh`, `brute_force`
-//! (N = 1,000 only) and `parry3d`. Scene generation (the new AABBs) is outside the timing.
+//! A frame = update every moved body's AABB + report all overlapping pairs, sorted by
+//! `(lo, hi)`. Scenes `mixed` and `uniform` move every body; `resting` moves one in ten.
+//! Groups `broad/<scene>/<N>`; functions `sap`, `grid`, `bvh`, `brute_force` (N = 1,000
+//! only) and `parry3d`. Scene generation (the new AABBs) is outside the timing.
 //!
 //! `cargo bench --bench broad` (all), or e.g. `cargo bench --bench broad -- broad/mixed/100000`.
 
@@ -14,13 +15,13 @@ use impact_broad::{
     BroadPhase, BruteForce, DynamicBvh, Pair, PairSorter, SweepAndPrune, UniformGrid,
 };
 use impact_narrow::Aabb;
-use moving_boxes::{feed, MovingBoxes, Sizes};
+use moving_boxes::{MovingBoxes, Sizes};
 use parry3d::partitioning::{Bvh, BvhBuildStrategy, BvhWorkspace};
 use std::hint::black_box;
 use std::time::{Duration, Instant};
 
 /// Fat-box margin for both trees (ours and parry's change-detection margin).
-const MARGIN: f32 = 0.1;
+const MARGIN: f32 = 0.3;
 
 /// parry3d's `Bvh` driven the way a broad phase drives it: partial update of moved
 /// leaves with a change-detection margin, refit, incremental optimisation, then the
@@ -103,7 +104,7 @@ fn bench_phase(
     let (mut boxes, mut out) = (Vec::new(), Vec::new());
     for frame in 0..WARM_UP_FRAMES {
         scene.aabbs_at(frame, &mut boxes);
-        feed(phase.as_mut(), &boxes, frame == 0);
+        scene.feed(phase.as_mut(), &boxes, frame == 0);
         phase.pairs(&mut out);
         if let Some(r) = reference {
             assert_eq!(
@@ -120,7 +121,7 @@ fn bench_phase(
                 scene.aabbs_at(frame, &mut boxes);
                 frame += 1;
                 let start = Instant::now();
-                feed(phase.as_mut(), &boxes, false);
+                scene.feed(phase.as_mut(), &boxes, false);
                 phase.pairs(&mut out);
                 black_box(out.len());
                 total += start.elapsed();
@@ -138,7 +139,7 @@ fn reference_pairs(scene: &MovingBoxes) -> Vec<Vec<Pair>> {
     (0..WARM_UP_FRAMES)
         .map(|frame| {
             scene.aabbs_at(frame, &mut boxes);
-            feed(&mut sap, &boxes, frame == 0);
+            scene.feed(&mut sap, &boxes, frame == 0);
             let mut out = Vec::new();
             sap.pairs(&mut out);
             out
@@ -147,7 +148,7 @@ fn reference_pairs(scene: &MovingBoxes) -> Vec<Vec<Pair>> {
 }
 
 fn broad(c: &mut Criterion) {
-    for sizes in [Sizes::Mixed, Sizes::Uniform] {
+    for sizes in [Sizes::Mixed, Sizes::Uniform, Sizes::Resting] {
         for n in [1_000usize, 10_000, 100_000] {
             let scene = MovingBoxes::new(sizes, n, 1);
             let reference = reference_pairs(&scene);

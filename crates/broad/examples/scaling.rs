@@ -3,13 +3,13 @@
 //!
 //! `cargo run --release -p impact-broad --example scaling -- --max 1000000`
 //! (`--max N` limits the largest scene, `--frames F` the timed frames per size,
-//! `--scene uniform` picks the uniform-size scene).
+//! `--scene uniform|resting` picks another scene).
 
 #[path = "../scenes/moving_boxes.rs"]
 mod moving_boxes;
 
 use impact_broad::{BroadPhase, DynamicBvh, SweepAndPrune, UniformGrid};
-use moving_boxes::{feed, MovingBoxes, Sizes};
+use moving_boxes::{MovingBoxes, Sizes};
 use std::time::{Duration, Instant};
 
 struct Args {
@@ -34,6 +34,7 @@ fn parse_args() -> Result<Args, String> {
                 args.sizes = match value()?.as_str() {
                     "mixed" => Sizes::Mixed,
                     "uniform" => Sizes::Uniform,
+                    "resting" => Sizes::Resting,
                     other => return Err(format!("unknown scene {other}")),
                 }
             }
@@ -53,7 +54,7 @@ fn time_phase(phase: &mut dyn BroadPhase, scene: &MovingBoxes, frames: u32) -> (
     for frame in 0..WARM_UP + frames {
         scene.aabbs_at(frame, &mut boxes);
         let start = Instant::now();
-        feed(phase, &boxes, frame == 0);
+        scene.feed(phase, &boxes, frame == 0);
         phase.pairs(&mut out);
         if frame >= WARM_UP {
             total += start.elapsed();
@@ -90,7 +91,7 @@ fn main() {
         let phases: [(&str, Box<dyn BroadPhase>); 3] = [
             ("sap", Box::new(SweepAndPrune::new())),
             ("grid", Box::new(UniformGrid::new())),
-            ("bvh", Box::new(DynamicBvh::new(0.1))),
+            ("bvh", Box::new(DynamicBvh::new(0.3))),
         ];
         for (k, (name, mut phase)) in phases.into_iter().enumerate() {
             let frames = if n >= 1_000_000 {

@@ -55,13 +55,17 @@ impl Rng {
     }
 }
 
-/// Which sizes the boxes have.
+/// Which sizes the boxes have, and how many move.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Sizes {
-    /// Half extents log-uniform over an 8x range, one box in 100 four times larger.
+    /// Half extents log-uniform over an 8x range, one box in 100 four times larger; all
+    /// moving.
     Mixed,
-    /// Every box a cube of half extent 0.5.
+    /// Every box a cube of half extent 0.5; all moving.
     Uniform,
+    /// Mixed sizes, one box in ten moving and the rest at rest (a settled pile with a
+    /// few bodies awake): only the moving ones are updated each frame.
+    Resting,
 }
 
 impl Sizes {
@@ -70,6 +74,7 @@ impl Sizes {
         match self {
             Sizes::Mixed => "mixed",
             Sizes::Uniform => "uniform",
+            Sizes::Resting => "resting",
         }
     }
 }
@@ -84,6 +89,12 @@ struct Body {
     spin: f32,
     /// Initial angle: the AABBs' size distribution is the same from the first frame on.
     angle: f32,
+}
+
+impl Body {
+    fn moves(&self) -> bool {
+        self.spin != 0.0 || self.amplitude != Vec3::ZERO
+    }
 }
 
 /// `n` moving boxes.
@@ -116,7 +127,7 @@ impl MovingBoxes {
                 );
                 let half = match sizes {
                     Sizes::Uniform => Vec3::splat(0.5),
-                    Sizes::Mixed => {
+                    Sizes::Mixed | Sizes::Resting => {
                         let base = 0.15 * 8f32.powf(rng.unit());
                         let big = if rng.below(100) == 0 { 4.0 } else { 1.0 };
                         Vec3::new(
@@ -127,13 +138,15 @@ impl MovingBoxes {
                             * big
                     }
                 };
+                let still = sizes == Sizes::Resting && rng.below(10) != 0;
+                let motion = if still { 0.0 } else { 1.0 };
                 Body {
                     rest: (cell + jitter) * SPACING,
                     amplitude: Vec3::new(
                         rng.range(0.3, 0.9),
                         rng.range(0.3, 0.9),
                         rng.range(0.3, 0.9),
-                    ),
+                    ) * motion,
                     phase: Vec3::new(
                         rng.range(0.0, TAU),
                         rng.range(0.0, TAU),
@@ -141,7 +154,7 @@ impl MovingBoxes {
                     ),
                     half,
                     spin_axis: rng.direction(),
-                    spin: rng.range(-0.03, 0.03),
+                    spin: rng.range(-0.03, 0.03) * motion,
                     angle: rng.range(0.0, TAU),
                 }
             })
@@ -157,6 +170,18 @@ impl MovingBoxes {
     /// Whether the scene is empty.
     pub fn is_empty(&self) -> bool {
         self.bodies.is_empty()
+    }
+
+    /// Feeds one frame of boxes from [`Self::aabbs_at`] (ids = indices): all inserted on
+    /// the first frame, the moving ones updated after.
+    pub fn feed(&self, phase: &mut dyn BroadPhase, boxes: &[Aabb], first: bool) {
+        for (id, (b, body)) in boxes.iter().zip(&self.bodies).enumerate() {
+            if first {
+                phase.insert(id as u32, *b);
+            } else if body.moves() {
+                phase.update(id as u32, *b);
+            }
+        }
     }
 
     /// The boxes' AABBs at `frame`, into `out` (cleared first).
@@ -179,16 +204,5 @@ impl MovingBoxes {
                 max: centre + h,
             }
         }));
-    }
-}
-
-/// Feeds one frame of boxes (ids = indices): inserted on the first frame, updated after.
-pub fn feed(phase: &mut dyn BroadPhase, boxes: &[Aabb], first: bool) {
-    for (id, b) in boxes.iter().enumerate() {
-        if first {
-            phase.insert(id as u32, *b);
-        } else {
-            phase.update(id as u32, *b);
-        }
     }
 }

@@ -1,7 +1,7 @@
 //! A dynamic AABB tree with fat leaves and a cached pair set.
 
 use crate::brute_force::sort_ray_candidates;
-use crate::pair_sort::merge_sorted;
+use crate::pair_sort::{merge_sorted, overlap_branchless, PairWriter};
 use crate::{boxes_overlap, ray_enters, BroadPhase, BroadQuery, Pair, RayCandidate};
 use impact_narrow::{Aabb, Ray};
 
@@ -10,6 +10,11 @@ const NULL: u32 = u32::MAX;
 /// Above this fraction of the bodies waiting for insertion, a top-down rebuild of the
 /// whole tree is cheaper (and better) than inserting them one by one.
 const BULK_FRACTION: usize = 4;
+
+/// With more than one leaf in this many changed, the simultaneous self-traversal (which
+/// shares the descent among neighbouring changed leaves) beats one query per changed leaf
+/// (which costs only the nodes around that leaf).
+const SELF_TRAVERSAL_FRACTION: usize = 2;
 
 /// Rebuild when the height exceeds `2·log2(n) + HEIGHT_SLACK`; rotations keep it far
 /// below that in practice, the rebuild bounds it always.
@@ -109,6 +114,7 @@ pub struct DynamicBvh {
     candidates: Vec<Pair>,
     found: Vec<Pair>,
     scratch: Vec<Pair>,
+    stack: Vec<u32>,
     build_leaves: Vec<u32>,
     /// A bulk rebuild marked every leaf changed: the next pair pass replaces the cache.
     all_changed: bool,
@@ -145,6 +151,7 @@ impl DynamicBvh {
             candidates: Vec::new(),
             found: Vec::new(),
             scratch: Vec::new(),
+            stack: Vec::new(),
             build_leaves: Vec::new(),
             all_changed: false,
             stats: BvhStats::default(),
@@ -545,6 +552,36 @@ impl DynamicBvh {
         self.cross_pairs(a, b, out);
     }
 
+    /// The same pairs as [`Self::changed_pairs`], found by querying the tree with each
+    /// changed leaf's fat box; a pair of two changed leaves is kept by the smaller id.
+    fn moved_leaf_pairs(&mut self, out: &mut Vec<Pair>) {
+        let mut stack = std::mem::take(&mut self.stack);
+        for &id in &self.moved_ids {
+            let leaf = self.leaf_of[id as usize];
+            if leaf == NULL {
+                continue; // removed
+            }
+            let fat = self.nodes[leaf as usize].aabb;
+            stack.clear();
+            stack.push(self.root);
+            while let Some(i) = stack.pop() {
+                let n = &self.nodes[i as usize];
+                if !boxes_overlap(&n.aabb, &fat) {
+                    continue;
+                }
+                if n.is_leaf() {
+                    let other = n.body;
+                    if other != id && !(self.moved[other as usize] && other < id) {
+                        out.push(Pair::new(id, other));
+                    }
+                } else {
+                    stack.extend_from_slice(&n.child);
+                }
+            }
+        }
+        self.stack = stack;
+    }
+
     /// Pairs between two disjoint subtrees, skipped when neither holds a changed leaf.
     fn cross_pairs(&self, a: u32, b: u32, out: &mut Vec<Pair>) {
         let (na, nb) = (&self.nodes[a as usize], &self.nodes[b as usize]);
@@ -556,6 +593,15 @@ impl DynamicBvh {
             // Descend the larger subtree: its children are likelier to miss the other.
             (false, true) => self.split_cross(a, b, out),
             (true, false) => self.split_cross(b, a, out),
+            // Only one side changed: split it, so its unchanged parts drop out at once
+            // and the search narrows to the changed leaves, each a query of the other.
+            (false, false) if na.changed != nb.changed => {
+                if na.changed {
+                    self.split_cross(a, b, out)
+                } else {
+                    self.split_cross(b, a, out)
+                }
+            }
             (false, false) => {
                 if na.aabb.half_area() >= nb.aabb.half_area() {
                     self.split_cross(a, b, out)
@@ -751,26 +797,41 @@ impl BroadPhase for DynamicBvh {
         let mut found = std::mem::take(&mut self.found);
         found.clear();
         if self.root != NULL {
-            self.changed_pairs(self.root, &mut found);
+            if all || self.moved_ids.len() * SELF_TRAVERSAL_FRACTION > self.live {
+                self.changed_pairs(self.root, &mut found);
+            } else {
+                self.moved_leaf_pairs(&mut found);
+            }
         }
         found.sort_unstable();
         if all {
             std::mem::swap(&mut self.candidates, &mut found);
         } else {
-            let moved = &self.moved;
-            self.candidates
-                .retain(|p| !moved[p.lo as usize] && !moved[p.hi as usize]);
+            // Drop the changed leaves' cached pairs (branch-free compaction: which pairs
+            // go is unpredictable).
+            let (moved, c) = (&self.moved, &mut self.candidates);
+            let mut kept = 0;
+            for k in 0..c.len() {
+                let p = c[k];
+                c[kept] = p;
+                kept += !(moved[p.lo as usize] | moved[p.hi as usize]) as usize;
+            }
+            c.truncate(kept);
             merge_sorted(&self.candidates, &found, &mut self.scratch, |a, b| a < b);
             std::mem::swap(&mut self.candidates, &mut self.scratch);
         }
         self.found = found;
         self.clear_changed(all);
         let tight = &self.tight;
-        out.extend(
-            self.candidates
-                .iter()
-                .filter(|p| boxes_overlap(&tight[p.lo as usize], &tight[p.hi as usize])),
-        );
+        let mut hits = PairWriter::new(out);
+        hits.reserve(self.candidates.len());
+        for p in &self.candidates {
+            hits.write(
+                *p,
+                overlap_branchless(&tight[p.lo as usize], &tight[p.hi as usize]),
+            );
+        }
+        hits.finish();
     }
 }
 

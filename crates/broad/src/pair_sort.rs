@@ -104,3 +104,51 @@ pub(crate) fn merge_sorted<T: Copy>(
     out.extend_from_slice(&a[i..]);
     out.extend_from_slice(&b[j..]);
 }
+
+/// Closed box overlap as one expression without branches: in the pair loops a hit is
+/// too unpredictable for a branch to pay off.
+#[inline(always)]
+pub(crate) fn overlap_branchless(a: &impact_narrow::Aabb, b: &impact_narrow::Aabb) -> bool {
+    (a.min.x <= b.max.x)
+        & (b.min.x <= a.max.x)
+        & (a.min.y <= b.max.y)
+        & (b.min.y <= a.max.y)
+        & (a.min.z <= b.max.z)
+        & (b.min.z <= a.max.z)
+}
+
+/// Appends pairs to a vector without a branch per candidate: every candidate is written
+/// past the end and the length advances only on a hit. The vector's spare length is
+/// kept between calls, so the steady state allocates nothing.
+pub(crate) struct PairWriter<'a> {
+    out: &'a mut Vec<Pair>,
+    len: usize,
+}
+
+impl<'a> PairWriter<'a> {
+    pub fn new(out: &'a mut Vec<Pair>) -> Self {
+        let len = out.len();
+        PairWriter { out, len }
+    }
+
+    /// Makes room for `n` more candidates.
+    #[inline]
+    pub fn reserve(&mut self, n: usize) {
+        if self.out.len() < self.len + n {
+            let want = (self.len + n).max(2 * self.out.len());
+            self.out.resize(want, Pair { lo: 0, hi: 0 });
+        }
+    }
+
+    /// Writes `p`, keeping it only when `hit`. Needs room from [`Self::reserve`].
+    #[inline(always)]
+    pub fn write(&mut self, p: Pair, hit: bool) {
+        self.out[self.len] = p;
+        self.len += hit as usize;
+    }
+
+    /// Drops the unused tail.
+    pub fn finish(self) {
+        self.out.truncate(self.len);
+    }
+}

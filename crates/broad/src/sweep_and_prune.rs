@@ -2,7 +2,7 @@
 //! into columns across the other two.
 
 use crate::cells::{cell_of, overflow_pairs, owns, Bodies};
-use crate::pair_sort::{insertion_sort_by_key, merge_sorted};
+use crate::pair_sort::{insertion_sort_by_key, merge_sorted, PairWriter};
 use crate::{centre_variance, BroadPhase, Pair, PairSorter};
 use impact_narrow::Aabb;
 
@@ -291,6 +291,7 @@ impl SweepAndPrune {
 
     fn sweep(&self, out: &mut Vec<Pair>) {
         let (entries, sw) = (&self.entries, &self.swept);
+        let mut hits = PairWriter::new(out);
         let mut start = 0;
         while start < entries.len() {
             let column = (entries[start].key >> 32) as u32;
@@ -302,25 +303,28 @@ impl SweepAndPrune {
             for i in start..end {
                 let hi = sw.hi[i];
                 let a = sw.cross[i];
+                let (ia, fa) = sw.meta[i];
                 // Sorted by min: nothing further along starts before `a` ends.
                 let stop = sw.lo[i + 1..end]
                     .iter()
                     .position(|&lo| lo > hi)
                     .map_or(end, |k| i + 1 + k);
+                hits.reserve(stop - i);
                 for j in i + 1..stop {
                     let b = sw.cross[j];
-                    if a[0] <= b[2] && b[0] <= a[2] && a[1] <= b[3] && b[1] <= a[3] {
-                        let ((ia, fa), (ib, fb)) = (sw.meta[i], sw.meta[j]);
-                        if owns(cu, (fa >> 16) as i32, (fb >> 16) as i32)
-                            && owns(cv, (fa & 0xFFFF) as i32, (fb & 0xFFFF) as i32)
-                        {
-                            out.push(Pair::new(ia, ib));
-                        }
-                    }
+                    let (ib, fb) = sw.meta[j];
+                    let hit = (a[0] <= b[2])
+                        & (b[0] <= a[2])
+                        & (a[1] <= b[3])
+                        & (b[1] <= a[3])
+                        & owns(cu, (fa >> 16) as i32, (fb >> 16) as i32)
+                        & owns(cv, (fa & 0xFFFF) as i32, (fb & 0xFFFF) as i32);
+                    hits.write(Pair::new(ia, ib), hit);
                 }
             }
             start = end;
         }
+        hits.finish();
     }
 }
 

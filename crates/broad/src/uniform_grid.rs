@@ -1,7 +1,8 @@
 //! A hashed uniform grid rebuilt every frame by a counting sort.
 
 use crate::cells::{cell_of, overflow_pairs, owns, Bodies};
-use crate::{boxes_overlap, BroadPhase, Pair, PairSorter};
+use crate::pair_sort::{overlap_branchless, PairWriter};
+use crate::{BroadPhase, Pair, PairSorter};
 use glam::Vec3;
 use impact_narrow::Aabb;
 
@@ -18,11 +19,31 @@ const CELL_RANGE: i32 = 1 << 20;
 /// then touch about (1 + 1/f)³ ≈ 3.4 cells and a cell holds a few bodies.
 const CELL_FACTOR: f32 = 2.0;
 
-#[derive(Clone, Copy, Debug, Default)]
+/// A body in one cell; carries the box so the per-bucket loop reads only the entries.
+#[derive(Clone, Copy, Debug)]
 struct Entry {
+    aabb: Aabb,
     cell: [i32; 3],
+    /// The body's first (lowest) cell, for the owner rule.
+    first: [i32; 3],
     id: u32,
     bucket: u32,
+}
+
+impl Default for Entry {
+    fn default() -> Self {
+        let zero = glam::Vec3::ZERO;
+        Entry {
+            aabb: Aabb {
+                min: zero,
+                max: zero,
+            },
+            cell: [0; 3],
+            first: [0; 3],
+            id: 0,
+            bucket: 0,
+        }
+    }
 }
 
 /// A spatial hash over a uniform grid: every body is put in every cell its box touches
@@ -141,7 +162,9 @@ impl UniformGrid {
                 for y in lo[1]..=hi[1] {
                     for x in lo[0]..=hi[0] {
                         self.entries.push(Entry {
+                            aabb: b,
                             cell: [x, y, z],
+                            first: lo,
                             id: id as u32,
                             bucket: 0,
                         });
@@ -186,7 +209,7 @@ impl UniformGrid {
 
     fn bucket_pairs(&self, out: &mut Vec<Pair>) {
         let sorted = &self.sorted;
-        let boxes = &self.bodies.boxes;
+        let mut hits = PairWriter::new(out);
         let mut start = 0;
         while start < sorted.len() {
             let bucket = sorted[start].bucket;
@@ -196,21 +219,17 @@ impl UniformGrid {
             }
             for i in start..end {
                 let a = &sorted[i];
-                let ba = &boxes[a.id as usize];
-                let fa = self.first_cell[a.id as usize];
+                hits.reserve(end - i);
                 for b in &sorted[i + 1..end] {
                     // Same bucket may be a hash collision: compare the cells themselves.
-                    if a.cell != b.cell || !boxes_overlap(ba, &boxes[b.id as usize]) {
-                        continue;
-                    }
-                    let fb = self.first_cell[b.id as usize];
-                    if (0..3).all(|k| owns(a.cell[k], fa[k], fb[k])) {
-                        out.push(Pair::new(a.id, b.id));
-                    }
+                    let owner = (0..3).all(|k| owns(a.cell[k], a.first[k], b.first[k]));
+                    let hit = (a.cell == b.cell) & owner & overlap_branchless(&a.aabb, &b.aabb);
+                    hits.write(Pair::new(a.id, b.id), hit);
                 }
             }
             start = end;
         }
+        hits.finish();
     }
 }
 

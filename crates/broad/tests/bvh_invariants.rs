@@ -113,7 +113,7 @@ fn height_bounded_while_bodies_move_for_many_frames() {
     let mut pairs = Vec::new();
     for frame in 0..300 {
         scene.aabbs_at(frame, &mut boxes);
-        common::moving_boxes::feed(&mut bvh, &boxes, frame == 0);
+        scene.feed(&mut bvh, &boxes, frame == 0);
         bvh.pairs(&mut pairs);
         bvh.validate()
             .unwrap_or_else(|e| panic!("frame {frame}: {e}"));
@@ -161,4 +161,60 @@ fn fat_margin_skips_tree_work_for_small_moves() {
     );
     bvh.pairs(&mut pairs);
     assert_eq!(bvh.stats().refits, before.refits + 1);
+}
+
+#[test]
+fn most_leaves_escaping_uses_the_self_traversal_and_matches_brute_force() {
+    // Steps of 25 frames make nearly every body leave its fat box each frame: the pair
+    // pass then runs the simultaneous self-traversal instead of per-leaf queries.
+    let scene = common::moving_boxes::MovingBoxes::new(common::moving_boxes::Sizes::Mixed, 1500, 5);
+    let mut boxes = Vec::new();
+    let mut bvh = DynamicBvh::new(0.05);
+    let mut oracle = BruteForce::new();
+    let (mut got, mut want) = (Vec::new(), Vec::new());
+    for frame in 0..30 {
+        scene.aabbs_at(frame * 25, &mut boxes);
+        scene.feed(&mut bvh, &boxes, frame == 0);
+        scene.feed(&mut oracle, &boxes, frame == 0);
+        bvh.pairs(&mut got);
+        oracle.pairs(&mut want);
+        assert_eq!(got, want, "frame {frame}");
+        bvh.validate().unwrap();
+    }
+    assert!(bvh.stats().refits + bvh.stats().reinserts > 1500 * 20);
+}
+
+#[test]
+fn nan_boxes_never_pair_in_any_phase() {
+    use impact_broad::{SweepAndPrune, UniformGrid};
+    let nan = Aabb {
+        min: Vec3::splat(f32::NAN),
+        max: Vec3::splat(f32::NAN),
+    };
+    let half_nan = Aabb {
+        min: Vec3::new(0.0, f32::NAN, 0.0),
+        max: Vec3::ONE,
+    };
+    let unit = Aabb {
+        min: Vec3::ZERO,
+        max: Vec3::ONE,
+    };
+    let mut phases: Vec<Box<dyn BroadPhase>> = vec![
+        Box::new(BruteForce::new()),
+        Box::new(SweepAndPrune::new()),
+        Box::new(UniformGrid::new()),
+        Box::new(DynamicBvh::new(0.1)),
+    ];
+    let mut out = Vec::new();
+    for p in phases.iter_mut() {
+        p.insert(0, unit);
+        p.insert(1, nan);
+        p.insert(2, half_nan);
+        p.insert(3, unit);
+        p.pairs(&mut out);
+        assert_eq!(out, vec![impact_broad::Pair::new(0, 3)]);
+        p.update(0, nan);
+        p.pairs(&mut out);
+        assert!(out.is_empty());
+    }
 }

@@ -58,7 +58,7 @@ fn steady_state_allocations(phase: &mut dyn BroadPhase) -> usize {
         let watch = frame >= 2 * period;
         let before = allocations();
         WATCHING.with(|w| w.set(watch));
-        moving_boxes::feed(phase, &boxes, frame == 0);
+        scene.feed(phase, &boxes, frame == 0);
         phase.pairs(&mut pairs);
         WATCHING.with(|w| w.set(false));
         counted += allocations() - before;
