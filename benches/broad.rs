@@ -20,8 +20,19 @@ use parry3d::partitioning::{Bvh, BvhBuildStrategy, BvhWorkspace};
 use std::hint::black_box;
 use std::time::{Duration, Instant};
 
-/// Fat-box margin for both trees (ours and parry's change-detection margin).
+/// Fat-box margin of our `DynamicBvh`: about a fifth of the mean body size, ten frames
+/// of drift; the best of 0.1-0.8 on the mixed scene.
 const MARGIN: f32 = 0.3;
+
+/// parry's change-detection margin (`PARRY_MARGIN` overrides it). Its pair pass
+/// traverses the whole tree and reports fat pairs, so a smaller margin is faster for it:
+/// 0.05 is about its best of 0-0.3 (0.03 and 0.1 were within noise, 0.3 was twice as slow).
+fn parry_margin() -> f32 {
+    std::env::var("PARRY_MARGIN")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(0.05)
+}
 
 /// parry3d's `Bvh` driven the way a broad phase drives it: partial update of moved
 /// leaves with a change-detection margin, refit, incremental optimisation, then the
@@ -32,6 +43,7 @@ struct ParryBvh {
     workspace: BvhWorkspace,
     tight: Vec<Aabb>,
     sorter: PairSorter,
+    margin: f32,
 }
 
 fn to_parry(b: &Aabb) -> parry3d::bounding_volume::Aabb {
@@ -46,13 +58,14 @@ impl ParryBvh {
     fn new(boxes: &[Aabb]) -> Self {
         let leaves: Vec<_> = boxes
             .iter()
-            .map(|b| to_parry(&b.expanded(MARGIN)))
+            .map(|b| to_parry(&b.expanded(parry_margin())))
             .collect();
         ParryBvh {
             tree: Bvh::from_leaves(BvhBuildStrategy::default(), &leaves),
             workspace: BvhWorkspace::default(),
             tight: boxes.to_vec(),
             sorter: PairSorter::default(),
+            margin: parry_margin(),
         }
     }
 }
@@ -72,7 +85,7 @@ impl BroadPhase for ParryBvh {
         }
         self.tight[i] = aabb;
         self.tree
-            .insert_or_update_partially(to_parry(&aabb), id, MARGIN);
+            .insert_or_update_partially(to_parry(&aabb), id, self.margin);
     }
     fn remove(&mut self, id: u32) {
         self.tree.remove(id);

@@ -93,7 +93,11 @@ impl Bodies {
 /// crowds the border cells.
 #[inline(always)]
 pub(crate) fn cell_of(x: f32, origin: f32, inv_size: f32, max: i32) -> i32 {
-    (((x - origin) * inv_size).floor() as i32).clamp(0, max)
+    // Floor by truncation and correction: `f32::floor` is a libm call on baseline x86-64
+    // (no SSE4.1), and this runs for every update. The cast saturates (NaN to 0).
+    let t = (x - origin) * inv_size;
+    let i = t as i32;
+    i.saturating_sub((t < i as f32) as i32).clamp(0, max)
 }
 
 /// Whether the cell `c` (one coordinate) owns the overlap of two bodies whose first
