@@ -9,9 +9,8 @@ use crate::{Aabb, Kdop};
 impl<const K: usize> Overlaps<Kdop<K>> for Aabb {
     fn overlaps(&self, kdop: &Kdop<K>) -> bool {
         let mut system = SlabSystem::of(kdop);
-        let tol = system.tolerance();
         system.add_aabb(self);
-        system.feasible(&[], tol)
+        system.feasible(&[])
     }
 }
 symmetric!(const K: Aabb, Kdop<K>);

@@ -1,50 +1,53 @@
 //! Capsule against k-DOP: exact distance from the core segment to the k-DOP's polytope.
 //!
-//! Fast exact paths first: the capsule's projection misses some slab (rejection), or the
-//! core segment clipped by every slab is non-empty (acceptance: the segment itself
-//! enters the polytope). Otherwise the polytope is built and the segment's distance to
-//! it is the minimum over the two end points against the polytope and the segment against
-//! every edge and vertex ([`ConvexPolytope::distance_squared_to_segment`]), which is exact
-//! because the closest pair of two convex polytopes is a vertex–feature or edge–edge pair.
+//! With the slab planes in a frame at the segment's midpoint (f64, unit normals), two
+//! exact fast paths come first: both end points beyond one plane by more than the radius
+//! (rejection), or the segment clipped by every plane non-empty (acceptance: the core
+//! itself enters the polytope). Otherwise the squared distance from the segment's points
+//! to the slabs' intersection, a convex function of the segment parameter, is minimised
+//! by a bracketed secant search whose every evaluation is an exact closest-point problem
+//! on the slabs (Goldfarb–Idnani, warm-started from the previous active set; see
+//! `polytope/closest.rs`); the verdict is certified by a point within the radius or by a
+//! convexity lower bound above it. No polytope is built. (Building it and taking the
+//! minimum over end points and segment–edge pairs,
+//! [`ConvexPolytope::distance_squared_to_segment`], is also exact but ~100x slower.)
 //!
 //! [`ConvexPolytope::distance_squared_to_segment`]: crate::polytope::ConvexPolytope::distance_squared_to_segment
 
 use super::{symmetric, Overlaps};
-use crate::polytope::feasible::SlabSystem;
+use crate::polytope::closest::{segment_within, KdopPlanes};
+use crate::polytope::kdop_tolerance;
 use crate::{Capsule, Kdop};
 
 impl<const K: usize> Overlaps<Kdop<K>> for Capsule {
     fn overlaps(&self, kdop: &Kdop<K>) -> bool {
-        let tol = SlabSystem::of(kdop).tolerance() as f32;
-        let (mut t0, mut t1) = (0.0f32, 1.0f32);
-        for i in 0..Kdop::<K>::AXIS_COUNT {
-            let axis = Kdop::<K>::axis(i);
-            let reach = (self.radius + tol) * axis.length();
-            let pa = axis.dot(self.a);
-            let pb = axis.dot(self.b);
-            if pa.min(pb) - reach > kdop.max(i) || pa.max(pb) + reach < kdop.min(i) {
+        let tol = kdop_tolerance(kdop);
+        let reach = self.radius as f64 + tol;
+        let (a, b) = (self.a.as_dvec3(), self.b.as_dvec3());
+        let dir = b - a;
+        let planes = KdopPlanes::around(kdop, (a + b) * 0.5);
+        let planes = planes.as_slice();
+        // The segment is m + (s - 1/2) dir, s in [0, 1]; plane value n·x - d along it.
+        let (mut t0, mut t1) = (0.0f64, 1.0f64);
+        for p in planes {
+            let slope = p.n.dot(dir);
+            if -0.5 * slope.abs() - p.d > reach {
                 return false;
             }
-            // Clip the core segment to the slab (for the acceptance test).
-            let slack = tol * axis.length();
-            let (lo, hi) = (kdop.min(i) - slack, kdop.max(i) + slack);
-            let dp = pb - pa;
-            if dp == 0.0 {
-                if pa < lo || pa > hi {
-                    t1 = -1.0;
-                }
-            } else {
-                let (s0, s1) = ((lo - pa) / dp, (hi - pa) / dp);
-                t0 = t0.max(s0.min(s1));
-                t1 = t1.min(s0.max(s1));
+            // n·(s - 1/2) dir <= d + tol.
+            let room = p.d + tol + 0.5 * slope;
+            if slope > 0.0 {
+                t1 = t1.min(room / slope);
+            } else if slope < 0.0 {
+                t0 = t0.max(room / slope);
+            } else if room < 0.0 {
+                t1 = -1.0;
             }
         }
         if t0 <= t1 {
             return true;
         }
-        let poly = kdop.polytope();
-        let r = self.radius + poly.tolerance();
-        poly.distance_squared_to_segment(self.a, self.b) <= r * r
+        segment_within(planes, dir, reach, tol)
     }
 }
 symmetric!(const K: Capsule, Kdop<K>);

@@ -17,9 +17,6 @@ impl<const K1: usize, const K2: usize> Overlaps<Kdop<K2>> for Kdop<K1> {
     fn overlaps(&self, other: &Kdop<K2>) -> bool {
         let mut system = SlabSystem::of(self);
         system.add(other);
-        let tol = SlabSystem::of(self)
-            .tolerance()
-            .max(SlabSystem::of(other).tolerance());
-        system.feasible(&[], tol)
+        system.feasible(&[])
     }
 }

@@ -1,34 +1,41 @@
 //! Sphere against k-DOP: exact distance from the centre to the k-DOP's polytope.
 //!
-//! Two exact fast paths decide almost every pose without building anything: the ball's
-//! projection misses some slab (rejection: the slab is a separating plane), or the centre
-//! is inside every slab (acceptance). Only centres outside the polytope but within the
-//! radius-widened slabs, i.e. near an edge or a vertex, build the polytope and take the
-//! exact closest feature ([`ConvexPolytope::distance_squared_to_point`]).
+//! The centre's signed distance to each slab plane (f64, unit normals) gives two exact
+//! fast paths: beyond some plane by more than the radius (rejection: that plane
+//! separates), or inside every plane (acceptance). Otherwise the closest point of the
+//! slabs' intersection to the centre is found exactly by the dual active-set method of
+//! Goldfarb and Idnani (see `polytope/closest.rs`), straight from the slabs: no polytope
+//! is built, nothing is allocated, and the search stops as soon as the distance exceeds
+//! the radius (the dual method's distance only grows). A polytope-based closest-feature
+//! test ([`ConvexPolytope::distance_squared_to_point`]) is exact too but ~100x slower,
+//! the cost being the polytope's construction.
 //!
 //! [`ConvexPolytope::distance_squared_to_point`]: crate::polytope::ConvexPolytope::distance_squared_to_point
 
 use super::{symmetric, Overlaps};
-use crate::polytope::feasible::SlabSystem;
+use crate::polytope::closest::{ClosestSolver, KdopPlanes};
+use crate::polytope::kdop_tolerance;
 use crate::{Kdop, Sphere};
 
 impl<const K: usize> Overlaps<Kdop<K>> for Sphere {
     fn overlaps(&self, kdop: &Kdop<K>) -> bool {
-        let tol = SlabSystem::of(kdop).tolerance() as f32;
-        for i in 0..Kdop::<K>::AXIS_COUNT {
-            let axis = Kdop::<K>::axis(i);
-            let reach = (self.radius + tol) * axis.length();
-            let c = axis.dot(self.center);
-            if c - reach > kdop.max(i) || c + reach < kdop.min(i) {
+        let tol = kdop_tolerance(kdop);
+        let reach = self.radius as f64 + tol;
+        let planes = KdopPlanes::around(kdop, self.center.as_dvec3());
+        let planes = planes.as_slice();
+        let mut inside = true;
+        for p in planes {
+            if p.d < -reach {
                 return false;
             }
+            inside &= p.d >= 0.0;
         }
-        if kdop.contains(self.center) {
+        if inside {
             return true;
         }
-        let poly = kdop.polytope();
-        let r = self.radius + poly.tolerance();
-        poly.distance_squared_to_point(self.center) <= r * r
+        ClosestSolver::default()
+            .solve(planes, tol, reach * reach)
+            .is_some()
     }
 }
 symmetric!(const K: Sphere, Kdop<K>);

@@ -17,12 +17,14 @@ use smallvec::SmallVec;
 /// vertices this many planes can make at most still fit the `u8` indices of the output.
 pub(crate) const MAX_PLANES: usize = 128;
 
-/// Relative part of the incidence/merge tolerance, in units of the polytope's size.
-const TOL_SIZE: f64 = 1e-7;
+/// Relative part of the incidence/merge tolerance, in units of the polytope's size: f64
+/// noise only.
+const TOL_SIZE: f64 = 1e-8;
 /// Part of the tolerance in units of the largest coordinate: the input arrives as f32
-/// (slab values are f32 sums), so two planes meeting at one point can miss each other by
-/// a few f32 ulps of the coordinates involved.
-const TOL_MAGNITUDE: f64 = 4.0 * f32::EPSILON as f64;
+/// (a diagonal slab value is an f32 sum of three coordinates, off by up to ~1.7 ε of
+/// the largest), so planes meeting at one point can miss each other by that much, and a
+/// k-DOP of a single point would otherwise be empty.
+const TOL_MAGNITUDE: f64 = 2.0 * f32::EPSILON as f64;
 /// `|n_i · n_j|` above which two unit normals count as parallel.
 const PARALLEL_COS: f64 = 1.0 - 1e-10;
 
@@ -286,12 +288,17 @@ impl Builder {
         }
         let mut fresh: SmallVec<[(DVec3, u128); 16]> = SmallVec::new();
         if inside > 0 {
+            let out: SmallVec<[u8; 64]> = (0..self.verts.len())
+                .filter(|&w| side[w] > tol)
+                .map(|w| w as u8)
+                .collect();
             for u in 0..self.verts.len() {
                 if side[u] >= -tol {
                     continue;
                 }
-                for w in 0..self.verts.len() {
-                    if side[w] <= tol || !self.shares_line(self.masks[u], self.masks[w]) {
+                for &w in &out {
+                    let w = w as usize;
+                    if !self.shares_line(self.masks[u], self.masks[w]) {
                         continue;
                     }
                     let t = side[u] / (side[u] - side[w]);
@@ -392,11 +399,17 @@ impl Builder {
             }
             centroid /= ids.len() as f64;
             let (e1, e2) = plane.n.any_orthonormal_pair();
-            let angle = |i: &u8| {
-                let r = self.verts[*i as usize] - centroid;
-                r.dot(e2).atan2(r.dot(e1))
-            };
-            ids.sort_by(|a, b| angle(a).total_cmp(&angle(b)));
+            let mut keyed: SmallVec<[(f64, u8); 32]> = ids
+                .iter()
+                .map(|&i| {
+                    let r = self.verts[i as usize] - centroid;
+                    (r.dot(e2).atan2(r.dot(e1)), i)
+                })
+                .collect();
+            keyed.sort_by(|a, b| a.0.total_cmp(&b.0));
+            for (slot, &(_, i)) in ids.iter_mut().zip(&keyed) {
+                *slot = i;
+            }
             // (e1, e2, n) is right-handed, so increasing angle is CCW seen from outside.
             let mut area = DVec3::ZERO;
             for k in 0..ids.len() {

@@ -8,8 +8,9 @@
 //! each step solves a 2D or 1D sub-problem in closed form.
 
 use super::build::Plane64;
-use crate::{Aabb, Kdop, KDOP_AXES};
-use glam::{DVec2, DVec3, Vec3};
+use super::{kdop_tolerance, INV_AXIS_LEN, UNIT_AXES};
+use crate::{Aabb, Kdop};
+use glam::{DVec2, DVec3};
 use smallvec::SmallVec;
 
 /// A generic objective: any direction works for a feasibility test, but one off every
@@ -150,26 +151,23 @@ mod tests {
 /// [`KDOP_AXES`](crate::KDOP_AXES), intersected: axes no input constrains stay
 /// unbounded. Any two volumes with k-DOP axes overlap exactly when their slab system is
 /// feasible.
+///
+/// Bounds are kept in f64 as signed distances along the unit axes, each already relaxed
+/// by the tolerance of the volume it came from ([`kdop_tolerance`]: its f32 precision),
+/// so a tiny k-DOP next to a huge one is judged at the tiny one's precision.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct SlabSystem {
-    lo: [f32; 13],
-    hi: [f32; 13],
+    lo: [f64; 13],
+    hi: [f64; 13],
 }
-
-/// `1 / |KDOP_AXES[i]|`.
-const INV_AXIS_LEN: [f64; 13] = {
-    let s2 = std::f64::consts::FRAC_1_SQRT_2;
-    let s3 = 0.577_350_269_189_625_8;
-    [1.0, 1.0, 1.0, s3, s3, s3, s3, s2, s2, s2, s2, s2, s2]
-};
 
 impl SlabSystem {
     /// The slabs of one k-DOP.
     #[inline]
     pub fn of<const K: usize>(kdop: &Kdop<K>) -> Self {
         let mut s = SlabSystem {
-            lo: [f32::NEG_INFINITY; 13],
-            hi: [f32::INFINITY; 13],
+            lo: [f64::NEG_INFINITY; 13],
+            hi: [f64::INFINITY; 13],
         };
         s.add(kdop);
         s
@@ -178,59 +176,45 @@ impl SlabSystem {
     /// Intersects with another k-DOP's slabs.
     #[inline]
     pub fn add<const K: usize>(&mut self, kdop: &Kdop<K>) {
+        let tol = kdop_tolerance(kdop);
         for (i, &id) in Kdop::<K>::axis_ids().iter().enumerate() {
             let id = id as usize;
-            self.lo[id] = self.lo[id].max(kdop.min(i));
-            self.hi[id] = self.hi[id].min(kdop.max(i));
+            let inv = INV_AXIS_LEN[id];
+            self.lo[id] = self.lo[id].max(kdop.min(i) as f64 * inv - tol);
+            self.hi[id] = self.hi[id].min(kdop.max(i) as f64 * inv + tol);
         }
     }
 
-    /// Intersects with a box.
+    /// Intersects with a box (exact input: relaxed only by f64 noise).
     #[inline]
     pub fn add_aabb(&mut self, aabb: &Aabb) {
+        let tol = super::build::tolerance((aabb.max - aabb.min).as_dvec3().length(), 0.0);
         for k in 0..3 {
-            self.lo[k] = self.lo[k].max(aabb.min[k]);
-            self.hi[k] = self.hi[k].min(aabb.max[k]);
+            self.lo[k] = self.lo[k].max(aabb.min[k] as f64 - tol);
+            self.hi[k] = self.hi[k].min(aabb.max[k] as f64 + tol);
         }
     }
 
-    /// The box of the face slabs (finite for any k-DOP input).
+    /// Every bound consistent on its own: the cheap exact rejection. All of them holding
+    /// does not make the system feasible.
     #[inline]
-    pub fn aabb(&self) -> Aabb {
-        Aabb {
-            min: Vec3::new(self.lo[0], self.lo[1], self.lo[2]),
-            max: Vec3::new(self.hi[0], self.hi[1], self.hi[2]),
-        }
+    pub fn intervals_consistent(&self) -> bool {
+        (0..13).all(|i| self.lo[i] <= self.hi[i])
     }
 
-    /// The tolerance of a polytope with this system's face box (see
-    /// [`ConvexPolytope::tolerance`](super::ConvexPolytope::tolerance)).
-    #[inline]
-    pub fn tolerance(&self) -> f64 {
-        let b = self.aabb();
-        let size = (b.max - b.min).abs().as_dvec3().length();
-        let magnitude = b.min.abs().max(b.max.abs()).max_element() as f64;
-        super::build::tolerance(size, magnitude)
-    }
-
-    /// Whether every slab is consistent on its own (`lo <= hi` up to `tol`): the cheap
-    /// exact rejection. All of them holding does not make the system feasible.
-    #[inline]
-    pub fn intervals_consistent(&self, tol: f64) -> bool {
-        (0..13).all(|i| (self.lo[i] as f64 - self.hi[i] as f64) * INV_AXIS_LEN[i] <= tol)
-    }
-
-    /// Whether the slabs and the half-spaces `first` (world frame, unit normals, checked
-    /// before the slabs because they are the likeliest to separate) have a common point,
-    /// every constraint relaxed by `tol`.
-    pub fn feasible(&self, first: &[(DVec3, f64)], tol: f64) -> bool {
-        if !self.intervals_consistent(tol) {
+    /// Whether the slabs and the half-spaces `first` (world frame, unit normals, any
+    /// tolerance already added to their offsets; checked first because they are the
+    /// likeliest to separate) have a common point.
+    pub fn feasible(&self, first: &[(DVec3, f64)]) -> bool {
+        if !self.intervals_consistent() {
             return false;
         }
-        let b = self.aabb();
-        let (lo, hi) = (b.min.as_dvec3(), b.max.as_dvec3());
+        let lo = DVec3::new(self.lo[0], self.lo[1], self.lo[2]);
+        let hi = DVec3::new(self.hi[0], self.hi[1], self.hi[2]);
         let origin = (lo + hi) * 0.5;
-        let mut planes: SmallVec<[Plane64; 32]> = SmallVec::new();
+        // Only rounding noise: the inputs' tolerances are in the bounds already.
+        let tol = 1e-12 * ((hi - lo).length() + origin.abs().max_element()) + f64::MIN_POSITIVE;
+        let mut planes: SmallVec<[Plane64; 40]> = SmallVec::new();
         for &(n, d) in first {
             planes.push(Plane64 {
                 n,
@@ -238,18 +222,18 @@ impl SlabSystem {
             });
         }
         for i in 3..13 {
-            let n = KDOP_AXES[i].as_dvec3() * INV_AXIS_LEN[i];
+            let n = UNIT_AXES[i];
             let o = n.dot(origin);
             if self.hi[i].is_finite() {
                 planes.push(Plane64 {
                     n,
-                    d: self.hi[i] as f64 * INV_AXIS_LEN[i] - o,
+                    d: self.hi[i] - o,
                 });
             }
             if self.lo[i].is_finite() {
                 planes.push(Plane64 {
                     n: -n,
-                    d: o - self.lo[i] as f64 * INV_AXIS_LEN[i],
+                    d: o - self.lo[i],
                 });
             }
         }
@@ -257,6 +241,104 @@ impl SlabSystem {
         if planes.iter().all(|p| p.d >= -tol) {
             return true;
         }
-        feasible(lo - origin, hi - origin, &planes, tol)
+        let (blo, bhi) = (lo - origin, hi - origin);
+        for k in 0..3 {
+            let e = DVec3::AXES[k];
+            planes.push(Plane64 { n: e, d: bhi[k] });
+            planes.push(Plane64 { n: -e, d: -blo[k] });
+        }
+        // Feasible exactly when the closest point to the box centre exists.
+        match super::closest::solve_feasibility(&planes, tol) {
+            Some(answer) => answer,
+            None => feasible(blo, bhi, &planes, tol),
+        }
+    }
+}
+
+#[cfg(test)]
+mod regression {
+    use super::*;
+    use crate::Overlaps;
+
+    /// A 0.1-sized 18-DOP about 5e-5 from a 200-sized 14-DOP, found by the parry
+    /// comparison: judged at the small one's precision (a single shared tolerance, set by
+    /// the large one's coordinates, called it touching). The box LP and the dual
+    /// active-set method must agree.
+    #[test]
+    fn small_kdop18_near_large_kdop14_separated() {
+        let a = Kdop::<18>::new([
+            -0.034888122,
+            0.05703575,
+            -0.040846467,
+            0.04493365,
+            -0.04758554,
+            0.06154583,
+            -0.027280435,
+            0.038774922,
+            -0.051356144,
+            0.07916108,
+            -0.071141265,
+            0.05922564,
+            -0.07982177,
+            0.07529658,
+            -0.05828072,
+            0.06533833,
+            -0.0672417,
+            0.0349281,
+        ])
+        .unwrap();
+        let b = Kdop::<14>::new([
+            -67.98862,
+            22.10715,
+            -64.02387,
+            66.120575,
+            -80.76671,
+            34.88438,
+            -128.11761,
+            57.384964,
+            -136.97107,
+            -0.069869995,
+            -45.130424,
+            157.70831,
+            -88.77533,
+            82.91732,
+        ])
+        .unwrap();
+        let mut system = SlabSystem::of(&a);
+        system.add(&b);
+        let lo = DVec3::new(system.lo[0], system.lo[1], system.lo[2]);
+        let hi = DVec3::new(system.hi[0], system.hi[1], system.hi[2]);
+        let origin = (lo + hi) * 0.5;
+        let mut planes: SmallVec<[Plane64; 40]> = SmallVec::new();
+        for i in 3..13 {
+            let n = UNIT_AXES[i];
+            let o = n.dot(origin);
+            if system.hi[i].is_finite() {
+                planes.push(Plane64 {
+                    n,
+                    d: system.hi[i] - o,
+                });
+                planes.push(Plane64 {
+                    n: -n,
+                    d: o - system.lo[i],
+                });
+            }
+        }
+        let lp = feasible(lo - origin, hi - origin, &planes, 1e-12);
+        for k in 0..3 {
+            let e = DVec3::AXES[k];
+            planes.push(Plane64 {
+                n: e,
+                d: hi[k] - origin[k],
+            });
+            planes.push(Plane64 {
+                n: -e,
+                d: origin[k] - lo[k],
+            });
+        }
+        let dual = super::super::closest::solve_feasibility(&planes, 1e-12);
+        assert_eq!(Some(lp), dual);
+        assert!(!lp);
+        assert!(!a.overlaps(&b) && !b.overlaps(&a));
     }
 }

@@ -23,6 +23,7 @@
 //! ```
 
 mod build;
+pub(crate) mod closest;
 mod distance;
 pub(crate) mod feasible;
 
@@ -66,14 +67,45 @@ pub struct ConvexPolytope {
 }
 
 /// The unit normal and offset (f64) of k-DOP slab `i` of `kdop`, max side and min side.
+#[inline]
 pub(crate) fn kdop_planes<const K: usize>(kdop: &Kdop<K>, i: usize) -> (DVec3, f64, f64) {
-    let axis = Kdop::<K>::axis(i).as_dvec3();
-    let inv = 1.0 / axis.length();
+    let id = Kdop::<K>::axis_ids()[i] as usize;
+    let inv = INV_AXIS_LEN[id];
     (
-        axis * inv,
+        UNIT_AXES[id],
         kdop.max(i) as f64 * inv,
         kdop.min(i) as f64 * inv,
     )
+}
+
+/// `1 / |KDOP_AXES[i]|`.
+pub(crate) const INV_AXIS_LEN: [f64; 13] = {
+    let s2 = std::f64::consts::FRAC_1_SQRT_2;
+    let s3 = 0.577_350_269_189_625_8;
+    [1.0, 1.0, 1.0, s3, s3, s3, s3, s2, s2, s2, s2, s2, s2]
+};
+
+/// [`KDOP_AXES`](crate::KDOP_AXES) normalised, in f64.
+pub(crate) const UNIT_AXES: [DVec3; 13] = {
+    let mut out = [DVec3::ZERO; 13];
+    let mut i = 0;
+    while i < 13 {
+        let a = crate::KDOP_AXES[i];
+        let s = INV_AXIS_LEN[i];
+        out[i] = DVec3::new(a.x as f64 * s, a.y as f64 * s, a.z as f64 * s);
+        i += 1;
+    }
+    out
+};
+
+/// The construction/overlap tolerance of a k-DOP, from its face box (see
+/// [`ConvexPolytope::tolerance`]).
+#[inline]
+pub(crate) fn kdop_tolerance<const K: usize>(kdop: &Kdop<K>) -> f64 {
+    let b = kdop.aabb();
+    let size = (b.max - b.min).abs().as_dvec3().length();
+    let magnitude = b.min.abs().max(b.max.abs()).max_element() as f64;
+    build::tolerance(size, magnitude)
 }
 
 impl ConvexPolytope {

@@ -199,8 +199,7 @@ impl<const K: usize> Kdop<K> {
         if self.slabs.iter().any(|s| !s.is_finite()) {
             return true;
         }
-        let system = SlabSystem::of(self);
-        !system.feasible(&[], system.tolerance())
+        !SlabSystem::of(self).feasible(&[])
     }
 
     /// The k-DOP of this one's polytope moved by `pose`: every transformed vertex is inside
