@@ -221,8 +221,7 @@ impl SlabSystem {
                 d: d - n.dot(origin),
             });
         }
-        for i in 3..13 {
-            let n = UNIT_AXES[i];
+        for (i, &n) in UNIT_AXES.iter().enumerate().skip(3) {
             let o = n.dot(origin);
             if self.hi[i].is_finite() {
                 planes.push(Plane64 {
@@ -310,8 +309,7 @@ mod regression {
         let hi = DVec3::new(system.hi[0], system.hi[1], system.hi[2]);
         let origin = (lo + hi) * 0.5;
         let mut planes: SmallVec<[Plane64; 40]> = SmallVec::new();
-        for i in 3..13 {
-            let n = UNIT_AXES[i];
+        for (i, &n) in UNIT_AXES.iter().enumerate().skip(3) {
             let o = n.dot(origin);
             if system.hi[i].is_finite() {
                 planes.push(Plane64 {
