@@ -6,21 +6,8 @@ use glam::{Quat, Vec3};
 use impact_narrow::polytope::ConvexPolytope;
 use impact_narrow::{Aabb, Kdop, Pose};
 
-struct Rng(u64);
-impl Rng {
-    fn f(&mut self) -> f32 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        (self.0 >> 40) as f32 / (1u64 << 24) as f32
-    }
-    fn sym(&mut self) -> f32 {
-        2.0 * self.f() - 1.0
-    }
-    fn v(&mut self) -> Vec3 {
-        Vec3::new(self.sym(), self.sym(), self.sym())
-    }
-}
+mod kdop_common;
+use kdop_common::{kdop_planes, random_kdop, Rng};
 
 /// Slabs from per-axis bounds `[lo, hi]` of `axis · x` for every axis of K.
 fn kdop_with<const K: usize>(bound: impl Fn(Vec3) -> (f32, f32)) -> Kdop<K> {
@@ -48,15 +35,6 @@ fn cube_cut<const K: usize>(c: Vec3, scale: f32, other: f32) -> Kdop<K> {
 
 fn has_vertex(p: &ConvexPolytope, v: Vec3, tol: f32) -> bool {
     p.vertices().iter().any(|w| (*w - v).length() <= tol)
-}
-
-fn kdop_planes<const K: usize>(k: &Kdop<K>) -> Vec<(Vec3, f32)> {
-    (0..K / 2)
-        .flat_map(|i| {
-            let a = Kdop::<K>::axis(i);
-            [(a, k.max(i)), (-a, -k.min(i))]
-        })
-        .collect()
 }
 
 #[test]
@@ -303,14 +281,6 @@ fn inconsistent_slabs_give_the_empty_polytope() {
     assert!((p.vertices()[0] - Vec3::ONE).length() < 1e-6);
 }
 
-fn random_kdop<const K: usize>(r: &mut Rng) -> Kdop<K> {
-    let scale = 10f32.powf(-2.0 + 4.0 * r.f());
-    let c = r.v() * scale * 3.0;
-    let n = 4 + (r.f() * 12.0) as usize;
-    Kdop::from_points((0..n).map(|_| c + r.v() * scale * Vec3::new(1.0, 0.2 + r.f(), 0.2 + r.f())))
-        .unwrap()
-}
-
 /// Clipping a box (the fast construction) and enumerating feasible plane triples (the
 /// brute-force one) must give the same vertices, faces and volume; faces are CCW from
 /// outside, hold their vertices, every edge borders two faces, and V - E + F = 2.
@@ -318,7 +288,9 @@ fn random_kdop<const K: usize>(r: &mut Rng) -> Kdop<K> {
 fn clipping_matches_plane_triples_on_random_kdops() {
     fn check<const K: usize>(r: &mut Rng) {
         for _ in 0..150 {
-            let k = random_kdop::<K>(r);
+            let scale = r.scale();
+            let c = r.v() * scale * 3.0;
+            let k = random_kdop::<K>(r, scale, c);
             let a = k.polytope();
             let b = ConvexPolytope::from_planes(&kdop_planes(&k));
             let size = (a.aabb().max - a.aabb().min).length();
@@ -343,7 +315,15 @@ fn clipping_matches_plane_triples_on_random_kdops() {
                 "{va} vs {vb}"
             );
             let (v, e, f) = (a.vertices().len(), a.edges().len(), a.faces().count());
-            assert_eq!(v as i64 - e as i64 + f as i64, 2, "Euler, K={K}");
+            assert_eq!(
+                v as i64 - e as i64 + f as i64,
+                2,
+                "Euler, K={K} {k:?} v{v} e{e} f{f} faces {:?} edges {:?} verts {:?} planes {:?}",
+                a.faces().map(|f| f.vertices.to_vec()).collect::<Vec<_>>(),
+                a.edges(),
+                a.vertices(),
+                a.planes()
+            );
             let mut edge_uses = vec![0; e];
             for face in a.faces() {
                 let ids = face.vertices;
@@ -381,7 +361,9 @@ fn clipping_matches_plane_triples_on_random_kdops() {
 fn volume_matches_point_sampling() {
     fn check<const K: usize>(r: &mut Rng) {
         for _ in 0..6 {
-            let k = random_kdop::<K>(r);
+            let scale = r.scale();
+            let c = r.v() * scale * 3.0;
+            let k = random_kdop::<K>(r, scale, c);
             let b = k.aabb();
             let n = 40_000;
             let inside = (0..n)

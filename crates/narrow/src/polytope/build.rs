@@ -417,8 +417,13 @@ impl Builder {
                 let b = self.verts[ids[(k + 1) % ids.len()] as usize] - centroid;
                 area += a.cross(b);
             }
-            if area.dot(plane.n) <= self.tol * self.tol.max(self.extent()) {
-                continue; // collinear incidence: an edge, not a face
+            // Collinear within the tolerance (height below tol/2 over a base of about twice
+            // the span): an edge, not a face.
+            let span = ids.iter().fold(0.0f64, |m, &i| {
+                m.max((self.verts[i as usize] - centroid).length())
+            });
+            if area.dot(plane.n) <= self.tol * span {
+                continue;
             }
             // Two nearly coincident planes can claim the same polygon; keep one.
             let duplicate = poly.faces.iter().any(|f| {
@@ -436,14 +441,6 @@ impl Builder {
             });
             poly.face_indices.extend_from_slice(&ids);
         }
-    }
-
-    fn extent(&self) -> f64 {
-        let (lo, hi) = self.verts.iter().fold(
-            (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
-            |(lo, hi), &p| (lo.min(p), hi.max(p)),
-        );
-        (hi - lo).length()
     }
 
     fn derive_edges(&self, poly: &mut ConvexPolytope) {
