@@ -417,6 +417,42 @@ mod tests {
         }
     }
 
+    /// The dual active-set method against the incremental method (two independent exact
+    /// algorithms) on random half-space sets around the origin: same point, same
+    /// emptiness.
+    #[test]
+    fn dual_active_set_matches_incremental() {
+        let mut seed = 11u32;
+        let mut rnd = || {
+            seed = seed.wrapping_mul(1664525).wrapping_add(1013904223);
+            (seed >> 8) as f64 / (1u32 << 24) as f64 * 2.0 - 1.0
+        };
+        let (mut empty, mut solved) = (0, 0);
+        for _ in 0..3000 {
+            let n = 4 + ((rnd() + 1.0) * 10.0) as usize;
+            let planes: Vec<Plane64> = (0..n)
+                .map(|_| {
+                    let v = DVec3::new(rnd(), rnd(), rnd());
+                    Plane64 {
+                        n: v.normalize(),
+                        d: rnd() * 2.0 - 0.5,
+                    }
+                })
+                .collect();
+            let a = ClosestSolver::default().solve(&planes, 1e-12, f64::INFINITY);
+            let b = closest_to_origin(&planes, 1e-12, f64::INFINITY);
+            match (a, b) {
+                (Some(x), Some(y)) => {
+                    solved += 1;
+                    assert!((x - y).length() < 1e-9 * (1.0 + y.length()), "{x} vs {y}");
+                }
+                (None, None) => empty += 1,
+                _ => panic!("emptiness differs: {a:?} vs {b:?}"),
+            }
+        }
+        assert!(empty > 100 && solved > 100, "{empty} {solved}");
+    }
+
     /// Inconsistent half-spaces are reported empty.
     #[test]
     fn empty_set() {

@@ -235,6 +235,17 @@ impl<const K: usize> Kdop<K> {
 
     /// The same k-DOP shifted by `t` (exact up to the rounding of `axis · t`, so each slab
     /// is widened by that rounding to stay conservative).
+    ///
+    /// ```
+    /// use impact_narrow::Kdop;
+    /// use glam::Vec3;
+    /// let k = Kdop::<14>::from_points([Vec3::ZERO, Vec3::new(1.0, 2.0, 0.5)]).unwrap();
+    /// let t = Vec3::new(0.3, -4.0, 10.0);
+    /// let moved = k.translated(t);
+    /// for v in k.polytope().vertices() {
+    ///     assert!(moved.contains(*v + t));
+    /// }
+    /// ```
     pub fn translated(&self, t: Vec3) -> Kdop<K> {
         let mut out = *self;
         for i in 0..Self::AXIS_COUNT {
