@@ -1,7 +1,8 @@
 //! OBB against k-DOP: exact.
 //!
 //! The box's projection onto each k-DOP axis (centre ± Σ |axis · u_k| h_k) rejects
-//! exactly when it misses the slab, and the box centre inside the k-DOP accepts.
+//! exactly when it misses the slab, as does the k-DOP's face box projected onto the box's
+//! own axes (the face box contains the k-DOP); the box centre inside the k-DOP accepts.
 //! Otherwise the box's six face planes join the k-DOP's slabs in one exact feasibility
 //! problem (the dual active-set method in f64, see [`SlabSystem::feasible`]): feasible ⇔
 //! overlap. A separating-axis test would need the k-DOP's vertices and its edge
@@ -25,6 +26,15 @@ impl<const K: usize> Overlaps<Kdop<K>> for Obb {
                 .sum::<f32>()
                 + tol * axis.length();
             if c - r > kdop.max(i) || c + r < kdop.min(i) {
+                return false;
+            }
+        }
+        // The k-DOP's face box contains it, so the box's projection onto each of the OBB's
+        // axes missing the OBB's slab also separates them exactly.
+        let bx = kdop.aabb();
+        let (bc, bh) = (bx.center() - self.center, bx.half_extents());
+        for (k, u) in axes.iter().enumerate() {
+            if u.dot(bc).abs() > self.half_extents[k] + u.abs().dot(bh) + tol {
                 return false;
             }
         }

@@ -23,18 +23,20 @@ impl<const K: usize> Overlaps<Kdop<K>> for Sphere {
         let reach = self.radius as f64 + tol;
         let planes = KdopPlanes::around(kdop, self.center.as_dvec3());
         let planes = planes.as_slice();
-        let mut inside = true;
-        for p in planes {
+        let mut worst = (0usize, 0.0f64);
+        for (i, p) in planes.iter().enumerate() {
             if p.d < -reach {
                 return false;
             }
-            inside &= p.d >= 0.0;
+            if p.d < worst.1 {
+                worst = (i, p.d);
+            }
         }
-        if inside {
-            return true;
+        if worst.1 >= 0.0 {
+            return true; // the centre is inside every slab
         }
         ClosestSolver::default()
-            .solve(planes, tol, reach * reach)
+            .solve_from(planes, tol, reach * reach, Some(worst.0))
             .is_some()
     }
 }

@@ -95,13 +95,25 @@ impl ClosestSolver {
     /// The closest point of `{n_i · x <= d_i + tol}` to the origin; `None` when the set is
     /// empty or the squared distance exceeds `give_up_sq`.
     pub fn solve(&mut self, planes: &[Plane64], tol: f64, give_up_sq: f64) -> Option<DVec3> {
+        self.solve_from(planes, tol, give_up_sq, None)
+    }
+
+    /// [`solve`](Self::solve), told which half-space is the most violated at the origin
+    /// (a caller that has just scanned them saves the solver's first scan).
+    pub fn solve_from(
+        &mut self,
+        planes: &[Plane64],
+        tol: f64,
+        give_up_sq: f64,
+        most_violated: Option<usize>,
+    ) -> Option<DVec3> {
         if self.hint_len > 0 {
             let hint = self.hint;
             if let Some(x) = certified(planes, &hint[..self.hint_len as usize], tol) {
                 return (x.length_squared() <= give_up_sq).then_some(x);
             }
         }
-        match dual_active_set(planes, tol, give_up_sq) {
+        match dual_active_set(planes, tol, give_up_sq, most_violated) {
             DualResult::Optimal(x, act, n) => {
                 self.hint = act;
                 self.hint_len = n;
@@ -118,7 +130,7 @@ impl ClosestSolver {
 /// infeasibility test is exact: a violated half-space whose normal is a non-negative
 /// combination of active ones that cannot be satisfied). `None` if it stalled.
 pub(crate) fn solve_feasibility(planes: &[Plane64], tol: f64) -> Option<bool> {
-    match dual_active_set(planes, tol, f64::INFINITY) {
+    match dual_active_set(planes, tol, f64::INFINITY, None) {
         DualResult::Optimal(..) => Some(true),
         DualResult::Infeasible => Some(false),
         DualResult::Beyond | DualResult::Stalled => None,
@@ -133,11 +145,26 @@ enum DualResult {
 }
 
 /// Goldfarb–Idnani for `min |x|²/2` s.t. `n_i · x <= d_i + tol` (unit normals).
-fn dual_active_set(planes: &[Plane64], tol: f64, give_up_sq: f64) -> DualResult {
+fn dual_active_set(
+    planes: &[Plane64],
+    tol: f64,
+    give_up_sq: f64,
+    most_violated: Option<usize>,
+) -> DualResult {
     let mut x = DVec3::ZERO;
     let mut act = [0u8; 3];
     let mut mult = [0.0f64; 3];
     let mut na = 0usize;
+    // From the origin with nothing active, adding a plane is a full step onto it.
+    if let Some(p) = most_violated.filter(|&p| planes[p].d < -tol) {
+        x = planes[p].n * planes[p].d;
+        act[0] = p as u8;
+        mult[0] = -planes[p].d;
+        na = 1;
+        if x.length_squared() > give_up_sq {
+            return DualResult::Beyond;
+        }
+    }
     for _ in 0..4 * planes.len() + 8 {
         let (mut p, mut worst) = (usize::MAX, tol);
         for (i, q) in planes.iter().enumerate() {
@@ -289,16 +316,22 @@ impl KdopPlanes {
     /// each plane, negative where `center` is outside.
     #[inline]
     pub fn around<const K: usize>(kdop: &crate::Kdop<K>, center: DVec3) -> Self {
-        let mut planes = [Plane64 {
-            n: DVec3::ZERO,
-            d: 0.0,
-        }; 26];
-        for i in 0..crate::Kdop::<K>::AXIS_COUNT {
-            let (n, dmax, dmin) = super::kdop_planes(kdop, i);
+        // One write per slot (a zeroed array first would cost a memset per query).
+        let planes = std::array::from_fn(|j| {
+            if j >= K {
+                return Plane64 {
+                    n: DVec3::ZERO,
+                    d: 0.0,
+                };
+            }
+            let (n, dmax, dmin) = super::kdop_planes(kdop, j / 2);
             let o = n.dot(center);
-            planes[2 * i] = Plane64 { n, d: dmax - o };
-            planes[2 * i + 1] = Plane64 { n: -n, d: o - dmin };
-        }
+            if j % 2 == 0 {
+                Plane64 { n, d: dmax - o }
+            } else {
+                Plane64 { n: -n, d: o - dmin }
+            }
+        });
         KdopPlanes { planes, len: K }
     }
 
