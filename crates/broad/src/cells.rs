@@ -65,6 +65,23 @@ impl Bodies {
             .map(|(b, _)| b)
     }
 
+    /// The lowest and highest corners over the live boxes' finite corners (zero when
+    /// there are none).
+    pub fn bounds(&self) -> (glam::Vec3, glam::Vec3) {
+        use glam::Vec3;
+        let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
+        for b in self.live_boxes() {
+            if b.min.is_finite() {
+                lo = lo.min(b.min);
+            }
+            if b.max.is_finite() {
+                hi = hi.max(b.max);
+            }
+        }
+        let or_zero = |v: Vec3| if v.is_finite() { v } else { Vec3::ZERO };
+        (or_zero(lo), or_zero(hi))
+    }
+
     /// `factor` times the mean largest side of the live boxes (1 when there are none).
     pub fn cell_size(&self, factor: f32) -> f32 {
         let (mut n, mut sum) = (0.0f64, 0.0f64);

@@ -13,7 +13,7 @@ const BULK_FRACTION: usize = 4;
 
 /// With more than one leaf in this many changed, the simultaneous self-traversal (which
 /// shares the descent among neighbouring changed leaves) beats one query per changed leaf
-/// (which costs only the nodes around that leaf).
+/// (which costs only the nodes around that leaf); measured: queries still win at 25%.
 const SELF_TRAVERSAL_FRACTION: usize = 2;
 
 /// Rebuild when the height exceeds `2·log2(n) + HEIGHT_SLACK`; rotations keep it far
@@ -69,11 +69,13 @@ pub struct BvhStats {
 ///   jumps clear of its old fat box is removed and inserted again.
 /// - When the height exceeds `2·log2(n) + 2`, or a quarter of the bodies arrive at
 ///   once, the tree is rebuilt top-down by median splits (height `⌈log2 n⌉`).
-/// - The pair pass keeps the sorted set of fat-overlapping pairs between frames. Each
-///   node knows whether its subtree holds a changed leaf; the self-traversal skips
-///   every pair of unchanged subtrees, so only pairs with a changed leaf are searched.
-///   Those replace the cached pairs of the changed leaves, and the cache is filtered by
-///   the tight boxes to give the frame's pairs.
+/// - The pair pass keeps the sorted set of fat-overlapping pairs between frames; only
+///   pairs with a changed leaf are searched again. Each node knows whether its subtree
+///   holds a changed leaf: when more than half the leaves changed, a tree-vs-itself
+///   traversal skips every pair of unchanged subtrees (and splits the changed side of a
+///   mixed pair first); otherwise each changed leaf queries the tree with its fat box,
+///   which costs only the nodes around it. The new pairs replace the changed leaves'
+///   cached ones, and the cache is filtered by the tight boxes to give the frame's pairs.
 ///
 /// Suits scenes with a wide range of sizes and many bodies at rest or moving slowly, and
 /// answers [`BroadQuery`] AABB and ray queries.

@@ -14,8 +14,8 @@ const COLUMN_RANGE: i32 = u16::MAX as i32;
 const MAX_COLUMNS_PER_BODY: i64 = 256;
 
 /// Column side in units of the mean largest side of the bodies. Wider columns hold more
-/// bodies per sweep, narrower ones put a body in more columns; 4 balances the two on
-/// mixed-size scenes.
+/// bodies per sweep, narrower ones put a body in more columns; 1.5 to 3 measured alike on
+/// the mixed-size benchmark scene.
 const COLUMN_FACTOR: f32 = 2.0;
 
 /// Above this fraction of entries changing column in one frame, a full radix sort beats
@@ -206,13 +206,7 @@ impl SweepAndPrune {
         };
         self.axes = [sweep, (sweep + 1) % 3, (sweep + 2) % 3];
         self.inv_column = 1.0 / self.bodies.cell_size(COLUMN_FACTOR);
-        let lo = self
-            .bodies
-            .live_boxes()
-            .map(|b| b.min)
-            .filter(|m| m.is_finite())
-            .fold(glam::Vec3::splat(f32::INFINITY), glam::Vec3::min);
-        let lo = if lo.is_finite() { lo } else { glam::Vec3::ZERO };
+        let (lo, _) = self.bodies.bounds();
         self.origin = [lo[self.axes[1]], lo[self.axes[2]]];
         self.built_for = self.bodies.live.max(1);
 

@@ -73,6 +73,10 @@ pub struct UniformGrid {
     given_cell_size: Option<f32>,
     cell_size: f32,
     origin: Vec3,
+    /// Cells per row and per layer of the bodies' bounds when the cells were chosen: the
+    /// bucket of a cell is its linear index, so neighbouring cells share cache lines.
+    row: u32,
+    layer: u32,
     /// Live body count when the cell size was chosen; 0 forces a choice.
     chosen_for: usize,
     first_cell: Vec<[i32; 3]>,
@@ -117,13 +121,12 @@ impl UniformGrid {
             .unwrap_or_else(|| self.bodies.cell_size(CELL_FACTOR));
         // The origin puts the bodies' low corner at cell 0, so negative coordinates get
         // the full cell range rather than all clamping into cell 0.
-        let lo = self
-            .bodies
-            .live_boxes()
-            .map(|b| b.min)
-            .filter(|m| m.is_finite())
-            .fold(Vec3::splat(f32::INFINITY), Vec3::min);
-        self.origin = if lo.is_finite() { lo } else { Vec3::ZERO };
+        let (lo, hi) = self.bodies.bounds();
+        self.origin = lo;
+        let span = hi - lo;
+        let dims = |d: f32| ((d / self.cell_size) as u32).saturating_add(1).min(1 << 20);
+        self.row = dims(span.x);
+        self.layer = self.row.saturating_mul(dims(span.y));
     }
 
     fn cell(&self, p: Vec3, inv: f32) -> [i32; 3] {
@@ -184,11 +187,12 @@ impl UniformGrid {
         } else {
             self.bucket_end.len()
         };
-        let bits = buckets.trailing_zeros();
+        let mask = (buckets - 1) as u32;
+        let (row, layer) = (self.row, self.layer);
         self.bucket_end.clear();
         self.bucket_end.resize(buckets, 0);
         for e in self.entries.iter_mut() {
-            e.bucket = hash_cell(e.cell, bits);
+            e.bucket = linear_cell(e.cell, row, layer) & mask;
             self.bucket_end[e.bucket as usize] += 1;
         }
         let mut sum = 0u32;
@@ -233,12 +237,17 @@ impl UniformGrid {
     }
 }
 
-/// Fibonacci hashing of the packed cell: the top `bits` bits of the product mix all
-/// three coordinates (low bits of a product would see only the coordinates' low bits).
+/// The hash of a cell: its linear index in the bounds the cells were chosen for,
+/// wrapping. Inside those bounds distinct cells collide only when the table is smaller
+/// than the grid; bodies emitted in space order then fill buckets almost in order,
+/// which keeps the counting sort's scatter cache-friendly (a mixing hash made it the
+/// most expensive step). Cells outside (bodies that moved away) still hash, just with
+/// more collisions, which the per-entry cell comparison absorbs.
 #[inline(always)]
-fn hash_cell(c: [i32; 3], bits: u32) -> u32 {
-    let key = (c[0] as u32 as u64) | ((c[1] as u32 as u64) << 21) | ((c[2] as u32 as u64) << 42);
-    (key.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> (64 - bits)) as u32
+fn linear_cell(c: [i32; 3], row: u32, layer: u32) -> u32 {
+    (c[0] as u32)
+        .wrapping_add((c[1] as u32).wrapping_mul(row))
+        .wrapping_add((c[2] as u32).wrapping_mul(layer))
 }
 
 impl BroadPhase for UniformGrid {
