@@ -1,1 +1,127 @@
-fn main() {}
+//! Contact manifolds, impact vs parry3d 0.31 on the same seeded penetrating poses.
+//!
+//! Groups `contact/<a>_<b>`; functions `impact` (the raw manifold), `impact_reduced`
+//! (raw, then reduced to at most 4 points) and `parry3d` (`contact_manifolds` through
+//! its `DefaultQueryDispatcher`, the path rapier uses). Each iteration is one pair at the
+//! next of 256 poses, so the reported time is per call.
+//!
+//! `cargo bench --bench contact`
+
+#[path = "../tests/contact_common.rs"]
+mod common;
+
+use common::{random_shape, to_parry, Kind, Rng};
+use criterion::{criterion_group, criterion_main, Criterion};
+use impact_narrow::contact::{contact, reduce, Shape};
+use impact_narrow::Pose;
+use parry3d::math::Pose as PPose;
+use parry3d::query::{ContactManifold, DefaultQueryDispatcher, PersistentQueryDispatcher};
+use parry3d::shape::Shape as PShape;
+use std::hint::black_box;
+
+const POSES: usize = 256;
+
+struct Case {
+    a: Shape,
+    pa: Pose,
+    b: Shape,
+    pb: Pose,
+    parry_a: Box<dyn PShape>,
+    qa: PPose,
+    parry_b: Box<dyn PShape>,
+    qb: PPose,
+}
+
+/// Penetrating poses (by parry's `query::contact`), drawn as in tests/contact_oracle.rs.
+fn cases(ka: Kind, kb: Kind, seed: u64) -> Vec<Case> {
+    let mut rng = Rng(seed);
+    let mut out = Vec::with_capacity(POSES);
+    while out.len() < POSES {
+        let (a, ra) = random_shape(&mut rng, ka);
+        let (b, rb) = random_shape(&mut rng, kb);
+        let pa = Pose::new(rng.unit() * rng.range(0.0, 1.0), rng.rotation()).unwrap();
+        let centre = if let Shape::Plane { normal, offset } = a {
+            normal * (offset + rng.range(-rb, rb)) + rng.unit()
+        } else {
+            pa.translation + rng.unit() * rng.range(0.0, ra + rb)
+        };
+        let pb = Pose::new(centre, rng.rotation()).unwrap();
+        let (parry_a, qa) = to_parry(&a, &pa);
+        let (parry_b, qb) = to_parry(&b, &pb);
+        let hit = parry3d::query::contact(&qa, &*parry_a, &qb, &*parry_b, 0.0).unwrap();
+        if hit.is_some_and(|c| c.dist < 0.0) {
+            out.push(Case {
+                a,
+                pa,
+                b,
+                pb,
+                parry_a,
+                qa,
+                parry_b,
+                qb,
+            });
+        }
+    }
+    out
+}
+
+fn bench_pair(c: &mut Criterion, ka: Kind, kb: Kind, seed: u64) {
+    let cases = cases(ka, kb, seed);
+    let mut group = c.benchmark_group(format!("contact/{}_{}", ka.name(), kb.name()));
+    let mut i = 0;
+    group.bench_function("impact", |bench| {
+        bench.iter(|| {
+            i = (i + 1) % POSES;
+            let k = &cases[i];
+            black_box(contact(&k.a, &k.pa, &k.b, &k.pb, 0.0))
+        })
+    });
+    group.bench_function("impact_reduced", |bench| {
+        bench.iter(|| {
+            i = (i + 1) % POSES;
+            let k = &cases[i];
+            black_box(contact(&k.a, &k.pa, &k.b, &k.pb, 0.0).map(|m| reduce(&m)))
+        })
+    });
+    let mut manifolds: Vec<ContactManifold<(), ()>> = Vec::new();
+    let mut workspace = None;
+    group.bench_function("parry3d", |bench| {
+        bench.iter(|| {
+            i = (i + 1) % POSES;
+            let k = &cases[i];
+            let pos12 = k.qa.inv_mul(&k.qb);
+            DefaultQueryDispatcher
+                .contact_manifolds(
+                    &pos12,
+                    &*k.parry_a,
+                    &*k.parry_b,
+                    0.0,
+                    &mut manifolds,
+                    &mut workspace,
+                )
+                .unwrap();
+            black_box(manifolds.first().map(|m| m.points.len()))
+        })
+    });
+    group.finish();
+}
+
+fn benches(c: &mut Criterion) {
+    let pairs = [
+        (Kind::Sphere, Kind::Sphere),
+        (Kind::Sphere, Kind::Capsule),
+        (Kind::Sphere, Kind::Box),
+        (Kind::Capsule, Kind::Capsule),
+        (Kind::Capsule, Kind::Box),
+        (Kind::Box, Kind::Box),
+        (Kind::Plane, Kind::Sphere),
+        (Kind::Plane, Kind::Capsule),
+        (Kind::Plane, Kind::Box),
+    ];
+    for (seed, (ka, kb)) in pairs.into_iter().enumerate() {
+        bench_pair(c, ka, kb, seed as u64 + 1);
+    }
+}
+
+criterion_group!(contact_benches, benches);
+criterion_main!(contact_benches);

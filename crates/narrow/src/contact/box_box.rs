@@ -4,12 +4,11 @@
 //! within the margin, up to 8 (vertices within 1e-3 of the box size of each other count
 //! once); an edge pair gives one point.
 
-use super::feature::{box_edge, box_face, box_vertex, pair};
+use super::feature::{box_edge, box_face, box_vertex, pair, with_side};
 use super::Manifold;
 use crate::distance::closest_points_segments;
 use crate::Obb;
 use glam::{Mat3, Vec3};
-use smallvec::SmallVec;
 
 /// An edge axis replaces the best face axis only if the face is deeper than this
 /// factor times the edge depth (ODE's and Bullet's `fudge_factor` 1.05). Near a tie
@@ -68,27 +67,42 @@ pub(super) fn box_box(a: &Obb, b: &Obb, margin: f32) -> Option<Manifold> {
             (face_sep, face_axis) = (sep, Axis::FaceB(j, tb >= 0.0));
         }
     }
-    let mut edge_sep = f32::NEG_INFINITY;
-    let mut edge_axis = (0, 0, Vec3::ZERO);
+    // L = a_i × b_j has components (R_i1j, R_i2j) off axis i, so |L| comes without the
+    // cancellation of sqrt(1 - R_ij²); the projections of both boxes and of t onto L
+    // are sums of entries of R (RTCD 4.4.1). All nine first, then one pass of square
+    // roots and divisions the compiler can vectorise: one at a time, their latency
+    // chained through the comparisons was the largest cost of the whole test.
+    let mut num = [0.0f32; 9];
+    let mut len2 = [0.0f32; 9];
+    let mut ahead = [false; 9];
     for i in 0..3 {
-        for (j, bj) in cols.iter().enumerate() {
-            let l = Vec3::AXES[i].cross(*bj);
-            let len = l.length();
-            if len <= EDGE_AXIS_MIN_SIN {
-                continue;
-            }
-            let l = l / len;
-            let ra = ha.dot(l.abs());
-            let rb = hb.dot((rows * l).abs());
-            let tl = t.dot(l);
-            let sep = tl.abs() - ra - rb;
-            if !(sep <= margin) {
-                return None;
-            }
-            if sep > edge_sep {
-                edge_sep = sep;
-                edge_axis = (i, j, if tl >= 0.0 { l } else { -l });
-            }
+        let (i1, i2) = ((i + 1) % 3, (i + 2) % 3);
+        for j in 0..3 {
+            let (j1, j2) = ((j + 1) % 3, (j + 2) % 3);
+            let ra = ha[i1] * abs[i2][j] + ha[i2] * abs[i1][j];
+            let rb = hb[j1] * abs[i][j2] + hb[j2] * abs[i][j1];
+            let tl = t[i2] * rm[i1][j] - t[i1] * rm[i2][j];
+            num[3 * i + j] = tl.abs() - ra - rb;
+            len2[3 * i + j] = rm[i1][j] * rm[i1][j] + rm[i2][j] * rm[i2][j];
+            ahead[3 * i + j] = tl >= 0.0;
+        }
+    }
+    let mut sep = [0.0f32; 9];
+    for e in 0..9 {
+        sep[e] = num[e] / len2[e].max(EDGE_AXIS_MIN_SIN * EDGE_AXIS_MIN_SIN).sqrt();
+    }
+    let mut edge_sep = f32::NEG_INFINITY;
+    let mut edge_axis = (0, 0, false);
+    for e in 0..9 {
+        if len2[e] <= EDGE_AXIS_MIN_SIN * EDGE_AXIS_MIN_SIN {
+            continue;
+        }
+        if !(sep[e] <= margin) {
+            return None;
+        }
+        if sep[e] > edge_sep {
+            edge_sep = sep[e];
+            edge_axis = (e / 3, e % 3, ahead[e]);
         }
     }
 
@@ -140,16 +154,17 @@ pub(super) fn box_box(a: &Obb, b: &Obb, margin: f32) -> Option<Manifold> {
             m.non_empty()
         }
         Axis::Edges(i, j) => {
-            let n = edge_axis.2;
+            let l = Vec3::AXES[i].cross(cols[j]).normalize();
+            let n = if edge_axis.2 { l } else { -l };
             // a's edge along i that supports n; b's edge along b_j that supports -n.
-            let sa = [n.x >= 0.0, n.y >= 0.0, n.z >= 0.0];
-            let mut ea = Vec3::select(glam::BVec3::from(sa), ha, -ha);
+            let sa = n.cmpge(Vec3::ZERO);
+            let mut ea = Vec3::select(sa, ha, -ha);
             ea[i] = -ha[i];
             let mut fa = ea;
             fa[i] = ha[i];
             let nb = rows * -n;
-            let sb = [nb.x >= 0.0, nb.y >= 0.0, nb.z >= 0.0];
-            let mut eb = Vec3::select(glam::BVec3::from(sb), hb, -hb);
+            let sb = nb.cmpge(Vec3::ZERO);
+            let mut eb = Vec3::select(sb, hb, -hb);
             eb[j] = -hb[j];
             let mut fb = eb;
             fb[j] = hb[j];
@@ -158,7 +173,10 @@ pub(super) fn box_box(a: &Obb, b: &Obb, margin: f32) -> Option<Manifold> {
             m.push(
                 a.center + a.axes * (0.5 * (ca + cb)),
                 edge_sep,
-                pair(box_edge(i, sa), box_edge(j, sb)),
+                pair(
+                    box_edge(i, sa.bitmask() as u8),
+                    box_edge(j, sb.bitmask() as u8),
+                ),
             );
             Some(m)
         }
@@ -177,6 +195,45 @@ struct ClipVertex {
 }
 
 const SIDE: u16 = 0x8000;
+
+/// At most 8 vertices: a quadrilateral clipped by 4 planes gains at most one per plane.
+/// A plain array, as the clipping loop is the hot part of box–box.
+struct Polygon {
+    v: [ClipVertex; 8],
+    len: usize,
+}
+
+impl Polygon {
+    fn new() -> Polygon {
+        let empty = ClipVertex {
+            p: Vec3::ZERO,
+            reference: 0,
+            incident: 0,
+            out: 0,
+        };
+        Polygon {
+            v: [empty; 8],
+            len: 0,
+        }
+    }
+
+    #[inline]
+    fn push(&mut self, v: ClipVertex) {
+        // Cannot overflow (see above); the guard keeps a logic error from panicking.
+        if self.len < 8 {
+            self.v[self.len] = v;
+            self.len += 1;
+        }
+    }
+
+    fn as_slice(&self) -> &[ClipVertex] {
+        &self.v[..self.len]
+    }
+
+    fn as_mut_slice(&mut self) -> &mut [ClipVertex] {
+        &mut self.v[..self.len]
+    }
+}
 
 /// Clips the incident box's face most opposed to the reference face `(k, positive)` of
 /// the reference box `[-hr, hr]` and reports each clipped vertex within `margin` of the
@@ -209,16 +266,11 @@ fn clip_faces(
     let centre = t + cols[j] * if inc_positive { hi[j] } else { -hi[j] };
     let u = cols[j1] * hi[j1];
     let v = cols[j2] * hi[j2];
-    let signs = |s1: bool, s2: bool| {
-        let mut s = [false; 3];
-        s[j] = inc_positive;
-        s[j1] = s1;
-        s[j2] = s2;
-        s
-    };
+    let signs =
+        |s1: bool, s2: bool| ((inc_positive as u8) << j) | ((s1 as u8) << j1) | ((s2 as u8) << j2);
     let ref_face = box_face(k, positive);
     let corners = [(true, true), (false, true), (false, false), (true, false)];
-    let mut poly: SmallVec<[ClipVertex; 8]> = SmallVec::new();
+    let mut poly = Polygon::new();
     for (c, &(s1, s2)) in corners.iter().enumerate() {
         let (n1, _) = corners[(c + 1) % 4];
         // The edge to the next corner runs along the axis whose sign changes.
@@ -241,33 +293,41 @@ fn clip_faces(
     // cut into two copies whose ids change with every jitter.
     let slack = MERGE_FRACTION * hr.max_element().max(hi.max_element());
     let (k1, k2) = ((k + 1) % 3, (k + 2) % 3);
-    let mut next: SmallVec<[ClipVertex; 8]> = SmallVec::new();
+    let mut next = Polygon::new();
     for (side, (axis, plus)) in [(k1, true), (k1, false), (k2, true), (k2, false)]
         .into_iter()
         .enumerate()
     {
         let sg = if plus { 1.0 } else { -1.0 };
         let limit = hr[axis] + slack;
-        let mut ref_signs = [false; 3];
-        ref_signs[k] = positive;
-        ref_signs[axis] = plus;
+        let ref_signs = ((positive as u8) << k) | ((plus as u8) << axis);
         let side_edge = box_edge(3 - k - axis, ref_signs);
-        next.clear();
-        for (idx, cur) in poly.iter().enumerate() {
-            let nxt = poly[(idx + 1) % poly.len()];
-            let dc = sg * cur.p[axis] - limit;
+        let vertices = poly.as_slice();
+        // Most side planes cut nothing: skip the copy.
+        if vertices.iter().all(|v| sg * v.p[axis] <= limit) {
+            continue;
+        }
+        next.len = 0;
+        let mut prev = vertices[vertices.len() - 1];
+        let mut dp = sg * prev.p[axis] - limit;
+        for &nxt in vertices {
+            // The edge prev → nxt; `cur` names its start as in the textbook loop.
+            let cur = prev;
+            let dc = dp;
             let dn = sg * nxt.p[axis] - limit;
+            (prev, dp) = (nxt, dn);
             if dc <= 0.0 {
-                next.push(*cur);
+                next.push(cur);
             }
             if (dc <= 0.0) != (dn <= 0.0) {
                 let p = cur.p + (nxt.p - cur.p) * (dc / (dc - dn));
                 let (reference, incident) = if cur.out & SIDE != 0 {
                     // Two reference sides meet at a corner of the reference face.
                     let (other_axis, other_plus) = side_axis(cur.out & !SIDE, k1, k2);
-                    let mut s = ref_signs;
-                    s[other_axis] = other_plus;
-                    (box_vertex(s), inc_face)
+                    (
+                        box_vertex(with_side(ref_signs, other_axis, other_plus)),
+                        inc_face,
+                    )
                 } else {
                     (side_edge, cur.out)
                 };
@@ -285,7 +345,7 @@ fn clip_faces(
             }
         }
         std::mem::swap(&mut poly, &mut next);
-        if poly.is_empty() {
+        if poly.len == 0 {
             return;
         }
     }
@@ -293,9 +353,10 @@ fn clip_faces(
     // and its clipped copy a hair apart. Keep one of each such group (the incident
     // vertex, whose id survives the jitter that creates and removes the copy).
     let merge = slack;
-    let mut kept: SmallVec<[ClipVertex; 8]> = SmallVec::new();
-    for v in &poly {
+    let mut kept = Polygon::new();
+    for v in poly.as_slice() {
         match kept
+            .as_mut_slice()
             .iter_mut()
             .find(|u| (u.p - v.p).length_squared() <= merge * merge)
         {
@@ -305,7 +366,7 @@ fn clip_faces(
         }
     }
     let n = Vec3::AXES[k] * sigma;
-    for v in &kept {
+    for v in kept.as_slice() {
         let dist = sigma * v.p[k] - hr[k];
         if dist <= margin {
             emit(v.p - n * (0.5 * dist), dist, v.reference, v.incident);

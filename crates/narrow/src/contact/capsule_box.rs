@@ -3,7 +3,9 @@
 //! two points when the capsule lies along a face or an edge.
 
 use super::box_box::EDGE_AXIS_MIN_SIN;
-use super::feature::{box_edge, box_feature_of_axes, box_vertex, capsule_at, edge, pair};
+use super::feature::{
+    box_edge, box_feature_of_axes, box_vertex, capsule_at, edge, pair, with_side,
+};
 use super::{Manifold, PARALLEL_SIN};
 use crate::distance::closest_points_segments;
 use crate::overlap::segment_box_closest;
@@ -140,8 +142,7 @@ fn penetration(p: Vec3, q: Vec3, h: Vec3, r: f32) -> (Vec3, f32, f32) {
 /// count as zero).
 fn box_feature(n: Vec3) -> u16 {
     let significant = n.abs().cmpgt(Vec3::splat(PARALLEL_SIN));
-    let positive = [n.x > 0.0, n.y > 0.0, n.z > 0.0];
-    box_feature_of_axes(significant.bitmask(), positive)
+    box_feature_of_axes(significant.bitmask(), n.cmpgt(Vec3::ZERO).bitmask() as u8)
 }
 
 /// For a segment `p + t d` perpendicular to `n`: the parameters where it enters and
@@ -150,7 +151,7 @@ fn box_feature(n: Vec3) -> u16 {
 /// ([`NO_SIDE`] when the segment end itself is inside).
 fn lying_span(p: Vec3, d: Vec3, n: Vec3, h: Vec3) -> Option<[(f32, u16); 2]> {
     let significant = n.abs().cmpgt(Vec3::splat(PARALLEL_SIN));
-    let positive = [n.x > 0.0, n.y > 0.0, n.z > 0.0];
+    let positive = n.cmpgt(Vec3::ZERO).bitmask() as u8;
     let mut clip_axes = [usize::MAX; 2];
     match significant.bitmask() {
         0b001 | 0b010 | 0b100 => {
@@ -178,8 +179,7 @@ fn lying_span(p: Vec3, d: Vec3, n: Vec3, h: Vec3) -> Option<[(f32, u16); 2]> {
         }
         // The side at -h_j and the one at +h_j, each as the box feature it is.
         let side = |plus: bool| {
-            let mut signs = positive;
-            signs[j] = plus;
+            let signs = with_side(positive, j, plus);
             if significant.bitmask().count_ones() == 1 {
                 let k = significant.bitmask().trailing_zeros() as usize;
                 box_edge(3 - j - k, signs)

@@ -55,18 +55,26 @@ pub const fn of_b(id: u32) -> u16 {
     id as u16
 }
 
-/// Box vertex with `positive[k]` choosing `+h` on axis `k`.
+/// Box vertex on the `+` side of every axis whose bit is set in `positive`.
 #[inline]
-pub(crate) fn box_vertex(positive: [bool; 3]) -> u16 {
-    vertex(positive[0] as u16 | (positive[1] as u16) << 1 | (positive[2] as u16) << 2)
+pub(crate) fn box_vertex(positive: u8) -> u16 {
+    vertex((positive & 0b111) as u16)
 }
 
-/// Box edge along `axis`; the signs of the two other axes come from `positive`.
+/// Box edge along `axis`; the sides of the two other axes come from the bits of
+/// `positive` (bit k set = `+` side of axis k). Bit masks, not `[bool; 3]`: the arrays'
+/// byte stores at computed indices stall the clipping loop on store forwarding.
 #[inline]
-pub(crate) fn box_edge(axis: usize, positive: [bool; 3]) -> u16 {
-    let s1 = positive[(axis + 1) % 3] as u16;
-    let s2 = positive[(axis + 2) % 3] as u16;
-    edge(4 * axis as u16 + s1 + 2 * s2)
+pub(crate) fn box_edge(axis: usize, positive: u8) -> u16 {
+    let s1 = (positive >> ((axis + 1) % 3)) & 1;
+    let s2 = (positive >> ((axis + 2) % 3)) & 1;
+    edge(4 * axis as u16 + s1 as u16 + 2 * s2 as u16)
+}
+
+/// `bits` with bit `axis` set to `plus`.
+#[inline]
+pub(crate) fn with_side(bits: u8, axis: usize, plus: bool) -> u8 {
+    (bits & !(1 << axis)) | ((plus as u8) << axis)
 }
 
 /// Box face with outward normal `±axis`.
@@ -79,11 +87,11 @@ pub(crate) fn box_face(axis: usize, positive: bool) -> u16 {
 /// `k` involved): one axis a face, two an edge along the third, three a vertex; signs
 /// from `positive`.
 #[inline]
-pub(crate) fn box_feature_of_axes(mask: u32, positive: [bool; 3]) -> u16 {
+pub(crate) fn box_feature_of_axes(mask: u32, positive: u8) -> u16 {
     match mask {
-        0b001 => box_face(0, positive[0]),
-        0b010 => box_face(1, positive[1]),
-        0b100 => box_face(2, positive[2]),
+        0b001 => box_face(0, positive & 1 != 0),
+        0b010 => box_face(1, positive & 2 != 0),
+        0b100 => box_face(2, positive & 4 != 0),
         0b110 => box_edge(0, positive),
         0b101 => box_edge(1, positive),
         0b011 => box_edge(2, positive),

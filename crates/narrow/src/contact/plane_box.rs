@@ -35,13 +35,12 @@ pub(super) fn plane_box(normal: Vec3, offset: f32, b: &Obb, margin: f32) -> Opti
     let h = b.half_extents;
     let mut m = Manifold::with_normal(normal);
     for &(distance, v) in below.iter().take(4) {
-        let positive = [v & 1 != 0, v & 2 != 0, v & 4 != 0];
-        let local = Vec3::select(glam::BVec3::from(positive), h, -h);
+        let local = Vec3::select(glam::BVec3::new(v & 1 != 0, v & 2 != 0, v & 4 != 0), h, -h);
         let corner = b.center + b.axes * local;
         m.push(
             corner - normal * (0.5 * distance),
             distance,
-            pair(face(0), box_vertex(positive)),
+            pair(face(0), box_vertex(v as u8)),
         );
     }
     Some(m)

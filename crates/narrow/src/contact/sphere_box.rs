@@ -24,7 +24,7 @@ pub(super) fn sphere_box(a: &Sphere, b: &Obb, margin: f32) -> Option<Manifold> {
         let len = len2.sqrt();
         // Which coordinates were clamped tells the box feature: 1 face, 2 edge, 3 vertex.
         let clamped = outside.cmpne(Vec3::ZERO);
-        let positive = [c.x > 0.0, c.y > 0.0, c.z > 0.0];
+        let positive = c.cmpgt(Vec3::ZERO).bitmask() as u8;
         let feature = box_feature_of_axes(clamped.bitmask(), positive);
         (outside / len, len - a.radius, feature)
     } else {
