@@ -10,7 +10,7 @@
 #[path = "../tests/contact_common.rs"]
 mod common;
 
-use common::{random_shape, to_parry, Kind, Rng};
+use common::{random_shape, to_parry, Kind, Rng, PAIRS};
 use criterion::{criterion_group, criterion_main, Criterion};
 use impact_narrow::contact::{contact, reduce, Shape};
 use impact_narrow::Pose;
@@ -107,18 +107,7 @@ fn bench_pair(c: &mut Criterion, ka: Kind, kb: Kind, seed: u64) {
 }
 
 fn benches(c: &mut Criterion) {
-    let pairs = [
-        (Kind::Sphere, Kind::Sphere),
-        (Kind::Sphere, Kind::Capsule),
-        (Kind::Sphere, Kind::Box),
-        (Kind::Capsule, Kind::Capsule),
-        (Kind::Capsule, Kind::Box),
-        (Kind::Box, Kind::Box),
-        (Kind::Plane, Kind::Sphere),
-        (Kind::Plane, Kind::Capsule),
-        (Kind::Plane, Kind::Box),
-    ];
-    for (seed, (ka, kb)) in pairs.into_iter().enumerate() {
+    for (seed, (ka, kb)) in PAIRS.into_iter().enumerate() {
         bench_pair(c, ka, kb, seed as u64 + 1);
     }
 }

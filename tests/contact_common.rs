@@ -74,6 +74,19 @@ impl Kind {
     }
 }
 
+/// The pair types the random-pose tests and the benchmark cover.
+pub const PAIRS: [(Kind, Kind); 9] = [
+    (Kind::Sphere, Kind::Sphere),
+    (Kind::Sphere, Kind::Capsule),
+    (Kind::Sphere, Kind::Box),
+    (Kind::Capsule, Kind::Capsule),
+    (Kind::Capsule, Kind::Box),
+    (Kind::Box, Kind::Box),
+    (Kind::Plane, Kind::Sphere),
+    (Kind::Plane, Kind::Capsule),
+    (Kind::Plane, Kind::Box),
+];
+
 /// A random shape of `kind` with sizes in 0.1..1.5 and its bounding radius.
 pub fn random_shape(rng: &mut Rng, kind: Kind) -> (Shape, f32) {
     match kind {

@@ -5,7 +5,7 @@
 #[path = "contact_common.rs"]
 mod common;
 
-use common::{depth_is_minimal, random_shape, Kind, Rng};
+use common::{depth_is_minimal, random_shape, Kind, Rng, PAIRS};
 use glam::{DMat3, DVec3, Quat, Vec3};
 use impact_narrow::contact::{contact, feature, reduce, Manifold, Shape};
 use impact_narrow::{Capsule, Pose, Sphere};
@@ -444,18 +444,6 @@ fn thin_plank_short_end_box2d_shape_distance() {
     let m = contact(&plank, &Pose::IDENTITY, &point, &at, 0.01).unwrap();
     assert!((m.points[0].distance - 0.005).abs() < 1e-6 && (m.normal - Vec3::X).length() < 1e-6);
 }
-
-const PAIRS: [(Kind, Kind); 9] = [
-    (Kind::Sphere, Kind::Sphere),
-    (Kind::Sphere, Kind::Capsule),
-    (Kind::Sphere, Kind::Box),
-    (Kind::Capsule, Kind::Capsule),
-    (Kind::Capsule, Kind::Box),
-    (Kind::Box, Kind::Box),
-    (Kind::Plane, Kind::Sphere),
-    (Kind::Plane, Kind::Capsule),
-    (Kind::Plane, Kind::Box),
-];
 
 /// Random poses for a pair, with b within reach of a.
 fn random_pair(rng: &mut Rng, ka: Kind, kb: Kind) -> (Shape, Pose, Shape, Pose) {
