@@ -5,9 +5,14 @@
 
 use glam::{DQuat, DVec3, Quat, Vec3};
 use impact_narrow::contact::Shape;
+use impact_narrow::polytope::ConvexPolytope;
 use impact_narrow::{Capsule, Pose, Sphere};
+use impact_narrow::{Kdop, Obb};
 use parry3d::math::Pose as PPose;
-use parry3d::shape::{Ball, Capsule as PCapsule, Cuboid, HalfSpace, Shape as PShape};
+use parry3d::shape::{
+    Ball, Capsule as PCapsule, ConvexPolyhedron, Cuboid, HalfSpace, Shape as PShape,
+};
+use std::sync::Arc;
 
 /// SplitMix64: small, seeded, identical on every platform.
 pub struct Rng(pub u64);
@@ -61,6 +66,7 @@ pub enum Kind {
     Sphere,
     Capsule,
     Box,
+    Convex,
 }
 
 impl Kind {
@@ -70,12 +76,13 @@ impl Kind {
             Kind::Sphere => "sphere",
             Kind::Capsule => "capsule",
             Kind::Box => "box",
+            Kind::Convex => "convex",
         }
     }
 }
 
 /// The pair types the random-pose tests and the benchmark cover.
-pub const PAIRS: [(Kind, Kind); 9] = [
+pub const PAIRS: [(Kind, Kind); 14] = [
     (Kind::Sphere, Kind::Sphere),
     (Kind::Sphere, Kind::Capsule),
     (Kind::Sphere, Kind::Box),
@@ -85,6 +92,11 @@ pub const PAIRS: [(Kind, Kind); 9] = [
     (Kind::Plane, Kind::Sphere),
     (Kind::Plane, Kind::Capsule),
     (Kind::Plane, Kind::Box),
+    (Kind::Plane, Kind::Convex),
+    (Kind::Sphere, Kind::Convex),
+    (Kind::Capsule, Kind::Convex),
+    (Kind::Box, Kind::Convex),
+    (Kind::Convex, Kind::Convex),
 ];
 
 /// A random shape of `kind` with sizes in 0.1..1.5 and its bounding radius.
@@ -112,6 +124,34 @@ pub fn random_shape(rng: &mut Rng, kind: Kind) -> (Shape, f32) {
             );
             (Shape::cuboid(h).unwrap(), h.length())
         }
+        Kind::Convex => {
+            // The k-DOP (K = 14, 18 or 26) of 8 random points in a random box.
+            let h = Vec3::new(
+                rng.range(0.2, 1.5),
+                rng.range(0.2, 1.5),
+                rng.range(0.2, 1.5),
+            );
+            let points: Vec<Vec3> = (0..8)
+                .map(|_| {
+                    Vec3::new(
+                        rng.range(-1.0, 1.0),
+                        rng.range(-1.0, 1.0),
+                        rng.range(-1.0, 1.0),
+                    ) * h
+                })
+                .collect();
+            let poly = match rng.next_u64() % 3 {
+                0 => ConvexPolytope::from_kdop(&Kdop::<14>::from_points(points).unwrap()),
+                1 => ConvexPolytope::from_kdop(&Kdop::<18>::from_points(points).unwrap()),
+                _ => ConvexPolytope::from_kdop(&Kdop::<26>::from_points(points).unwrap()),
+            };
+            let radius = poly
+                .vertices()
+                .iter()
+                .map(|v| v.length())
+                .fold(0.0, f32::max);
+            (Shape::Convex(Arc::new(poly)), radius)
+        }
     }
 }
 
@@ -130,14 +170,18 @@ pub fn to_parry(shape: &Shape, pose: &Pose) -> (Box<dyn PShape>, PPose) {
             Box::new(HalfSpace::new(*normal)),
             PPose::from_translation(*normal * *offset),
         ),
-        Shape::Convex(_) => unimplemented!("convex shapes are converted by their own test"),
+        Shape::Convex(c) => (
+            Box::new(ConvexPolyhedron::from_convex_hull(c.vertices()).expect("a solid k-DOP")),
+            pp(pose),
+        ),
     }
 }
 
 /// Whether the shapes intersect with b moved by `shift`: for capsule–capsule and
-/// capsule–box by the f64 reference distance (parry's GJK-based boolean for these has a
-/// tolerance of about 1e-4 × size, too blunt for a 1% test of a shallow contact), else
-/// by parry3d's `intersection_test`.
+/// capsule–box by the f64 reference distance, for pairs with a convex polytope by
+/// [`convex_intersects`] (parry's GJK-based booleans for these have a tolerance of about
+/// 1e-4 × size, too blunt for a 1% test of a shallow contact), else by parry3d's
+/// `intersection_test`.
 pub fn intersects(a: &Shape, pa: &Pose, b: &Shape, pb: &Pose, shift: Vec3) -> bool {
     let moved = Pose {
         translation: pb.translation + shift,
@@ -145,6 +189,9 @@ pub fn intersects(a: &Shape, pa: &Pose, b: &Shape, pb: &Pose, shift: Vec3) -> bo
     };
     if let Some(distance) = core_distance_f64(a, pa, b, &moved) {
         return distance <= 0.0;
+    }
+    if let Some(hit) = convex_intersects(a, pa, b, &moved) {
+        return hit;
     }
     let (sa, qa) = to_parry(a, pa);
     let (sb, qb) = to_parry(b, &moved);
@@ -179,9 +226,83 @@ pub fn angle(a: Vec3, b: Vec3) -> f32 {
 /// outside the other shape's core, by nested golden-section search over segment
 /// parameters (the distance is convex in each), and for a capsule core entering a box
 /// the least overlap over the box's 3 face normals and the 3 segment × edge axes, in
-/// f64. Returns the a→b normal and the depth, or `None` for other pairs or when
-/// capsule cores intersect.
-pub fn reference_f64(a: &Shape, pa: &Pose, b: &Shape, pb: &Pose) -> Option<(DVec3, f64)> {
+/// f64; and for a sphere or capsule outside a convex polytope the depth (no normal)
+/// from the polytope's own exact distance functions. Returns the a→b normal (when known)
+/// and the depth, or `None` for other pairs or when capsule cores intersect.
+pub fn reference_f64(a: &Shape, pa: &Pose, b: &Shape, pb: &Pose) -> Option<(Option<DVec3>, f64)> {
+    if let Some(depth) = convex_reference_depth(a, pa, b, pb) {
+        return Some((None, depth));
+    }
+    let flip =
+        |r: Option<(DVec3, f64)>, flip: bool| r.map(|(n, d)| (Some(if flip { -n } else { n }), d));
+    match (a, b) {
+        (Shape::Box { .. }, Shape::Capsule(_)) => flip(segment_reference(b, pb, a, pa), true),
+        _ => flip(segment_reference(a, pa, b, pb), false),
+    }
+}
+
+/// Depth of a sphere or capsule against a convex polytope: outside, from the polytope's
+/// exact distance functions (written independently of the contact code); a capsule core
+/// inside, by an f64 separating axis test over every edge (no deduplication).
+fn convex_reference_depth(a: &Shape, pa: &Pose, b: &Shape, pb: &Pose) -> Option<f64> {
+    let (Shape::Convex(c), other, op) = (match (a, b) {
+        (Shape::Convex(_), _) => (a, b, pb),
+        _ => (b, a, pa),
+    }) else {
+        return None;
+    };
+    let poly = c.transformed(if matches!(a, Shape::Convex(_)) {
+        pa
+    } else {
+        pb
+    });
+    let (d2, r) = match other {
+        Shape::Sphere(s) => (
+            poly.distance_squared_to_point(op.transform_point(s.center)),
+            s.radius,
+        ),
+        Shape::Capsule(k) => {
+            let (p, q) = (op.transform_point(k.a), op.transform_point(k.b));
+            let d2 = poly.distance_squared_to_segment(p, q);
+            if d2 <= 1e-8 {
+                return Some(segment_in_polytope_depth(&poly, p, q) + k.radius as f64);
+            }
+            (d2, k.radius)
+        }
+        _ => return None,
+    };
+    (d2 > 1e-8).then(|| r as f64 - (d2 as f64).sqrt())
+}
+
+/// Least overlap, in f64, of a segment entering a polytope over the face normals and the
+/// segment × every edge (the faces of their Minkowski difference).
+fn segment_in_polytope_depth(poly: &ConvexPolytope, p: Vec3, q: Vec3) -> f64 {
+    let (p, q) = (p.as_dvec3(), q.as_dvec3());
+    let v = poly.vertices();
+    let mut axes: Vec<DVec3> = poly.faces().map(|f| f.normal.as_dvec3()).collect();
+    for &[i, j] in poly.edges() {
+        let e = (v[j as usize] - v[i as usize]).as_dvec3();
+        let c = (q - p).cross(e);
+        if c.length() > 1e-9 * e.length() * (q - p).length() {
+            axes.push(c.normalize());
+        }
+    }
+    axes.iter()
+        .map(|&u| {
+            let (lo, hi) = v
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), x| {
+                    let d = x.as_dvec3().dot(u);
+                    (l.min(d), h.max(d))
+                });
+            let (sp, sq) = (p.dot(u), q.dot(u));
+            (hi - sp.min(sq)).min(sp.max(sq) - lo)
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// The segment references (capsule–capsule, capsule–box), see [`reference_f64`].
+fn segment_reference(a: &Shape, pa: &Pose, b: &Shape, pb: &Pose) -> Option<(DVec3, f64)> {
     let seg = |s: &Shape, p: &Pose| match s {
         Shape::Capsule(c) => Some((
             p.transform_point(c.a).as_dvec3(),
@@ -249,9 +370,6 @@ pub fn reference_f64(a: &Shape, pa: &Pose, b: &Shape, pb: &Pose) -> Option<(DVec
                 }
             }
             Some((rot * -best.0, best.1 + ra))
-        }
-        (Shape::Box { .. }, Shape::Capsule(_)) => {
-            reference_f64(b, pb, a, pa).map(|(n, depth)| (-n, depth))
         }
         _ => None,
     }
@@ -327,4 +445,85 @@ pub fn core_distance_f64(a: &Shape, pa: &Pose, b: &Shape, pb: &Pose) -> Option<f
 /// A rotation in f64, renormalised there.
 pub fn dquat(q: Quat) -> DQuat {
     DQuat::from_xyzw(q.x as f64, q.y as f64, q.z as f64, q.w as f64).normalize()
+}
+
+/// The world-space polytope of a box or convex shape.
+fn world_polytope(s: &Shape, p: &Pose) -> Option<ConvexPolytope> {
+    match s {
+        Shape::Convex(c) => Some(c.transformed(p)),
+        Shape::Box { half_extents } => Some(ConvexPolytope::from_obb(&Obb {
+            center: p.translation,
+            half_extents: *half_extents,
+            axes: p.rotation_matrix(),
+        })),
+        _ => None,
+    }
+}
+
+/// Intersection of pairs with a convex polytope, exactly: two polytopes by an f64
+/// separating axis test over every face normal and every edge × edge cross product (no
+/// pruning, no deduplication); a sphere or capsule by the polytope's exact point and
+/// segment distances (`ConvexPolytope::distance_squared_to_*`); a plane by its lowest
+/// vertex. `None` when neither shape is a convex polytope.
+pub fn convex_intersects(a: &Shape, pa: &Pose, b: &Shape, pb: &Pose) -> Option<bool> {
+    if !matches!(a, Shape::Convex(_)) && !matches!(b, Shape::Convex(_)) {
+        return None;
+    }
+    if let (Some(x), Some(y)) = (world_polytope(a, pa), world_polytope(b, pb)) {
+        let (vx, vy) = (x.vertices(), y.vertices());
+        let mut axes: Vec<DVec3> = x
+            .faces()
+            .chain(y.faces())
+            .map(|f| f.normal.as_dvec3())
+            .collect();
+        for &[i, j] in x.edges() {
+            for &[k, l] in y.edges() {
+                let e1 = (vx[j as usize] - vx[i as usize]).as_dvec3();
+                let e2 = (vy[l as usize] - vy[k as usize]).as_dvec3();
+                let n = e1.cross(e2);
+                if n.length() > 1e-9 * e1.length() * e2.length() {
+                    axes.push(n.normalize());
+                }
+            }
+        }
+        let span = |v: &[Vec3], n: DVec3| {
+            v.iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+                    let d = p.as_dvec3().dot(n);
+                    (lo.min(d), hi.max(d))
+                })
+        };
+        return Some(axes.iter().all(|&n| {
+            let (l1, h1) = span(vx, n);
+            let (l2, h2) = span(vy, n);
+            l1 <= h2 && l2 <= h1
+        }));
+    }
+    let (poly_shape, poly_pose, other, other_pose) = if matches!(a, Shape::Convex(_)) {
+        (a, pa, b, pb)
+    } else {
+        (b, pb, a, pa)
+    };
+    let Shape::Convex(c) = poly_shape else {
+        return None;
+    };
+    let poly = c.transformed(poly_pose);
+    Some(match other {
+        Shape::Sphere(s) => {
+            let centre = other_pose.transform_point(s.center);
+            poly.distance_squared_to_point(centre) <= s.radius * s.radius
+        }
+        Shape::Capsule(k) => {
+            let (p, q) = (
+                other_pose.transform_point(k.a),
+                other_pose.transform_point(k.b),
+            );
+            poly.distance_squared_to_segment(p, q) <= k.radius * k.radius
+        }
+        Shape::Plane { normal, offset } => poly
+            .vertices()
+            .iter()
+            .any(|v| normal.dot(*v) - offset <= 0.0),
+        _ => return None,
+    })
 }

@@ -252,7 +252,7 @@ fn near_parallel_capsules_sweep_10_pow_minus_k() {
             "k {k}: {m:?} vs {reference:?}"
         );
         assert!(
-            m.normal.as_dvec3().angle_between(reference.0) < 1e-3,
+            m.normal.as_dvec3().angle_between(reference.0.unwrap()) < 1e-3,
             "k {k}"
         );
     }

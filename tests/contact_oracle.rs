@@ -7,11 +7,12 @@
 //! boolean `intersection_test`) decides who is wrong. When the two depths are closer
 //! than 1% the factors are sharpened to 1 ± half the gap (at least 1 ± 2e-4), so the
 //! test can tell them apart:
-//! * `parry_wrong`: our claim passes and parry's fails; or, for capsule pairs, an f64
-//!   reference found by a different method (nested golden-section search over the
-//!   segments) agrees with us within the tolerances and not with parry (a normal off by
-//!   1e-3 rad changes the depth along it by only 5e-7, below what any separation test
-//!   in f32 can see);
+//! * `parry_wrong`: our claim passes and parry's fails; or an independent reference
+//!   agrees with us within the tolerances and not with parry (a normal off by 1e-3 rad
+//!   changes the depth along it by only 5e-7, below what any separation test in f32 can
+//!   see): for capsule pairs an f64 nested golden-section search over the segments
+//!   (depth and normal), for a sphere or capsule outside a convex polytope the
+//!   polytope's own exact distance functions (depth only);
 //! * `ties`: the depths agree and both claims pass: two axes tie within the tolerance
 //!   and the normals differ only in which of the tied axes was picked;
 //! * `face_preferred` (box–box only): parry's minimum is an edge–edge axis that beats
@@ -45,9 +46,14 @@ struct Tally {
     mismatches: usize,
 }
 
-fn is_face_normal(n: Vec3, pose: &Pose) -> bool {
+/// Whether `n` (or `-n`) is a face normal of a box or convex shape at `pose`.
+fn is_face_normal(n: Vec3, shape: &Shape, pose: &Pose) -> bool {
     let local = pose.rotation.inverse() * n;
-    local.abs().max_element() > 1.0 - 1e-5
+    match shape {
+        Shape::Box { .. } => local.abs().max_element() > 1.0 - 1e-5,
+        Shape::Convex(c) => c.faces().any(|f| f.normal.dot(local).abs() > 1.0 - 1e-5),
+        _ => false,
+    }
 }
 
 fn run_pair(ka: Kind, kb: Kind, seed: u64) -> Tally {
@@ -93,7 +99,8 @@ fn run_pair(ka: Kind, kb: Kind, seed: u64) -> Tally {
             tally.mismatches += 1;
             if shown < 5 {
                 shown += 1;
-                eprintln!("{name}: no contact, parry depth {parry_depth}\n  a {a:?} {pa:?}\n  b {b:?} {pb:?}");
+                let text = format!("{name}: no contact, parry depth {parry_depth}\n  a {a:?} {pa:?}\n  b {b:?} {pb:?}");
+                eprintln!("{}", &text[..text.len().min(1500)]);
             }
             continue;
         };
@@ -113,19 +120,19 @@ fn run_pair(ka: Kind, kb: Kind, seed: u64) -> Tally {
         // differ by more than the separation test can see.
         let reference = common::reference_f64(&a, &pa, &b, &pb);
         let reference_sides_with_us = reference.is_some_and(|(n, d)| {
-            let ours = angle(m.normal, n.as_vec3()) <= NORMAL_RAD
-                && (depth as f64 - d).abs() <= (DEPTH_REL * size) as f64;
-            let theirs = angle(parry_normal, n.as_vec3()) <= NORMAL_RAD
-                && (parry_depth as f64 - d).abs() <= (DEPTH_REL * size) as f64;
+            let near = |x: Vec3| n.is_none_or(|n| angle(x, n.as_vec3()) <= NORMAL_RAD);
+            let ours = near(m.normal) && (depth as f64 - d).abs() <= (DEPTH_REL * size) as f64;
+            let theirs =
+                near(parry_normal) && (parry_depth as f64 - d).abs() <= (DEPTH_REL * size) as f64;
             ours && !theirs
         });
         if (ours_ok && !parry_ok) || reference_sides_with_us {
             tally.parry_wrong += 1;
         } else if ours_ok && parry_ok && depth_ok {
             tally.ties += 1;
-        } else if ka == Kind::Box
-            && kb == Kind::Box
-            && (is_face_normal(m.normal, &pa) || is_face_normal(m.normal, &pb))
+        } else if matches!(ka, Kind::Box | Kind::Convex)
+            && matches!(kb, Kind::Box | Kind::Convex)
+            && (is_face_normal(m.normal, &a, &pa) || is_face_normal(m.normal, &b, &pb))
             && depth >= parry_depth
             && depth <= FACE_PREFERENCE * parry_depth + DEPTH_REL * size
             && depth_is_minimal(&a, &pa, &b, &pb, m.normal, depth, 0.01)
@@ -135,10 +142,11 @@ fn run_pair(ka: Kind, kb: Kind, seed: u64) -> Tally {
             tally.mismatches += 1;
             if shown < 5 {
                 shown += 1;
-                eprintln!(
+                let text = format!(
                     "{name}: ours depth {depth} n {:?} (sep test {ours_ok}), parry depth {parry_depth} n {:?} (sep test {parry_ok})\n  a {a:?} {pa:?}\n  b {b:?} {pb:?}",
                     m.normal, parry_normal
                 );
+                eprintln!("{}", &text[..text.len().min(1500)]);
             }
         }
     }
@@ -210,4 +218,24 @@ fn box_sphere_reversed() {
 #[test]
 fn box_capsule_reversed() {
     check(Kind::Box, Kind::Capsule, 11);
+}
+#[test]
+fn plane_convex() {
+    check(Kind::Plane, Kind::Convex, 12);
+}
+#[test]
+fn sphere_convex() {
+    check(Kind::Sphere, Kind::Convex, 13);
+}
+#[test]
+fn capsule_convex() {
+    check(Kind::Capsule, Kind::Convex, 14);
+}
+#[test]
+fn box_convex() {
+    check(Kind::Box, Kind::Convex, 15);
+}
+#[test]
+fn convex_convex() {
+    check(Kind::Convex, Kind::Convex, 16);
 }

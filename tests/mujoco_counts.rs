@@ -304,3 +304,30 @@ fn random_box_box_1_to_8_box_capsule_1_or_2_reduced_at_most_4() {
     assert!(seen[4..].iter().sum::<usize>() > 200, "{seen:?}");
     println!("box_box random counts {seen:?}");
 }
+
+/// MuJoCo's mesh–plane rule: between 1 and min(vertices below, 4) points, here exactly
+/// min(vertices below, 4) (the deepest vertex, then the ones spreading the area), on
+/// 2,000 random k-DOP poses.
+#[test]
+fn convex_plane_random_poses_min_vertices_below_4() {
+    let mut rng = Rng(44);
+    for _ in 0..2000 {
+        let n = rng.unit();
+        let offset = rng.range(-1.0, 1.0);
+        let plane = Shape::plane(n, offset).unwrap();
+        let (poly, size) = common::random_shape(&mut rng, common::Kind::Convex);
+        let p = pose(
+            n * (offset + rng.range(-size, size)) + rng.unit(),
+            rng.rotation(),
+        );
+        let Shape::Convex(c) = &poly else {
+            unreachable!()
+        };
+        let below = c
+            .vertices()
+            .iter()
+            .filter(|&&v| n.dot(p.transform_point(v)) - offset <= 0.0)
+            .count();
+        assert_eq!(count(&plane, &Pose::IDENTITY, &poly, &p), below.min(4));
+    }
+}

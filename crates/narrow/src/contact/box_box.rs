@@ -116,6 +116,36 @@ pub(super) fn box_box(a: &Obb, b: &Obb, margin: f32) -> Option<Manifold> {
     } else {
         face_axis
     };
+    let frame = (r, t);
+    let m = face_or_edge(a, b, frame, axis, edge_axis, edge_sep, margin)?;
+    if matches!(axis, Axis::Edges(..)) || edge_sep == f32::NEG_INFINITY {
+        return Some(m);
+    }
+    // A face kept by the preference is a contact face only if its clipped points reach
+    // its overlap (true whenever the face is the real minimum: the support feature then
+    // lies over it); otherwise the edge pair it beat is the contact.
+    if m.deepest().is_some_and(|d| d <= face_sep + 1e-5 * size) {
+        Some(m)
+    } else {
+        let edges = Axis::Edges(edge_axis.0, edge_axis.1);
+        face_or_edge(a, b, frame, edges, edge_axis, edge_sep, margin)
+    }
+}
+
+/// The manifold of the chosen axis: clipped faces or one edge–edge point. `frame` is
+/// b's axes and centre in a's frame.
+fn face_or_edge(
+    a: &Obb,
+    b: &Obb,
+    (r, t): (Mat3, Vec3),
+    axis: Axis,
+    edge_axis: (usize, usize, bool),
+    edge_sep: f32,
+    margin: f32,
+) -> Option<Manifold> {
+    let (ha, hb) = (a.half_extents, b.half_extents);
+    let rows = r.transpose();
+    let cols = [r.x_axis, r.y_axis, r.z_axis];
     match axis {
         Axis::FaceA(k, positive) => {
             let n = if positive {

@@ -8,8 +8,10 @@
 //! Box indices: vertex `v` has bit `k` set when it sits at `+h` on local axis `k`; face
 //! `2k + 1` is the `+k` face and `2k` the `-k` face; the edge along axis `k` is
 //! `4k + s1 + 2 s2` where `s1`, `s2` are the signs (1 = positive) on axes `k+1`, `k+2`
-//! (mod 3). Capsule: vertices 0 and 1 are the segment ends, edge 0 the segment. Planes
-//! and spheres are [`WHOLE`] (a plane may also show `face(0)`).
+//! (mod 3). Capsule: vertices 0 and 1 are the segment ends, edge 0 the segment (against
+//! a convex polytope, edges 0 and 1 are the first and second cut of a lying capsule's
+//! span). Convex polytopes use their own vertex, edge and face indices. Planes show
+//! `face(0)` and spheres [`WHOLE`].
 
 /// The shape as a whole (a sphere, or a feature that needs no index).
 pub const WHOLE: u16 = 0;

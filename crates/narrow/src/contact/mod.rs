@@ -24,15 +24,21 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 mod box_box;
+mod box_convex;
 mod capsule_box;
 mod capsule_capsule;
+mod capsule_convex;
+mod convex;
+mod convex_convex;
 pub mod feature;
 mod plane_box;
 mod plane_capsule;
+mod plane_convex;
 mod plane_sphere;
 mod reduce;
 mod sphere_box;
 mod sphere_capsule;
+mod sphere_convex;
 mod sphere_sphere;
 
 pub use box_box::FACE_PREFERENCE;
@@ -208,8 +214,10 @@ impl Manifold {
 ///
 /// Raw counts follow MuJoCo: box–plane keeps `min(corners below, 4)`, capsule–plane the
 /// ends below, box–box every clipped vertex (up to 8; edge–edge is one point), and
-/// capsule–capsule and capsule–box two points when the capsule lies along the other
-/// feature (within [`PARALLEL_SIN`](self)), else one.
+/// capsule–capsule, capsule–box and capsule–convex two points when the capsule lies
+/// along the other feature (within 0.01 rad), else one. Pairs with a convex polytope
+/// (box–convex, convex–convex, plane–convex) keep at most 4 points, as MuJoCo's convex
+/// colliders do.
 ///
 /// ```
 /// use impact_narrow::contact::{contact, Shape};
@@ -274,8 +282,23 @@ fn ordered(a: &Shape, pose_a: &Pose, b: &Shape, pose_b: &Pose, margin: f32) -> O
         (Box { half_extents: ha }, Box { half_extents: hb }) => {
             box_box::box_box(&world_box(*ha, pose_a), &world_box(*hb, pose_b), margin)
         }
-        // Convex polytopes arrive with the k-DOP polytope type.
-        (_, Convex(_)) | (Convex(_), _) => None,
+        (Plane { normal, offset }, Convex(c)) => {
+            plane_convex::plane_convex(*normal, *offset, &c.transformed(pose_b), margin)
+        }
+        (Sphere(s), Convex(c)) => {
+            sphere_convex::sphere_convex(&s.transformed(pose_a), &c.transformed(pose_b), margin)
+        }
+        (Capsule(k), Convex(c)) => {
+            capsule_convex::capsule_convex(&k.transformed(pose_a), &c.transformed(pose_b), margin)
+        }
+        (Box { half_extents }, Convex(c)) => box_convex::box_convex(
+            &world_box(*half_extents, pose_a),
+            &c.transformed(pose_b),
+            margin,
+        ),
+        (Convex(ca), Convex(cb)) => {
+            convex_convex::convex_convex(&ca.transformed(pose_a), &cb.transformed(pose_b), margin)
+        }
         // `ordered` is only called with a.rank() <= b.rank().
         _ => None,
     }

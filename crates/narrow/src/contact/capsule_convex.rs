@@ -1,0 +1,157 @@
+//! Capsule–convex polytope: exact closest points when the segment misses the polytope
+//! (an end point against the polytope, or the segment against an edge), the separating
+//! axis test (face normals, segment × edge directions) when it enters it; two points
+//! when the capsule lies along a face or an edge.
+
+use super::box_box::EDGE_AXIS_MIN_SIN;
+use super::convex::{closest_point, edge_directions, extent};
+use super::feature::{capsule_at, edge, face, pair};
+use super::{Manifold, PARALLEL_SIN};
+use crate::distance::closest_points_segments;
+use crate::polytope::ConvexPolytope;
+use crate::Capsule;
+use glam::Vec3;
+
+/// Capsule `a` and polytope `b` in world space.
+pub(super) fn capsule_convex(a: &Capsule, b: &ConvexPolytope, margin: f32) -> Option<Manifold> {
+    let verts = b.vertices();
+    if verts.is_empty() {
+        return None;
+    }
+    let (p, q, r) = (a.a, a.b, a.radius);
+    let d = q - p;
+    // `n` points out of the polytope towards the capsule.
+    let (n, distance, s, poly_feature) = if !b.segment_meets(p, q) {
+        let mut best = (f32::INFINITY, Vec3::X, 0.0f32, 0u16);
+        for (s, end) in [(0.0, p), (1.0, q)] {
+            if let Some((c, f)) = closest_point(b, end) {
+                let d2 = (end - c).length_squared();
+                if d2 < best.0 {
+                    best = (d2, (end - c), s, f);
+                }
+            }
+        }
+        for (k, &[i, j]) in b.edges().iter().enumerate() {
+            let (s, _, x, y) = closest_points_segments(p, q, verts[i as usize], verts[j as usize]);
+            let d2 = (x - y).length_squared();
+            if d2 < best.0 {
+                best = (d2, x - y, s, edge(k as u16));
+            }
+        }
+        let len = best.0.sqrt();
+        let n = best.1 / len;
+        if !n.is_finite() {
+            return None;
+        }
+        (n, len - r, best.2, best.3)
+    } else {
+        let mut best = (Vec3::X, f32::INFINITY, 0u16);
+        let mut consider = |u: Vec3, feature: u16| {
+            let (lo, hi) = extent(verts, u);
+            let (sp, sq) = (p.dot(u), q.dot(u));
+            // Pushing the capsule out along +u or -u.
+            let up = hi - sp.min(sq);
+            let down = sp.max(sq) - lo;
+            let (n, depth) = if up <= down { (u, up) } else { (-u, down) };
+            if depth < best.1 {
+                best = (n, depth, feature);
+            }
+        };
+        for (i, f) in b.faces().enumerate() {
+            consider(f.normal, face(i as u16));
+        }
+        let len = d.length();
+        for e in edge_directions(b) {
+            let c = d.cross(e);
+            let cl = c.length();
+            if cl > EDGE_AXIS_MIN_SIN * len {
+                consider(c / cl, edge(0));
+            }
+        }
+        let (n, depth, feature) = best;
+        let s = if d.dot(n) >= 0.0 { 0.0 } else { 1.0 };
+        (n, -(depth + r), s, feature)
+    };
+    if !(distance <= margin) {
+        return None;
+    }
+    let normal = -n;
+    let mut m = Manifold::with_normal(normal);
+    let point = |x: Vec3, dist: f32| x - n * (r + 0.5 * dist);
+    m.push(
+        point(p + d * s, distance),
+        distance,
+        pair(capsule_at(s), poly_feature),
+    );
+
+    // Lying along a face or an edge: the part of the segment over it, depths along n.
+    let len = d.length();
+    if !(len > 0.0) || d.dot(n).abs() > PARALLEL_SIN * len {
+        return Some(m);
+    }
+    let support = extent(verts, n).1;
+    let mut span: Option<(f32, f32, u16)> = None;
+    for (i, f) in b.faces().enumerate() {
+        if f.normal.dot(n) < 1.0 - 0.5 * PARALLEL_SIN * PARALLEL_SIN {
+            continue;
+        }
+        let (mut lo, mut hi) = (0.0f32, 1.0f32);
+        let ids = f.vertices;
+        for k in 0..ids.len() {
+            let (a0, a1) = (
+                verts[ids[k] as usize],
+                verts[ids[(k + 1) % ids.len()] as usize],
+            );
+            let side = (a1 - a0).cross(f.normal);
+            let (num, den) = (side.dot(a0) - side.dot(p), side.dot(d));
+            if den > 0.0 {
+                hi = hi.min(num / den);
+            } else if den < 0.0 {
+                lo = lo.max(num / den);
+            } else if num < 0.0 {
+                hi = -1.0;
+            }
+        }
+        span = Some((lo, hi, face(i as u16)));
+        break;
+    }
+    if span.is_none() {
+        for (k, &[i, j]) in b.edges().iter().enumerate() {
+            let (e0, e1) = (verts[i as usize], verts[j as usize]);
+            let e = e1 - e0;
+            let on_top = (n.dot(e0) - support).abs() <= 1e-5 * (len + e.length())
+                && (n.dot(e1) - support).abs() <= 1e-5 * (len + e.length());
+            if on_top && e.cross(d).length() <= PARALLEL_SIN * e.length() * len {
+                let (t0, t1) = ((e0 - p).dot(d) / (len * len), (e1 - p).dot(d) / (len * len));
+                span = Some((t0.min(t1).max(0.0), t0.max(t1).min(1.0), edge(k as u16)));
+                break;
+            }
+        }
+    }
+    let Some((lo, hi, feature)) = span else {
+        return Some(m);
+    };
+    if !(hi - lo > PARALLEL_SIN) {
+        return Some(m);
+    }
+    let mut two = Manifold::with_normal(normal);
+    for (end, t) in [lo, hi].into_iter().enumerate() {
+        let x = p + d * t;
+        let dist = x.dot(n) - support - r;
+        // A span end inside the segment is cut by the feature's boundary: edge 0 or 1
+        // of the capsule names the first or second cut.
+        let capsule_part = if t > 0.0 && t < 1.0 {
+            edge(end as u16)
+        } else {
+            capsule_at(t)
+        };
+        if dist <= margin {
+            two.push(point(x, dist), dist, pair(capsule_part, feature));
+        }
+    }
+    let tolerance = 1e-5 * (len + r + b.aabb().half_extents().max_element());
+    if two.points.len() == 2 && two.deepest().unwrap_or(f32::INFINITY) <= distance + tolerance {
+        m = two;
+    }
+    Some(m)
+}
