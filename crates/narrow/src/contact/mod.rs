@@ -57,6 +57,9 @@ pub struct Manifold {
 impl Manifold {
     /// The most negative signed distance, or `None` for an empty manifold.
     pub fn deepest(&self) -> Option<f32> {
-        self.points.iter().map(|p| p.distance).min_by(f32::total_cmp)
+        self.points
+            .iter()
+            .map(|p| p.distance)
+            .min_by(f32::total_cmp)
     }
 }

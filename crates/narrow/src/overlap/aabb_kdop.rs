@@ -1,6 +1,6 @@
 // PLACEHOLDER: replaced by the k-DOP work before landing.
 use super::{symmetric, Overlaps};
-use crate::{Kdop, Aabb};
+use crate::{Aabb, Kdop};
 
 impl<const K: usize> Overlaps<Kdop<K>> for Aabb {
     fn overlaps(&self, _other: &Kdop<K>) -> bool {

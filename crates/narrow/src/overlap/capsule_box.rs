@@ -99,7 +99,10 @@ mod tests {
                 })
                 .fold(f32::INFINITY, f32::min);
             assert!(exact <= sampled + 1e-5, "exact {exact} > sampled {sampled}");
-            assert!(sampled - exact < 1e-2, "exact {exact} far below sampled {sampled}");
+            assert!(
+                sampled - exact < 1e-2,
+                "exact {exact} far below sampled {sampled}"
+            );
         }
     }
 }

@@ -70,7 +70,11 @@ impl Capsule {
     /// The point furthest along `dir`.
     #[inline]
     pub fn support(&self, dir: Vec3) -> Vec3 {
-        let end = if dir.dot(self.b - self.a) >= 0.0 { self.b } else { self.a };
+        let end = if dir.dot(self.b - self.a) >= 0.0 {
+            self.b
+        } else {
+            self.a
+        };
         end + dir.normalize_or_zero() * self.radius
     }
 }

@@ -88,7 +88,9 @@ impl Obb {
     /// The tightest AABB around the box.
     pub fn aabb(&self) -> Aabb {
         let h = self.half_extents;
-        let e = self.axes.x_axis.abs() * h.x + self.axes.y_axis.abs() * h.y + self.axes.z_axis.abs() * h.z;
+        let e = self.axes.x_axis.abs() * h.x
+            + self.axes.y_axis.abs() * h.y
+            + self.axes.z_axis.abs() * h.z;
         Aabb {
             min: self.center - e,
             max: self.center + e,
@@ -99,7 +101,11 @@ impl Obb {
     #[inline]
     pub fn support(&self, dir: Vec3) -> Vec3 {
         let local = self.axes.transpose() * dir;
-        let s = Vec3::select(local.cmpge(Vec3::ZERO), self.half_extents, -self.half_extents);
+        let s = Vec3::select(
+            local.cmpge(Vec3::ZERO),
+            self.half_extents,
+            -self.half_extents,
+        );
         self.center + self.axes * s
     }
 

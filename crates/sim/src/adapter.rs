@@ -1,0 +1,121 @@
+//! The seam between the world and the crates it composes: which broad phase a scene
+//! names, and the contact manifold of a pair of shapes.
+//!
+//! TEMPORARY until the `broad` and `contact` branches are merged: the broad phases and
+//! `impact_narrow::contact::{contact, reduce}` are being written in parallel. Until then
+//! every broad-phase kind maps to an all-pairs placeholder, and contacts exist for
+//! sphere–sphere and sphere–plane only (enough to exercise the solver). This module is
+//! replaced wholesale by thin calls on merge.
+
+use crate::scene::BroadPhaseKind;
+use glam::Vec3;
+use impact_broad::{BroadPhase, Pair};
+use impact_narrow::contact::{ContactPoint, Manifold, Shape};
+use impact_narrow::{Aabb, Pose};
+
+/// A boxed broad phase of the kind the scene names.
+pub(crate) fn make_broad_phase(kind: BroadPhaseKind) -> Box<dyn BroadPhase + Send> {
+    let _ = kind;
+    Box::new(PendingAllPairs::default())
+}
+
+/// Placeholder all-pairs broad phase (removed on merge of `broad`).
+#[derive(Default)]
+struct PendingAllPairs {
+    aabbs: Vec<Option<Aabb>>,
+}
+
+fn overlap(a: &Aabb, b: &Aabb) -> bool {
+    a.min.cmple(b.max).all() && b.min.cmple(a.max).all()
+}
+
+impl BroadPhase for PendingAllPairs {
+    fn insert(&mut self, id: u32, aabb: Aabb) {
+        let i = id as usize;
+        if self.aabbs.len() <= i {
+            self.aabbs.resize(i + 1, None);
+        }
+        self.aabbs[i] = Some(aabb);
+    }
+    fn update(&mut self, id: u32, aabb: Aabb) {
+        self.insert(id, aabb);
+    }
+    fn remove(&mut self, id: u32) {
+        if let Some(slot) = self.aabbs.get_mut(id as usize) {
+            *slot = None;
+        }
+    }
+    fn pairs(&mut self, out: &mut Vec<Pair>) {
+        out.clear();
+        for (i, a) in self.aabbs.iter().enumerate() {
+            let Some(a) = a else { continue };
+            for (j, b) in self.aabbs.iter().enumerate().skip(i + 1) {
+                if b.as_ref().is_some_and(|b| overlap(a, b)) {
+                    out.push(Pair::new(i as u32, j as u32));
+                }
+            }
+        }
+    }
+}
+
+/// The reduced (at most 4 points) manifold of `a` at `pose_a` against `b` at `pose_b`,
+/// with points up to `margin` apart; normal from a to b.
+pub(crate) fn manifold(
+    a: &Shape,
+    pose_a: &Pose,
+    b: &Shape,
+    pose_b: &Pose,
+    margin: f32,
+) -> Option<Manifold> {
+    match (a, b) {
+        (Shape::Sphere(sa), Shape::Sphere(sb)) => {
+            let ca = pose_a.transform_point(sa.center);
+            let cb = pose_b.transform_point(sb.center);
+            let d = cb - ca;
+            let len = d.length();
+            let dist = len - sa.radius - sb.radius;
+            if dist > margin {
+                return None;
+            }
+            let n = if len > 1e-9 { d / len } else { Vec3::Y };
+            let pa = ca + n * sa.radius;
+            let pb = cb - n * sb.radius;
+            Some(single(n, (pa + pb) * 0.5, dist))
+        }
+        (Shape::Sphere(s), Shape::Plane { normal, offset }) => {
+            let c = pose_a.transform_point(s.center);
+            let dist = offset - normal.dot(c) - s.radius;
+            if dist > margin {
+                return None;
+            }
+            // Normal from the sphere (a) towards the plane (b) is minus the plane's.
+            let pa = c - *normal * s.radius;
+            Some(single(-*normal, pa - *normal * (dist * 0.5), dist))
+        }
+        (Shape::Plane { .. }, Shape::Sphere(_)) => {
+            let mut m = manifold(b, pose_b, a, pose_a, margin)?;
+            m.normal = -m.normal;
+            Some(m)
+        }
+        _ => None,
+    }
+}
+
+fn single(normal: Vec3, point: Vec3, distance: f32) -> Manifold {
+    let mut m = Manifold {
+        normal,
+        ..Manifold::default()
+    };
+    m.points.push(ContactPoint {
+        point,
+        distance,
+        feature: 0,
+    });
+    m
+}
+
+/// The narrow phase's shape for a k-DOP given by its slabs.
+pub(crate) fn kdop_shape(slabs: &[f32]) -> Result<Shape, String> {
+    let _ = slabs;
+    Err("k-DOP bodies need impact_narrow's ConvexPolytope (kdop branch, not merged yet)".into())
+}

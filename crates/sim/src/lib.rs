@@ -1,0 +1,35 @@
+//! # impact-sim
+//!
+//! The simulation driver: [`scene`]s read from RON, a [`World`] whose pipeline holds only
+//! the stages its scene's effects need, a soft-step contact solver, per-step reports and
+//! contact events.
+//!
+//! ```
+//! use impact_sim::{scene::Scene, pipeline::Stage, World};
+//! let scene = Scene::from_ron_str(r#"Scene(
+//!     dt: 0.01, steps: 100, broad_phase: BruteForce,
+//!     effects: [Gravity(0.0, -10.0, 0.0)],
+//!     bodies: [Body(shape: Sphere(radius: 0.5), position: (0.0, 10.0, 0.0))],
+//! )"#, "inline").unwrap();
+//! let mut world = World::from_scene(&scene).unwrap();
+//! let report = *world.step();
+//! assert!(report.ran(Stage::IntegrateVelocities));
+//! assert!(!report.ran(Stage::SolveContacts)); // no Contact effect, no solver
+//! let (_, ball) = world.bodies().next().unwrap();
+//! assert!(ball.velocity().y < 0.0);
+//! ```
+#![warn(missing_docs)]
+
+mod adapter;
+mod body;
+mod contacts;
+mod hash;
+pub mod pipeline;
+pub mod scene;
+mod solver;
+mod stages;
+mod world;
+
+pub use body::{Body, BodyId};
+pub use contacts::{ContactEvent, ContactEventKind};
+pub use world::{World, WorldConfig};

@@ -1,0 +1,180 @@
+//! The stages a world runs, chosen from the scene's effects, and the per-step report.
+
+use crate::scene::{ContactParams, DampingParams, Effect, SleepParams};
+use glam::Vec3;
+use serde::Serialize;
+use std::time::Duration;
+
+/// One stage of a step, in the order they run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Serialize)]
+pub enum Stage {
+    /// Candidate pairs from the bodies' AABBs.
+    BroadPhase,
+    /// Contact manifolds of the candidate pairs.
+    NarrowPhase,
+    /// Gravity and damping, once per substep.
+    IntegrateVelocities,
+    /// Contact impulses (warm start, solve, relax, restitution).
+    SolveContacts,
+    /// Positions and orientations from velocities, once per substep.
+    IntegratePositions,
+    /// Islands of resting bodies fall asleep or wake up.
+    Sleep,
+}
+
+impl Stage {
+    /// Every stage, in pipeline order.
+    pub const ALL: [Stage; 6] = [
+        Stage::BroadPhase,
+        Stage::NarrowPhase,
+        Stage::IntegrateVelocities,
+        Stage::SolveContacts,
+        Stage::IntegratePositions,
+        Stage::Sleep,
+    ];
+
+    /// A short lower-case name for tables and JSON.
+    pub fn name(self) -> &'static str {
+        match self {
+            Stage::BroadPhase => "broad_phase",
+            Stage::NarrowPhase => "narrow_phase",
+            Stage::IntegrateVelocities => "integrate_velocities",
+            Stage::SolveContacts => "solve_contacts",
+            Stage::IntegratePositions => "integrate_positions",
+            Stage::Sleep => "sleep",
+        }
+    }
+}
+
+/// What the effects ask of the world, with every parameter resolved.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Effects {
+    /// Gravity, if named.
+    pub gravity: Option<Vec3>,
+    /// Damping, if named.
+    pub damping: Option<DampingParams>,
+    /// Contact response, if named.
+    pub contact: Option<ContactParams>,
+    /// Friction coefficient, if named.
+    pub friction: Option<f32>,
+    /// Restitution coefficient, if named.
+    pub restitution: Option<f32>,
+    /// Sleeping, if named.
+    pub sleeping: Option<SleepParams>,
+}
+
+impl Effects {
+    /// Collects a list of effects (a later duplicate overrides an earlier one).
+    pub fn from_list(list: &[Effect]) -> Effects {
+        let mut e = Effects {
+            gravity: None,
+            damping: None,
+            contact: None,
+            friction: None,
+            restitution: None,
+            sleeping: None,
+        };
+        for effect in list {
+            match *effect {
+                Effect::Gravity(g) => e.gravity = Some(g),
+                Effect::Contact(c) => e.contact = Some(c),
+                Effect::Friction(mu) => e.friction = Some(mu),
+                Effect::Restitution(r) => e.restitution = Some(r),
+                Effect::Sleeping(s) => e.sleeping = Some(s),
+                Effect::Damping(d) => e.damping = Some(d),
+            }
+        }
+        e
+    }
+}
+
+/// The stages a world runs: exactly those some effect needs. Broad and narrow phases
+/// always run (detection is what the engine is for); integrating positions runs when
+/// the world has dynamic bodies, since a dynamic body's velocity moves it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Pipeline {
+    enabled: [bool; 6],
+}
+
+impl Pipeline {
+    /// The pipeline for these effects in a world with (or without) dynamic bodies.
+    ///
+    /// ```
+    /// use impact_sim::pipeline::{Effects, Pipeline, Stage};
+    /// let detection_only = Pipeline::new(&Effects::from_list(&[]), true);
+    /// assert!(!detection_only.has(Stage::SolveContacts));
+    /// assert!(!detection_only.has(Stage::IntegrateVelocities));
+    /// assert!(detection_only.has(Stage::NarrowPhase));
+    /// ```
+    pub fn new(effects: &Effects, has_dynamic_bodies: bool) -> Pipeline {
+        let mut enabled = [false; 6];
+        let mut set = |s: Stage, on: bool| enabled[s as usize] = on;
+        set(Stage::BroadPhase, true);
+        set(Stage::NarrowPhase, true);
+        set(
+            Stage::IntegrateVelocities,
+            has_dynamic_bodies && (effects.gravity.is_some() || effects.damping.is_some()),
+        );
+        set(
+            Stage::SolveContacts,
+            has_dynamic_bodies && effects.contact.is_some(),
+        );
+        set(Stage::IntegratePositions, has_dynamic_bodies);
+        set(
+            Stage::Sleep,
+            has_dynamic_bodies && effects.sleeping.is_some(),
+        );
+        Pipeline { enabled }
+    }
+
+    /// Whether `stage` is in the pipeline.
+    #[inline]
+    pub fn has(&self, stage: Stage) -> bool {
+        self.enabled[stage as usize]
+    }
+
+    /// The stages in the pipeline, in order.
+    pub fn stages(&self) -> impl Iterator<Item = Stage> + '_ {
+        Stage::ALL.into_iter().filter(|&s| self.has(s))
+    }
+}
+
+/// What one step did.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct StepReport {
+    /// Which stages ran (indexed by `Stage as usize`).
+    pub ran: [bool; 6],
+    /// Wall time of each stage in this step (zero for stages that did not run).
+    pub time: [Duration; 6],
+    /// Live bodies.
+    pub bodies: usize,
+    /// Bodies simulated this step (dynamic and awake).
+    pub awake_bodies: usize,
+    /// Pairs the broad phase reported.
+    pub candidate_pairs: usize,
+    /// Pairs whose manifold has a point at or below zero distance.
+    pub touching_pairs: usize,
+    /// Points at or below zero distance, over all manifolds.
+    pub contact_points: usize,
+    /// Deepest penetration over all contact points, metres (>= 0).
+    pub max_penetration: f32,
+}
+
+impl StepReport {
+    /// Whether `stage` ran in this step.
+    #[inline]
+    pub fn ran(&self, stage: Stage) -> bool {
+        self.ran[stage as usize]
+    }
+
+    /// Wall time of `stage` in this step.
+    #[inline]
+    pub fn time(&self, stage: Stage) -> Duration {
+        self.time[stage as usize]
+    }
+
+    /// Wall time of the whole step (the sum of the stages).
+    pub fn total_time(&self) -> Duration {
+        self.time.iter().sum()
+    }
+}

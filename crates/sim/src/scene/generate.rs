@@ -1,0 +1,172 @@
+//! Expansion of generators into bodies.
+
+use super::{BodyDesc, Generator, Template};
+use glam::{Quat, Vec3};
+
+/// Hard cap on what one generator may produce, so a typo (a count of 10^9) is an error
+/// rather than an out-of-memory abort.
+const MAX_GENERATED: u64 = 10_000_000;
+
+pub(super) fn kind_name(g: &Generator) -> &'static str {
+    match g {
+        Generator::Grid { .. } => "Grid",
+        Generator::Rain { .. } => "Rain",
+        Generator::Pyramid { .. } => "Pyramid",
+        Generator::Column { .. } => "Column",
+    }
+}
+
+fn body_at(t: &Template, position: Vec3, rotation: Quat) -> BodyDesc {
+    BodyDesc {
+        name: None,
+        shape: t.shape.clone(),
+        position,
+        rotation,
+        velocity: t.velocity,
+        angular_velocity: Vec3::ZERO,
+        kind: t.kind,
+        mass: t.mass,
+    }
+}
+
+fn check_count(count: u64) -> Result<usize, String> {
+    if count > MAX_GENERATED {
+        Err(format!(
+            "would make {count} bodies (at most {MAX_GENERATED})"
+        ))
+    } else {
+        Ok(count as usize)
+    }
+}
+
+fn check_gap(gap: f32) -> Result<(), String> {
+    if gap.is_finite() && gap >= 0.0 {
+        Ok(())
+    } else {
+        Err(format!("gap must be finite and >= 0 (got {gap})"))
+    }
+}
+
+/// SplitMix64: tiny, seedable and identical on every platform, which is all a scene
+/// generator needs (no dependency on a random crate's version-to-version stability).
+struct SplitMix64(u64);
+
+impl SplitMix64 {
+    fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+
+    /// Uniform in [0, 1) from the top 24 bits (exact in f32).
+    fn next_f32(&mut self) -> f32 {
+        (self.next_u64() >> 40) as f32 * (1.0 / (1u64 << 24) as f32)
+    }
+}
+
+pub(super) fn expand(g: &Generator, out: &mut Vec<BodyDesc>) -> Result<(), String> {
+    match g {
+        Generator::Grid {
+            body,
+            origin,
+            counts,
+            spacing,
+        } => {
+            let n = check_count(counts.iter().map(|&c| c as u64).product())?;
+            if !(origin.is_finite() && spacing.is_finite()) {
+                return Err("origin and spacing must be finite".into());
+            }
+            out.reserve(n);
+            for y in 0..counts[1] {
+                for z in 0..counts[2] {
+                    for x in 0..counts[0] {
+                        let p = *origin + Vec3::new(x as f32, y as f32, z as f32) * *spacing;
+                        out.push(body_at(body, p, body.rotation));
+                    }
+                }
+            }
+        }
+        Generator::Rain {
+            body,
+            count,
+            min,
+            max,
+            seed,
+            random_rotation,
+        } => {
+            let n = check_count(*count as u64)?;
+            if !(min.is_finite() && max.is_finite() && min.cmple(*max).all()) {
+                return Err(format!(
+                    "rain box must be finite with min <= max (got {min} .. {max})"
+                ));
+            }
+            let mut rng = SplitMix64(*seed);
+            out.reserve(n);
+            for _ in 0..n {
+                let t = Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32());
+                let p = *min + (*max - *min) * t;
+                let q = if *random_rotation {
+                    // Shoemake's uniform random rotation from three uniforms.
+                    let (u1, u2, u3) = (rng.next_f32(), rng.next_f32(), rng.next_f32());
+                    let tau = std::f32::consts::TAU;
+                    let (a, b) = ((1.0 - u1).sqrt(), u1.sqrt());
+                    Quat::from_xyzw(
+                        a * (tau * u2).sin(),
+                        a * (tau * u2).cos(),
+                        b * (tau * u3).sin(),
+                        b * (tau * u3).cos(),
+                    )
+                    .normalize()
+                } else {
+                    body.rotation
+                };
+                out.push(body_at(body, p, q));
+            }
+        }
+        Generator::Pyramid {
+            body,
+            base,
+            origin,
+            gap,
+        } => {
+            check_gap(*gap)?;
+            let b = *base as u64;
+            let n = check_count(b * (b + 1) / 2)?;
+            let cell = body.shape.local_half_extents() * 2.0 + Vec3::splat(*gap);
+            out.reserve(n);
+            for row in 0..*base {
+                let count = base - row;
+                // Row `row` is centred on the pyramid's axis: its first body sits half a
+                // cell in from the left end of the row below.
+                let left = -(count as f32 - 1.0) * 0.5 * cell.x;
+                let y = (row as f32 + 0.5) * cell.y;
+                for i in 0..count {
+                    let p = *origin + Vec3::new(left + i as f32 * cell.x, y, 0.0);
+                    out.push(body_at(body, p, body.rotation));
+                }
+            }
+        }
+        Generator::Column {
+            body,
+            count,
+            origin,
+            gap,
+        } => {
+            check_gap(*gap)?;
+            let n = check_count(*count as u64)?;
+            let h = body.shape.local_half_extents().y;
+            out.reserve(n);
+            for i in 0..n {
+                let y = h + i as f32 * (2.0 * h + gap);
+                out.push(body_at(
+                    body,
+                    *origin + Vec3::new(0.0, y, 0.0),
+                    body.rotation,
+                ));
+            }
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,232 @@
+//! Validation of one body and its mass properties.
+
+use super::{BodyDesc, BodyKind, MassDesc, ShapeDesc};
+use glam::Vec3;
+use impact_narrow::contact::Shape;
+use impact_narrow::{Capsule, Pose, Sphere};
+use std::f32::consts::PI;
+
+/// Mass and principal inertia of a body about its centre of mass, in its local frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MassProperties {
+    /// kg.
+    pub mass: f32,
+    /// Diagonal of the inertia tensor in the body frame, kg·m².
+    pub inertia: Vec3,
+}
+
+impl ShapeDesc {
+    /// Volume of the shape (the AABB of the slabs for a k-DOP; infinite for a plane).
+    pub fn volume(&self) -> f32 {
+        match self {
+            ShapeDesc::Sphere { radius } => 4.0 / 3.0 * PI * radius.powi(3),
+            ShapeDesc::Capsule {
+                half_height,
+                radius,
+            } => PI * radius * radius * (2.0 * half_height + 4.0 / 3.0 * radius),
+            ShapeDesc::Box { half_extents } => {
+                8.0 * half_extents.x * half_extents.y * half_extents.z
+            }
+            ShapeDesc::Kdop { .. } => {
+                let h = self.local_half_extents();
+                8.0 * h.x * h.y * h.z
+            }
+            ShapeDesc::Plane { .. } => f32::INFINITY,
+        }
+    }
+
+    /// Half extents of the shape's local bounding box about the body origin.
+    pub fn local_half_extents(&self) -> Vec3 {
+        match self {
+            ShapeDesc::Sphere { radius } => Vec3::splat(*radius),
+            ShapeDesc::Capsule {
+                half_height,
+                radius,
+            } => Vec3::new(*radius, half_height + radius, *radius),
+            ShapeDesc::Box { half_extents } => *half_extents,
+            ShapeDesc::Kdop { slabs } => {
+                // The first three slabs of every k-DOP are the x, y, z face axes.
+                let get = |i: usize| slabs.get(i).copied().unwrap_or(0.0).abs();
+                Vec3::new(get(0).max(get(1)), get(2).max(get(3)), get(4).max(get(5)))
+            }
+            ShapeDesc::Plane { .. } => Vec3::ZERO,
+        }
+    }
+
+    /// Mass properties of the shape for a total mass `mass`, assuming uniform density.
+    /// A k-DOP uses the inertia of its bounding box (an over-estimate that keeps it
+    /// stable).
+    pub fn mass_properties(&self, mass: f32) -> MassProperties {
+        let inertia = match self {
+            ShapeDesc::Sphere { radius } => Vec3::splat(0.4 * mass * radius * radius),
+            ShapeDesc::Capsule {
+                half_height,
+                radius,
+            } => {
+                // Cylinder plus two hemispheres, split by volume.
+                let (r, l) = (*radius, 2.0 * half_height);
+                let cylinder = PI * r * r * l;
+                let ball = 4.0 / 3.0 * PI * r * r * r;
+                let total = (cylinder + ball).max(f32::MIN_POSITIVE);
+                let (mc, ms) = (mass * cylinder / total, mass * ball / total);
+                let axial = mc * r * r / 2.0 + ms * 0.4 * r * r;
+                let lateral = mc * (l * l / 12.0 + r * r / 4.0)
+                    + ms * (0.4 * r * r + l * l / 4.0 + 3.0 * l * r / 8.0);
+                Vec3::new(lateral, axial, lateral)
+            }
+            ShapeDesc::Box { .. } | ShapeDesc::Kdop { .. } => {
+                let h = self.local_half_extents();
+                let h2 = h * h;
+                Vec3::new(h2.y + h2.z, h2.x + h2.z, h2.x + h2.y) * (mass / 3.0)
+            }
+            ShapeDesc::Plane { .. } => Vec3::ZERO,
+        };
+        MassProperties { mass, inertia }
+    }
+
+    /// The narrow phase's shape. Fails for k-DOPs until polytopes can be built from
+    /// slabs (see the report of the sim branch).
+    pub fn to_shape(&self) -> Result<Shape, String> {
+        Ok(match self {
+            ShapeDesc::Sphere { radius } => {
+                Shape::Sphere(Sphere::new(Vec3::ZERO, *radius).map_err(|e| e.to_string())?)
+            }
+            ShapeDesc::Capsule {
+                half_height,
+                radius,
+            } => Shape::Capsule(
+                Capsule::new(
+                    Vec3::new(0.0, -half_height, 0.0),
+                    Vec3::new(0.0, *half_height, 0.0),
+                    *radius,
+                )
+                .map_err(|e| e.to_string())?,
+            ),
+            ShapeDesc::Box { half_extents } => Shape::Box {
+                half_extents: *half_extents,
+            },
+            ShapeDesc::Kdop { slabs } => crate::adapter::kdop_shape(slabs)?,
+            ShapeDesc::Plane { normal, offset } => Shape::Plane {
+                normal: normal.normalize(),
+                offset: *offset,
+            },
+        })
+    }
+}
+
+fn positive(x: f32, what: &str) -> Result<(), String> {
+    if x.is_finite() && x > 0.0 {
+        Ok(())
+    } else {
+        Err(format!("{what} must be positive and finite (got {x})"))
+    }
+}
+
+fn finite(v: Vec3, what: &str) -> Result<(), String> {
+    if v.is_finite() {
+        Ok(())
+    } else {
+        Err(format!("{what} must be finite (got {v})"))
+    }
+}
+
+fn check_shape(shape: &ShapeDesc) -> Result<(), String> {
+    match shape {
+        ShapeDesc::Sphere { radius } => positive(*radius, "sphere radius"),
+        ShapeDesc::Capsule {
+            half_height,
+            radius,
+        } => {
+            positive(*radius, "capsule radius")?;
+            if half_height.is_finite() && *half_height >= 0.0 {
+                Ok(())
+            } else {
+                Err(format!(
+                    "capsule half_height must be finite and >= 0 (got {half_height})"
+                ))
+            }
+        }
+        ShapeDesc::Box { half_extents } => {
+            for (axis, h) in ["x", "y", "z"].iter().zip(half_extents.to_array()) {
+                positive(h, &format!("box half extent {axis}"))?;
+            }
+            Ok(())
+        }
+        ShapeDesc::Kdop { slabs } => {
+            if ![6, 14, 18, 26].contains(&slabs.len()) {
+                return Err(format!(
+                    "a k-DOP needs 6, 14, 18 or 26 slab values (got {})",
+                    slabs.len()
+                ));
+            }
+            for (i, pair) in slabs.chunks(2).enumerate() {
+                if !(pair[0].is_finite() && pair[1].is_finite() && pair[0] < pair[1]) {
+                    return Err(format!(
+                        "k-DOP slab {i} must be finite with min < max (got {} .. {})",
+                        pair[0], pair[1]
+                    ));
+                }
+            }
+            for axis in 0..3 {
+                if !(slabs[2 * axis] < 0.0 && slabs[2 * axis + 1] > 0.0) {
+                    return Err(format!(
+                        "k-DOP face slab {axis} must contain the body origin (its centre of mass)"
+                    ));
+                }
+            }
+            Ok(())
+        }
+        ShapeDesc::Plane { normal, offset } => {
+            finite(*normal, "plane normal")?;
+            if normal.length_squared() < 1e-12 {
+                return Err("plane normal must not be zero".into());
+            }
+            if offset.is_finite() {
+                Ok(())
+            } else {
+                Err(format!("plane offset must be finite (got {offset})"))
+            }
+        }
+    }
+}
+
+/// Checks one body: shape sizes, finite pose and velocities, a unit quaternion, a
+/// positive mass for dynamic bodies, no motion for static ones.
+pub(crate) fn check_body(body: &BodyDesc) -> Result<(), String> {
+    check_shape(&body.shape)?;
+    finite(body.position, "position")?;
+    finite(body.velocity, "velocity")?;
+    finite(body.angular_velocity, "angular_velocity")?;
+    Pose::new(body.position, body.rotation).map_err(|e| e.to_string())?;
+    match body.kind {
+        BodyKind::Static => {
+            if body.velocity != Vec3::ZERO || body.angular_velocity != Vec3::ZERO {
+                return Err("a static body cannot have a velocity".into());
+            }
+        }
+        BodyKind::Dynamic => {
+            if matches!(body.shape, ShapeDesc::Plane { .. }) {
+                return Err("a plane must be static".into());
+            }
+            let mass = body_mass(body);
+            if !(mass.is_finite() && mass > 0.0) {
+                return Err(format!(
+                    "a dynamic body needs a positive finite mass (got {mass} from {:?})",
+                    body.mass
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The body's mass in kg (0 for static bodies).
+pub(crate) fn body_mass(body: &BodyDesc) -> f32 {
+    match body.kind {
+        BodyKind::Static => 0.0,
+        BodyKind::Dynamic => match body.mass {
+            MassDesc::Mass(m) => m,
+            MassDesc::Density(rho) => rho * body.shape.volume(),
+        },
+    }
+}

@@ -1,0 +1,464 @@
+//! Scenes: what a simulation run contains, read from RON.
+//!
+//! A [`Scene`] names its bodies (directly or through [`Generator`]s), the broad phase, the
+//! time step, and the [`Effect`]s it needs. Nothing is implied: a scene without effects
+//! only detects collisions. [`Scene::load`] parses and [`Scene::resolve`] validates and
+//! expands generators into [`BodyDesc`]s; both return a [`SceneError`] that says where and
+//! what, never panic. The format is documented in `crates/sim/SCENES.md`.
+
+mod error;
+mod generate;
+mod mass;
+
+pub use error::SceneError;
+pub use mass::MassProperties;
+pub(crate) use mass::{body_mass as mass_of, check_body};
+
+use glam::{Quat, Vec3};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// A whole simulation scene.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scene {
+    /// A label for reports.
+    #[serde(default)]
+    pub name: String,
+    /// Time step of one `World::step`, seconds (> 0).
+    pub dt: f32,
+    /// Solver substeps per step (>= 1): the step is integrated in `substeps` parts with
+    /// the contacts found once per step.
+    #[serde(default = "one")]
+    pub substeps: u32,
+    /// Solver iterations per substep (>= 1).
+    #[serde(default = "one")]
+    pub iterations: u32,
+    /// How many steps `impact run` takes unless told otherwise.
+    pub steps: u32,
+    /// The broad phase that finds candidate pairs.
+    pub broad_phase: BroadPhaseKind,
+    /// Speculative contact margin, metres (>= 0): pairs closer than this get contact
+    /// points before they touch, which keeps resting contacts from flickering.
+    #[serde(default = "default_margin")]
+    pub margin: f32,
+    /// The effects this scene needs; each one adds its stage (or its term) to the
+    /// pipeline. Empty: detection only.
+    #[serde(default)]
+    pub effects: Vec<Effect>,
+    /// Bodies listed one by one.
+    #[serde(default)]
+    pub bodies: Vec<BodyDesc>,
+    /// Bodies made in bulk (appended after `bodies`, in order).
+    #[serde(default)]
+    pub generators: Vec<Generator>,
+}
+
+fn one() -> u32 {
+    1
+}
+
+fn default_margin() -> f32 {
+    0.02
+}
+
+/// Which broad phase a world uses.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub enum BroadPhaseKind {
+    /// All pairs, O(n²): the oracle.
+    BruteForce,
+    /// Sorted endpoints on the axis of largest variance.
+    SweepAndPrune,
+    /// A spatial hash with cubic cells of this size (metres, > 0).
+    UniformGrid(f32),
+    /// A dynamic AABB tree.
+    DynamicBvh,
+}
+
+/// An effect the scene needs. Each names the stage (or solver term) it brings in.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub enum Effect {
+    /// Uniform acceleration, m/s² (brings in the integrate-velocities stage).
+    Gravity(Vec3),
+    /// Contacts push bodies apart (brings in the solve-contacts stage).
+    Contact(#[serde(default)] ContactParams),
+    /// Coulomb friction with this coefficient (>= 0); needs `Contact`.
+    Friction(f32),
+    /// Bounce with this coefficient of restitution in [0, 1]; needs `Contact`.
+    Restitution(f32),
+    /// Islands of slow bodies stop being simulated (brings in the sleep stage).
+    Sleeping(#[serde(default)] SleepParams),
+    /// Velocity damping (brings in the integrate-velocities stage).
+    Damping(#[serde(default)] DampingParams),
+}
+
+/// Soft-contact tuning (see the solver module for what each does).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ContactParams {
+    /// Stiffness of the soft contact, Hz; capped at a quarter of the substep rate.
+    pub hertz: f32,
+    /// Damping ratio of the soft contact (10 = heavily overdamped, no bounce).
+    pub damping_ratio: f32,
+    /// Fastest speed at which overlap is pushed out, m/s.
+    pub push_out: f32,
+    /// Penetration allowed at rest, metres; keeps resting contacts alive.
+    pub slop: f32,
+}
+
+impl Default for ContactParams {
+    fn default() -> Self {
+        ContactParams {
+            hertz: 30.0,
+            damping_ratio: 10.0,
+            push_out: 3.0,
+            slop: 0.005,
+        }
+    }
+}
+
+/// When bodies fall asleep.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SleepParams {
+    /// Speed below which a body counts as resting, m/s.
+    pub linear: f32,
+    /// Angular speed below which a body counts as resting, rad/s.
+    pub angular: f32,
+    /// How long a whole island must rest before it sleeps, seconds.
+    pub time: f32,
+}
+
+impl Default for SleepParams {
+    fn default() -> Self {
+        SleepParams {
+            linear: 0.05,
+            angular: 0.05,
+            time: 0.5,
+        }
+    }
+}
+
+/// Exponential velocity damping rates, 1/s.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct DampingParams {
+    /// Linear damping rate.
+    pub linear: f32,
+    /// Angular damping rate.
+    pub angular: f32,
+}
+
+/// A body's shape in its local frame (the body origin is its centre of mass).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub enum ShapeDesc {
+    /// A ball of this radius.
+    Sphere {
+        /// Radius (> 0).
+        radius: f32,
+    },
+    /// A capsule along the local y axis.
+    Capsule {
+        /// Half the length of the core segment (>= 0).
+        half_height: f32,
+        /// Radius (> 0).
+        radius: f32,
+    },
+    /// A box `[-half_extents, half_extents]`.
+    Box {
+        /// Half size per axis (> 0).
+        half_extents: Vec3,
+    },
+    /// A k-DOP given by its slabs `[min_0, max_0, min_1, max_1, ...]` along the fixed axes
+    /// of `impact_narrow::Kdop` (k = 6, 14, 18 or 26 values).
+    Kdop {
+        /// The slab bounds; the length is k.
+        slabs: Vec<f32>,
+    },
+    /// The half-space `normal · p <= offset` in world space; static bodies only.
+    Plane {
+        /// Outward normal (normalised on load; must not be zero).
+        normal: Vec3,
+        /// Offset along the normal.
+        offset: f32,
+    },
+}
+
+/// Whether a body moves.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum BodyKind {
+    /// Moves under velocities, effects and contacts.
+    #[default]
+    Dynamic,
+    /// Never moves; infinite mass.
+    Static,
+}
+
+/// How a dynamic body's mass is given.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub enum MassDesc {
+    /// kg/m³, times the shape's volume.
+    Density(f32),
+    /// kg, inertia from the shape as if uniform.
+    Mass(f32),
+}
+
+impl Default for MassDesc {
+    fn default() -> Self {
+        MassDesc::Density(1.0)
+    }
+}
+
+/// One body (written `Body(...)` in RON).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename = "Body", deny_unknown_fields)]
+pub struct BodyDesc {
+    /// Optional label, used in error messages.
+    #[serde(default)]
+    pub name: Option<String>,
+    /// The shape, in the body frame.
+    pub shape: ShapeDesc,
+    /// Centre of mass in world space.
+    #[serde(default)]
+    pub position: Vec3,
+    /// Orientation, a unit quaternion `(x, y, z, w)`.
+    #[serde(default = "identity")]
+    pub rotation: Quat,
+    /// Linear velocity, m/s.
+    #[serde(default)]
+    pub velocity: Vec3,
+    /// Angular velocity in world space, rad/s.
+    #[serde(default)]
+    pub angular_velocity: Vec3,
+    /// Dynamic (default) or static.
+    #[serde(default)]
+    pub kind: BodyKind,
+    /// Mass or density (ignored for static bodies).
+    #[serde(default)]
+    pub mass: MassDesc,
+}
+
+fn identity() -> Quat {
+    Quat::IDENTITY
+}
+
+/// What every generated body shares (written `Body(...)` in RON, like a body without a
+/// position).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename = "Body", deny_unknown_fields)]
+pub struct Template {
+    /// The shape of every body.
+    pub shape: ShapeDesc,
+    /// Mass or density of every body.
+    #[serde(default)]
+    pub mass: MassDesc,
+    /// Dynamic (default) or static.
+    #[serde(default)]
+    pub kind: BodyKind,
+    /// Orientation of every body (unless the generator randomises it).
+    #[serde(default = "identity")]
+    pub rotation: Quat,
+    /// Initial velocity of every body.
+    #[serde(default)]
+    pub velocity: Vec3,
+}
+
+/// Bodies made in bulk, so stress scenes stay short files.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub enum Generator {
+    /// `counts.x × counts.y × counts.z` bodies, the first centred at `origin`, `spacing`
+    /// apart (x fastest, then z, then y: layer by layer upwards).
+    Grid {
+        /// The bodies.
+        body: Template,
+        /// First body's centre.
+        origin: Vec3,
+        /// Bodies per axis.
+        counts: [u32; 3],
+        /// Centre-to-centre distance per axis.
+        spacing: Vec3,
+    },
+    /// `count` bodies at uniformly random centres in the box `[min, max]`, from a seeded
+    /// generator (the same seed gives the same scene on every machine).
+    Rain {
+        /// The bodies.
+        body: Template,
+        /// How many.
+        count: u32,
+        /// Lowest corner of the region of centres.
+        min: Vec3,
+        /// Highest corner.
+        max: Vec3,
+        /// Seed of the random sequence.
+        seed: u64,
+        /// Whether each body gets a random orientation.
+        #[serde(default)]
+        random_rotation: bool,
+    },
+    /// A 2D pyramid in the x–y plane: `base` bodies on the bottom row, one fewer per row,
+    /// each row shifted by half a body; bodies touch (cell = twice the shape's half
+    /// extents plus `gap`). `origin` is the centre of the bottom row's lowest face.
+    Pyramid {
+        /// The bodies.
+        body: Template,
+        /// Bodies on the bottom row.
+        base: u32,
+        /// Centre of the bottom of the pyramid.
+        origin: Vec3,
+        /// Extra space between neighbours, metres (>= 0).
+        #[serde(default)]
+        gap: f32,
+    },
+    /// `count` bodies stacked along +y from `origin` (the lowest face's centre), `gap`
+    /// apart.
+    Column {
+        /// The bodies.
+        body: Template,
+        /// How many.
+        count: u32,
+        /// Centre of the lowest face of the column.
+        origin: Vec3,
+        /// Space between neighbours, metres (>= 0).
+        #[serde(default)]
+        gap: f32,
+    },
+}
+
+impl Scene {
+    /// Parses a scene from RON text; `file` names it in error messages.
+    ///
+    /// ```
+    /// use impact_sim::scene::Scene;
+    /// let scene = Scene::from_ron_str(
+    ///     "Scene(dt: 0.01, steps: 10, broad_phase: BruteForce)",
+    ///     "inline",
+    /// ).unwrap();
+    /// assert!(scene.effects.is_empty()); // detection only
+    /// let err = Scene::from_ron_str("Scene(dt: 0.01, steps: -1)", "inline").unwrap_err();
+    /// assert!(err.to_string().starts_with("inline:1:"));
+    /// ```
+    pub fn from_ron_str(text: &str, file: &str) -> Result<Scene, SceneError> {
+        // Newtype variants take their struct's fields directly: `Contact(hertz: 60.0)`,
+        // and `Contact()` for all defaults.
+        let options = ron::Options::default()
+            .with_default_extension(ron::extensions::Extensions::UNWRAP_VARIANT_NEWTYPES);
+        options.from_str(text).map_err(|e| SceneError::Parse {
+            file: file.to_owned(),
+            line: e.position.line,
+            column: e.position.col,
+            message: e.code.to_string(),
+        })
+    }
+
+    /// Reads and parses a scene file.
+    pub fn load(path: impl AsRef<Path>) -> Result<Scene, SceneError> {
+        let path = path.as_ref();
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| SceneError::Io {
+            file: file.clone(),
+            message: e.to_string(),
+        })?;
+        Scene::from_ron_str(&text, &file)
+    }
+
+    /// The scene as RON text (what [`Scene::from_ron_str`] reads back).
+    pub fn to_ron_string(&self) -> String {
+        let config = ron::ser::PrettyConfig::new()
+            .struct_names(true)
+            .extensions(ron::extensions::Extensions::UNWRAP_VARIANT_NEWTYPES);
+        // A scene is plain data (no maps with non-string keys, no non-finite floats that
+        // RON could not write), so serialising cannot fail.
+        ron::ser::to_string_pretty(self, config).unwrap_or_default()
+    }
+
+    /// Checks the scene's parameters and every body, expanding generators, in order:
+    /// listed bodies first, then each generator's bodies.
+    pub fn resolve(&self) -> Result<Vec<BodyDesc>, SceneError> {
+        self.check_parameters()?;
+        let mut out = Vec::with_capacity(self.bodies.len());
+        for (i, body) in self.bodies.iter().enumerate() {
+            let label = match &body.name {
+                Some(name) => format!("body {i} ({name:?})"),
+                None => format!("body {i}"),
+            };
+            mass::check_body(body).map_err(|message| SceneError::Body {
+                body: label,
+                message,
+            })?;
+            out.push(body.clone());
+        }
+        for (g, generator) in self.generators.iter().enumerate() {
+            let first = out.len();
+            generate::expand(generator, &mut out).map_err(|message| SceneError::Body {
+                body: format!("generator {g} ({})", generate::kind_name(generator)),
+                message,
+            })?;
+            for (k, body) in out[first..].iter().enumerate() {
+                mass::check_body(body).map_err(|message| SceneError::Body {
+                    body: format!(
+                        "generator {g} ({}) body {k}",
+                        generate::kind_name(generator)
+                    ),
+                    message,
+                })?;
+            }
+        }
+        Ok(out)
+    }
+
+    fn check_parameters(&self) -> Result<(), SceneError> {
+        let bad = |message: String| Err(SceneError::Parameter { message });
+        if !(self.dt.is_finite() && self.dt > 0.0) {
+            return bad(format!("dt must be positive and finite (got {})", self.dt));
+        }
+        if self.substeps == 0 || self.iterations == 0 {
+            return bad("substeps and iterations must be at least 1".into());
+        }
+        if !(self.margin.is_finite() && self.margin >= 0.0) {
+            return bad(format!(
+                "margin must be finite and >= 0 (got {})",
+                self.margin
+            ));
+        }
+        if let BroadPhaseKind::UniformGrid(cell) = self.broad_phase {
+            if !(cell.is_finite() && cell > 0.0) {
+                return bad(format!(
+                    "UniformGrid cell size must be positive (got {cell})"
+                ));
+            }
+        }
+        let has_contact = self.effects.iter().any(|e| matches!(e, Effect::Contact(_)));
+        for effect in &self.effects {
+            let finite_non_negative = |x: f32| x.is_finite() && x >= 0.0;
+            let ok = match effect {
+                Effect::Gravity(g) => g.is_finite(),
+                Effect::Contact(c) => {
+                    finite_non_negative(c.hertz)
+                        && c.hertz > 0.0
+                        && finite_non_negative(c.damping_ratio)
+                        && finite_non_negative(c.push_out)
+                        && finite_non_negative(c.slop)
+                }
+                Effect::Friction(mu) => finite_non_negative(*mu),
+                Effect::Restitution(e) => finite_non_negative(*e) && *e <= 1.0,
+                Effect::Sleeping(s) => {
+                    finite_non_negative(s.linear)
+                        && finite_non_negative(s.angular)
+                        && finite_non_negative(s.time)
+                }
+                Effect::Damping(d) => {
+                    finite_non_negative(d.linear) && finite_non_negative(d.angular)
+                }
+            };
+            if !ok {
+                return bad(format!("effect {effect:?} has an out-of-range parameter"));
+            }
+            if matches!(effect, Effect::Friction(_) | Effect::Restitution(_)) && !has_contact {
+                return bad(format!(
+                    "effect {effect:?} needs the Contact effect (nothing is implied)"
+                ));
+            }
+        }
+        Ok(())
+    }
+}

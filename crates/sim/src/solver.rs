@@ -1,0 +1,347 @@
+//! The contact solver: soft-step sequential impulses (the scheme of Box2D v3, here in
+//! 3D).
+//!
+//! Why soft step rather than plain sequential impulses with Baumgarte or split
+//! impulses: contacts are found once per step and then solved over several substeps,
+//! each with one biased iteration and one relaxation iteration. The contact is a
+//! damped spring (stiffness `hertz`, `damping_ratio`) expressed as a mass and impulse
+//! scale, so stiffness does not depend on the iteration count and the push-out of
+//! overlap never adds energy: the relaxation pass removes the bias velocity before it
+//! becomes motion. Substeps give most of the stiffness of a smaller time step at the
+//! cost of one narrow phase per step. Separation is tracked inside a step by moving the
+//! contact anchors with their bodies, so a tall stack converges without recomputing
+//! manifolds.
+//!
+//! Per step: `prepare` (anchors, effective masses, warm-start impulses matched by
+//! feature id), then per substep `warm_start`, `solve(bias)`, positions, `solve(relax)`,
+//! and finally `finish` (restitution and storing impulses for the next step).
+
+use crate::body::{Body, BodyState};
+use crate::contacts::{CachedImpulse, ContactPair};
+use crate::pipeline::Effects;
+use glam::{Mat3, Vec3};
+
+/// Relative normal speed below which restitution applies, m/s (as Box2D: slower
+/// impacts stick instead of jittering).
+const RESTITUTION_THRESHOLD: f32 = 1.0;
+
+#[derive(Clone, Copy, Debug, Default)]
+struct Point {
+    /// Anchors from each body's centre of mass, world frame, fixed for the step.
+    ra: Vec3,
+    rb: Vec3,
+    /// Separation minus the anchors' offset along the normal, so that the current
+    /// separation is `n · (dpb - dpa + dqb rb - dqa ra) + adjusted_separation`.
+    adjusted_separation: f32,
+    normal_mass: f32,
+    tangent_mass: [f32; 2],
+    normal_impulse: f32,
+    tangent_impulse: [f32; 2],
+    /// Largest normal impulse of the step: restitution applies only where the contact
+    /// actually pushed.
+    max_normal_impulse: f32,
+    /// Normal velocity before solving, for restitution.
+    relative_velocity: f32,
+}
+
+#[derive(Clone, Copy, Debug)]
+struct Constraint {
+    a: u32,
+    b: u32,
+    /// Index of the contact pair the impulses go back to.
+    contact: u32,
+    normal: Vec3,
+    tangents: [Vec3; 2],
+    count: u8,
+    points: [Point; 4],
+}
+
+/// Soft constraint coefficients (Box2D's `b2Softness`).
+#[derive(Clone, Copy, Debug, Default)]
+struct Softness {
+    bias_rate: f32,
+    mass_scale: f32,
+    impulse_scale: f32,
+}
+
+impl Softness {
+    fn new(hertz: f32, zeta: f32, h: f32) -> Softness {
+        if hertz == 0.0 {
+            return Softness {
+                bias_rate: 0.0,
+                mass_scale: 1.0,
+                impulse_scale: 0.0,
+            };
+        }
+        let omega = 2.0 * std::f32::consts::PI * hertz;
+        let a1 = 2.0 * zeta + h * omega;
+        let a2 = h * omega * a1;
+        let a3 = 1.0 / (1.0 + a2);
+        Softness {
+            bias_rate: omega / a1,
+            mass_scale: a2 * a3,
+            impulse_scale: a3,
+        }
+    }
+}
+
+/// The solver's buffers, reused every step.
+#[derive(Default)]
+pub(crate) struct Solver {
+    constraints: Vec<Constraint>,
+    softness: Softness,
+    inv_h: f32,
+    push_out: f32,
+    slop: f32,
+    friction: Option<f32>,
+    restitution: Option<f32>,
+}
+
+#[inline]
+fn effective_mass(sa: &BodyState, sb: &BodyState, ra: Vec3, rb: Vec3, dir: Vec3) -> f32 {
+    let (ca, cb) = (ra.cross(dir), rb.cross(dir));
+    let k = sa.inv_mass + sb.inv_mass + ca.dot(sa.inv_i * ca) + cb.dot(sb.inv_i * cb);
+    if k > 0.0 {
+        1.0 / k
+    } else {
+        0.0
+    }
+}
+
+/// The velocities of a constraint's two bodies while it is being solved, loaded once
+/// and written back once.
+struct Motion {
+    va: Vec3,
+    wa: Vec3,
+    vb: Vec3,
+    wb: Vec3,
+    ma: f32,
+    ia: Mat3,
+    mb: f32,
+    ib: Mat3,
+}
+
+impl Motion {
+    #[inline]
+    fn load(states: &[BodyState], c: &Constraint) -> Motion {
+        let (sa, sb) = (&states[c.a as usize], &states[c.b as usize]);
+        Motion {
+            va: sa.v,
+            wa: sa.w,
+            vb: sb.v,
+            wb: sb.w,
+            ma: sa.inv_mass,
+            ia: sa.inv_i,
+            mb: sb.inv_mass,
+            ib: sb.inv_i,
+        }
+    }
+
+    /// Velocity of b's anchor relative to a's.
+    #[inline]
+    fn relative_velocity(&self, p: &Point) -> Vec3 {
+        self.vb + self.wb.cross(p.rb) - self.va - self.wa.cross(p.ra)
+    }
+
+    /// Applies `impulse` to b at its anchor and its opposite to a.
+    #[inline]
+    fn apply(&mut self, p: &Point, impulse: Vec3) {
+        self.va -= impulse * self.ma;
+        self.wa -= self.ia * p.ra.cross(impulse);
+        self.vb += impulse * self.mb;
+        self.wb += self.ib * p.rb.cross(impulse);
+    }
+
+    /// Static and sleeping bodies have zero inverse mass, so their velocities are still
+    /// zero here; writing them back is harmless and avoids a branch.
+    #[inline]
+    fn store(self, states: &mut [BodyState], c: &Constraint) {
+        let sa = &mut states[c.a as usize];
+        sa.v = self.va;
+        sa.w = self.wa;
+        let sb = &mut states[c.b as usize];
+        sb.v = self.vb;
+        sb.w = self.wb;
+    }
+}
+
+impl Solver {
+    /// Builds one constraint per manifold that touches an awake body.
+    pub(crate) fn prepare(
+        &mut self,
+        bodies: &[Body],
+        states: &[BodyState],
+        contacts: &[ContactPair],
+        effects: &Effects,
+        h: f32,
+    ) {
+        let params = effects.contact.unwrap_or_default();
+        // A spring stiffer than a quarter of the substep rate is not resolved by the
+        // substeps and rings instead.
+        let hertz = params.hertz.min(0.25 / h);
+        self.softness = Softness::new(hertz, params.damping_ratio, h);
+        self.inv_h = 1.0 / h;
+        self.push_out = params.push_out;
+        self.slop = params.slop;
+        self.friction = effects.friction;
+        self.restitution = effects.restitution;
+        self.constraints.clear();
+        for (index, c) in contacts.iter().enumerate() {
+            let (ia, ib) = (c.pair.lo as usize, c.pair.hi as usize);
+            let (a, b) = (&bodies[ia], &bodies[ib]);
+            if !(a.is_awake_dynamic() || b.is_awake_dynamic()) {
+                continue;
+            }
+            let (sa, sb) = (&states[ia], &states[ib]);
+            let n = c.manifold.normal;
+            let (t1, t2) = n.any_orthonormal_pair();
+            let mut constraint = Constraint {
+                a: ia as u32,
+                b: ib as u32,
+                contact: index as u32,
+                normal: n,
+                tangents: [t1, t2],
+                count: c.manifold.points.len().min(4) as u8,
+                points: [Point::default(); 4],
+            };
+            let (xa, xb) = (a.pose.translation, b.pose.translation);
+            for ((p, mp), cached) in constraint
+                .points
+                .iter_mut()
+                .zip(&c.manifold.points)
+                .zip(&c.impulses)
+            {
+                let (ra, rb) = (mp.point - xa, mp.point - xb);
+                p.ra = ra;
+                p.rb = rb;
+                p.adjusted_separation = mp.distance - (rb - ra).dot(n);
+                p.normal_mass = effective_mass(sa, sb, ra, rb, n);
+                p.normal_impulse = cached.normal;
+                if self.friction.is_some() {
+                    p.tangent_mass = [
+                        effective_mass(sa, sb, ra, rb, t1),
+                        effective_mass(sa, sb, ra, rb, t2),
+                    ];
+                    p.tangent_impulse = [cached.tangent.dot(t1), cached.tangent.dot(t2)];
+                }
+                let dv = sb.v + sb.w.cross(rb) - sa.v - sa.w.cross(ra);
+                p.relative_velocity = dv.dot(n);
+            }
+            self.constraints.push(constraint);
+        }
+    }
+
+    /// Applies last step's impulses (matched by feature id) as a starting guess.
+    pub(crate) fn warm_start(&mut self, states: &mut [BodyState]) {
+        for c in &self.constraints {
+            let mut m = Motion::load(states, c);
+            for p in &c.points[..c.count as usize] {
+                let impulse = c.normal * p.normal_impulse
+                    + c.tangents[0] * p.tangent_impulse[0]
+                    + c.tangents[1] * p.tangent_impulse[1];
+                m.apply(p, impulse);
+            }
+            m.store(states, c);
+        }
+    }
+
+    /// One pass over every contact: non-penetration with the soft bias (`use_bias`) or
+    /// without it (relaxation), then Coulomb friction if that effect is on.
+    pub(crate) fn solve(&mut self, states: &mut [BodyState], use_bias: bool) {
+        let soft = if use_bias {
+            self.softness
+        } else {
+            Softness {
+                bias_rate: 0.0,
+                mass_scale: 1.0,
+                impulse_scale: 0.0,
+            }
+        };
+        let (inv_h, push_out, slop) = (self.inv_h, self.push_out, self.slop);
+        let friction = self.friction;
+        for c in &mut self.constraints {
+            let (sa, sb) = (&states[c.a as usize], &states[c.b as usize]);
+            let (dp, dqa, dqb) = (sb.dp - sa.dp, sa.dq, sb.dq);
+            let mut m = Motion::load(states, c);
+            let n = c.normal;
+            for p in &mut c.points[..c.count as usize] {
+                // Current separation from how far the anchors moved this step.
+                let d = dp + dqb * p.rb - dqa * p.ra;
+                let s = d.dot(n) + p.adjusted_separation;
+                let (bias, mass_scale, impulse_scale) = if s > 0.0 {
+                    // Speculative: allow closing exactly the gap in this substep.
+                    (s * inv_h, 1.0, 0.0)
+                } else if use_bias {
+                    (
+                        (soft.bias_rate * (s + slop).min(0.0)).max(-push_out),
+                        soft.mass_scale,
+                        soft.impulse_scale,
+                    )
+                } else {
+                    (0.0, 1.0, 0.0)
+                };
+                let vn = m.relative_velocity(p).dot(n);
+                let impulse =
+                    -p.normal_mass * mass_scale * (vn + bias) - impulse_scale * p.normal_impulse;
+                let total = (p.normal_impulse + impulse).max(0.0);
+                let impulse = total - p.normal_impulse;
+                p.normal_impulse = total;
+                p.max_normal_impulse = p.max_normal_impulse.max(impulse);
+                m.apply(p, n * impulse);
+            }
+            if let Some(mu) = friction {
+                let [t1, t2] = c.tangents;
+                for p in &mut c.points[..c.count as usize] {
+                    let dv = m.relative_velocity(p);
+                    let old = p.tangent_impulse;
+                    let mut new = [
+                        old[0] - p.tangent_mass[0] * dv.dot(t1),
+                        old[1] - p.tangent_mass[1] * dv.dot(t2),
+                    ];
+                    // Coulomb cone: the friction impulse stays within a circle.
+                    let limit = mu * p.normal_impulse;
+                    let len2 = new[0] * new[0] + new[1] * new[1];
+                    if len2 > limit * limit {
+                        let scale = limit / len2.sqrt();
+                        new = [new[0] * scale, new[1] * scale];
+                    }
+                    p.tangent_impulse = new;
+                    let impulse = t1 * (new[0] - old[0]) + t2 * (new[1] - old[1]);
+                    m.apply(p, impulse);
+                }
+            }
+            m.store(states, c);
+        }
+    }
+
+    /// Restitution (when on and non-zero) and storing the impulses for warm starting.
+    pub(crate) fn finish(&mut self, states: &mut [BodyState], contacts: &mut [ContactPair]) {
+        if let Some(e) = self.restitution.filter(|&e| e > 0.0) {
+            for c in &mut self.constraints {
+                let mut m = Motion::load(states, c);
+                for p in &mut c.points[..c.count as usize] {
+                    if p.relative_velocity > -RESTITUTION_THRESHOLD || p.max_normal_impulse == 0.0 {
+                        continue;
+                    }
+                    let vn = m.relative_velocity(p).dot(c.normal);
+                    let impulse = -p.normal_mass * (vn + e * p.relative_velocity);
+                    let total = (p.normal_impulse + impulse).max(0.0);
+                    let impulse = total - p.normal_impulse;
+                    p.normal_impulse = total;
+                    m.apply(p, c.normal * impulse);
+                }
+                m.store(states, c);
+            }
+        }
+        for c in &self.constraints {
+            let slots = &mut contacts[c.contact as usize].impulses;
+            for (slot, p) in slots.iter_mut().zip(&c.points[..c.count as usize]) {
+                *slot = CachedImpulse {
+                    normal: p.normal_impulse,
+                    tangent: c.tangents[0] * p.tangent_impulse[0]
+                        + c.tangents[1] * p.tangent_impulse[1],
+                };
+            }
+        }
+    }
+}

@@ -1,0 +1,12 @@
+//! The pipeline stages, one function each, called from `World::step` only.
+
+mod broad_phase;
+mod integrate;
+mod narrow_phase;
+pub(crate) mod sleep;
+
+pub(crate) use broad_phase::broad_phase;
+pub(crate) use integrate::{
+    gather_states, integrate_positions, integrate_velocities, scatter_states,
+};
+pub(crate) use narrow_phase::narrow_phase;

@@ -1,0 +1,201 @@
+//! Scene loading: every fixture parses, generators make the counts the issue names, and
+//! bad input is a located, named error rather than a panic.
+
+use impact_sim::scene::{BodyKind, Scene, SceneError};
+use std::path::PathBuf;
+
+fn fixture(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../fixtures/scenes")
+        .join(name)
+}
+
+fn dynamic_count(scene: &Scene) -> usize {
+    scene
+        .resolve()
+        .unwrap()
+        .iter()
+        .filter(|b| b.kind == BodyKind::Dynamic)
+        .count()
+}
+
+#[test]
+fn every_fixture_parses_and_round_trips() {
+    let dir = fixture("");
+    let mut names: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "ron"))
+        .collect();
+    names.sort();
+    assert!(names.len() >= 10, "fixtures: {names:?}");
+    for path in names {
+        let scene = Scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
+        let again = Scene::from_ron_str(&scene.to_ron_string(), "round trip").unwrap();
+        assert_eq!(scene, again, "{}", path.display());
+    }
+}
+
+#[test]
+fn generators_make_the_named_counts() {
+    let count = |f: &str| dynamic_count(&Scene::load(fixture(f)).unwrap());
+    assert_eq!(count("falling_boxes.ron"), 1000);
+    assert_eq!(count("column.ron"), 10);
+    assert_eq!(count("pyramid.ron"), 210);
+    assert_eq!(count("large_pyramid.ron"), 5050);
+    assert_eq!(count("stress_10k.ron"), 10_000);
+    assert_eq!(count("stress_100k.ron"), 100_000);
+}
+
+#[test]
+fn pyramid_boxes_touch_and_rows_are_centred() {
+    let scene = Scene::load(fixture("pyramid.ron")).unwrap();
+    let bodies = scene.resolve().unwrap();
+    let boxes: Vec<_> = bodies
+        .iter()
+        .filter(|b| b.kind == BodyKind::Dynamic)
+        .collect();
+    // Bottom row: 20 cubes resting on y = 0, centres one metre apart.
+    assert_eq!(boxes[0].position.y, 0.5);
+    assert_eq!(boxes[1].position.x - boxes[0].position.x, 1.0);
+    // The top cube sits on the axis, 19.5 m up.
+    let top = boxes.last().unwrap();
+    assert_eq!((top.position.x, top.position.y), (0.0, 19.5));
+}
+
+#[test]
+fn rain_is_seeded_and_inside_its_box() {
+    let text = |seed: u64| {
+        format!(
+            "Scene(dt: 0.01, steps: 1, broad_phase: BruteForce, generators: [Rain(body: Body(shape: Sphere(radius: 0.1)), count: 100, min: (0.0, 1.0, 2.0), max: (1.0, 2.0, 3.0), seed: {seed})])"
+        )
+    };
+    let a = Scene::from_ron_str(&text(5), "a")
+        .unwrap()
+        .resolve()
+        .unwrap();
+    let b = Scene::from_ron_str(&text(5), "b")
+        .unwrap()
+        .resolve()
+        .unwrap();
+    let c = Scene::from_ron_str(&text(6), "c")
+        .unwrap()
+        .resolve()
+        .unwrap();
+    assert_eq!(a, b);
+    assert_ne!(a, c);
+    for body in &a {
+        let p = body.position;
+        assert!(
+            (0.0..=1.0).contains(&p.x) && (1.0..=2.0).contains(&p.y) && (2.0..=3.0).contains(&p.z)
+        );
+    }
+}
+
+#[test]
+fn parse_errors_give_file_line_column_and_what_was_expected() {
+    let err =
+        Scene::from_ron_str("Scene(\n  dt: 0.01,\n  steps: \"ten\",\n)", "bad.ron").unwrap_err();
+    match &err {
+        SceneError::Parse {
+            file,
+            line,
+            column,
+            message,
+        } => {
+            assert_eq!((file.as_str(), *line), ("bad.ron", 3));
+            assert!(*column > 1);
+            assert!(message.to_lowercase().contains("expected"), "{message}");
+        }
+        other => panic!("{other:?}"),
+    }
+    assert!(err.to_string().starts_with("bad.ron:3:"));
+    let unknown = Scene::from_ron_str(
+        "Scene(dt: 0.01, steps: 1, broad_phase: BruteForce, gravity: 1.0)",
+        "u",
+    )
+    .unwrap_err();
+    assert!(unknown.to_string().contains("gravity"), "{unknown}");
+    let missing = Scene::load(fixture("no_such_scene.ron")).unwrap_err();
+    assert!(matches!(missing, SceneError::Io { .. }));
+}
+
+fn body_error(body: &str) -> String {
+    let text = format!(
+        "Scene(dt: 0.01, steps: 1, broad_phase: BruteForce, bodies: [Body(shape: Sphere(radius: 1.0)), {body}])"
+    );
+    match Scene::from_ron_str(&text, "t").unwrap().resolve() {
+        Err(SceneError::Body { body, message }) => format!("{body}: {message}"),
+        other => panic!("expected a body error, got {other:?}"),
+    }
+}
+
+#[test]
+fn invalid_bodies_are_rejected_with_the_body_named() {
+    let e = body_error("Body(name: Some(\"crate\"), shape: Box(half_extents: (1.0, -1.0, 1.0)))");
+    assert!(
+        e.starts_with("body 1 (\"crate\")") && e.contains("half extent y"),
+        "{e}"
+    );
+    let e = body_error("Body(shape: Sphere(radius: NaN))");
+    assert!(e.starts_with("body 1") && e.contains("radius"), "{e}");
+    let e = body_error("Body(shape: Sphere(radius: 1.0), mass: Mass(0.0))");
+    assert!(e.contains("positive finite mass"), "{e}");
+    let e = body_error("Body(shape: Sphere(radius: 1.0), mass: Density(0.0))");
+    assert!(e.contains("positive finite mass"), "{e}");
+    let e = body_error(
+        "Body(shape: Box(half_extents: (1.0, 1.0, 1.0)), rotation: (0.0, 0.0, 0.0, 2.0))",
+    );
+    assert!(e.contains("unit length"), "{e}");
+    let e = body_error("Body(shape: Sphere(radius: 1.0), position: (0.0, inf, 0.0))");
+    assert!(e.contains("position"), "{e}");
+    let e = body_error("Body(shape: Plane(normal: (0.0, 1.0, 0.0), offset: 0.0))");
+    assert!(e.contains("plane must be static"), "{e}");
+    let e = body_error("Body(shape: Kdop(slabs: [-1.0, 1.0, -1.0, 1.0]))");
+    assert!(e.contains("6, 14, 18 or 26"), "{e}");
+    // A static body needs no mass.
+    let ok = "Scene(dt: 0.01, steps: 1, broad_phase: BruteForce, bodies: [Body(shape: Sphere(radius: 1.0), kind: Static, mass: Mass(0.0))])";
+    assert!(Scene::from_ron_str(ok, "ok").unwrap().resolve().is_ok());
+}
+
+#[test]
+fn invalid_generated_bodies_name_the_generator() {
+    let text = "Scene(dt: 0.01, steps: 1, broad_phase: BruteForce, generators: [Column(body: Body(shape: Sphere(radius: 1.0)), count: 2, origin: (0.0, 0.0, 0.0)), Pyramid(body: Body(shape: Box(half_extents: (1.0, 0.0, 1.0))), base: 3, origin: (0.0, 0.0, 0.0))])";
+    let err = Scene::from_ron_str(text, "g")
+        .unwrap()
+        .resolve()
+        .unwrap_err();
+    assert!(
+        err.to_string().starts_with("generator 1 (Pyramid) body 0"),
+        "{err}"
+    );
+    let huge = "Scene(dt: 0.01, steps: 1, broad_phase: BruteForce, generators: [Grid(body: Body(shape: Sphere(radius: 1.0)), origin: (0.0, 0.0, 0.0), counts: (100000, 100000, 100000), spacing: (1.0, 1.0, 1.0))])";
+    let err = Scene::from_ron_str(huge, "h")
+        .unwrap()
+        .resolve()
+        .unwrap_err();
+    assert!(err.to_string().contains("at most"), "{err}");
+}
+
+#[test]
+fn invalid_scene_parameters_are_rejected() {
+    let param = |s: &str| {
+        let text = format!("Scene({s})");
+        Scene::from_ron_str(&text, "p")
+            .unwrap()
+            .resolve()
+            .unwrap_err()
+            .to_string()
+    };
+    assert!(param("dt: 0.0, steps: 1, broad_phase: BruteForce").contains("dt"));
+    assert!(param("dt: 0.01, substeps: 0, steps: 1, broad_phase: BruteForce").contains("substeps"));
+    assert!(param("dt: 0.01, steps: 1, broad_phase: UniformGrid(-1.0)").contains("cell size"));
+    assert!(
+        param("dt: 0.01, steps: 1, broad_phase: BruteForce, effects: [Friction(0.5)]")
+            .contains("needs the Contact effect")
+    );
+    assert!(param(
+        "dt: 0.01, steps: 1, broad_phase: BruteForce, effects: [Contact(), Restitution(1.5)]"
+    )
+    .contains("out-of-range"));
+}
