@@ -84,7 +84,7 @@ pub(crate) fn manifold(
         }
         (Shape::Sphere(s), Shape::Plane { normal, offset }) => {
             let c = pose_a.transform_point(s.center);
-            let dist = offset - normal.dot(c) - s.radius;
+            let dist = normal.dot(c) - offset - s.radius;
             if dist > margin {
                 return None;
             }
