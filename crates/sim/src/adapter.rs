@@ -11,7 +11,8 @@ use crate::scene::BroadPhaseKind;
 use glam::Vec3;
 use impact_broad::{BroadPhase, Pair};
 use impact_narrow::contact::{ContactPoint, Manifold, Shape};
-use impact_narrow::{Aabb, Pose};
+use impact_narrow::polytope::ConvexPolytope;
+use impact_narrow::{Aabb, Kdop, Pose};
 
 /// A boxed broad phase of the kind the scene names.
 pub(crate) fn make_broad_phase(kind: BroadPhaseKind) -> Box<dyn BroadPhase + Send> {
@@ -114,8 +115,29 @@ fn single(normal: Vec3, point: Vec3, distance: f32) -> Manifold {
     m
 }
 
-/// The narrow phase's shape for a k-DOP given by its slabs.
-pub(crate) fn kdop_shape(slabs: &[f32]) -> Result<Shape, String> {
-    let _ = slabs;
-    Err("k-DOP bodies need impact_narrow's ConvexPolytope (kdop branch, not merged yet)".into())
+/// The polytope of a k-DOP given by its slabs (length 6, 14, 18 or 26, checked by the
+/// scene), or an error if the slabs leave nothing.
+pub(crate) fn kdop_polytope(slabs: &[f32]) -> Result<ConvexPolytope, String> {
+    fn build<const K: usize>(slabs: &[f32]) -> Result<ConvexPolytope, String> {
+        let array: [f32; K] = slabs
+            .try_into()
+            .map_err(|_| format!("a {K}-DOP needs {K} slabs"))?;
+        let kdop = Kdop::<K>::new(array).map_err(|e| e.to_string())?;
+        Ok(ConvexPolytope::from_kdop(&kdop))
+    }
+    let polytope = match slabs.len() {
+        6 => build::<6>(slabs)?,
+        14 => build::<14>(slabs)?,
+        18 => build::<18>(slabs)?,
+        26 => build::<26>(slabs)?,
+        n => {
+            return Err(format!(
+                "a k-DOP needs 6, 14, 18 or 26 slab values (got {n})"
+            ))
+        }
+    };
+    if polytope.is_empty() || polytope.volume() <= 0.0 {
+        return Err("the k-DOP's slabs enclose no volume".into());
+    }
+    Ok(polytope)
 }

@@ -199,3 +199,23 @@ fn invalid_scene_parameters_are_rejected() {
     )
     .contains("out-of-range"));
 }
+
+#[test]
+fn every_fixture_builds_a_world() {
+    for name in [
+        "falling_spheres.ron",
+        "falling_boxes.ron",
+        "mixed_shapes.ron",
+        "column.ron",
+        "pyramid.ron",
+        "large_pyramid.ron",
+        "detection_only.ron",
+        "detection_static.ron",
+        "stress_10k.ron",
+        "stress_100k.ron",
+    ] {
+        let scene = Scene::load(fixture(name)).unwrap();
+        let world = impact_sim::World::from_scene(&scene).unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert_eq!(world.body_count(), scene.resolve().unwrap().len(), "{name}");
+    }
+}

@@ -16,7 +16,8 @@ pub struct MassProperties {
 }
 
 impl ShapeDesc {
-    /// Volume of the shape (the AABB of the slabs for a k-DOP; infinite for a plane).
+    /// Volume of the shape (infinite for a plane; zero for a k-DOP whose slabs enclose
+    /// nothing).
     pub fn volume(&self) -> f32 {
         match self {
             ShapeDesc::Sphere { radius } => 4.0 / 3.0 * PI * radius.powi(3),
@@ -27,10 +28,9 @@ impl ShapeDesc {
             ShapeDesc::Box { half_extents } => {
                 8.0 * half_extents.x * half_extents.y * half_extents.z
             }
-            ShapeDesc::Kdop { .. } => {
-                let h = self.local_half_extents();
-                8.0 * h.x * h.y * h.z
-            }
+            ShapeDesc::Kdop { slabs } => crate::adapter::kdop_polytope(slabs)
+                .map(|p| p.volume())
+                .unwrap_or(0.0),
             ShapeDesc::Plane { .. } => f32::INFINITY,
         }
     }
@@ -84,8 +84,7 @@ impl ShapeDesc {
         MassProperties { mass, inertia }
     }
 
-    /// The narrow phase's shape. Fails for k-DOPs until polytopes can be built from
-    /// slabs (see the report of the sim branch).
+    /// The narrow phase's shape (a k-DOP becomes its convex polytope).
     pub fn to_shape(&self) -> Result<Shape, String> {
         Ok(match self {
             ShapeDesc::Sphere { radius } => {
@@ -105,7 +104,9 @@ impl ShapeDesc {
             ShapeDesc::Box { half_extents } => Shape::Box {
                 half_extents: *half_extents,
             },
-            ShapeDesc::Kdop { slabs } => crate::adapter::kdop_shape(slabs)?,
+            ShapeDesc::Kdop { slabs } => {
+                Shape::Convex(std::sync::Arc::new(crate::adapter::kdop_polytope(slabs)?))
+            }
             ShapeDesc::Plane { normal, offset } => Shape::Plane {
                 normal: normal.normalize(),
                 offset: *offset,
