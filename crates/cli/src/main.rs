@@ -1,1 +1,137 @@
-fn main() {}
+//! `impact`: run and benchmark simulation scenes.
+//!
+//! ```text
+//! impact run fixtures/scenes/pyramid.ron --steps 600
+//! impact run fixtures/scenes/falling_boxes.ron --json
+//! impact bench fixtures/scenes/falling_boxes.ron fixtures/scenes/large_pyramid.ron --csv bench.csv
+//! ```
+
+mod summary;
+
+use clap::{Parser, Subcommand};
+use impact_sim::scene::Scene;
+use impact_sim::World;
+use indicatif::{ProgressBar, ProgressStyle};
+use std::path::PathBuf;
+use std::process::ExitCode;
+use summary::{BenchRow, RunSummary};
+
+#[derive(Parser)]
+#[command(
+    name = "impact",
+    version,
+    about = "Run and benchmark impact simulation scenes"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Step a scene and print a summary table (or JSON).
+    Run {
+        /// The scene (.ron).
+        scene: PathBuf,
+        /// Steps to take (default: the scene's `steps`).
+        #[arg(long)]
+        steps: Option<u32>,
+        /// Print the summary as one JSON object instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Median milliseconds per step and per stage, for each scene.
+    Bench {
+        /// The scenes (.ron).
+        #[arg(required = true)]
+        scenes: Vec<PathBuf>,
+        /// Steps per scene (default: each scene's `steps`).
+        #[arg(long)]
+        steps: Option<u32>,
+        /// Also write the results as CSV to this file.
+        #[arg(long)]
+        csv: Option<PathBuf>,
+    },
+}
+
+/// Runs longer than this many steps show a progress bar (on a terminal).
+const PROGRESS_THRESHOLD: u32 = 100;
+
+fn load(path: &PathBuf) -> Result<(Scene, World), String> {
+    let scene = Scene::load(path).map_err(|e| e.to_string())?;
+    let world = World::from_scene(&scene).map_err(|e| format!("{}: {e}", path.display()))?;
+    Ok((scene, world))
+}
+
+fn progress(steps: u32, label: &str) -> ProgressBar {
+    if steps < PROGRESS_THRESHOLD {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::new(steps as u64);
+    if let Ok(style) =
+        ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} steps ({per_sec}, eta {eta})")
+    {
+        bar.set_style(style.progress_chars("=> "));
+    }
+    bar.set_message(label.to_owned());
+    bar
+}
+
+fn run(path: &PathBuf, steps: Option<u32>, json: bool) -> Result<(), String> {
+    let (scene, mut world) = load(path)?;
+    let steps = steps.unwrap_or(scene.steps);
+    let bar = progress(steps, &scene.name);
+    let mut summary = RunSummary::new(&scene, world.body_count());
+    for _ in 0..steps {
+        summary.add(world.step());
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    summary.finish(&world);
+    if json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&summary).map_err(|e| e.to_string())?
+        );
+    } else {
+        print!("{}", summary.table());
+    }
+    Ok(())
+}
+
+fn bench(paths: &[PathBuf], steps: Option<u32>, csv: Option<&PathBuf>) -> Result<(), String> {
+    let mut rows = Vec::new();
+    for path in paths {
+        let (scene, mut world) = load(path)?;
+        let steps = steps.unwrap_or(scene.steps).max(1);
+        let bar = progress(steps, &scene.name);
+        let mut reports = Vec::with_capacity(steps as usize);
+        for _ in 0..steps {
+            reports.push(*world.step());
+            bar.inc(1);
+        }
+        bar.finish_and_clear();
+        rows.push(BenchRow::new(&scene, path, world.body_count(), &reports));
+    }
+    print!("{}", summary::bench_table(&rows));
+    if let Some(file) = csv {
+        std::fs::write(file, summary::bench_csv(&rows))
+            .map_err(|e| format!("{}: {e}", file.display()))?;
+    }
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match &cli.command {
+        Command::Run { scene, steps, json } => run(scene, *steps, *json),
+        Command::Bench { scenes, steps, csv } => bench(scenes, *steps, csv.as_ref()),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(message) => {
+            eprintln!("impact: {message}");
+            ExitCode::FAILURE
+        }
+    }
+}
