@@ -1,61 +1,27 @@
 //! The seam between the world and the crates it composes: which broad phase a scene
 //! names, and the contact manifold of a pair of shapes.
 //!
-//! TEMPORARY until the `broad` and `contact` branches are merged: the broad phases and
-//! `impact_narrow::contact::{contact, reduce}` are being written in parallel. Until then
-//! every broad-phase kind maps to an all-pairs placeholder, and contacts exist for
-//! sphere–sphere and sphere–plane only (enough to exercise the solver). This module is
-//! replaced wholesale by thin calls on merge.
+//! TEMPORARY until the `contact` branch is merged: `impact_narrow::contact::{contact,
+//! reduce}` is being written in parallel. Until then contacts exist for sphere–sphere and
+//! sphere–plane only (enough to exercise the solver); that part is replaced by a thin
+//! call on merge.
 
 use crate::scene::BroadPhaseKind;
 use glam::Vec3;
-use impact_broad::{BroadPhase, Pair};
+use impact_broad::{BroadPhase, BruteForce, DynamicBvh, SweepAndPrune, UniformGrid};
 use impact_narrow::contact::{ContactPoint, Manifold, Shape};
 use impact_narrow::polytope::ConvexPolytope;
-use impact_narrow::{Aabb, Kdop, Pose};
+use impact_narrow::{Kdop, Pose};
 
-/// A boxed broad phase of the kind the scene names.
-pub(crate) fn make_broad_phase(kind: BroadPhaseKind) -> Box<dyn BroadPhase + Send> {
-    let _ = kind;
-    Box::new(PendingAllPairs::default())
-}
-
-/// Placeholder all-pairs broad phase (removed on merge of `broad`).
-#[derive(Default)]
-struct PendingAllPairs {
-    aabbs: Vec<Option<Aabb>>,
-}
-
-fn overlap(a: &Aabb, b: &Aabb) -> bool {
-    a.min.cmple(b.max).all() && b.min.cmple(a.max).all()
-}
-
-impl BroadPhase for PendingAllPairs {
-    fn insert(&mut self, id: u32, aabb: Aabb) {
-        let i = id as usize;
-        if self.aabbs.len() <= i {
-            self.aabbs.resize(i + 1, None);
-        }
-        self.aabbs[i] = Some(aabb);
-    }
-    fn update(&mut self, id: u32, aabb: Aabb) {
-        self.insert(id, aabb);
-    }
-    fn remove(&mut self, id: u32) {
-        if let Some(slot) = self.aabbs.get_mut(id as usize) {
-            *slot = None;
-        }
-    }
-    fn pairs(&mut self, out: &mut Vec<Pair>) {
-        out.clear();
-        for (i, a) in self.aabbs.iter().enumerate() {
-            let Some(a) = a else { continue };
-            for (j, b) in self.aabbs.iter().enumerate().skip(i + 1) {
-                if b.as_ref().is_some_and(|b| overlap(a, b)) {
-                    out.push(Pair::new(i as u32, j as u32));
-                }
-            }
-        }
+/// A boxed broad phase of the kind the scene names. The dynamic BVH's fat margin is the
+/// contact margin's tenfold: enough slack that resting and slowly moving bodies do not
+/// touch the tree every step.
+pub(crate) fn make_broad_phase(kind: BroadPhaseKind, margin: f32) -> Box<dyn BroadPhase + Send> {
+    match kind {
+        BroadPhaseKind::BruteForce => Box::new(BruteForce::new()),
+        BroadPhaseKind::SweepAndPrune => Box::new(SweepAndPrune::new()),
+        BroadPhaseKind::UniformGrid(cell) => Box::new(UniformGrid::with_cell_size(cell)),
+        BroadPhaseKind::DynamicBvh => Box::new(DynamicBvh::new((10.0 * margin).max(0.05))),
     }
 }
 

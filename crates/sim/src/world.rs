@@ -59,7 +59,7 @@ impl World {
             bodies: Vec::new(),
             free: Vec::new(),
             live: 0,
-            broad: crate::adapter::make_broad_phase(config.broad_phase),
+            broad: crate::adapter::make_broad_phase(config.broad_phase, config.margin),
             pairs: Vec::new(),
             contacts: Vec::new(),
             previous: Vec::new(),

@@ -292,3 +292,21 @@ fn a_ball_on_the_ground_rests_and_a_bouncing_ball_loses_height() {
         "rebound {rebound}"
     );
 }
+
+#[test]
+fn every_broad_phase_gives_the_same_simulation() {
+    // Pairs come out sorted whatever the broad phase, so the simulation is the same bit
+    // for bit.
+    let hash = |broad: &str| {
+        let mut w = world(&format!(
+            "Scene(dt: 0.016666668, substeps: 4, steps: 1, broad_phase: {broad}, effects: [Gravity(0.0, -9.81, 0.0), Contact(), Friction(0.5)], {SPHERES_ON_PLANE})"
+        ));
+        run(&mut w, 120);
+        (w.state_hash(), w.report().touching_pairs)
+    };
+    let reference = hash("BruteForce");
+    assert!(reference.1 > 0);
+    for broad in ["SweepAndPrune", "UniformGrid(1.0)", "DynamicBvh"] {
+        assert_eq!(hash(broad), reference, "{broad}");
+    }
+}
