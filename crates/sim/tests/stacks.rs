@@ -1,0 +1,112 @@
+//! Stacks settle and stay: the 10-box column and the 210-box pyramid drift less than
+//! 1 mm over 10 s of simulated time once settled; the mixed scene never gains energy;
+//! the 5,050-box pyramid (the Box2D/Box3D benchmark scene) still stands after 500 steps.
+//! Sleeping is off in all of these, so nothing is frozen into place.
+
+use glam::Vec3;
+use impact_sim::scene::{BodyKind, Scene};
+use impact_sim::World;
+
+fn fixture(name: &str) -> World {
+    let path = format!("{}/../../fixtures/scenes/{name}", env!("CARGO_MANIFEST_DIR"));
+    let scene = Scene::load(path).unwrap();
+    assert!(
+        !scene.effects.iter().any(|e| matches!(e, impact_sim::scene::Effect::Sleeping(_))),
+        "{name}: these checks need sleeping off"
+    );
+    World::from_scene(&scene).unwrap()
+}
+
+fn dynamic_positions(world: &World) -> Vec<Vec3> {
+    world
+        .bodies()
+        .filter(|(_, b)| b.kind() == BodyKind::Dynamic)
+        .map(|(_, b)| b.pose().translation)
+        .collect()
+}
+
+/// Settles for `settle` steps, then returns the largest displacement of any body over
+/// the next 10 s and the positions before and after.
+fn drift_over_ten_seconds(world: &mut World, settle: usize) -> (f32, Vec<Vec3>, Vec<Vec3>) {
+    for _ in 0..settle {
+        world.step();
+    }
+    let before = dynamic_positions(world);
+    let steps = (10.0 / world.config().dt).round() as usize;
+    for _ in 0..steps {
+        world.step();
+    }
+    let after = dynamic_positions(world);
+    let drift = before
+        .iter()
+        .zip(&after)
+        .map(|(a, b)| a.distance(*b))
+        .fold(0.0f32, f32::max);
+    (drift, before, after)
+}
+
+#[test]
+fn ten_box_column_settles_and_stays() {
+    let mut world = fixture("column.ron");
+    let start = dynamic_positions(&world);
+    let (drift, _, after) = drift_over_ten_seconds(&mut world, 120);
+    assert!(drift < 1e-3, "column drifted {drift} m");
+    // It stands where it was built (settling only takes up the slop).
+    for (a, b) in start.iter().zip(&after) {
+        assert!((a.x - b.x).abs() < 1e-3 && (a.z - b.z).abs() < 1e-3, "{a} -> {b}");
+        assert!((a.y - b.y).abs() < 0.1, "{a} -> {b}");
+    }
+}
+
+#[test]
+fn pyramid_of_210_boxes_settles_and_stays() {
+    let mut world = fixture("pyramid.ron");
+    let (drift, _, after) = drift_over_ten_seconds(&mut world, 120);
+    assert!(drift < 1e-3, "pyramid drifted {drift} m");
+    let top = after.last().unwrap();
+    assert!(top.y > 19.3 && top.x.abs() < 0.01, "top box at {top}");
+}
+
+fn total_energy(world: &World, gravity: Vec3) -> f64 {
+    world
+        .bodies()
+        .map(|(_, b)| b.kinetic_energy() as f64 - (b.mass() * gravity.dot(b.pose().translation)) as f64)
+        .sum()
+}
+
+#[test]
+fn mixed_scene_stays_bounded_without_energy_gain() {
+    let mut world = fixture("mixed_shapes.ron");
+    let g = Vec3::new(0.0, -9.81, 0.0);
+    let e0 = total_energy(&world, g);
+    let mut worst_gain = f64::MIN;
+    for _ in 0..600 {
+        world.step();
+        worst_gain = worst_gain.max(total_energy(&world, g) - e0);
+        for (_, b) in world.bodies() {
+            assert!(b.pose().translation.is_finite() && b.velocity().length() < 50.0);
+        }
+    }
+    // Contacts and friction only take energy out; allow rounding of a 1e5 J total.
+    assert!(worst_gain < 1e-3 * e0.abs().max(1.0), "energy grew by {worst_gain} J");
+    let ke = world.kinetic_energy();
+    assert!(ke.is_finite());
+}
+
+#[test]
+fn large_pyramid_still_stands_after_500_steps() {
+    let mut world = fixture("large_pyramid.ron");
+    let start = dynamic_positions(&world);
+    for _ in 0..500 {
+        world.step();
+    }
+    let end = dynamic_positions(&world);
+    let worst = start
+        .iter()
+        .zip(&end)
+        .map(|(a, b)| a.distance(*b))
+        .fold(0.0f32, f32::max);
+    let top = end.last().unwrap();
+    assert!(top.y > 99.0 && top.x.abs() < 0.05, "top box at {top}");
+    assert!(worst < 0.5, "a box moved {worst} m");
+}
