@@ -7,9 +7,8 @@
 //! call on merge.
 
 use crate::scene::BroadPhaseKind;
-use glam::Vec3;
 use impact_broad::{BroadPhase, BruteForce, DynamicBvh, SweepAndPrune, UniformGrid};
-use impact_narrow::contact::{ContactPoint, Manifold, Shape};
+use impact_narrow::contact::{Manifold, Shape};
 use impact_narrow::polytope::ConvexPolytope;
 use impact_narrow::{Kdop, Pose};
 
@@ -27,6 +26,7 @@ pub(crate) fn make_broad_phase(kind: BroadPhaseKind, margin: f32) -> Box<dyn Bro
 
 /// The reduced (at most 4 points) manifold of `a` at `pose_a` against `b` at `pose_b`,
 /// with points up to `margin` apart; normal from a to b.
+#[inline]
 pub(crate) fn manifold(
     a: &Shape,
     pose_a: &Pose,
@@ -34,51 +34,8 @@ pub(crate) fn manifold(
     pose_b: &Pose,
     margin: f32,
 ) -> Option<Manifold> {
-    match (a, b) {
-        (Shape::Sphere(sa), Shape::Sphere(sb)) => {
-            let ca = pose_a.transform_point(sa.center);
-            let cb = pose_b.transform_point(sb.center);
-            let d = cb - ca;
-            let len = d.length();
-            let dist = len - sa.radius - sb.radius;
-            if dist > margin {
-                return None;
-            }
-            let n = if len > 1e-9 { d / len } else { Vec3::Y };
-            let pa = ca + n * sa.radius;
-            let pb = cb - n * sb.radius;
-            Some(single(n, (pa + pb) * 0.5, dist))
-        }
-        (Shape::Sphere(s), Shape::Plane { normal, offset }) => {
-            let c = pose_a.transform_point(s.center);
-            let dist = normal.dot(c) - offset - s.radius;
-            if dist > margin {
-                return None;
-            }
-            // Normal from the sphere (a) towards the plane (b) is minus the plane's.
-            let pa = c - *normal * s.radius;
-            Some(single(-*normal, pa - *normal * (dist * 0.5), dist))
-        }
-        (Shape::Plane { .. }, Shape::Sphere(_)) => {
-            let mut m = manifold(b, pose_b, a, pose_a, margin)?;
-            m.normal = -m.normal;
-            Some(m)
-        }
-        _ => None,
-    }
-}
-
-fn single(normal: Vec3, point: Vec3, distance: f32) -> Manifold {
-    let mut m = Manifold {
-        normal,
-        ..Manifold::default()
-    };
-    m.points.push(ContactPoint {
-        point,
-        distance,
-        feature: 0,
-    });
-    m
+    let m = impact_narrow::contact::contact(a, pose_a, b, pose_b, margin)?;
+    Some(if m.points.len() > 4 { m.reduced() } else { m })
 }
 
 /// The polytope of a k-DOP given by its slabs (length 6, 14, 18 or 26, checked by the

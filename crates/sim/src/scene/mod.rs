@@ -112,7 +112,7 @@ impl Default for ContactParams {
             hertz: 30.0,
             damping_ratio: 10.0,
             push_out: 3.0,
-            slop: 0.005,
+            slop: 0.0,
         }
     }
 }

@@ -2,6 +2,7 @@ use crate::body::Body;
 use crate::contacts::{CachedImpulse, ContactEvent, ContactEventKind, ContactPair};
 use crate::pipeline::StepReport;
 use impact_broad::Pair;
+use impact_narrow::contact::{ContactPoint, Manifold};
 
 /// Computes the manifold of every candidate pair that has an awake body, keeps the last
 /// manifold of pairs whose bodies are all asleep or static, carries impulses over by
@@ -39,11 +40,7 @@ pub(crate) fn narrow_phase(
                     let mut impulses = [CachedImpulse::default(); 4];
                     if let Some(before) = before {
                         for (slot, point) in impulses.iter_mut().zip(&manifold.points) {
-                            let n = before.manifold.points.len();
-                            if let Some(k) = before.manifold.points[..n]
-                                .iter()
-                                .position(|q| q.feature == point.feature)
-                            {
+                            if let Some(k) = matching_point(&before.manifold, point) {
                                 *slot = before.impulses[k];
                             }
                         }
@@ -86,4 +83,30 @@ pub(crate) fn narrow_phase(
             events.push(ContactEvent::new(ContactEventKind::End, p.pair));
         }
     }
+}
+
+/// How far a point may have moved since the last step and still inherit its impulse
+/// when its feature id changed, metres. Box–box manifolds switch reference face when
+/// two faces are nearly parallel (every resting stack), which renames every point while
+/// the points themselves stay put; without this fallback each switch would start the
+/// stack's impulses from zero.
+const REMATCH_DISTANCE: f32 = 0.05;
+
+/// The old point with the same feature id, else the nearest old point within
+/// [`REMATCH_DISTANCE`] (ties to the first, so the choice is deterministic).
+fn matching_point(before: &Manifold, point: &ContactPoint) -> Option<usize> {
+    let old = &before.points[..before.points.len().min(4)];
+    if let Some(k) = old.iter().position(|q| q.feature == point.feature) {
+        return Some(k);
+    }
+    let mut best = None;
+    let mut best_d2 = REMATCH_DISTANCE * REMATCH_DISTANCE;
+    for (k, q) in old.iter().enumerate() {
+        let d2 = q.point.distance_squared(point.point);
+        if d2 < best_d2 {
+            best_d2 = d2;
+            best = Some(k);
+        }
+    }
+    best
 }
