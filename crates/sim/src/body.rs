@@ -1,7 +1,7 @@
 //! Bodies as the world stores them.
 
 use crate::scene::{mass_of, BodyDesc, BodyKind};
-use glam::{Mat3, Quat, Vec3};
+use glam::{Mat3, Mat3A, Quat, Vec3, Vec3A};
 use impact_narrow::contact::Shape;
 use impact_narrow::{Aabb, Pose};
 
@@ -179,24 +179,25 @@ fn plane_aabb(normal: Vec3, offset: f32, margin: f32) -> Aabb {
 /// Per-body state while a step runs: velocities and the motion since the step began.
 /// Static and sleeping bodies have zero inverse mass and never change.
 #[derive(Clone, Copy, Debug)]
+/// SIMD-friendly (`Vec3A`, `Mat3A`): the solver's inner loops live on these.
 pub(crate) struct BodyState {
-    pub v: Vec3,
-    pub w: Vec3,
+    pub v: Vec3A,
+    pub w: Vec3A,
     /// Translation since the start of the step.
-    pub dp: Vec3,
+    pub dp: Vec3A,
     /// Rotation since the start of the step.
     pub dq: Quat,
     pub inv_mass: f32,
-    pub inv_i: Mat3,
+    pub inv_i: Mat3A,
 }
 
 impl BodyState {
     pub const FIXED: BodyState = BodyState {
-        v: Vec3::ZERO,
-        w: Vec3::ZERO,
-        dp: Vec3::ZERO,
+        v: Vec3A::ZERO,
+        w: Vec3A::ZERO,
+        dp: Vec3A::ZERO,
         dq: Quat::IDENTITY,
         inv_mass: 0.0,
-        inv_i: Mat3::ZERO,
+        inv_i: Mat3A::ZERO,
     };
 }

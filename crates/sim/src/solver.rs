@@ -19,19 +19,27 @@
 use crate::body::{Body, BodyState};
 use crate::contacts::{CachedImpulse, ContactPair};
 use crate::pipeline::Effects;
-use glam::{Mat3, Vec3};
+use glam::{Vec3, Vec3A};
 
 /// Relative normal speed below which restitution applies, m/s (as Box2D: slower
 /// impacts stick instead of jittering).
 const RESTITUTION_THRESHOLD: f32 = 1.0;
 
+/// One contact point's constraint rows. The angular parts of the impulse directions
+/// (`I⁻¹ (r × dir)`) are precomputed once per step, so an iteration is dot products and
+/// multiply-adds, with no matrix product.
 #[derive(Clone, Copy, Debug, Default)]
 struct Point {
     /// Anchors from each body's centre of mass, world frame, fixed for the step.
-    ra: Vec3,
-    rb: Vec3,
+    ra: Vec3A,
+    rb: Vec3A,
+    /// `I⁻¹ (r × n)` for each body.
+    normal_angular: [Vec3A; 2],
+    /// `I⁻¹ (r × t)` for each body and tangent (`[a_t1, b_t1, a_t2, b_t2]`).
+    tangent_angular: [Vec3A; 4],
     /// Separation minus the anchors' offset along the normal, so that the current
-    /// separation is `n · (dpb - dpa + dqb rb - dqa ra) + adjusted_separation`.
+    /// separation is `n · (dpb - dpa) + rb · (dqb⁻¹ n) - ra · (dqa⁻¹ n) +
+    /// adjusted_separation`.
     adjusted_separation: f32,
     normal_mass: f32,
     tangent_mass: [f32; 2],
@@ -50,8 +58,12 @@ struct Constraint {
     b: u32,
     /// Index of the contact pair the impulses go back to.
     contact: u32,
-    normal: Vec3,
-    tangents: [Vec3; 2],
+    normal: Vec3A,
+    tangents: [Vec3A; 2],
+    inv_mass: [f32; 2],
+    /// Whether one body is static (or asleep): such contacts are made twice as stiff,
+    /// as Box2D does, since nothing on the other side gives way.
+    fixed: bool,
     count: u8,
     points: [Point; 4],
 }
@@ -65,13 +77,15 @@ struct Softness {
 }
 
 impl Softness {
+    const RIGID: Softness = Softness {
+        bias_rate: 0.0,
+        mass_scale: 1.0,
+        impulse_scale: 0.0,
+    };
+
     fn new(hertz: f32, zeta: f32, h: f32) -> Softness {
         if hertz == 0.0 {
-            return Softness {
-                bias_rate: 0.0,
-                mass_scale: 1.0,
-                impulse_scale: 0.0,
-            };
+            return Softness::RIGID;
         }
         let omega = 2.0 * std::f32::consts::PI * hertz;
         let a1 = 2.0 * zeta + h * omega;
@@ -90,6 +104,7 @@ impl Softness {
 pub(crate) struct Solver {
     constraints: Vec<Constraint>,
     softness: Softness,
+    static_softness: Softness,
     inv_h: f32,
     push_out: f32,
     slop: f32,
@@ -97,32 +112,17 @@ pub(crate) struct Solver {
     restitution: Option<f32>,
 }
 
-#[inline]
-fn effective_mass(sa: &BodyState, sb: &BodyState, ra: Vec3, rb: Vec3, dir: Vec3) -> f32 {
-    let (ca, cb) = (ra.cross(dir), rb.cross(dir));
-    let k = sa.inv_mass + sb.inv_mass + ca.dot(sa.inv_i * ca) + cb.dot(sb.inv_i * cb);
-    if k > 0.0 {
-        1.0 / k
-    } else {
-        0.0
-    }
-}
-
 /// The velocities of a constraint's two bodies while it is being solved, loaded once
 /// and written back once.
 struct Motion {
-    va: Vec3,
-    wa: Vec3,
-    vb: Vec3,
-    wb: Vec3,
-    ma: f32,
-    ia: Mat3,
-    mb: f32,
-    ib: Mat3,
+    va: Vec3A,
+    wa: Vec3A,
+    vb: Vec3A,
+    wb: Vec3A,
 }
 
 impl Motion {
-    #[inline]
+    #[inline(always)]
     fn load(states: &[BodyState], c: &Constraint) -> Motion {
         let (sa, sb) = (&states[c.a as usize], &states[c.b as usize]);
         Motion {
@@ -130,31 +130,36 @@ impl Motion {
             wa: sa.w,
             vb: sb.v,
             wb: sb.w,
-            ma: sa.inv_mass,
-            ia: sa.inv_i,
-            mb: sb.inv_mass,
-            ib: sb.inv_i,
         }
     }
 
-    /// Velocity of b's anchor relative to a's.
-    #[inline]
-    fn relative_velocity(&self, p: &Point) -> Vec3 {
-        self.vb + self.wb.cross(p.rb) - self.va - self.wa.cross(p.ra)
+    /// Speed of b's anchor relative to a's along `dir`.
+    #[inline(always)]
+    fn speed_along(&self, p: &Point, dir: Vec3A) -> f32 {
+        dir.dot(self.vb - self.va) + self.wb.dot(p.rb.cross(dir)) - self.wa.dot(p.ra.cross(dir))
     }
 
-    /// Applies `impulse` to b at its anchor and its opposite to a.
-    #[inline]
-    fn apply(&mut self, p: &Point, impulse: Vec3) {
-        self.va -= impulse * self.ma;
-        self.wa -= self.ia * p.ra.cross(impulse);
-        self.vb += impulse * self.mb;
-        self.wb += self.ib * p.rb.cross(impulse);
+    /// Applies `lambda` along `dir` to b and its opposite to a; `angular` holds
+    /// `I⁻¹ (r × dir)` of a and b.
+    #[inline(always)]
+    fn apply(
+        &mut self,
+        inv_mass: [f32; 2],
+        dir: Vec3A,
+        angular_a: Vec3A,
+        angular_b: Vec3A,
+        lambda: f32,
+    ) {
+        self.va -= dir * (inv_mass[0] * lambda);
+        self.wa -= angular_a * lambda;
+        self.vb += dir * (inv_mass[1] * lambda);
+        self.wb += angular_b * lambda;
     }
 
-    /// Static and sleeping bodies have zero inverse mass, so their velocities are still
-    /// zero here; writing them back is harmless and avoids a branch.
-    #[inline]
+    /// Static and sleeping bodies have zero inverse mass and inertia, so their
+    /// velocities are still zero here; writing them back is harmless and avoids a
+    /// branch.
+    #[inline(always)]
     fn store(self, states: &mut [BodyState], c: &Constraint) {
         let sa = &mut states[c.a as usize];
         sa.v = self.va;
@@ -162,6 +167,24 @@ impl Motion {
         let sb = &mut states[c.b as usize];
         sb.v = self.vb;
         sb.w = self.wb;
+    }
+}
+
+/// `1 / (J M⁻¹ Jᵀ)` of one row, or 0 when neither body can move.
+#[inline]
+fn effective_mass(
+    inv_mass: [f32; 2],
+    ra: Vec3A,
+    rb: Vec3A,
+    dir: Vec3A,
+    ang_a: Vec3A,
+    ang_b: Vec3A,
+) -> f32 {
+    let k = inv_mass[0] + inv_mass[1] + ra.cross(dir).dot(ang_a) + rb.cross(dir).dot(ang_b);
+    if k > 0.0 {
+        1.0 / k
+    } else {
+        0.0
     }
 }
 
@@ -178,8 +201,10 @@ impl Solver {
         let params = effects.contact.unwrap_or_default();
         // A spring stiffer than a quarter of the substep rate is not resolved by the
         // substeps and rings instead.
-        let hertz = params.hertz.min(0.25 / h);
-        self.softness = Softness::new(hertz, params.damping_ratio, h);
+        let cap = 0.25 / h;
+        self.softness = Softness::new(params.hertz.min(cap), params.damping_ratio, h);
+        self.static_softness =
+            Softness::new((2.0 * params.hertz).min(cap), params.damping_ratio, h);
         self.inv_h = 1.0 / h;
         self.push_out = params.push_out;
         self.slop = params.slop;
@@ -193,36 +218,59 @@ impl Solver {
                 continue;
             }
             let (sa, sb) = (&states[ia], &states[ib]);
-            let n = c.manifold.normal;
+            let n = Vec3A::from(c.manifold.normal);
             let (t1, t2) = n.any_orthonormal_pair();
+            let inv_mass = [sa.inv_mass, sb.inv_mass];
             let mut constraint = Constraint {
                 a: ia as u32,
                 b: ib as u32,
                 contact: index as u32,
                 normal: n,
                 tangents: [t1, t2],
+                inv_mass,
+                fixed: sa.inv_mass == 0.0 || sb.inv_mass == 0.0,
                 count: c.manifold.points.len().min(4) as u8,
                 points: [Point::default(); 4],
             };
-            let (xa, xb) = (a.pose.translation, b.pose.translation);
+            let (xa, xb) = (
+                Vec3A::from(a.pose.translation),
+                Vec3A::from(b.pose.translation),
+            );
             for ((p, mp), cached) in constraint
                 .points
                 .iter_mut()
                 .zip(&c.manifold.points)
                 .zip(&c.impulses)
             {
-                let (ra, rb) = (mp.point - xa, mp.point - xb);
+                let point = Vec3A::from(mp.point);
+                let (ra, rb) = (point - xa, point - xb);
                 p.ra = ra;
                 p.rb = rb;
                 p.adjusted_separation = mp.distance - (rb - ra).dot(n);
-                p.normal_mass = effective_mass(sa, sb, ra, rb, n);
+                p.normal_angular = [sa.inv_i * ra.cross(n), sb.inv_i * rb.cross(n)];
+                p.normal_mass = effective_mass(
+                    inv_mass,
+                    ra,
+                    rb,
+                    n,
+                    p.normal_angular[0],
+                    p.normal_angular[1],
+                );
                 p.normal_impulse = cached.normal;
                 if self.friction.is_some() {
-                    p.tangent_mass = [
-                        effective_mass(sa, sb, ra, rb, t1),
-                        effective_mass(sa, sb, ra, rb, t2),
+                    p.tangent_angular = [
+                        sa.inv_i * ra.cross(t1),
+                        sb.inv_i * rb.cross(t1),
+                        sa.inv_i * ra.cross(t2),
+                        sb.inv_i * rb.cross(t2),
                     ];
-                    p.tangent_impulse = [cached.tangent.dot(t1), cached.tangent.dot(t2)];
+                    let [a1, b1, a2, b2] = p.tangent_angular;
+                    p.tangent_mass = [
+                        effective_mass(inv_mass, ra, rb, t1, a1, b1),
+                        effective_mass(inv_mass, ra, rb, t2, a2, b2),
+                    ];
+                    let tangent = Vec3A::from(cached.tangent);
+                    p.tangent_impulse = [tangent.dot(t1), tangent.dot(t2)];
                 }
                 let dv = sb.v + sb.w.cross(rb) - sa.v - sa.w.cross(ra);
                 p.relative_velocity = dv.dot(n);
@@ -233,13 +281,17 @@ impl Solver {
 
     /// Applies last step's impulses (matched by feature id) as a starting guess.
     pub(crate) fn warm_start(&mut self, states: &mut [BodyState]) {
+        let friction = self.friction.is_some();
         for c in &self.constraints {
             let mut m = Motion::load(states, c);
             for p in &c.points[..c.count as usize] {
-                let impulse = c.normal * p.normal_impulse
-                    + c.tangents[0] * p.tangent_impulse[0]
-                    + c.tangents[1] * p.tangent_impulse[1];
-                m.apply(p, impulse);
+                let [na, nb] = p.normal_angular;
+                m.apply(c.inv_mass, c.normal, na, nb, p.normal_impulse);
+                if friction {
+                    let [a1, b1, a2, b2] = p.tangent_angular;
+                    m.apply(c.inv_mass, c.tangents[0], a1, b1, p.tangent_impulse[0]);
+                    m.apply(c.inv_mass, c.tangents[1], a2, b2, p.tangent_impulse[1]);
+                }
             }
             m.store(states, c);
         }
@@ -248,55 +300,50 @@ impl Solver {
     /// One pass over every contact: non-penetration with the soft bias (`use_bias`) or
     /// without it (relaxation), then Coulomb friction if that effect is on.
     pub(crate) fn solve(&mut self, states: &mut [BodyState], use_bias: bool) {
-        let soft = if use_bias {
-            self.softness
-        } else {
-            Softness {
-                bias_rate: 0.0,
-                mass_scale: 1.0,
-                impulse_scale: 0.0,
-            }
-        };
         let (inv_h, push_out, slop) = (self.inv_h, self.push_out, self.slop);
         let friction = self.friction;
         for c in &mut self.constraints {
+            let soft = match (use_bias, c.fixed) {
+                (false, _) => Softness::RIGID,
+                (true, false) => self.softness,
+                (true, true) => self.static_softness,
+            };
             let (sa, sb) = (&states[c.a as usize], &states[c.b as usize]);
-            let (dp, dqa, dqb) = (sb.dp - sa.dp, sa.dq, sb.dq);
-            let mut m = Motion::load(states, c);
             let n = c.normal;
+            // (dq r) · n = r · (dq⁻¹ n): one rotation per body instead of one per point.
+            let (na, nb) = (sa.dq.inverse() * n, sb.dq.inverse() * n);
+            let moved = (sb.dp - sa.dp).dot(n);
+            let mut m = Motion::load(states, c);
             for p in &mut c.points[..c.count as usize] {
                 // Current separation from how far the anchors moved this step.
-                let d = dp + dqb * p.rb - dqa * p.ra;
-                let s = d.dot(n) + p.adjusted_separation;
+                let s = moved + p.rb.dot(nb) - p.ra.dot(na) + p.adjusted_separation;
                 let (bias, mass_scale, impulse_scale) = if s > 0.0 {
                     // Speculative: allow closing exactly the gap in this substep.
                     (s * inv_h, 1.0, 0.0)
-                } else if use_bias {
+                } else {
                     (
                         (soft.bias_rate * (s + slop).min(0.0)).max(-push_out),
                         soft.mass_scale,
                         soft.impulse_scale,
                     )
-                } else {
-                    (0.0, 1.0, 0.0)
                 };
-                let vn = m.relative_velocity(p).dot(n);
+                let vn = m.speed_along(p, n);
                 let impulse =
                     -p.normal_mass * mass_scale * (vn + bias) - impulse_scale * p.normal_impulse;
                 let total = (p.normal_impulse + impulse).max(0.0);
                 let impulse = total - p.normal_impulse;
                 p.normal_impulse = total;
                 p.max_normal_impulse = p.max_normal_impulse.max(impulse);
-                m.apply(p, n * impulse);
+                let [ang_a, ang_b] = p.normal_angular;
+                m.apply(c.inv_mass, n, ang_a, ang_b, impulse);
             }
             if let Some(mu) = friction {
                 let [t1, t2] = c.tangents;
                 for p in &mut c.points[..c.count as usize] {
-                    let dv = m.relative_velocity(p);
                     let old = p.tangent_impulse;
                     let mut new = [
-                        old[0] - p.tangent_mass[0] * dv.dot(t1),
-                        old[1] - p.tangent_mass[1] * dv.dot(t2),
+                        old[0] - p.tangent_mass[0] * m.speed_along(p, t1),
+                        old[1] - p.tangent_mass[1] * m.speed_along(p, t2),
                     ];
                     // Coulomb cone: the friction impulse stays within a circle.
                     let limit = mu * p.normal_impulse;
@@ -306,8 +353,9 @@ impl Solver {
                         new = [new[0] * scale, new[1] * scale];
                     }
                     p.tangent_impulse = new;
-                    let impulse = t1 * (new[0] - old[0]) + t2 * (new[1] - old[1]);
-                    m.apply(p, impulse);
+                    let [a1, b1, a2, b2] = p.tangent_angular;
+                    m.apply(c.inv_mass, t1, a1, b1, new[0] - old[0]);
+                    m.apply(c.inv_mass, t2, a2, b2, new[1] - old[1]);
                 }
             }
             m.store(states, c);
@@ -323,12 +371,13 @@ impl Solver {
                     if p.relative_velocity > -RESTITUTION_THRESHOLD || p.max_normal_impulse == 0.0 {
                         continue;
                     }
-                    let vn = m.relative_velocity(p).dot(c.normal);
+                    let vn = m.speed_along(p, c.normal);
                     let impulse = -p.normal_mass * (vn + e * p.relative_velocity);
                     let total = (p.normal_impulse + impulse).max(0.0);
                     let impulse = total - p.normal_impulse;
                     p.normal_impulse = total;
-                    m.apply(p, c.normal * impulse);
+                    let [ang_a, ang_b] = p.normal_angular;
+                    m.apply(c.inv_mass, c.normal, ang_a, ang_b, impulse);
                 }
                 m.store(states, c);
             }
@@ -338,8 +387,9 @@ impl Solver {
             for (slot, p) in slots.iter_mut().zip(&c.points[..c.count as usize]) {
                 *slot = CachedImpulse {
                     normal: p.normal_impulse,
-                    tangent: c.tangents[0] * p.tangent_impulse[0]
-                        + c.tangents[1] * p.tangent_impulse[1],
+                    tangent: Vec3::from(
+                        c.tangents[0] * p.tangent_impulse[0] + c.tangents[1] * p.tangent_impulse[1],
+                    ),
                 };
             }
         }

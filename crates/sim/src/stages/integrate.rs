@@ -1,6 +1,6 @@
 use crate::body::{Body, BodyState};
 use crate::pipeline::Effects;
-use glam::Quat;
+use glam::{Quat, Vec3A};
 
 /// Copies the awake dynamic bodies into the step's state array (static and sleeping
 /// bodies get a fixed state) and lists them. Not a stage: the bookkeeping every step
@@ -11,12 +11,12 @@ pub(crate) fn gather_states(bodies: &[Body], states: &mut Vec<BodyState>, awake:
     for (i, (body, state)) in bodies.iter().zip(states.iter_mut()).enumerate() {
         if body.is_awake_dynamic() {
             *state = BodyState {
-                v: body.velocity,
-                w: body.angular_velocity,
-                dp: glam::Vec3::ZERO,
+                v: body.velocity.into(),
+                w: body.angular_velocity.into(),
+                dp: Vec3A::ZERO,
                 dq: Quat::IDENTITY,
                 inv_mass: body.inv_mass,
-                inv_i: body.inv_inertia_world(),
+                inv_i: body.inv_inertia_world().into(),
             };
             awake.push(i as u32);
         } else {
@@ -34,7 +34,7 @@ pub(crate) fn integrate_velocities(
     h: f32,
     effects: &Effects,
 ) {
-    let dv = effects.gravity.map(|g| g * h);
+    let dv = effects.gravity.map(|g| Vec3A::from(g * h));
     let damping = effects
         .damping
         .map(|d| (1.0 / (1.0 + h * d.linear), 1.0 / (1.0 + h * d.angular)));
@@ -66,9 +66,9 @@ pub(crate) fn integrate_positions(states: &mut [BodyState], awake: &[u32], h: f3
 pub(crate) fn scatter_states(bodies: &mut [Body], states: &[BodyState], awake: &[u32]) {
     for &i in awake {
         let (body, s) = (&mut bodies[i as usize], &states[i as usize]);
-        body.pose.translation += s.dp;
+        body.pose.translation += glam::Vec3::from(s.dp);
         body.pose.rotation = (s.dq * body.pose.rotation).normalize();
-        body.velocity = s.v;
-        body.angular_velocity = s.w;
+        body.velocity = s.v.into();
+        body.angular_velocity = s.w.into();
     }
 }
