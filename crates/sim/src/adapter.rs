@@ -1,0 +1,66 @@
+//! The seam between the world and the crates it composes: which broad phase a scene
+//! names, and the contact manifold of a pair of shapes.
+//!
+//! TEMPORARY until the `contact` branch is merged: `impact_narrow::contact::{contact,
+//! reduce}` is being written in parallel. Until then contacts exist for sphere–sphere and
+//! sphere–plane only (enough to exercise the solver); that part is replaced by a thin
+//! call on merge.
+
+use crate::scene::BroadPhaseKind;
+use impact_broad::{BroadPhase, BruteForce, DynamicBvh, SweepAndPrune, UniformGrid};
+use impact_narrow::contact::{Manifold, Shape};
+use impact_narrow::polytope::ConvexPolytope;
+use impact_narrow::{Kdop, Pose};
+
+/// A boxed broad phase of the kind the scene names. The dynamic BVH's fat margin is the
+/// contact margin's tenfold: enough slack that resting and slowly moving bodies do not
+/// touch the tree every step.
+pub(crate) fn make_broad_phase(kind: BroadPhaseKind, margin: f32) -> Box<dyn BroadPhase + Send> {
+    match kind {
+        BroadPhaseKind::BruteForce => Box::new(BruteForce::new()),
+        BroadPhaseKind::SweepAndPrune => Box::new(SweepAndPrune::new()),
+        BroadPhaseKind::UniformGrid(cell) => Box::new(UniformGrid::with_cell_size(cell)),
+        BroadPhaseKind::DynamicBvh => Box::new(DynamicBvh::new((10.0 * margin).max(0.05))),
+    }
+}
+
+/// The reduced (at most 4 points) manifold of `a` at `pose_a` against `b` at `pose_b`,
+/// with points up to `margin` apart; normal from a to b.
+#[inline]
+pub(crate) fn manifold(
+    a: &Shape,
+    pose_a: &Pose,
+    b: &Shape,
+    pose_b: &Pose,
+    margin: f32,
+) -> Option<Manifold> {
+    let m = impact_narrow::contact::contact(a, pose_a, b, pose_b, margin)?;
+    Some(if m.points.len() > 4 { m.reduced() } else { m })
+}
+
+/// The polytope of a k-DOP given by its slabs (length 6, 14, 18 or 26, checked by the
+/// scene), or an error if the slabs leave nothing.
+pub(crate) fn kdop_polytope(slabs: &[f32]) -> Result<ConvexPolytope, String> {
+    fn build<const K: usize>(slabs: &[f32]) -> Result<ConvexPolytope, String> {
+        let array: [f32; K] = slabs
+            .try_into()
+            .map_err(|_| format!("a {K}-DOP needs {K} slabs"))?;
+        let kdop = Kdop::<K>::new(array).map_err(|e| e.to_string())?;
+        Ok(ConvexPolytope::from_kdop(&kdop))
+    }
+    let polytope = match slabs.len() {
+        6 => build::<6>(slabs)?,
+        14 => build::<14>(slabs)?,
+        18 => build::<18>(slabs)?,
+        26 => build::<26>(slabs)?,
+        n => {
+            return Err(format!(
+                "a k-DOP needs 6, 14, 18 or 26 slab values (got {n})"
+            ))
+        }
+    };
+    if polytope.is_empty() || polytope.volume() <= 0.0 {
+        return Err("the k-DOP's slabs enclose no volume".into());
+    }
+    Ok(polytope)
+}
