@@ -123,11 +123,10 @@ fn point_polytope_distance(p: V, planes: &[(V, f64)]) -> f64 {
             let alpha = (ra * bb - rb * ab) / det;
             let beta = (rb * aa - ra * ab) / det;
             consider(add_scaled(add_scaled(p, a, alpha), b, beta));
-            for l in j + 1..n {
+            for (l, &(c, f)) in planes.iter().enumerate().skip(j + 1) {
                 if l == i {
                     continue;
                 }
-                let (c, f) = planes[l];
                 let det = dot(a, cross(b, c));
                 if det.abs() < 1e-9 {
                     continue;
