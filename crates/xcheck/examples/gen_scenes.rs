@@ -1,0 +1,399 @@
+//! `cargo run -p impact-xcheck --example gen_scenes [-- DIR]`: writes the cross-check
+//! scenes (default `fixtures/xcheck/`), deterministically (a fixed-seed SplitMix64).
+//!
+//! The poses are generated directly, not simulated: bodies resting on the ground or on
+//! each other with small random penetrations or gaps (so most pairs are clearly touching
+//! or clearly apart, and a few land near the touching band), falling, piled, with random
+//! rotations, moved a little from frame to frame. Positions and quaternions are rounded to
+//! 6 decimals to keep the files small (both checkers read the same rounded numbers; the
+//! quaternions are renormalised on reading).
+
+use glam::{DQuat, DVec3, Vec3};
+use impact_narrow::contact::Shape;
+use impact_narrow::polytope::ConvexPolytope;
+use impact_narrow::{Capsule, Kdop, Pose, Sphere};
+use impact_xcheck::{export, Body, Ground, ShapeSpec, XcheckScene, SCENE_FORMAT};
+use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
+use std::sync::Arc;
+
+struct Rng(u64);
+
+impl Rng {
+    fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+    /// Uniform in [lo, hi).
+    fn range(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn below(&mut self, n: usize) -> usize {
+        (self.next_u64() % n as u64) as usize
+    }
+    /// A uniformly random rotation (Shoemake).
+    fn rotation(&mut self) -> DQuat {
+        let (u1, u2, u3) = (
+            self.range(0.0, 1.0),
+            self.range(0.0, 1.0),
+            self.range(0.0, 1.0),
+        );
+        let (a, b) = ((1.0 - u1).sqrt(), u1.sqrt());
+        let (t2, t3) = (2.0 * PI * u2, 2.0 * PI * u3);
+        DQuat::from_xyzw(a * t2.sin(), a * t2.cos(), b * t3.sin(), b * t3.cos())
+    }
+    /// A rotation by at most `angle` about a random axis.
+    fn nudge(&mut self, angle: f64) -> DQuat {
+        let axis = DVec3::new(
+            self.range(-1.0, 1.0),
+            self.range(-1.0, 1.0),
+            self.range(-1.0, 1.0),
+        );
+        DQuat::from_axis_angle(axis.normalize_or(DVec3::Z), self.range(-angle, angle))
+    }
+    fn vector(&mut self, r: f64) -> DVec3 {
+        DVec3::new(self.range(-r, r), self.range(-r, r), self.range(-r, r))
+    }
+}
+
+fn round6(x: f64) -> f64 {
+    (x * 1e6).round() / 1e6
+}
+
+fn pose(t: DVec3, q: DQuat) -> [f64; 7] {
+    let q = q.normalize();
+    [t.x, t.y, t.z, q.w, q.x, q.y, q.z].map(round6)
+}
+
+/// The lowest extent of `shape` rotated by `q` along `up` (negative: below the origin).
+fn lowest(shape: &ShapeSpec, q: DQuat, up: DVec3) -> f64 {
+    let local_up = q.inverse() * up;
+    match shape {
+        ShapeSpec::Sphere { radius } => -radius,
+        ShapeSpec::Box { half_extents } => -(local_up.abs().dot(DVec3::from_array(*half_extents))),
+        ShapeSpec::Capsule { radius, a, b } => {
+            local_up
+                .dot(DVec3::from_array(*a))
+                .min(local_up.dot(DVec3::from_array(*b)))
+                - radius
+        }
+        ShapeSpec::Convex { vertices } => vertices
+            .iter()
+            .map(|v| local_up.dot(DVec3::from_array(*v)))
+            .fold(f64::INFINITY, f64::min),
+    }
+}
+
+fn scene(ground_up: DVec3, specs: Vec<ShapeSpec>, frames: Vec<Vec<[f64; 7]>>) -> XcheckScene {
+    XcheckScene {
+        format: SCENE_FORMAT.to_string(),
+        ground: Some(Ground {
+            normal: ground_up.to_array(),
+            offset: 0.0,
+        }),
+        bodies: specs
+            .into_iter()
+            .enumerate()
+            .map(|(i, shape)| Body {
+                name: format!("b{i}"),
+                shape,
+            })
+            .collect(),
+        frames,
+    }
+}
+
+/// The polytope of a random 14-, 18- or 26-DOP around a cloud of points.
+fn kdop_polytope(rng: &mut Rng, size: f64) -> ConvexPolytope {
+    let cloud: Vec<Vec3> = (0..12)
+        .map(|_| {
+            let p = rng.vector(1.0);
+            (p.normalize_or(DVec3::X) * size * rng.range(0.6, 1.0)).as_vec3()
+        })
+        .collect();
+    let polytope = match rng.below(3) {
+        0 => Kdop::<14>::from_points(cloud).map(|k| k.polytope()),
+        1 => Kdop::<18>::from_points(cloud).map(|k| k.polytope()),
+        _ => Kdop::<26>::from_points(cloud).map(|k| k.polytope()),
+    };
+    polytope.unwrap_or_default()
+}
+
+/// A random k-DOP exported as its polytope's vertices.
+fn kdop_vertices(rng: &mut Rng, size: f64) -> Vec<[f64; 3]> {
+    kdop_polytope(rng, size)
+        .vertices()
+        .iter()
+        .map(|v| v.as_dvec3().to_array())
+        .collect()
+}
+
+/// Spheres falling under gravity onto a y-up ground, each coming to rest slightly
+/// embedded (or just above) where it lands; resting spheres overlap their neighbours.
+fn sphere_rain(rng: &mut Rng) -> XcheckScene {
+    let n = 300;
+    let up = DVec3::Y;
+    let specs: Vec<ShapeSpec> = (0..n)
+        .map(|_| ShapeSpec::Sphere {
+            radius: round6(rng.range(0.03, 0.08)),
+        })
+        .collect();
+    let starts: Vec<(DVec3, f64, f64)> = specs
+        .iter()
+        .map(|s| {
+            let r = s.bounding_radius();
+            let rest = r - rng.range(-5e-4, 2e-3);
+            let xz = DVec3::new(rng.range(-0.6, 0.6), 0.0, rng.range(-0.6, 0.6));
+            (xz, rest, rng.range(0.0, 1.5))
+        })
+        .collect();
+    let frames = (0..40)
+        .map(|k| {
+            let t = k as f64 * 0.0125;
+            starts
+                .iter()
+                .map(|&(xz, rest, drop)| {
+                    let height = (rest + drop - 4.9 * t * t).max(rest);
+                    pose(xz + up * height, DQuat::IDENTITY)
+                })
+                .collect()
+        })
+        .collect();
+    scene(up, specs, frames)
+}
+
+/// 100 boxes on a 10×10 grid on a z-up plane: flat, tilted by 1°, on an edge or on a
+/// corner, random yaw, embedded by up to 2 mm or hovering by up to 1 mm, jittering.
+fn boxes_spread(rng: &mut Rng) -> XcheckScene {
+    let mut specs = Vec::new();
+    let mut base = Vec::new();
+    for i in 0..100 {
+        let h = [0.05, 0.05 * rng.range(0.6, 1.4), 0.05 * rng.range(0.6, 1.4)].map(round6);
+        let yaw = DQuat::from_rotation_z(rng.range(-PI, PI));
+        let tilt = match i % 4 {
+            0 => DQuat::IDENTITY,
+            1 => DQuat::from_rotation_x(1f64.to_radians()),
+            2 => DQuat::from_rotation_x(FRAC_PI_4),
+            _ => DQuat::from_rotation_arc(DVec3::ONE.normalize(), -DVec3::Z),
+        };
+        let q = yaw * tilt;
+        let spec = ShapeSpec::Box { half_extents: h };
+        let z = -lowest(&spec, q, DVec3::Z) - rng.range(-1e-3, 2e-3);
+        let xy = DVec3::new((i % 10) as f64 * 0.3, (i / 10) as f64 * 0.3, 0.0);
+        base.push((xy + DVec3::Z * z, q));
+        specs.push(spec);
+    }
+    let frames = jitter(rng, &base, 20, 2e-4, 2e-3);
+    scene(DVec3::Z, specs, frames)
+}
+
+/// Each frame: the base poses moved by a random walk of `step` per frame (translation)
+/// and `turn` radians (rotation).
+fn jitter(
+    rng: &mut Rng,
+    base: &[(DVec3, DQuat)],
+    frames: usize,
+    step: f64,
+    turn: f64,
+) -> Vec<Vec<[f64; 7]>> {
+    let mut now = base.to_vec();
+    (0..frames)
+        .map(|_| {
+            let frame = now.iter().map(|&(t, q)| pose(t, q)).collect();
+            for (t, q) in &mut now {
+                *t += rng.vector(step);
+                *q = (rng.nudge(turn) * *q).normalize();
+            }
+            frame
+        })
+        .collect()
+}
+
+/// 100 cubes piled 5×5×4: each layer on the one below with small offsets, random yaw
+/// (face–face contacts turned about the normal), small tilts and overlaps of up to 1.5 mm.
+fn boxes_piled(rng: &mut Rng) -> XcheckScene {
+    let h = 0.05;
+    let mut specs = Vec::new();
+    let mut base = Vec::new();
+    for layer in 0..4 {
+        for i in 0..25 {
+            let spec = ShapeSpec::Box {
+                half_extents: [h; 3],
+            };
+            let q = DQuat::from_rotation_z(rng.range(-FRAC_PI_4, FRAC_PI_4)) * rng.nudge(1e-3);
+            let xy = DVec3::new(
+                (i % 5) as f64 * 2.05 * h + rng.range(-0.01, 0.01),
+                (i / 5) as f64 * 2.05 * h + rng.range(-0.01, 0.01),
+                0.0,
+            );
+            let z = h + layer as f64 * (2.0 * h - 1e-3) - rng.range(-5e-4, 1.5e-3);
+            base.push((xy + DVec3::Z * z, q));
+            specs.push(spec);
+        }
+    }
+    let frames = jitter(rng, &base, 20, 1e-4, 1e-3);
+    scene(DVec3::Z, specs, frames)
+}
+
+/// Mixed shapes written through [`export`] from our own shape types: spheres, boxes,
+/// capsules and k-DOPs (as polytope vertices) scattered and resting, plus capsule
+/// configurations MuJoCo has rules for (lying, standing, parallel side by side,
+/// crossing).
+fn mixed(rng: &mut Rng) -> XcheckScene {
+    let mut shapes = vec![Shape::plane(Vec3::Z, 0.0).expect("unit z")];
+    let mut base: Vec<(DVec3, DQuat)> = vec![(DVec3::ZERO, DQuat::IDENTITY)];
+    let capsule = |hl: f64, r: f64| {
+        Shape::Capsule(
+            Capsule::new(
+                Vec3::new(0.0, 0.0, -hl as f32),
+                Vec3::new(0.0, 0.0, hl as f32),
+                r as f32,
+            )
+            .expect("valid capsule"),
+        )
+    };
+    // Random bodies on a 6×6×2 lattice with neighbours overlapping a little.
+    for i in 0..72 {
+        let shape = match i % 4 {
+            0 => Shape::Sphere(
+                Sphere::new(Vec3::ZERO, rng.range(0.05, 0.07) as f32).expect("radius"),
+            ),
+            1 => Shape::cuboid(rng.vector(0.02).abs().as_vec3() + Vec3::splat(0.035)).expect("box"),
+            2 => capsule(rng.range(0.02, 0.05), rng.range(0.025, 0.04)),
+            _ => Shape::Convex(Arc::new(kdop_polytope(rng, 0.065))),
+        };
+        let q = rng.rotation();
+        let spec = export(std::slice::from_ref(&shape), &[vec![Pose::IDENTITY]])
+            .expect("one shape")
+            .bodies[0]
+            .shape
+            .clone();
+        let (col, row, layer) = (i % 6, (i / 6) % 6, i / 36);
+        let low = -lowest(&spec, q, DVec3::Z);
+        let z = if layer == 0 {
+            low - rng.range(-5e-4, 2e-3)
+        } else {
+            0.13 + low + rng.range(-0.01, 0.01)
+        };
+        let xy = DVec3::new(col as f64 * 0.12, row as f64 * 0.12, 0.0) + rng.vector(0.006);
+        shapes.push(shape);
+        base.push((DVec3::new(xy.x, xy.y, z), q));
+    }
+    // Capsules MuJoCo has count rules for, away from the lattice.
+    let lying = DQuat::from_rotation_y(FRAC_PI_2);
+    let r = 0.03;
+    let specials = [
+        (DVec3::new(1.2, 0.0, r - 1e-3), lying), // lying: 2 ends below
+        (DVec3::new(1.2, 0.3, 0.06 + r - 1e-3), DQuat::IDENTITY), // standing: 1
+        (DVec3::new(1.2, 0.6, r - 1e-3), lying), // parallel pair ...
+        (DVec3::new(1.2, 0.6 + 2.0 * r - 1e-3, r - 1e-3), lying), // ... side by side
+        (DVec3::new(1.2, 0.9, r - 1e-3), lying), // crossing pair:
+        (
+            DVec3::new(1.2, 0.9, 3.0 * r - 2e-3),
+            DQuat::from_rotation_z(FRAC_PI_2) * lying,
+        ),
+    ];
+    for (t, q) in specials {
+        shapes.push(capsule(0.06, r));
+        base.push((t, q));
+    }
+    // Frames: the lattice settles a little; the special capsules stay put so their
+    // configurations (exactly parallel, exactly lying) hold in every frame.
+    let lattice = 1..=72;
+    let mut now = base.clone();
+    let frames: Vec<Vec<Pose>> = (0..30)
+        .map(|_| {
+            let frame = now
+                .iter()
+                .map(|(t, q)| Pose::new(t.as_vec3(), q.as_quat()).expect("finite pose"))
+                .collect();
+            for i in lattice.clone() {
+                now[i].0 += rng.vector(2e-4);
+                now[i].1 = (rng.nudge(2e-3) * now[i].1).normalize();
+            }
+            frame
+        })
+        .collect();
+    export(&shapes, &frames).expect("one pose per shape")
+}
+
+/// 1,000 mixed bodies × 100 frames: a 10×10 grid of columns 10 bodies high, each body
+/// randomly rotated in its cell, cells sized so that neighbours overlap by small amounts
+/// about half of the time; the whole lattice drifts and turns a little per frame.
+fn large(rng: &mut Rng) -> XcheckScene {
+    let cell = 0.1;
+    let mut specs = Vec::new();
+    let mut base = Vec::new();
+    for i in 0..1000 {
+        let size = cell * 0.5 * rng.range(0.85, 1.0);
+        let spec = match rng.below(4) {
+            0 => ShapeSpec::Sphere {
+                radius: round6(size),
+            },
+            1 => ShapeSpec::Box {
+                half_extents: [
+                    size * 0.75,
+                    size * rng.range(0.5, 0.75),
+                    size * rng.range(0.5, 0.75),
+                ]
+                .map(round6),
+            },
+            2 => {
+                let hl = round6(size * 0.5);
+                ShapeSpec::Capsule {
+                    radius: round6(size * 0.5),
+                    a: [-hl, 0.0, 0.0],
+                    b: [hl, 0.0, 0.0],
+                }
+            }
+            _ => ShapeSpec::Convex {
+                vertices: kdop_vertices(rng, size),
+            },
+        };
+        let q = rng.rotation();
+        let (col, row, layer) = (i % 10, (i / 10) % 10, i / 100);
+        let z = if layer == 0 {
+            -lowest(&spec, q, DVec3::Z) - rng.range(-1e-3, 2e-3)
+        } else {
+            cell * (layer as f64 + 0.5) + rng.range(-0.004, 0.004)
+        };
+        let xy = DVec3::new(col as f64 * cell, row as f64 * cell, 0.0) + rng.vector(0.004);
+        base.push((DVec3::new(xy.x, xy.y, z), q));
+        specs.push(spec);
+    }
+    let frames = jitter(rng, &base, 100, 2e-4, 2e-3);
+    scene(DVec3::Z, specs, frames)
+}
+
+/// Writes one scene from the shared random stream.
+type SceneMaker = fn(&mut Rng) -> XcheckScene;
+
+fn main() {
+    let dir = std::env::args()
+        .nth(1)
+        .unwrap_or_else(|| "fixtures/xcheck".to_string());
+    std::fs::create_dir_all(&dir).expect("create the output directory");
+    let mut rng = Rng(0x5EED_0006);
+    let scenes: [(&str, SceneMaker); 5] = [
+        ("sphere_rain", sphere_rain),
+        ("boxes_spread", boxes_spread),
+        ("boxes_piled", boxes_piled),
+        ("mixed", mixed),
+        ("large_1000", large),
+    ];
+    for (name, make) in scenes {
+        let scene = make(&mut rng);
+        scene.validate().expect("generated scenes are valid");
+        let path = format!("{dir}/{name}.json");
+        let text = scene.to_json();
+        std::fs::write(&path, &text).expect("write the scene");
+        eprintln!(
+            "{path}: {} bodies × {} frames, {:.1} MB",
+            scene.bodies.len(),
+            scene.frames.len(),
+            text.len() as f64 / 1e6
+        );
+    }
+}

@@ -1,0 +1,340 @@
+//! The cross-check rules: our result against a reference engine's (MuJoCo's) on the same
+//! scene. `tests/mujoco/xcheck.py compare` applies the same rules; its README states and
+//! justifies the tolerances.
+
+use crate::result::{TouchingPair, XcheckResult, GROUND};
+use crate::scene::{ShapeSpec, XcheckScene};
+use glam::{DQuat, DVec3};
+use std::collections::BTreeMap;
+use std::fmt::Write;
+
+/// Tolerances of the comparison, each `relative × L + absolute` where `L` is the pair's
+/// length scale: the two bounding radii plus the larger distance of the two body origins
+/// from the world origin (f32 rounding grows with both).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Tolerances {
+    /// Pairs whose reference signed distance is within this band of 0 may be reported
+    /// touching by one engine and not the other: relative part.
+    pub band_relative: f64,
+    /// Band, absolute part.
+    pub band_absolute: f64,
+    /// Deepest signed distances of a pair both report agree within this: relative part.
+    pub depth_relative: f64,
+    /// Depth agreement, absolute part.
+    pub depth_absolute: f64,
+}
+
+impl Default for Tolerances {
+    /// The values the README justifies: band `1e-5 L + 1e-6`, depth `1e-4 L + 1e-5`.
+    fn default() -> Self {
+        Tolerances {
+            band_relative: 1e-5,
+            band_absolute: 1e-6,
+            depth_relative: 1e-4,
+            depth_absolute: 1e-5,
+        }
+    }
+}
+
+/// What a comparison found.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Comparison {
+    /// Hard failures, one line each (empty: the check passed).
+    pub failures: Vec<String>,
+    /// Pairs reported by both engines.
+    pub common_pairs: usize,
+    /// Pairs reported by one engine only, excused because the reference signed distance
+    /// is within the band.
+    pub excused_in_band: usize,
+    /// Pairs whose count was checked against a MuJoCo rule, by rule name.
+    pub rule_checked: BTreeMap<String, usize>,
+    /// Outside the rules: pair type → (our count − reference count) → pairs.
+    pub count_differences: BTreeMap<String, BTreeMap<i64, usize>>,
+    /// Largest depth difference over common pairs, relative to the depth tolerance.
+    pub worst_depth_ratio: f64,
+    /// Pairs left out by [`compare_excluding`]'s filter, by pair type.
+    pub excluded: BTreeMap<String, usize>,
+}
+
+impl Comparison {
+    /// Whether there was no hard failure.
+    pub fn passed(&self) -> bool {
+        self.failures.is_empty()
+    }
+
+    /// A human-readable summary: counts, the histogram, the first failures.
+    pub fn report(&self) -> String {
+        let mut s = String::new();
+        let _ = writeln!(
+            s,
+            "common pairs {}, excused in band {}, worst depth difference {:.3} of tolerance",
+            self.common_pairs, self.excused_in_band, self.worst_depth_ratio
+        );
+        for (kind, n) in &self.excluded {
+            let _ = writeln!(
+                s,
+                "  NOT COMPARED {kind}: {n} pairs (excluded by the caller)"
+            );
+        }
+        for (rule, n) in &self.rule_checked {
+            let _ = writeln!(s, "  rule {rule}: {n} pairs");
+        }
+        for (kind, hist) in &self.count_differences {
+            let cells: Vec<String> = hist.iter().map(|(d, n)| format!("{d:+}: {n}")).collect();
+            let _ = writeln!(s, "  counts ours-ref {kind}: {{{}}}", cells.join(", "));
+        }
+        for f in self.failures.iter().take(20) {
+            let _ = writeln!(s, "  FAIL {f}");
+        }
+        if self.failures.len() > 20 {
+            let _ = writeln!(s, "  ... {} failures in all", self.failures.len());
+        }
+        s
+    }
+}
+
+/// The rank that orders a pair type's name, as the contact dispatch does.
+fn kind_rank(kind: &str) -> u8 {
+    match kind {
+        "plane" => 0,
+        "sphere" => 1,
+        "capsule" => 2,
+        "box" => 3,
+        _ => 4,
+    }
+}
+
+/// The pair type's name, lower rank first: `"plane-box"`, `"sphere-capsule"`, ...
+pub fn pair_kind(scene: &XcheckScene, a: i64, b: i64) -> String {
+    let kind = |i: i64| {
+        if i == GROUND {
+            "plane"
+        } else {
+            scene.bodies[i as usize].shape.kind()
+        }
+    };
+    let (mut x, mut y) = (kind(a), kind(b));
+    if kind_rank(x) > kind_rank(y) {
+        std::mem::swap(&mut x, &mut y);
+    }
+    format!("{x}-{y}")
+}
+
+/// The pose of body `i` in frame `f` in f64: translation and rotation.
+fn pose(scene: &XcheckScene, f: usize, i: i64) -> (DVec3, DQuat) {
+    let p = scene.frames[f][i as usize];
+    (
+        DVec3::new(p[0], p[1], p[2]),
+        DQuat::from_xyzw(p[4], p[5], p[6], p[3]).normalize(),
+    )
+}
+
+/// The pair's length scale `L` (see [`Tolerances`]).
+pub fn length_scale(scene: &XcheckScene, f: usize, a: i64, b: i64) -> f64 {
+    let part = |i: i64| {
+        if i == GROUND {
+            return (0.0, 0.0);
+        }
+        let r = scene.bodies[i as usize].shape.bounding_radius();
+        (r, pose(scene, f, i).0.length())
+    };
+    let ((ra, pa), (rb, pb)) = (part(a), part(b));
+    ra + rb + pa.max(pb)
+}
+
+/// The contact count MuJoCo's colliders give by rule for this pair, `None` where there
+/// is no rule (or the configuration is within `band` of switching between two counts).
+/// Returns the rule's name with the count.
+pub fn count_rule(
+    scene: &XcheckScene,
+    f: usize,
+    a: i64,
+    b: i64,
+    band: f64,
+) -> Option<(&'static str, u64)> {
+    let spec = |i: i64| (i != GROUND).then(|| &scene.bodies[i as usize].shape);
+    let (sa, sb) = (spec(a), spec(b));
+    if matches!(sa, Some(ShapeSpec::Sphere { .. })) || matches!(sb, Some(ShapeSpec::Sphere { .. }))
+    {
+        return Some(("sphere-anything: 1", 1));
+    }
+    let below = |points: &[DVec3], reach: f64| -> Option<u64> {
+        let g = scene.ground.as_ref()?;
+        let n = DVec3::from_array(g.normal);
+        let (n, offset) = (n / n.length(), g.offset / n.length());
+        let mut count = 0;
+        for p in points {
+            let d = n.dot(*p) - offset - reach;
+            if d.abs() <= band {
+                return None;
+            }
+            count += u64::from(d < 0.0);
+        }
+        Some(count)
+    };
+    match (a == GROUND, sb) {
+        (true, Some(ShapeSpec::Box { half_extents })) => {
+            let (t, q) = pose(scene, f, b);
+            let h = DVec3::from_array(*half_extents);
+            let corners: Vec<DVec3> = (0..8)
+                .map(|i| {
+                    let s = DVec3::new(
+                        if i & 1 == 0 { -1.0 } else { 1.0 },
+                        if i & 2 == 0 { -1.0 } else { 1.0 },
+                        if i & 4 == 0 { -1.0 } else { 1.0 },
+                    );
+                    t + q * (s * h)
+                })
+                .collect();
+            let n = below(&corners, 0.0)?;
+            return (n > 0).then_some(("box-plane: min(corners below, 4)", n.min(4)));
+        }
+        (
+            true,
+            Some(ShapeSpec::Capsule {
+                radius,
+                a: ca,
+                b: cb,
+            }),
+        ) => {
+            let (t, q) = pose(scene, f, b);
+            let ends = [DVec3::from_array(*ca), DVec3::from_array(*cb)].map(|p| t + q * p);
+            let n = below(&ends, *radius)?;
+            return (n > 0).then_some(("capsule-plane: ends below", n));
+        }
+        _ => {}
+    }
+    if let (
+        Some(ShapeSpec::Capsule { a: a0, b: b0, .. }),
+        Some(ShapeSpec::Capsule { a: a1, b: b1, .. }),
+    ) = (sa, sb)
+    {
+        let axis = |i: i64, p: &[f64; 3], q: &[f64; 3]| {
+            pose(scene, f, i).1 * (DVec3::from_array(*q) - DVec3::from_array(*p))
+        };
+        let (u, v) = (axis(a, a0, b0), axis(b, a1, b1));
+        let sin = u.cross(v).length() / (u.length() * v.length());
+        // Crossing: clearly outside our 0.6° "lying along" band (contact::PARALLEL_SIN).
+        if sin > 0.02 {
+            return Some(("capsule-capsule crossing: 1", 1));
+        }
+    }
+    None
+}
+
+/// A pair as our result and the reference's report it (`None`: not touching there).
+type Sides<'a> = (Option<&'a TouchingPair>, Option<&'a TouchingPair>);
+
+/// Compares our result with the reference's on `scene`:
+///
+/// 1. per frame the touching pair sets are equal, except pairs whose reference signed
+///    distance (from the reference's `near` list) is within the band of 0;
+/// 2. pairs both report have deepest signed distances within the depth tolerance;
+/// 3. where [`count_rule`] has a rule, both counts equal the rule's;
+/// 4. elsewhere count differences go to a histogram by pair type.
+pub fn compare(
+    scene: &XcheckScene,
+    ours: &XcheckResult,
+    reference: &XcheckResult,
+    tol: &Tolerances,
+) -> Comparison {
+    compare_excluding(scene, ours, reference, tol, |_| false)
+}
+
+/// [`compare`] leaving out the pair types (`"plane-convex"`, ...) for which `exclude`
+/// returns true; they are counted in [`Comparison::excluded`] and the report.
+pub fn compare_excluding(
+    scene: &XcheckScene,
+    ours: &XcheckResult,
+    reference: &XcheckResult,
+    tol: &Tolerances,
+    exclude: impl Fn(&str) -> bool,
+) -> Comparison {
+    let mut out = Comparison::default();
+    if ours.frames.len() != reference.frames.len() || ours.frames.len() != scene.frames.len() {
+        out.failures.push(format!(
+            "frame counts differ: scene {}, ours {}, reference {}",
+            scene.frames.len(),
+            ours.frames.len(),
+            reference.frames.len()
+        ));
+        return out;
+    }
+    let cutoff = reference.near_cutoff.unwrap_or(0.0);
+    for (f, (o, r)) in ours.frames.iter().zip(&reference.frames).enumerate() {
+        let key = |p: &TouchingPair| (p.a, p.b);
+        let mut merged: BTreeMap<(i64, i64), Sides> = BTreeMap::new();
+        for p in &o.pairs {
+            merged.entry(key(p)).or_default().0 = Some(p);
+        }
+        for p in &r.pairs {
+            merged.entry(key(p)).or_default().1 = Some(p);
+        }
+        let near: BTreeMap<(i64, i64), f64> = r.near.iter().map(|p| ((p.a, p.b), p.dist)).collect();
+        for ((a, b), sides) in merged {
+            if a < GROUND || b as usize >= scene.bodies.len() || a >= b {
+                out.failures.push(format!(
+                    "frame {f}: pair ({a}, {b}) is not a pair of this scene"
+                ));
+                continue;
+            }
+            let kind = pair_kind(scene, a, b);
+            if exclude(&kind) {
+                *out.excluded.entry(kind).or_default() += 1;
+                continue;
+            }
+            let scale = length_scale(scene, f, a, b);
+            let band = tol.band_relative * scale + tol.band_absolute;
+            match sides {
+                (Some(po), Some(pr)) => {
+                    out.common_pairs += 1;
+                    let depth_tol = tol.depth_relative * scale + tol.depth_absolute;
+                    let diff = (po.min_dist - pr.min_dist).abs();
+                    out.worst_depth_ratio = out.worst_depth_ratio.max(diff / depth_tol);
+                    if diff.is_nan() || diff > depth_tol {
+                        out.failures.push(format!(
+                            "frame {f} {kind} ({a}, {b}): deepest {} vs reference {} (tolerance {depth_tol:.2e})",
+                            po.min_dist, pr.min_dist
+                        ));
+                    }
+                    match count_rule(scene, f, a, b, band) {
+                        Some((rule, n)) => {
+                            *out.rule_checked.entry(rule.to_string()).or_default() += 1;
+                            if po.contacts != n || pr.contacts != n {
+                                out.failures.push(format!(
+                                    "frame {f} {kind} ({a}, {b}): rule '{rule}' says {n}, ours {}, reference {}",
+                                    po.contacts, pr.contacts
+                                ));
+                            }
+                        }
+                        None => {
+                            let d = po.contacts as i64 - pr.contacts as i64;
+                            *out.count_differences
+                                .entry(kind)
+                                .or_default()
+                                .entry(d)
+                                .or_default() += 1;
+                        }
+                    }
+                }
+                (po, _) => {
+                    let who = if po.is_some() {
+                        "ours only"
+                    } else {
+                        "reference only"
+                    };
+                    match near.get(&(a, b)) {
+                        Some(d) if d.abs() <= band && band <= cutoff => out.excused_in_band += 1,
+                        Some(d) => out.failures.push(format!(
+                            "frame {f} {kind} ({a}, {b}): touching in {who}, reference signed distance {d:.3e} outside the band {band:.2e}"
+                        )),
+                        None => out.failures.push(format!(
+                            "frame {f} {kind} ({a}, {b}): touching in {who}, reference signed distance beyond {cutoff:.1e}"
+                        )),
+                    }
+                }
+            }
+        }
+    }
+    out
+}

@@ -1,0 +1,275 @@
+//! Our collision detection on every frame of a scene.
+
+use crate::result::{ResultFrame, TouchingPair, XcheckResult, GROUND, RESULT_FORMAT};
+use crate::scene::{ShapeSpec, XcheckScene};
+use crate::XcheckError;
+use glam::{DVec3, Quat, Vec3};
+use impact_narrow::contact::{contact, Shape};
+use impact_narrow::polytope::ConvexPolytope;
+use impact_narrow::{fit, Aabb, Capsule, Pose, Sphere};
+use std::sync::Arc;
+
+/// The most distinct face planes [`ConvexPolytope::from_planes`] uses.
+const MAX_CONVEX_PLANES: usize = 128;
+
+/// A scene's shapes converted once, ready to run frames of poses through.
+#[derive(Clone, Debug)]
+pub struct DetectScene {
+    ground: Option<Shape>,
+    shapes: Vec<Shape>,
+    /// Radius of a ball about the body origin holding the shape, slightly inflated so
+    /// that the bounding-ball cull never drops a pair the contact query would report.
+    reach: Vec<f32>,
+}
+
+impl DetectScene {
+    /// Converts the ground and every body shape (see [`to_shape`]).
+    pub fn new(scene: &XcheckScene) -> Result<DetectScene, XcheckError> {
+        let ground = scene
+            .ground
+            .as_ref()
+            .map(|g| {
+                let n = DVec3::from_array(g.normal);
+                let len = n.length();
+                Shape::plane((n / len).as_vec3(), (g.offset / len) as f32).map_err(|e| {
+                    XcheckError::Shape {
+                        body: None,
+                        reason: e.to_string(),
+                    }
+                })
+            })
+            .transpose()?;
+        let shapes = scene
+            .bodies
+            .iter()
+            .enumerate()
+            .map(|(i, b)| {
+                to_shape(&b.shape).map_err(|reason| XcheckError::Shape {
+                    body: Some(i),
+                    reason,
+                })
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        let reach = scene
+            .bodies
+            .iter()
+            .map(|b| {
+                let r = b.shape.bounding_radius() as f32;
+                r * (1.0 + 1e-5) + 1e-6
+            })
+            .collect();
+        Ok(DetectScene {
+            ground,
+            shapes,
+            reach,
+        })
+    }
+
+    /// The touching pairs for one frame of poses (one per body, in body order), each
+    /// pair tested with [`contact`] at margin 0 (the raw manifold). Pairs whose bounding
+    /// balls are apart are skipped without a query.
+    pub fn frame(&self, poses: &[Pose]) -> ResultFrame {
+        let mut pairs = Vec::new();
+        let mut push = |a: i64, b: i64, shape_a: &Shape, pa: &Pose, shape_b: &Shape, pb: &Pose| {
+            if let Some(m) = contact(shape_a, pa, shape_b, pb, 0.0) {
+                if let Some(min_dist) = m.deepest() {
+                    pairs.push(TouchingPair {
+                        a,
+                        b,
+                        contacts: m.points.len() as u64,
+                        min_dist: min_dist as f64,
+                    });
+                }
+            }
+        };
+        let n = self.shapes.len().min(poses.len());
+        if let Some(ground @ Shape::Plane { normal, offset }) = &self.ground {
+            for (i, pose) in poses.iter().enumerate().take(n) {
+                let height = normal.dot(pose.translation) - offset;
+                if height <= self.reach[i] {
+                    push(
+                        GROUND,
+                        i as i64,
+                        ground,
+                        &Pose::IDENTITY,
+                        &self.shapes[i],
+                        pose,
+                    );
+                }
+            }
+        }
+        for i in 0..n {
+            for j in i + 1..n {
+                let reach = self.reach[i] + self.reach[j];
+                if poses[i].translation.distance_squared(poses[j].translation) <= reach * reach {
+                    push(
+                        i as i64,
+                        j as i64,
+                        &self.shapes[i],
+                        &poses[i],
+                        &self.shapes[j],
+                        &poses[j],
+                    );
+                }
+            }
+        }
+        // Ground pairs came first and body pairs in (i, j) order: already sorted.
+        ResultFrame {
+            ncon: pairs.iter().map(|p| p.contacts).sum(),
+            pairs,
+            near: Vec::new(),
+        }
+    }
+}
+
+/// Runs our collision detection on every frame of the scene: every body pair and every
+/// body against the ground.
+///
+/// Errors: a shape or pose our types reject (the scene's own [`validate`] passes only
+/// values they accept, except convex vertex sets that are flat or have too many faces).
+///
+/// [`validate`]: XcheckScene::validate
+pub fn detect(scene: &XcheckScene) -> Result<XcheckResult, XcheckError> {
+    scene.validate()?;
+    let shapes = DetectScene::new(scene)?;
+    let mut frames = Vec::with_capacity(scene.frames.len());
+    let mut poses = Vec::with_capacity(scene.bodies.len());
+    for (f, frame) in scene.frames.iter().enumerate() {
+        poses.clear();
+        for (b, p) in frame.iter().enumerate() {
+            poses.push(to_pose(p).map_err(|reason| XcheckError::Pose {
+                frame: f,
+                body: b,
+                reason,
+            })?);
+        }
+        frames.push(shapes.frame(&poses));
+    }
+    let engine = if convex_colliders_exist() {
+        ENGINE
+    } else {
+        ENGINE_WITHOUT_CONVEX
+    };
+    Ok(XcheckResult {
+        format: RESULT_FORMAT.to_string(),
+        engine: Some(engine.to_string()),
+        near_cutoff: None,
+        frames,
+    })
+}
+
+/// The `engine` tag of [`detect`]'s results.
+pub const ENGINE: &str = "impact";
+
+/// The `engine` tag while the contact module has no convex colliders: checkers leave
+/// convex pair types out of the comparison (and say so) instead of failing on each.
+pub const ENGINE_WITHOUT_CONVEX: &str = "impact (no convex colliders)";
+
+/// Whether [`contact`] handles convex polytopes yet (the colliders were still being
+/// written when the cross-check was): a unit cube 1 mm into the ground must touch it.
+pub fn convex_colliders_exist() -> bool {
+    let cube = ConvexPolytope::from_aabb(&Aabb {
+        min: Vec3::splat(-0.5),
+        max: Vec3::splat(0.5),
+    });
+    let ground = Shape::Plane {
+        normal: Vec3::Z,
+        offset: 0.0,
+    };
+    let sunk = Pose::from_translation(Vec3::new(0.0, 0.0, 0.499));
+    contact(
+        &ground,
+        &Pose::IDENTITY,
+        &Shape::Convex(Arc::new(cube)),
+        &sunk,
+        0.0,
+    )
+    .is_some()
+}
+
+/// A file pose `[x, y, z, qw, qx, qy, qz]` (w first) as our [`Pose`].
+///
+/// ```
+/// use impact_xcheck::to_pose;
+/// let p = to_pose(&[1.0, 2.0, 3.0, 0.0, 0.0, 0.0, 1.0]).unwrap(); // half turn about z
+/// assert_eq!(p.rotation.z, 1.0);
+/// assert!((p.transform_point(glam::Vec3::X) - glam::Vec3::new(0.0, 2.0, 3.0)).length() < 1e-6);
+/// ```
+pub fn to_pose(p: &[f64; 7]) -> Result<Pose, String> {
+    let translation = DVec3::new(p[0], p[1], p[2]).as_vec3();
+    let rotation = Quat::from_xyzw(p[4] as f32, p[5] as f32, p[6] as f32, p[3] as f32);
+    Pose::new(translation, rotation).map_err(|e| e.to_string())
+}
+
+/// A file shape as our contact [`Shape`]: a convex vertex set becomes the
+/// [`ConvexPolytope`] bounded by the face planes of its convex hull.
+///
+/// ```
+/// use impact_xcheck::{to_shape, ShapeSpec};
+/// use impact_narrow::contact::Shape;
+/// let corners: Vec<[f64; 3]> = (0..8)
+///     .map(|i| [(i & 1) as f64 - 0.5, (i >> 1 & 1) as f64 - 0.5, (i >> 2) as f64 - 0.5])
+///     .collect();
+/// let Shape::Convex(cube) = to_shape(&ShapeSpec::Convex { vertices: corners }).unwrap() else {
+///     panic!("a convex spec gives a convex shape")
+/// };
+/// assert_eq!((cube.vertices().len(), cube.faces().count()), (8, 6));
+/// assert!((cube.volume() - 1.0).abs() < 1e-6);
+/// ```
+pub fn to_shape(spec: &ShapeSpec) -> Result<Shape, String> {
+    let v = |p: &[f64; 3]| DVec3::from_array(*p).as_vec3();
+    let shape = match spec {
+        ShapeSpec::Sphere { radius } => Sphere::new(Vec3::ZERO, *radius as f32).map(Shape::Sphere),
+        ShapeSpec::Box { half_extents } => Shape::cuboid(v(half_extents)),
+        ShapeSpec::Capsule { radius, a, b } => {
+            Capsule::new(v(a), v(b), *radius as f32).map(Shape::Capsule)
+        }
+        ShapeSpec::Convex { vertices } => {
+            return convex_from_vertices(&vertices.iter().map(v).collect::<Vec<_>>())
+                .map(|p| Shape::Convex(Arc::new(p)))
+        }
+    };
+    shape.map_err(|e| e.to_string())
+}
+
+/// The polytope of the convex hull of `points`: the hull's triangles give the face
+/// planes (coplanar triangles merged), from which the polytope is rebuilt.
+fn convex_from_vertices(points: &[Vec3]) -> Result<ConvexPolytope, String> {
+    let hull = fit::convex_hull(points).map_err(|e| e.to_string())?;
+    if hull.is_flat() {
+        return Err("the convex vertices lie on one plane".into());
+    }
+    let hv: Vec<DVec3> = hull.vertices().iter().map(|p| p.as_dvec3()).collect();
+    let scale = hv.iter().map(|p| p.abs().max_element()).fold(0.0, f64::max);
+    // Triangles of one hull face have normals equal up to the rounding of f32 input.
+    let same = |(n, d): (DVec3, f64), (m, e): (DVec3, f64)| {
+        n.dot(m) > 1.0 - 1e-9 && (d - e).abs() <= 1e-7 * scale
+    };
+    let mut planes: Vec<(DVec3, f64)> = Vec::new();
+    for t in hull.faces() {
+        let [a, b, c] = t.map(|i| hv[i as usize]);
+        let n = (b - a).cross(c - a).normalize_or_zero();
+        if n == DVec3::ZERO {
+            continue;
+        }
+        let plane = (n, n.dot(a));
+        if !planes.iter().any(|q| same(*q, plane)) {
+            planes.push(plane);
+        }
+    }
+    if planes.len() > MAX_CONVEX_PLANES {
+        return Err(format!(
+            "the convex hull has {} distinct faces, at most {MAX_CONVEX_PLANES} are supported",
+            planes.len()
+        ));
+    }
+    let planes: Vec<(Vec3, f32)> = planes
+        .iter()
+        .map(|(n, d)| (n.as_vec3(), *d as f32))
+        .collect();
+    let polytope = ConvexPolytope::from_planes(&planes);
+    if polytope.volume().is_nan() || polytope.volume() <= 0.0 {
+        return Err("the convex hull has no volume".into());
+    }
+    Ok(polytope)
+}
