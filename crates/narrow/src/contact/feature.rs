@@ -8,8 +8,10 @@
 //! Box indices: vertex `v` has bit `k` set when it sits at `+h` on local axis `k`; face
 //! `2k + 1` is the `+k` face and `2k` the `-k` face; the edge along axis `k` is
 //! `4k + s1 + 2 s2` where `s1`, `s2` are the signs (1 = positive) on axes `k+1`, `k+2`
-//! (mod 3). Capsule: vertices 0 and 1 are the segment ends, edge 0 the segment. Planes
-//! and spheres are [`WHOLE`] (a plane may also show `face(0)`).
+//! (mod 3). Capsule: vertices 0 and 1 are the segment ends, edge 0 the segment (against
+//! a convex polytope, edges 0 and 1 are the first and second cut of a lying capsule's
+//! span). Convex polytopes use their own vertex, edge and face indices. Planes show
+//! `face(0)` and spheres [`WHOLE`].
 
 /// The shape as a whole (a sphere, or a feature that needs no index).
 pub const WHOLE: u16 = 0;
@@ -55,18 +57,26 @@ pub const fn of_b(id: u32) -> u16 {
     id as u16
 }
 
-/// Box vertex with `positive[k]` choosing `+h` on axis `k`.
+/// Box vertex on the `+` side of every axis whose bit is set in `positive`.
 #[inline]
-pub(crate) fn box_vertex(positive: [bool; 3]) -> u16 {
-    vertex(positive[0] as u16 | (positive[1] as u16) << 1 | (positive[2] as u16) << 2)
+pub(crate) fn box_vertex(positive: u8) -> u16 {
+    vertex((positive & 0b111) as u16)
 }
 
-/// Box edge along `axis`; the signs of the two other axes come from `positive`.
+/// Box edge along `axis`; the sides of the two other axes come from the bits of
+/// `positive` (bit k set = `+` side of axis k). Bit masks, not `[bool; 3]`: the arrays'
+/// byte stores at computed indices stall the clipping loop on store forwarding.
 #[inline]
-pub(crate) fn box_edge(axis: usize, positive: [bool; 3]) -> u16 {
-    let s1 = positive[(axis + 1) % 3] as u16;
-    let s2 = positive[(axis + 2) % 3] as u16;
-    edge(4 * axis as u16 + s1 + 2 * s2)
+pub(crate) fn box_edge(axis: usize, positive: u8) -> u16 {
+    let s1 = (positive >> ((axis + 1) % 3)) & 1;
+    let s2 = (positive >> ((axis + 2) % 3)) & 1;
+    edge(4 * axis as u16 + s1 as u16 + 2 * s2 as u16)
+}
+
+/// `bits` with bit `axis` set to `plus`.
+#[inline]
+pub(crate) fn with_side(bits: u8, axis: usize, plus: bool) -> u8 {
+    (bits & !(1 << axis)) | ((plus as u8) << axis)
 }
 
 /// Box face with outward normal `±axis`.
@@ -79,11 +89,11 @@ pub(crate) fn box_face(axis: usize, positive: bool) -> u16 {
 /// `k` involved): one axis a face, two an edge along the third, three a vertex; signs
 /// from `positive`.
 #[inline]
-pub(crate) fn box_feature_of_axes(mask: u32, positive: [bool; 3]) -> u16 {
+pub(crate) fn box_feature_of_axes(mask: u32, positive: u8) -> u16 {
     match mask {
-        0b001 => box_face(0, positive[0]),
-        0b010 => box_face(1, positive[1]),
-        0b100 => box_face(2, positive[2]),
+        0b001 => box_face(0, positive & 1 != 0),
+        0b010 => box_face(1, positive & 2 != 0),
+        0b100 => box_face(2, positive & 4 != 0),
         0b110 => box_edge(0, positive),
         0b101 => box_edge(1, positive),
         0b011 => box_edge(2, positive),
