@@ -28,6 +28,10 @@ NEAR_CUTOFF = 1e-4
 # the two body origins from the world origin (README, "Tolerances").
 BAND_RELATIVE, BAND_ABSOLUTE = 1e-5, 1e-6
 DEPTH_RELATIVE, DEPTH_ABSOLUTE = 1e-4, 1e-5
+# Our separating-axis pairs keep a face axis up to FACE_PREFERENCE (contact::FACE_PREFERENCE)
+# times as deep as the best edge axis; MuJoCo reports the minimum.
+FACE_PREFERENCE = 1.05
+FACE_PREFERENCE_KINDS = {"box-box", "capsule-convex", "box-convex", "convex-convex"}
 
 # Two MuJoCo runs agree if distances differ by at most this (the last bits of a
 # double may differ between CPUs; counts and pair sets must be identical).
@@ -358,6 +362,8 @@ def compare(scene, ours, ref):
             if po is not None and pr is not None:
                 common += 1
                 depth_tol = DEPTH_RELATIVE * scale + DEPTH_ABSOLUTE
+                if k in FACE_PREFERENCE_KINDS:
+                    depth_tol += (FACE_PREFERENCE - 1.0) * abs(pr[3])
                 diff = abs(po[3] - pr[3])
                 worst_depth = max(worst_depth, diff / depth_tol)
                 if not diff <= depth_tol:

@@ -5,12 +5,14 @@
 use crate::result::{TouchingPair, XcheckResult, GROUND};
 use crate::scene::{ShapeSpec, XcheckScene};
 use glam::{DQuat, DVec3};
+use impact_narrow::contact::FACE_PREFERENCE;
 use std::collections::BTreeMap;
 use std::fmt::Write;
 
 /// Tolerances of the comparison, each `relative × L + absolute` where `L` is the pair's
 /// length scale: the two bounding radii plus the larger distance of the two body origins
-/// from the world origin (f32 rounding grows with both).
+/// from the world origin (f32 rounding grows with both). The depth tolerance of the
+/// separating-axis pair types adds [`face_preference_slack`] times the reference depth.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Tolerances {
     /// Pairs whose reference signed distance is within this band of 0 may be reported
@@ -90,6 +92,19 @@ impl Comparison {
             let _ = writeln!(s, "  ... {} failures in all", self.failures.len());
         }
         s
+    }
+}
+
+/// How much deeper than the minimum our deepest point may be for this pair type: the
+/// separating-axis pairs keep a face axis up to [`FACE_PREFERENCE`] times as deep as the
+/// best edge axis (hysteresis against manifolds flipping between 4 points and 1), where
+/// MuJoCo reports the minimum; other pair types have no preference.
+pub fn face_preference_slack(kind: &str) -> f64 {
+    match kind {
+        "box-box" | "capsule-convex" | "box-convex" | "convex-convex" => {
+            (FACE_PREFERENCE - 1.0) as f64
+        }
+        _ => 0.0,
     }
 }
 
@@ -288,7 +303,9 @@ pub fn compare_excluding(
             match sides {
                 (Some(po), Some(pr)) => {
                     out.common_pairs += 1;
-                    let depth_tol = tol.depth_relative * scale + tol.depth_absolute;
+                    let depth_tol = tol.depth_relative * scale
+                        + tol.depth_absolute
+                        + face_preference_slack(&kind) * pr.min_dist.abs();
                     let diff = (po.min_dist - pr.min_dist).abs();
                     out.worst_depth_ratio = out.worst_depth_ratio.max(diff / depth_tol);
                     if diff.is_nan() || diff > depth_tol {

@@ -6,7 +6,7 @@ use crate::XcheckError;
 use glam::{DVec3, Quat, Vec3};
 use impact_narrow::contact::{contact, Shape};
 use impact_narrow::polytope::ConvexPolytope;
-use impact_narrow::{fit, Aabb, Capsule, Pose, Sphere};
+use impact_narrow::{fit, Aabb, Capsule, Kdop, Pose, Sphere};
 use std::sync::Arc;
 
 /// The most distinct face planes [`ConvexPolytope::from_planes`] uses.
@@ -232,8 +232,13 @@ pub fn to_shape(spec: &ShapeSpec) -> Result<Shape, String> {
     shape.map_err(|e| e.to_string())
 }
 
-/// The polytope of the convex hull of `points`: the hull's triangles give the face
-/// planes (coplanar triangles merged), from which the polytope is rebuilt.
+/// The polytope of the convex hull of `points`.
+///
+/// A k-DOP exported as its vertices (any K up to 26) is the 26-DOP of those vertices:
+/// rebuilt that way, its vertices are the exported ones up to f32 rounding. Other vertex
+/// sets are rebuilt from their hull's face planes (coplanar triangles merged); there,
+/// planes rounded to f32 can split a vertex where more than three faces meet into a
+/// cluster of close vertices, which would add contact points, hence the k-DOP route first.
 fn convex_from_vertices(points: &[Vec3]) -> Result<ConvexPolytope, String> {
     let hull = fit::convex_hull(points).map_err(|e| e.to_string())?;
     if hull.is_flat() {
@@ -241,6 +246,20 @@ fn convex_from_vertices(points: &[Vec3]) -> Result<ConvexPolytope, String> {
     }
     let hv: Vec<DVec3> = hull.vertices().iter().map(|p| p.as_dvec3()).collect();
     let scale = hv.iter().map(|p| p.abs().max_element()).fold(0.0, f64::max);
+    if let Some(kdop) = Kdop::<26>::from_points(hull.vertices().iter().copied()) {
+        let polytope = kdop.polytope();
+        let close = 1e-6 * scale + 1e-9;
+        let matches = polytope.vertices().len() == hv.len()
+            && hv.iter().all(|h| {
+                polytope
+                    .vertices()
+                    .iter()
+                    .any(|v| v.as_dvec3().distance(*h) <= close)
+            });
+        if matches {
+            return Ok(polytope);
+        }
+    }
     // Triangles of one hull face have normals equal up to the rounding of f32 input.
     let same = |(n, d): (DVec3, f64), (m, e): (DVec3, f64)| {
         n.dot(m) > 1.0 - 1e-9 && (d - e).abs() <= 1e-7 * scale
