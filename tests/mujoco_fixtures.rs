@@ -7,9 +7,7 @@
 //! contact counts equal wherever MuJoCo has a rule. Count differences elsewhere are
 //! printed as a histogram by pair type.
 
-use impact_xcheck::{
-    compare_excluding, convex_colliders_exist, detect, Tolerances, XcheckResult, XcheckScene,
-};
+use impact_xcheck::{compare, detect, Tolerances, XcheckResult, XcheckScene};
 use std::path::Path;
 
 fn read(path: &Path) -> String {
@@ -31,18 +29,7 @@ fn check(name: &str) {
         "near list too narrow"
     );
     let ours = detect(&scene).expect("the scene converts to our shapes");
-    // Until the contact module has convex colliders every convex pair would be a
-    // pair-set difference: those pair types are left out, loudly, and compared like every
-    // other type as soon as the colliders arrive.
-    let convex = convex_colliders_exist();
-    if !convex {
-        println!(
-            "{name}: impact_narrow::contact has no convex colliders yet: convex pairs not compared"
-        );
-    }
-    let comparison = compare_excluding(&scene, &ours, &reference, &Tolerances::default(), |kind| {
-        !convex && kind.contains("convex")
-    });
+    let comparison = compare(&scene, &ours, &reference, &Tolerances::default());
     println!("{name}: {}", comparison.report());
     assert!(
         comparison.common_pairs > 0,

@@ -336,10 +336,6 @@ def compare(scene, ours, ref):
         return [f"frame counts differ: scene {len(scene['frames'])}, ours {len(ours['frames'])}, "
                 f"reference {len(ref['frames'])}"], {}
     cutoff = ref.get("near_cutoff") or 0.0
-    # A result from an impact build without convex colliders says so (ENGINE_WITHOUT_CONVEX
-    # in crates/xcheck/src/detect.rs): leave convex pairs out and count them, loudly.
-    skip_convex = ours.get("engine") == "impact (no convex colliders)"
-    excluded = defaultdict(int)
     nbody = len(scene["bodies"])
     for f, (o, r) in enumerate(zip(ours["frames"], ref["frames"])):
         merged = defaultdict(lambda: [None, None])
@@ -354,9 +350,6 @@ def compare(scene, ours, ref):
                 failures.append(f"frame {f}: pair ({a}, {b}) is not a pair of this scene")
                 continue
             k = pair_kind(scene, a, b)
-            if skip_convex and "convex" in k:
-                excluded[k] += 1
-                continue
             scale = length_scale(scene, f, a, b)
             band = BAND_RELATIVE * scale + BAND_ABSOLUTE
             if po is not None and pr is not None:
@@ -394,7 +387,6 @@ def compare(scene, ours, ref):
         "excused": excused,
         "worst_depth": worst_depth,
         "rules": dict(rule_checked),
-        "excluded": dict(sorted(excluded.items())),
         "histogram": {k: dict(sorted(v.items())) for k, v in sorted(histogram.items())},
     }
     return failures, summary
@@ -403,8 +395,6 @@ def compare(scene, ours, ref):
 def print_comparison(label, failures, summary):
     print(f"{label}: common pairs {summary.get('common', 0)}, excused in band {summary.get('excused', 0)}, "
           f"worst depth difference {summary.get('worst_depth', 0.0):.3f} of tolerance")
-    for k, n in summary.get("excluded", {}).items():
-        print(f"  NOT COMPARED {k}: {n} pairs (our build has no convex colliders yet)")
     for name, n in sorted(summary.get("rules", {}).items()):
         print(f"  rule {name}: {n} pairs")
     for k, hist in summary.get("histogram", {}).items():

@@ -54,8 +54,6 @@ pub struct Comparison {
     pub count_differences: BTreeMap<String, BTreeMap<i64, usize>>,
     /// Largest depth difference over common pairs, relative to the depth tolerance.
     pub worst_depth_ratio: f64,
-    /// Pairs left out by [`compare_excluding`]'s filter, by pair type.
-    pub excluded: BTreeMap<String, usize>,
 }
 
 impl Comparison {
@@ -72,12 +70,6 @@ impl Comparison {
             "common pairs {}, excused in band {}, worst depth difference {:.3} of tolerance",
             self.common_pairs, self.excused_in_band, self.worst_depth_ratio
         );
-        for (kind, n) in &self.excluded {
-            let _ = writeln!(
-                s,
-                "  NOT COMPARED {kind}: {n} pairs (excluded by the caller)"
-            );
-        }
         for (rule, n) in &self.rule_checked {
             let _ = writeln!(s, "  rule {rule}: {n} pairs");
         }
@@ -253,18 +245,6 @@ pub fn compare(
     reference: &XcheckResult,
     tol: &Tolerances,
 ) -> Comparison {
-    compare_excluding(scene, ours, reference, tol, |_| false)
-}
-
-/// [`compare`] leaving out the pair types (`"plane-convex"`, ...) for which `exclude`
-/// returns true; they are counted in [`Comparison::excluded`] and the report.
-pub fn compare_excluding(
-    scene: &XcheckScene,
-    ours: &XcheckResult,
-    reference: &XcheckResult,
-    tol: &Tolerances,
-    exclude: impl Fn(&str) -> bool,
-) -> Comparison {
     let mut out = Comparison::default();
     if ours.frames.len() != reference.frames.len() || ours.frames.len() != scene.frames.len() {
         out.failures.push(format!(
@@ -294,10 +274,6 @@ pub fn compare_excluding(
                 continue;
             }
             let kind = pair_kind(scene, a, b);
-            if exclude(&kind) {
-                *out.excluded.entry(kind).or_default() += 1;
-                continue;
-            }
             let scale = length_scale(scene, f, a, b);
             let band = tol.band_relative * scale + tol.band_absolute;
             match sides {

@@ -6,7 +6,7 @@ use crate::XcheckError;
 use glam::{DVec3, Quat, Vec3};
 use impact_narrow::contact::{contact, Shape};
 use impact_narrow::polytope::ConvexPolytope;
-use impact_narrow::{fit, Aabb, Capsule, Kdop, Pose, Sphere};
+use impact_narrow::{fit, Capsule, Kdop, Pose, Sphere};
 use std::sync::Arc;
 
 /// The most distinct face planes [`ConvexPolytope::from_planes`] uses.
@@ -145,14 +145,9 @@ pub fn detect(scene: &XcheckScene) -> Result<XcheckResult, XcheckError> {
         }
         frames.push(shapes.frame(&poses));
     }
-    let engine = if convex_colliders_exist() {
-        ENGINE
-    } else {
-        ENGINE_WITHOUT_CONVEX
-    };
     Ok(XcheckResult {
         format: RESULT_FORMAT.to_string(),
-        engine: Some(engine.to_string()),
+        engine: Some(ENGINE.to_string()),
         near_cutoff: None,
         frames,
     })
@@ -160,32 +155,6 @@ pub fn detect(scene: &XcheckScene) -> Result<XcheckResult, XcheckError> {
 
 /// The `engine` tag of [`detect`]'s results.
 pub const ENGINE: &str = "impact";
-
-/// The `engine` tag while the contact module has no convex colliders: checkers leave
-/// convex pair types out of the comparison (and say so) instead of failing on each.
-pub const ENGINE_WITHOUT_CONVEX: &str = "impact (no convex colliders)";
-
-/// Whether [`contact`] handles convex polytopes yet (the colliders were still being
-/// written when the cross-check was): a unit cube 1 mm into the ground must touch it.
-pub fn convex_colliders_exist() -> bool {
-    let cube = ConvexPolytope::from_aabb(&Aabb {
-        min: Vec3::splat(-0.5),
-        max: Vec3::splat(0.5),
-    });
-    let ground = Shape::Plane {
-        normal: Vec3::Z,
-        offset: 0.0,
-    };
-    let sunk = Pose::from_translation(Vec3::new(0.0, 0.0, 0.499));
-    contact(
-        &ground,
-        &Pose::IDENTITY,
-        &Shape::Convex(Arc::new(cube)),
-        &sunk,
-        0.0,
-    )
-    .is_some()
-}
 
 /// A file pose `[x, y, z, qw, qx, qy, qz]` (w first) as our [`Pose`].
 ///

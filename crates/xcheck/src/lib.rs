@@ -29,10 +29,8 @@ mod export;
 mod result;
 mod scene;
 
-pub use compare::{compare, compare_excluding, Comparison, Tolerances};
-pub use detect::{
-    convex_colliders_exist, detect, to_pose, to_shape, DetectScene, ENGINE, ENGINE_WITHOUT_CONVEX,
-};
+pub use compare::{compare, Comparison, Tolerances};
+pub use detect::{detect, to_pose, to_shape, DetectScene, ENGINE};
 pub use export::export;
 pub use result::{NearPair, ResultFrame, TouchingPair, XcheckResult, GROUND, RESULT_FORMAT};
 pub use scene::{Body, Ground, ShapeSpec, XcheckScene, SCENE_FORMAT};
