@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The whole test suite, from a fresh clone: lint, every test (release: the oracle tests
-# iterate hundreds of thousands of poses), and a compile of every benchmark.
+# iterate hundreds of thousands of poses), the live MuJoCo cross-check (Python venv made
+# here), and a compile of every benchmark.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -12,5 +13,7 @@ step "cargo clippy"
 cargo clippy --workspace --all-targets -- -D warnings
 step "cargo test (release)"
 cargo test --workspace --release -- --nocapture
+step "MuJoCo cross-check (live; creates .venv with mujoco-core 4.0.1 on first run)"
+bash tests/mujoco/run.sh
 step "benchmarks compile"
 cargo bench --workspace --no-run
