@@ -144,7 +144,9 @@ fn bench_phase(
     });
 }
 
-const WARM_UP_FRAMES: u32 = 8;
+/// Frames run before timing: the fat boxes made at insertion take about ten frames to
+/// start escaping, so earlier frames would flatter the trees.
+const WARM_UP_FRAMES: u32 = 24;
 
 fn reference_pairs(scene: &MovingBoxes) -> Vec<Vec<Pair>> {
     let mut sap = SweepAndPrune::new();

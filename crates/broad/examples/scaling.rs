@@ -1,5 +1,7 @@
 //! Scaling run: time per body per frame against N for each of our broad phases on the
-//! benchmark scene (`scenes/moving_boxes.rs`, mixed sizes, constant density).
+//! benchmark scene (`scenes/moving_boxes.rs`, mixed sizes, constant density). Reports
+//! wall time and this thread's CPU time (Linux `schedstat`); the per-body figure and its
+//! ratio to N = 10,000 use CPU time when available, as it is steadier on a shared machine.
 //!
 //! `cargo run --release -p impact-broad --example scaling -- --max 1000000`
 //! (`--max N` limits the largest scene, `--frames F` the timed frames per size,
@@ -44,24 +46,43 @@ fn parse_args() -> Result<Args, String> {
     Ok(args)
 }
 
-/// Mean time of a frame (update all + pairs) over `frames` frames after a warm-up, and
-/// the mean pair count.
-fn time_phase(phase: &mut dyn BroadPhase, scene: &MovingBoxes, frames: u32) -> (Duration, f64) {
+/// CPU time this thread has run, from `/proc/thread-self/schedstat` (Linux), in ns: on a
+/// shared machine it is far steadier than the wall clock.
+fn thread_cpu_ns() -> Option<u64> {
+    let s = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    s.split_whitespace().next()?.parse().ok()
+}
+
+/// Mean wall and CPU time of a frame (update the moved bodies + pairs) over `frames`
+/// frames after a warm-up, and the mean pair count.
+fn time_phase(
+    phase: &mut dyn BroadPhase,
+    scene: &MovingBoxes,
+    frames: u32,
+) -> (Duration, Option<Duration>, f64) {
     let (mut boxes, mut out) = (Vec::new(), Vec::new());
-    const WARM_UP: u32 = 5;
-    let mut total = Duration::ZERO;
+    // The fat boxes made at insertion take about ten frames to start escaping: time the
+    // steady state, not the flattering first frames.
+    const WARM_UP: u32 = 30;
+    let (mut wall, mut cpu) = (Duration::ZERO, Some(0u64));
     let mut pairs = 0usize;
     for frame in 0..WARM_UP + frames {
         scene.aabbs_at(frame, &mut boxes);
+        let cpu_start = thread_cpu_ns();
         let start = Instant::now();
         scene.feed(phase, &boxes, frame == 0);
         phase.pairs(&mut out);
         if frame >= WARM_UP {
-            total += start.elapsed();
+            wall += start.elapsed();
+            cpu = match (cpu, cpu_start, thread_cpu_ns()) {
+                (Some(c), Some(a), Some(b)) => Some(c + (b - a)),
+                _ => None,
+            };
             pairs += out.len();
         }
     }
-    (total / frames, pairs as f64 / frames as f64)
+    let cpu = cpu.map(|c| Duration::from_nanos(c / frames as u64));
+    (wall / frames, cpu, pairs as f64 / frames as f64)
 }
 
 fn main() {
@@ -82,8 +103,14 @@ fn main() {
         args.frames
     );
     println!(
-        "{:>9} {:>6} {:>10} {:>12} {:>14} {:>10}",
-        "N", "phase", "ms/frame", "ns/body/fr", "vs N=10,000", "pairs/body"
+        "{:>9} {:>6} {:>13} {:>12} {:>14} {:>12} {:>10}",
+        "N",
+        "phase",
+        "wall ms/frame",
+        "cpu ms/frame",
+        "cpu ns/body/fr",
+        "vs N=10,000",
+        "pairs/body"
     );
     let mut at_10k = [None; 3];
     for &n in &sizes {
@@ -94,20 +121,22 @@ fn main() {
             ("bvh", Box::new(DynamicBvh::new(0.3))),
         ];
         for (k, (name, mut phase)) in phases.into_iter().enumerate() {
+            // Small scenes get more frames, so every size is timed over similar work.
             let frames = if n >= 1_000_000 {
-                args.frames.div_ceil(4).max(1)
+                args.frames.div_ceil(2).max(1)
             } else {
-                args.frames
+                args.frames * (100_000 / n as u32).max(1)
             };
-            let (t, pairs) = time_phase(phase.as_mut(), &scene, frames);
-            let per_body = t.as_nanos() as f64 / n as f64;
+            let (wall, cpu, pairs) = time_phase(phase.as_mut(), &scene, frames);
+            let per_body = cpu.unwrap_or(wall).as_nanos() as f64 / n as f64;
             if n == 10_000 {
                 at_10k[k] = Some(per_body);
             }
             let ratio = at_10k[k].map_or("-".to_string(), |r| format!("{:.2}x", per_body / r));
+            let cpu_ms = cpu.map_or("-".to_string(), |c| format!("{:.3}", c.as_secs_f64() * 1e3));
             println!(
-                "{n:>9} {name:>6} {:>10.3} {per_body:>12.1} {ratio:>14} {:>10.2}",
-                t.as_secs_f64() * 1e3,
+                "{n:>9} {name:>6} {:>13.3} {cpu_ms:>12} {per_body:>14.1} {ratio:>12} {:>10.2}",
+                wall.as_secs_f64() * 1e3,
                 pairs / n as f64
             );
         }

@@ -12,7 +12,10 @@
 //! - [`UniformGrid`]: a hashed grid, bodies in every cell they touch, pairs deduplicated
 //!   by the cell that owns their overlap.
 //! - [`DynamicBvh`]: fat AABBs, SAH insertion with rotations, refit, incremental
-//!   rebalancing and a cached pair set updated by a self-traversal of changed subtrees.
+//!   rebalancing and a cached pair set in which only changed leaves are searched again
+//!   (per-leaf queries, or a self-traversal skipping unchanged subtrees).
+//!
+//! Which to choose, and measurements against parry3d: `crates/broad/README.md`.
 //!
 //! ```
 //! use impact_broad::{BroadPhase, BruteForce, DynamicBvh, Pair};

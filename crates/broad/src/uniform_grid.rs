@@ -48,7 +48,8 @@ impl Default for Entry {
 
 /// A spatial hash over a uniform grid: every body is put in every cell its box touches
 /// (up to 4096; larger bodies go to an overflow list tested against all), cells are hashed
-/// into buckets with one counting sort per frame, and a pair found in several shared
+/// (by linear index, wrapping) into buckets with one counting sort per frame, and a pair
+/// found in several shared
 /// cells is reported only by the cell holding the low corner of the two boxes' overlap,
 /// so no hash set of reported pairs is needed.
 ///
