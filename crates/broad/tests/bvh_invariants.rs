@@ -218,3 +218,35 @@ fn nan_boxes_never_pair_in_any_phase() {
         assert!(out.is_empty());
     }
 }
+
+#[test]
+fn an_infinite_box_pairs_with_everything_in_every_phase() {
+    use impact_broad::{SweepAndPrune, UniformGrid};
+    let everything = Aabb {
+        min: Vec3::splat(f32::NEG_INFINITY),
+        max: Vec3::splat(f32::INFINITY),
+    };
+    let mut phases: Vec<Box<dyn BroadPhase>> = vec![
+        Box::new(BruteForce::new()),
+        Box::new(SweepAndPrune::new()),
+        Box::new(UniformGrid::new()),
+        Box::new(DynamicBvh::new(0.1)),
+    ];
+    let mut out = Vec::new();
+    for p in phases.iter_mut() {
+        for i in 0..20u32 {
+            let x = 3.0 * i as f32;
+            p.insert(
+                i,
+                Aabb {
+                    min: Vec3::new(x, 0.0, 0.0),
+                    max: Vec3::new(x + 1.0, 1.0, 1.0),
+                },
+            );
+        }
+        p.insert(20, everything);
+        p.pairs(&mut out);
+        let want: Vec<_> = (0..20).map(|i| impact_broad::Pair::new(i, 20)).collect();
+        assert_eq!(out, want);
+    }
+}
