@@ -186,7 +186,6 @@ fn most_leaves_escaping_uses_the_self_traversal_and_matches_brute_force() {
 
 #[test]
 fn nan_boxes_never_pair_in_any_phase() {
-    use impact_broad::{SweepAndPrune, UniformGrid};
     let nan = Aabb {
         min: Vec3::splat(f32::NAN),
         max: Vec3::splat(f32::NAN),
@@ -199,12 +198,7 @@ fn nan_boxes_never_pair_in_any_phase() {
         min: Vec3::ZERO,
         max: Vec3::ONE,
     };
-    let mut phases: Vec<Box<dyn BroadPhase>> = vec![
-        Box::new(BruteForce::new()),
-        Box::new(SweepAndPrune::new()),
-        Box::new(UniformGrid::new()),
-        Box::new(DynamicBvh::new(0.1)),
-    ];
+    let mut phases = every_phase();
     let mut out = Vec::new();
     for p in phases.iter_mut() {
         p.insert(0, unit);
@@ -221,17 +215,11 @@ fn nan_boxes_never_pair_in_any_phase() {
 
 #[test]
 fn an_infinite_box_pairs_with_everything_in_every_phase() {
-    use impact_broad::{SweepAndPrune, UniformGrid};
     let everything = Aabb {
         min: Vec3::splat(f32::NEG_INFINITY),
         max: Vec3::splat(f32::INFINITY),
     };
-    let mut phases: Vec<Box<dyn BroadPhase>> = vec![
-        Box::new(BruteForce::new()),
-        Box::new(SweepAndPrune::new()),
-        Box::new(UniformGrid::new()),
-        Box::new(DynamicBvh::new(0.1)),
-    ];
+    let mut phases = every_phase();
     let mut out = Vec::new();
     for p in phases.iter_mut() {
         for i in 0..20u32 {
@@ -249,4 +237,11 @@ fn an_infinite_box_pairs_with_everything_in_every_phase() {
         let want: Vec<_> = (0..20).map(|i| impact_broad::Pair::new(i, 20)).collect();
         assert_eq!(out, want);
     }
+}
+
+/// The oracle and every phase of `common::phases`.
+fn every_phase() -> Vec<Box<dyn BroadPhase>> {
+    let mut all: Vec<Box<dyn BroadPhase>> = vec![Box::new(BruteForce::new())];
+    all.extend(common::phases().into_iter().map(|(_, p)| p));
+    all
 }
