@@ -22,34 +22,20 @@ const COLUMN_FACTOR: f32 = 2.0;
 /// removing and merging them one by one.
 const BULK_FRACTION: usize = 8;
 
+/// A body in one column. Carries the bounds the sweep needs, refreshed with the key in
+/// one pass over the bodies, so the sweep reads only this array, in order.
 #[derive(Clone, Copy, Debug, Default)]
 struct Entry {
     /// `column << 32 | ordered(min on the sweep axis)`: one integer order for the
     /// column runs and the sweep within each.
     key: u64,
+    /// `ordered(max on the sweep axis)`, comparable with the key's low half.
+    hi: u32,
     id: u32,
-}
-
-/// The entries' boxes gathered in entry order, split by use so the sweep's inner loop
-/// reads two dense arrays: sweep-axis bounds, then the cross-axis bounds only for the
-/// candidates that pass.
-#[derive(Debug, Default, Clone)]
-struct Swept {
-    lo: Vec<f32>,
-    hi: Vec<f32>,
+    /// First column `(u0 << 16) | v0` of the body, for the owner rule.
+    first: u32,
     /// `[u_min, v_min, u_max, v_max]`.
-    cross: Vec<[f32; 4]>,
-    /// The id and first column `(u0 << 16) | v0` of the body, for the owner rule.
-    meta: Vec<(u32, u32)>,
-}
-
-impl Swept {
-    fn clear(&mut self) {
-        self.lo.clear();
-        self.hi.clear();
-        self.cross.clear();
-        self.meta.clear();
-    }
+    cross: [f32; 4],
 }
 
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -114,14 +100,14 @@ pub struct SweepAndPrune {
     entries: Vec<Entry>,
     fresh: Vec<Entry>,
     scratch: Vec<Entry>,
-    swept: Swept,
     sorter: PairSorter,
 }
 
 /// Order-preserving map from `f32` to `u32` (total order, as `total_cmp`).
 #[inline(always)]
 fn ordered(x: f32) -> u32 {
-    let b = x.to_bits();
+    // -0.0 + 0.0 = +0.0: the two zeros must compare equal, as floats do.
+    let b = (x + 0.0).to_bits();
     if b & 0x8000_0000 != 0 {
         !b
     } else {
@@ -182,16 +168,30 @@ impl SweepAndPrune {
             return; // overlaps nothing; keeping NaN out lets the sweep compare plainly
         }
         let s = self.span[id as usize];
-        let low = ordered(self.bodies.boxes[id as usize].min[self.axes[0]]) as u64;
+        let mut e = Entry {
+            id,
+            first: ((s.u0 as u32) << 16) | s.v0 as u32,
+            ..Entry::default()
+        };
+        self.axes_bounds(b, &mut e);
         for u in s.u0..=s.u1 {
             for v in s.v0..=s.v1 {
                 let column = ((u as u64) << 16) | v as u64;
                 out.push(Entry {
-                    key: column << 32 | low,
-                    id,
+                    key: column << 32 | (e.key & 0xFFFF_FFFF),
+                    ..e
                 });
             }
         }
+    }
+
+    /// Writes `b`'s sweep-axis bounds (the key's low half and `hi`) and cross bounds.
+    #[inline(always)]
+    fn axes_bounds(&self, b: &Aabb, e: &mut Entry) {
+        let [s, u, v] = self.axes;
+        e.key = (e.key & !0xFFFF_FFFF) | ordered(b.min[s]) as u64;
+        e.hi = ordered(b.max[s]);
+        e.cross = [b.min[u], b.min[v], b.max[u], b.max[v]];
     }
 
     /// Re-chooses the axes and columns and re-emits every entry.
@@ -235,17 +235,15 @@ impl SweepAndPrune {
     /// Refreshes keys, drops stale entries, restores order by insertion sort and merges
     /// the re-emitted bodies.
     fn refresh(&mut self) {
-        let sweep = self.axes[0];
-        let boxes = &self.bodies.boxes;
-        let in_respan = &self.in_respan;
-        self.entries.retain_mut(|e| {
-            if in_respan[e.id as usize] {
+        let mut entries = std::mem::take(&mut self.entries);
+        entries.retain_mut(|e| {
+            if self.in_respan[e.id as usize] {
                 return false;
             }
-            let low = ordered(boxes[e.id as usize].min[sweep]) as u64;
-            e.key = (e.key & !0xFFFF_FFFF) | low;
+            self.axes_bounds(&self.bodies.boxes[e.id as usize], e);
             true
         });
+        self.entries = entries;
         // Linear when entries moved a few places since last frame.
         insertion_sort_by_key(&mut self.entries, |e| e.key);
 
@@ -269,22 +267,8 @@ impl SweepAndPrune {
         self.fresh = fresh;
     }
 
-    fn gather(&mut self) {
-        let [s, u, v] = self.axes;
-        let sw = &mut self.swept;
-        sw.clear();
-        for e in &self.entries {
-            let b = &self.bodies.boxes[e.id as usize];
-            let sp = &self.span[e.id as usize];
-            sw.lo.push(b.min[s]);
-            sw.hi.push(b.max[s]);
-            sw.cross.push([b.min[u], b.min[v], b.max[u], b.max[v]]);
-            sw.meta.push((e.id, ((sp.u0 as u32) << 16) | sp.v0 as u32));
-        }
-    }
-
     fn sweep(&self, out: &mut Vec<Pair>) {
-        let (entries, sw) = (&self.entries, &self.swept);
+        let entries = &self.entries;
         let mut hits = PairWriter::new(out);
         let mut start = 0;
         while start < entries.len() {
@@ -295,18 +279,26 @@ impl SweepAndPrune {
             }
             let (cu, cv) = ((column >> 16) as i32, (column & 0xFFFF) as i32);
             for i in start..end {
-                let hi = sw.hi[i];
-                let a = sw.cross[i];
-                let (ia, fa) = sw.meta[i];
+                let Entry {
+                    hi,
+                    cross: a,
+                    id: ia,
+                    first: fa,
+                    ..
+                } = entries[i];
                 // Sorted by min: nothing further along starts before `a` ends.
-                let stop = sw.lo[i + 1..end]
+                let stop = entries[i + 1..end]
                     .iter()
-                    .position(|&lo| lo > hi)
+                    .position(|e| e.key as u32 > hi)
                     .map_or(end, |k| i + 1 + k);
                 hits.reserve(stop - i);
                 for j in i + 1..stop {
-                    let b = sw.cross[j];
-                    let (ib, fb) = sw.meta[j];
+                    let Entry {
+                        cross: b,
+                        id: ib,
+                        first: fb,
+                        ..
+                    } = entries[j];
                     let hit = (a[0] <= b[2])
                         & (b[0] <= a[2])
                         & (a[1] <= b[3])
@@ -382,7 +374,6 @@ impl BroadPhase for SweepAndPrune {
         } else {
             self.refresh();
         }
-        self.gather();
         self.sweep(out);
         self.big.clear();
         for (id, &big) in self.is_big.iter().enumerate() {
