@@ -292,13 +292,13 @@ impl SweepAndPrune {
                     .position(|e| e.key as u32 > hi)
                     .map_or(end, |k| i + 1 + k);
                 hits.reserve(stop - i);
-                for j in i + 1..stop {
-                    let Entry {
-                        cross: b,
-                        id: ib,
-                        first: fb,
-                        ..
-                    } = entries[j];
+                for &Entry {
+                    cross: b,
+                    id: ib,
+                    first: fb,
+                    ..
+                } in &entries[i + 1..stop]
+                {
                     let hit = (a[0] <= b[2])
                         & (b[0] <= a[2])
                         & (a[1] <= b[3])
