@@ -121,8 +121,9 @@ pub(super) fn polytope_polytope(
     }
     let mut edge_sep = f32::NEG_INFINITY;
     let mut edge_n = Vec3::ZERO;
+    let dirs_b = edge_directions(b);
     for da in edge_directions(a) {
-        for db in edge_directions(b) {
+        for &db in &dirs_b {
             let l = da.cross(db);
             let len = l.length();
             if len <= EDGE_AXIS_MIN_SIN {
@@ -169,7 +170,7 @@ pub(super) fn polytope_polytope(
             }
         }
     };
-    Some(super::reduce(&m.non_empty()?))
+    m.non_empty().map(Manifold::into_reduced)
 }
 
 /// The clipped manifold of a face axis.

@@ -182,6 +182,25 @@ impl Manifold {
         self
     }
 
+    /// The manifold carried from a body's frame to the world by `pose`.
+    pub(crate) fn moved(mut self, pose: &Pose) -> Manifold {
+        self.normal = pose.transform_vector(self.normal);
+        for p in &mut self.points {
+            p.point = pose.transform_point(p.point);
+        }
+        self
+    }
+
+    /// At most 4 of the points, like [`reduce`], without copying a manifold that
+    /// already has 4 or fewer.
+    pub fn into_reduced(self) -> Manifold {
+        if self.points.len() <= 4 {
+            self
+        } else {
+            reduce(&self)
+        }
+    }
+
     /// A manifold with one normal and no points yet.
     pub(crate) fn with_normal(normal: Vec3) -> Manifold {
         Manifold {
@@ -282,22 +301,28 @@ fn ordered(a: &Shape, pose_a: &Pose, b: &Shape, pose_b: &Pose, margin: f32) -> O
         (Box { half_extents: ha }, Box { half_extents: hb }) => {
             box_box::box_box(&world_box(*ha, pose_a), &world_box(*hb, pose_b), margin)
         }
+        // Against a polytope, the other shape moves into the polytope's frame: cheaper
+        // than moving the polytope's vertices, planes and bounds.
         (Plane { normal, offset }, Convex(c)) => {
-            plane_convex::plane_convex(*normal, *offset, &c.transformed(pose_b), margin)
+            let n = pose_b.rotation.inverse() * *normal;
+            let local_offset = *offset - normal.dot(pose_b.translation);
+            plane_convex::plane_convex(n, local_offset, c, margin).map(|m| m.moved(pose_b))
         }
         (Sphere(s), Convex(c)) => {
-            sphere_convex::sphere_convex(&s.transformed(pose_a), &c.transformed(pose_b), margin)
+            let local = s.transformed(&pose_b.inverse().mul_pose(pose_a));
+            sphere_convex::sphere_convex(&local, c, margin).map(|m| m.moved(pose_b))
         }
         (Capsule(k), Convex(c)) => {
-            capsule_convex::capsule_convex(&k.transformed(pose_a), &c.transformed(pose_b), margin)
+            let local = k.transformed(&pose_b.inverse().mul_pose(pose_a));
+            capsule_convex::capsule_convex(&local, c, margin).map(|m| m.moved(pose_b))
         }
-        (Box { half_extents }, Convex(c)) => box_convex::box_convex(
-            &world_box(*half_extents, pose_a),
-            &c.transformed(pose_b),
-            margin,
-        ),
+        (Box { half_extents }, Convex(c)) => {
+            let local = world_box(*half_extents, &pose_b.inverse().mul_pose(pose_a));
+            box_convex::box_convex(&local, c, margin).map(|m| m.moved(pose_b))
+        }
         (Convex(ca), Convex(cb)) => {
-            convex_convex::convex_convex(&ca.transformed(pose_a), &cb.transformed(pose_b), margin)
+            let local = ca.transformed(&pose_b.inverse().mul_pose(pose_a));
+            convex_convex::convex_convex(&local, cb, margin).map(|m| m.moved(pose_b))
         }
         // `ordered` is only called with a.rank() <= b.rank().
         _ => None,

@@ -2,9 +2,11 @@
 //! between 1 and `min(vertices below, 4)`).
 
 use super::feature::{face, pair, vertex};
-use super::{reduce, Manifold};
+use super::reduce::reduce_points;
+use super::{ContactPoint, Manifold};
 use crate::polytope::ConvexPolytope;
 use glam::Vec3;
+use smallvec::SmallVec;
 
 /// The half-space `normal · p <= offset` and polytope `b` in world space.
 pub(super) fn plane_convex(
@@ -13,16 +15,17 @@ pub(super) fn plane_convex(
     b: &ConvexPolytope,
     margin: f32,
 ) -> Option<Manifold> {
-    let mut m = Manifold::with_normal(normal);
+    // Gathered on the stack: a 26-DOP sunk into the ground has up to 48 vertices below.
+    let mut below: SmallVec<[ContactPoint; 48]> = SmallVec::new();
     for (i, &v) in b.vertices().iter().enumerate() {
         let distance = normal.dot(v) - offset;
         if distance <= margin {
-            m.push(
-                v - normal * (0.5 * distance),
+            below.push(ContactPoint {
+                point: v - normal * (0.5 * distance),
                 distance,
-                pair(face(0), vertex(i as u16)),
-            );
+                feature: pair(face(0), vertex(i as u16)),
+            });
         }
     }
-    Some(reduce(&m.non_empty()?))
+    (!below.is_empty()).then(|| reduce_points(normal, &below))
 }

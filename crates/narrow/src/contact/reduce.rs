@@ -24,13 +24,20 @@ use smallvec::SmallVec;
 /// assert_eq!(four.deepest(), raw.deepest());
 /// ```
 pub fn reduce(manifold: &Manifold) -> Manifold {
-    let pts = &manifold.points;
+    reduce_points(manifold.normal, &manifold.points)
+}
+
+/// [`reduce`] on a slice of points sharing the normal `n`, for callers that gather more
+/// points than a manifold holds inline.
+pub(crate) fn reduce_points(n: Vec3, pts: &[ContactPoint]) -> Manifold {
     if pts.len() <= 4 {
-        return manifold.clone();
+        return Manifold {
+            normal: n,
+            points: pts.iter().copied().collect(),
+        };
     }
-    let n = manifold.normal;
     // Positions in the contact plane: depth differences must not buy area.
-    let flat: SmallVec<[Vec3; 16]> = pts.iter().map(|c| c.point - n * n.dot(c.point)).collect();
+    let flat: SmallVec<[Vec3; 48]> = pts.iter().map(|c| c.point - n * n.dot(c.point)).collect();
     let mut chosen = [0usize; 4];
 
     chosen[0] = argmax(pts.len(), |i| -pts[i].distance);
