@@ -22,7 +22,8 @@ pub(super) fn capsule_capsule(a: &Capsule, b: &Capsule, margin: f32) -> Option<M
     let (s, t, ca, cb) = closest_points_segments(a.a, a.b, b.a, b.b);
     let da = a.b - a.a;
     let db = b.b - b.a;
-    let fallback = touching_normal(da, db, (b.a + b.b) - (a.a + a.b));
+    // Only touching (or exactly crossing) segments need the fallback normal.
+    let fallback = || touching_normal(da, db, (b.a + b.b) - (a.a + a.b));
     let feature = pair(capsule_at(s), capsule_at(t));
     let cross = da.cross(db);
     let interior = s > 0.0 && s < 1.0 && t > 0.0 && t < 1.0;
@@ -34,7 +35,7 @@ pub(super) fn capsule_capsule(a: &Capsule, b: &Capsule, margin: f32) -> Option<M
         // exact to rounding, where the difference of two nearly equal witnesses loses
         // all its digits as the segments come close to crossing.
         let n = cross.normalize();
-        let n = if n.dot(cb - ca) < 0.0 || (n.dot(cb - ca) == 0.0 && n.dot(fallback) < 0.0) {
+        let n = if n.dot(cb - ca) < 0.0 || (n.dot(cb - ca) == 0.0 && n.dot(fallback()) < 0.0) {
             -n
         } else {
             n
@@ -47,19 +48,20 @@ pub(super) fn capsule_capsule(a: &Capsule, b: &Capsule, margin: f32) -> Option<M
         m.push(ca + n * (a.radius + 0.5 * distance), distance, feature);
         m
     } else {
+        let fallback = if ca == cb { fallback() } else { Vec3::X };
         balls(ca, a.radius, cb, b.radius, margin, fallback, feature)?
     };
     let n = m.normal;
-    let (la, lb) = (da.length(), db.length());
-    let side_by_side = la > 0.0
-        && lb > 0.0
-        && da.cross(db).length() <= PARALLEL_SIN * la * lb
-        && da.dot(n).abs() <= PARALLEL_SIN * la;
+    let (aa, bb) = (da.length_squared(), db.length_squared());
+    let side_by_side = aa > 0.0
+        && bb > 0.0
+        && cross.length_squared() <= PARALLEL_SIN * PARALLEL_SIN * aa * bb
+        && da.dot(n).abs() <= PARALLEL_SIN * aa.sqrt();
     if !side_by_side {
         return Some(m);
     }
+    let lb = bb.sqrt();
     // The span of a covered by b's projection.
-    let aa = la * la;
     let u0 = (b.a - a.a).dot(da) / aa;
     let u1 = (b.b - a.a).dot(da) / aa;
     let lo = u0.min(u1).max(0.0);

@@ -174,6 +174,7 @@ impl Manifold {
     }
 
     /// The manifold seen from the other shape: normal reversed, feature halves swapped.
+    #[inline]
     pub fn flipped(mut self) -> Manifold {
         self.normal = -self.normal;
         for p in &mut self.points {
@@ -183,6 +184,7 @@ impl Manifold {
     }
 
     /// The manifold carried from a body's frame to the world by `pose`.
+    #[inline]
     pub(crate) fn moved(mut self, pose: &Pose) -> Manifold {
         self.normal = pose.transform_vector(self.normal);
         for p in &mut self.points {
@@ -193,6 +195,7 @@ impl Manifold {
 
     /// At most 4 of the points, like [`reduce`], without copying a manifold that
     /// already has 4 or fewer.
+    #[inline]
     pub fn into_reduced(self) -> Manifold {
         if self.points.len() <= 4 {
             self
@@ -202,6 +205,7 @@ impl Manifold {
     }
 
     /// A manifold with one normal and no points yet.
+    #[inline]
     pub(crate) fn with_normal(normal: Vec3) -> Manifold {
         Manifold {
             normal,
@@ -209,6 +213,7 @@ impl Manifold {
         }
     }
 
+    #[inline]
     pub(crate) fn push(&mut self, point: Vec3, distance: f32, feature: u32) {
         self.points.push(ContactPoint {
             point,
@@ -218,6 +223,7 @@ impl Manifold {
     }
 
     /// `Some(self)` when at least one point survived the margin test.
+    #[inline]
     pub(crate) fn non_empty(self) -> Option<Manifold> {
         (!self.points.is_empty()).then_some(self)
     }
@@ -249,6 +255,7 @@ impl Manifold {
 /// assert_eq!(m.normal, Vec3::X);
 /// assert!((m.points[0].distance - 0.05).abs() < 1e-6);
 /// ```
+#[inline]
 pub fn contact(
     a: &Shape,
     pose_a: &Pose,
