@@ -18,6 +18,7 @@ use glam::Vec3;
 /// normal, the manifold has a point at each end of the span they share; both depths are
 /// measured along the one normal, so the deepest equals the true depth (every pair of
 /// segment points projects at least as far as the closest pair onto the normal).
+#[inline]
 pub(super) fn capsule_capsule(a: &Capsule, b: &Capsule, margin: f32) -> Option<Manifold> {
     let (s, t, ca, cb) = closest_points_segments(a.a, a.b, b.a, b.b);
     let da = a.b - a.a;

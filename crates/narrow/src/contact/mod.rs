@@ -271,6 +271,7 @@ pub fn contact(
 }
 
 /// [`contact`] for `a.rank() <= b.rank()`.
+#[inline]
 fn ordered(a: &Shape, pose_a: &Pose, b: &Shape, pose_b: &Pose, margin: f32) -> Option<Manifold> {
     use Shape::*;
     match (a, b) {

@@ -7,6 +7,7 @@ use crate::Obb;
 use glam::Vec3;
 
 /// The half-space `normal · p <= offset` and box `b` in world space.
+#[inline]
 pub(super) fn plane_box(normal: Vec3, offset: f32, b: &Obb, margin: f32) -> Option<Manifold> {
     // Corner distances are the centre's distance plus or minus each axis' reach along
     // the normal: 3 dot products instead of 8.

@@ -7,6 +7,7 @@ use crate::Capsule;
 use glam::Vec3;
 
 /// The half-space `normal · p <= offset` and capsule `b` in world space.
+#[inline]
 pub(super) fn plane_capsule(
     normal: Vec3,
     offset: f32,

@@ -6,6 +6,7 @@ use crate::Sphere;
 use glam::Vec3;
 
 /// The half-space `normal · p <= offset` and sphere `b` in world space.
+#[inline]
 pub(super) fn plane_sphere(normal: Vec3, offset: f32, b: &Sphere, margin: f32) -> Option<Manifold> {
     let distance = normal.dot(b.center) - offset - b.radius;
     if !(distance <= margin) {

@@ -10,6 +10,7 @@ use glam::Vec3;
 /// face it is nearest to, ties broken in the order x, y, z and `+` before `-` (so the
 /// box centre itself leaves through `+x` of its thinnest axis); the depth is the radius
 /// plus the distance to that face (FCL test_sphere_box).
+#[inline]
 pub(super) fn sphere_box(a: &Sphere, b: &Obb, margin: f32) -> Option<Manifold> {
     let c = b.to_local(a.center);
     let h = b.half_extents;

@@ -8,6 +8,7 @@ use crate::{Capsule, Sphere};
 
 /// Sphere `a` and capsule `b` in world space. A centre on the segment takes a normal
 /// perpendicular to the segment (the shortest way out), depth `r_a + r_b`.
+#[inline]
 pub(super) fn sphere_capsule(a: &Sphere, b: &Capsule, margin: f32) -> Option<Manifold> {
     let d = b.b - b.a;
     let dd = d.length_squared();

@@ -7,6 +7,7 @@ use glam::Vec3;
 
 /// Spheres `a` and `b` in world space. Coincident centres take the normal `+X`
 /// (parry's choice; FCL reports zero and Jolt `+Y`), with depth `r_a + r_b`.
+#[inline]
 pub(super) fn sphere_sphere(a: &Sphere, b: &Sphere, margin: f32) -> Option<Manifold> {
     balls(
         a.center,
