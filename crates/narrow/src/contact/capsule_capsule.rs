@@ -49,7 +49,11 @@ pub(super) fn capsule_capsule(a: &Capsule, b: &Capsule, margin: f32) -> Option<M
         m.push(ca + n * (a.radius + 0.5 * distance), distance, feature);
         m
     } else {
-        let fallback = if ca == cb { fallback() } else { Vec3::X };
+        let fallback = if (cb - ca).length_squared() == 0.0 {
+            fallback()
+        } else {
+            Vec3::X
+        };
         balls(ca, a.radius, cb, b.radius, margin, fallback, feature)?
     };
     let n = m.normal;
