@@ -302,11 +302,12 @@ impl Solver {
     pub(crate) fn solve(&mut self, states: &mut [BodyState], use_bias: bool) {
         let (inv_h, push_out, slop) = (self.inv_h, self.push_out, self.slop);
         let friction = self.friction;
-        for c in &mut self.constraints {
+        let (softness, static_softness) = (self.softness, self.static_softness);
+        let solve_one = |c: &mut Constraint, states: &mut [BodyState]| {
             let soft = match (use_bias, c.fixed) {
                 (false, _) => Softness::RIGID,
-                (true, false) => self.softness,
-                (true, true) => self.static_softness,
+                (true, false) => softness,
+                (true, true) => static_softness,
             };
             let (sa, sb) = (&states[c.a as usize], &states[c.b as usize]);
             let n = c.normal;
@@ -341,12 +342,18 @@ impl Solver {
                 let [t1, t2] = c.tangents;
                 for p in &mut c.points[..c.count as usize] {
                     let old = p.tangent_impulse;
+                    let limit = mu * p.normal_impulse;
+                    if limit == 0.0 && old == [0.0, 0.0] {
+                        // The cone is a point and nothing is accumulated: the result would
+                        // be zero. Speculative and unloaded points (a third of a pyramid's)
+                        // skip the work.
+                        continue;
+                    }
                     let mut new = [
                         old[0] - p.tangent_mass[0] * m.speed_along(p, t1),
                         old[1] - p.tangent_mass[1] * m.speed_along(p, t2),
                     ];
                     // Coulomb cone: the friction impulse stays within a circle.
-                    let limit = mu * p.normal_impulse;
                     let len2 = new[0] * new[0] + new[1] * new[1];
                     if len2 > limit * limit {
                         let scale = limit / len2.sqrt();
@@ -359,6 +366,9 @@ impl Solver {
                 }
             }
             m.store(states, c);
+        };
+        for c in self.constraints.iter_mut() {
+            solve_one(c, states);
         }
     }
 
