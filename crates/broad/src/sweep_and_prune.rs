@@ -2,7 +2,7 @@
 //! into columns across the other two.
 
 use crate::cells::{cell_of, overflow_pairs, owns, Bodies};
-use crate::pair_sort::{insertion_sort_by_key, merge_sorted};
+use crate::pair_sort::{insertion_sort_by_key, merge_sorted, PairWriter};
 use crate::{centre_variance, BroadPhase, Pair, PairSorter};
 use impact_narrow::Aabb;
 
@@ -14,8 +14,8 @@ const COLUMN_RANGE: i32 = u16::MAX as i32;
 const MAX_COLUMNS_PER_BODY: i64 = 256;
 
 /// Column side in units of the mean largest side of the bodies. Wider columns hold more
-/// bodies per sweep, narrower ones put a body in more columns; 4 balances the two on
-/// mixed-size scenes.
+/// bodies per sweep, narrower ones put a body in more columns; 1.5 to 3 measured alike on
+/// the mixed-size benchmark scene.
 const COLUMN_FACTOR: f32 = 2.0;
 
 /// Above this fraction of entries changing column in one frame, a full radix sort beats
@@ -206,13 +206,7 @@ impl SweepAndPrune {
         };
         self.axes = [sweep, (sweep + 1) % 3, (sweep + 2) % 3];
         self.inv_column = 1.0 / self.bodies.cell_size(COLUMN_FACTOR);
-        let lo = self
-            .bodies
-            .live_boxes()
-            .map(|b| b.min)
-            .filter(|m| m.is_finite())
-            .fold(glam::Vec3::splat(f32::INFINITY), glam::Vec3::min);
-        let lo = if lo.is_finite() { lo } else { glam::Vec3::ZERO };
+        let (lo, _) = self.bodies.bounds();
         self.origin = [lo[self.axes[1]], lo[self.axes[2]]];
         self.built_for = self.bodies.live.max(1);
 
@@ -291,6 +285,7 @@ impl SweepAndPrune {
 
     fn sweep(&self, out: &mut Vec<Pair>) {
         let (entries, sw) = (&self.entries, &self.swept);
+        let mut hits = PairWriter::new(out);
         let mut start = 0;
         while start < entries.len() {
             let column = (entries[start].key >> 32) as u32;
@@ -302,25 +297,28 @@ impl SweepAndPrune {
             for i in start..end {
                 let hi = sw.hi[i];
                 let a = sw.cross[i];
+                let (ia, fa) = sw.meta[i];
                 // Sorted by min: nothing further along starts before `a` ends.
                 let stop = sw.lo[i + 1..end]
                     .iter()
                     .position(|&lo| lo > hi)
                     .map_or(end, |k| i + 1 + k);
+                hits.reserve(stop - i);
                 for j in i + 1..stop {
                     let b = sw.cross[j];
-                    if a[0] <= b[2] && b[0] <= a[2] && a[1] <= b[3] && b[1] <= a[3] {
-                        let ((ia, fa), (ib, fb)) = (sw.meta[i], sw.meta[j]);
-                        if owns(cu, (fa >> 16) as i32, (fb >> 16) as i32)
-                            && owns(cv, (fa & 0xFFFF) as i32, (fb & 0xFFFF) as i32)
-                        {
-                            out.push(Pair::new(ia, ib));
-                        }
-                    }
+                    let (ib, fb) = sw.meta[j];
+                    let hit = (a[0] <= b[2])
+                        & (b[0] <= a[2])
+                        & (a[1] <= b[3])
+                        & (b[1] <= a[3])
+                        & owns(cu, (fa >> 16) as i32, (fb >> 16) as i32)
+                        & owns(cv, (fa & 0xFFFF) as i32, (fb & 0xFFFF) as i32);
+                    hits.write(Pair::new(ia, ib), hit);
                 }
             }
             start = end;
         }
+        hits.finish();
     }
 }
 
