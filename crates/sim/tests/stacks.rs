@@ -3,7 +3,6 @@
 //! Sleeping is off in all of these, so nothing is frozen into place.
 
 use glam::Vec3;
-use impact_narrow::contact::Shape;
 use impact_sim::scene::{BodyKind, Scene};
 use impact_sim::World;
 
@@ -95,13 +94,13 @@ fn mixed_scene_stays_bounded_without_energy_gain() {
     for _ in 0..600 {
         world.step();
         worst_gain = worst_gain.max(total_energy(&world, g) - e0);
-        for (_, b) in world.bodies() {
+        for (_, b) in world
+            .bodies()
+            .filter(|(_, b)| b.kind() == BodyKind::Dynamic)
+        {
             assert!(b.pose().translation.is_finite() && b.velocity().is_finite());
-            // impact-narrow has no manifolds for convex polytopes yet, so the k-DOP
-            // falls through the ground; every other body must stay near it.
-            if !matches!(b.shape(), Shape::Convex(_)) {
-                assert!(b.velocity().length() < 20.0 && b.pose().translation.y > -1.0);
-            }
+            // Nothing falls through the ground or flies off, the k-DOP included.
+            assert!(b.velocity().length() < 20.0 && b.pose().translation.y > -0.5);
         }
     }
     // Contacts and friction only take energy out; allow rounding of a 1e5 J total.
@@ -111,4 +110,31 @@ fn mixed_scene_stays_bounded_without_energy_gain() {
     );
     let ke = world.kinetic_energy();
     assert!(ke.is_finite());
+}
+
+#[test]
+fn mixed_scene_lands_and_dissipates_what_it_fell() {
+    let mut world = fixture("mixed_shapes.ron");
+    let g = Vec3::new(0.0, -9.81, 0.0);
+    let potential = |w: &World| total_energy(w, g) - w.kinetic_energy();
+    let start = potential(&world);
+    for _ in 0..900 {
+        world.step();
+    }
+    // 15 s in: everything has landed (the rain starts up to 12 m high)...
+    for (_, b) in world
+        .bodies()
+        .filter(|(_, b)| b.kind() == BodyKind::Dynamic)
+    {
+        let y = b.pose().translation.y;
+        assert!(y > 0.0 && y < 3.0, "{:?}", b.pose().translation);
+    }
+    // ...and most of the energy of the fall is gone (spheres may still roll: there is
+    // no rolling resistance).
+    let released = start - potential(&world);
+    let ke = world.kinetic_energy();
+    assert!(
+        released > 0.0 && ke < 0.1 * released,
+        "kinetic {ke} J of {released} J released"
+    );
 }
