@@ -310,3 +310,47 @@ fn every_broad_phase_gives_the_same_simulation() {
         assert_eq!(hash(broad), reference, "{broad}");
     }
 }
+
+#[test]
+fn resting_islands_fall_asleep_and_a_falling_body_wakes_them() {
+    let mut w = world(
+        "Scene(dt: 0.016666668, substeps: 4, steps: 1, broad_phase: SweepAndPrune,
+           effects: [Gravity(0.0, -9.81, 0.0), Contact(), Friction(0.6), Sleeping()],
+           bodies: [Body(shape: Box(half_extents: (10.0, 0.5, 10.0)), position: (0.0, -0.5, 0.0), kind: Static)],
+           generators: [Column(body: Body(shape: Box(half_extents: (0.5, 0.5, 0.5))), count: 3, origin: (0.0, 0.0, 0.0))])",
+    );
+    let mut slept_at = None;
+    for step in 0..300 {
+        w.step();
+        if w.bodies().skip(1).all(|(_, b)| b.is_sleeping()) {
+            slept_at = Some(step);
+            break;
+        }
+    }
+    let slept_at = slept_at.expect("the column falls asleep");
+    assert!(
+        slept_at + 1 >= 30,
+        "not before resting for 0.5 s (step {slept_at})"
+    );
+    w.step();
+    assert_eq!(w.report().awake_bodies, 0);
+    assert!(!w.report().ran(Stage::IntegrateVelocities) || w.report().awake_bodies == 0);
+    let hash = w.state_hash();
+    w.step();
+    assert_eq!(w.state_hash(), hash, "a sleeping world does not change");
+    // A ball dropped on top wakes the whole island once it lands.
+    let ball = w.add_body(&ball(Vec3::new(0.0, 4.0, 0.0))).unwrap();
+    let mut woke = false;
+    for _ in 0..120 {
+        w.step();
+        if w.bodies()
+            .skip(1)
+            .filter(|(id, _)| *id != ball)
+            .all(|(_, b)| !b.is_sleeping())
+        {
+            woke = true;
+            break;
+        }
+    }
+    assert!(woke, "the column woke up");
+}
