@@ -35,8 +35,6 @@ struct Point {
     rb: Vec3A,
     /// `I⁻¹ (r × n)` for each body.
     normal_angular: [Vec3A; 2],
-    /// `I⁻¹ (r × t)` for each body and tangent (`[a_t1, b_t1, a_t2, b_t2]`).
-    tangent_angular: [Vec3A; 4],
     /// Separation minus the anchors' offset along the normal, so that the current
     /// separation is `n · (dpb - dpa) + rb · (dqb⁻¹ n) - ra · (dqa⁻¹ n) +
     /// adjusted_separation`.
@@ -170,6 +168,19 @@ impl Motion {
     }
 }
 
+/// `I⁻¹ (r × t)` of both bodies for both tangents, `[a_t1, b_t1, a_t2, b_t2]`:
+/// recomputed where needed rather than stored, since the solver is bound by memory
+/// traffic more than by arithmetic.
+#[inline(always)]
+fn tangent_angular(sa: &BodyState, sb: &BodyState, p: &Point, t1: Vec3A, t2: Vec3A) -> [Vec3A; 4] {
+    [
+        sa.inv_i * p.ra.cross(t1),
+        sb.inv_i * p.rb.cross(t1),
+        sa.inv_i * p.ra.cross(t2),
+        sb.inv_i * p.rb.cross(t2),
+    ]
+}
+
 /// `1 / (J M⁻¹ Jᵀ)` of one row, or 0 when neither body can move.
 #[inline]
 fn effective_mass(
@@ -258,13 +269,7 @@ impl Solver {
                 );
                 p.normal_impulse = cached.normal;
                 if self.friction.is_some() {
-                    p.tangent_angular = [
-                        sa.inv_i * ra.cross(t1),
-                        sb.inv_i * rb.cross(t1),
-                        sa.inv_i * ra.cross(t2),
-                        sb.inv_i * rb.cross(t2),
-                    ];
-                    let [a1, b1, a2, b2] = p.tangent_angular;
+                    let [a1, b1, a2, b2] = tangent_angular(sa, sb, p, t1, t2);
                     p.tangent_mass = [
                         effective_mass(inv_mass, ra, rb, t1, a1, b1),
                         effective_mass(inv_mass, ra, rb, t2, a2, b2),
@@ -284,11 +289,13 @@ impl Solver {
         let friction = self.friction.is_some();
         for c in &self.constraints {
             let mut m = Motion::load(states, c);
+            let (sa, sb) = (states[c.a as usize], states[c.b as usize]);
             for p in &c.points[..c.count as usize] {
                 let [na, nb] = p.normal_angular;
                 m.apply(c.inv_mass, c.normal, na, nb, p.normal_impulse);
                 if friction {
-                    let [a1, b1, a2, b2] = p.tangent_angular;
+                    let [a1, b1, a2, b2] =
+                        tangent_angular(&sa, &sb, p, c.tangents[0], c.tangents[1]);
                     m.apply(c.inv_mass, c.tangents[0], a1, b1, p.tangent_impulse[0]);
                     m.apply(c.inv_mass, c.tangents[1], a2, b2, p.tangent_impulse[1]);
                 }
@@ -340,6 +347,7 @@ impl Solver {
             }
             if let Some(mu) = friction {
                 let [t1, t2] = c.tangents;
+                let (ia, ib) = (states[c.a as usize].inv_i, states[c.b as usize].inv_i);
                 for p in &mut c.points[..c.count as usize] {
                     let old = p.tangent_impulse;
                     let limit = mu * p.normal_impulse;
@@ -360,7 +368,8 @@ impl Solver {
                         new = [new[0] * scale, new[1] * scale];
                     }
                     p.tangent_impulse = new;
-                    let [a1, b1, a2, b2] = p.tangent_angular;
+                    let (a1, b1) = (ia * p.ra.cross(t1), ib * p.rb.cross(t1));
+                    let (a2, b2) = (ia * p.ra.cross(t2), ib * p.rb.cross(t2));
                     m.apply(c.inv_mass, t1, a1, b1, new[0] - old[0]);
                     m.apply(c.inv_mass, t2, a2, b2, new[1] - old[1]);
                 }
