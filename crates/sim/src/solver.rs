@@ -19,22 +19,20 @@
 use crate::body::{Body, BodyState};
 use crate::contacts::{CachedImpulse, ContactPair};
 use crate::pipeline::Effects;
-use glam::{Vec3, Vec3A};
+use glam::{Mat3A, Vec3, Vec3A};
 
 /// Relative normal speed below which restitution applies, m/s (as Box2D: slower
 /// impacts stick instead of jittering).
 const RESTITUTION_THRESHOLD: f32 = 1.0;
 
-/// One contact point's constraint rows. The angular parts of the impulse directions
-/// (`I⁻¹ (r × dir)`) are precomputed once per step, so an iteration is dot products and
-/// multiply-adds, with no matrix product.
+/// One contact point's constraint rows, kept small: the solver streams every point
+/// through memory a dozen times per step, and that traffic, not arithmetic, is what it
+/// waits on. The angular impulse directions `I⁻¹ (r × dir)` are recomputed per pass.
 #[derive(Clone, Copy, Debug, Default)]
 struct Point {
     /// Anchors from each body's centre of mass, world frame, fixed for the step.
     ra: Vec3A,
     rb: Vec3A,
-    /// `I⁻¹ (r × n)` for each body.
-    normal_angular: [Vec3A; 2],
     /// Separation minus the anchors' offset along the normal, so that the current
     /// separation is `n · (dpb - dpa) + rb · (dqb⁻¹ n) - ra · (dqa⁻¹ n) +
     /// adjusted_separation`.
@@ -168,6 +166,12 @@ impl Motion {
     }
 }
 
+/// `I⁻¹ (r × n)` of both bodies: recomputed rather than stored, like the tangents'.
+#[inline(always)]
+fn normal_angular(ia: &Mat3A, ib: &Mat3A, p: &Point, n: Vec3A) -> [Vec3A; 2] {
+    [*ia * p.ra.cross(n), *ib * p.rb.cross(n)]
+}
+
 /// `I⁻¹ (r × t)` of both bodies for both tangents, `[a_t1, b_t1, a_t2, b_t2]`:
 /// recomputed where needed rather than stored, since the solver is bound by memory
 /// traffic more than by arithmetic.
@@ -258,15 +262,8 @@ impl Solver {
                 p.ra = ra;
                 p.rb = rb;
                 p.adjusted_separation = mp.distance - (rb - ra).dot(n);
-                p.normal_angular = [sa.inv_i * ra.cross(n), sb.inv_i * rb.cross(n)];
-                p.normal_mass = effective_mass(
-                    inv_mass,
-                    ra,
-                    rb,
-                    n,
-                    p.normal_angular[0],
-                    p.normal_angular[1],
-                );
+                let [na, nb] = normal_angular(&sa.inv_i, &sb.inv_i, p, n);
+                p.normal_mass = effective_mass(inv_mass, ra, rb, n, na, nb);
                 p.normal_impulse = cached.normal;
                 if self.friction.is_some() {
                     let [a1, b1, a2, b2] = tangent_angular(sa, sb, p, t1, t2);
@@ -291,7 +288,7 @@ impl Solver {
             let mut m = Motion::load(states, c);
             let (sa, sb) = (states[c.a as usize], states[c.b as usize]);
             for p in &c.points[..c.count as usize] {
-                let [na, nb] = p.normal_angular;
+                let [na, nb] = normal_angular(&sa.inv_i, &sb.inv_i, p, c.normal);
                 m.apply(c.inv_mass, c.normal, na, nb, p.normal_impulse);
                 if friction {
                     let [a1, b1, a2, b2] =
@@ -321,6 +318,7 @@ impl Solver {
             // (dq r) · n = r · (dq⁻¹ n): one rotation per body instead of one per point.
             let (na, nb) = (sa.dq.inverse() * n, sb.dq.inverse() * n);
             let moved = (sb.dp - sa.dp).dot(n);
+            let (ia, ib) = (sa.inv_i, sb.inv_i);
             let mut m = Motion::load(states, c);
             for p in &mut c.points[..c.count as usize] {
                 // Current separation from how far the anchors moved this step.
@@ -342,12 +340,11 @@ impl Solver {
                 let impulse = total - p.normal_impulse;
                 p.normal_impulse = total;
                 p.max_normal_impulse = p.max_normal_impulse.max(impulse);
-                let [ang_a, ang_b] = p.normal_angular;
+                let [ang_a, ang_b] = normal_angular(&ia, &ib, p, n);
                 m.apply(c.inv_mass, n, ang_a, ang_b, impulse);
             }
             if let Some(mu) = friction {
                 let [t1, t2] = c.tangents;
-                let (ia, ib) = (states[c.a as usize].inv_i, states[c.b as usize].inv_i);
                 for p in &mut c.points[..c.count as usize] {
                     let old = p.tangent_impulse;
                     let limit = mu * p.normal_impulse;
@@ -386,6 +383,7 @@ impl Solver {
         if let Some(e) = self.restitution.filter(|&e| e > 0.0) {
             for c in &mut self.constraints {
                 let mut m = Motion::load(states, c);
+                let (ia, ib) = (states[c.a as usize].inv_i, states[c.b as usize].inv_i);
                 for p in &mut c.points[..c.count as usize] {
                     if p.relative_velocity > -RESTITUTION_THRESHOLD || p.max_normal_impulse == 0.0 {
                         continue;
@@ -395,7 +393,7 @@ impl Solver {
                     let total = (p.normal_impulse + impulse).max(0.0);
                     let impulse = total - p.normal_impulse;
                     p.normal_impulse = total;
-                    let [ang_a, ang_b] = p.normal_angular;
+                    let [ang_a, ang_b] = normal_angular(&ia, &ib, p, c.normal);
                     m.apply(c.inv_mass, c.normal, ang_a, ang_b, impulse);
                 }
                 m.store(states, c);
