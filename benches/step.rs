@@ -47,7 +47,11 @@ fn rapier_world(scene: &Scene) -> PhysicsWorld {
         }
         .translation(Vector::new(t.x, t.y, t.z))
         .rotation(Vector::new(axis_angle.x, axis_angle.y, axis_angle.z))
-        .linvel(Vector::new(body.velocity.x, body.velocity.y, body.velocity.z));
+        .linvel(Vector::new(
+            body.velocity.x,
+            body.velocity.y,
+            body.velocity.z,
+        ));
         let collider = match body.shape {
             ShapeDesc::Sphere { radius } => ColliderBuilder::ball(radius),
             ShapeDesc::Capsule {
