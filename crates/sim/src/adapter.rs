@@ -1,10 +1,6 @@
 //! The seam between the world and the crates it composes: which broad phase a scene
-//! names, and the contact manifold of a pair of shapes.
-//!
-//! TEMPORARY until the `contact` branch is merged: `impact_narrow::contact::{contact,
-//! reduce}` is being written in parallel. Until then contacts exist for sphere–sphere and
-//! sphere–plane only (enough to exercise the solver); that part is replaced by a thin
-//! call on merge.
+//! names, the contact manifold of a pair of shapes (reduced to the solver's four
+//! points), and the polytope of a k-DOP body.
 
 use crate::scene::BroadPhaseKind;
 use impact_broad::{BroadPhase, BruteForce, DynamicBvh, SweepAndPrune, UniformGrid};
