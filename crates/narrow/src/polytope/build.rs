@@ -46,9 +46,19 @@ pub(crate) struct Builder {
     masks: SmallVec<[u128; 64]>,
 }
 
-/// The tolerance for a polytope of extent `size` whose coordinates reach `magnitude`.
+/// The overlap-test tolerance for a polytope of extent `size` whose coordinates reach
+/// `magnitude` (the k-DOP feasibility and closest-point tests).
 pub(crate) fn tolerance(size: f64, magnitude: f64) -> f64 {
     TOL_SIZE * size + TOL_MAGNITUDE * magnitude + f64::from(f32::MIN_POSITIVE)
+}
+
+/// The incidence/merge tolerance of polytope *construction*: looser than the overlap
+/// tolerance (10× on size, 2× on magnitude) so that vertices f32 rounding splits are
+/// merged into one. The contact SAT clips against these faces; with the tighter overlap
+/// tolerance here, sliver faces and split corners appeared and box–convex manifolds lost
+/// their true reference face (416 of 20,000 oracle poses).
+pub(crate) fn build_tolerance(size: f64, magnitude: f64) -> f64 {
+    10.0 * TOL_SIZE * size + 2.0 * TOL_MAGNITUDE * magnitude + f64::from(f32::MIN_POSITIVE)
 }
 
 impl Builder {
@@ -68,7 +78,7 @@ impl Builder {
     pub fn from_box(center: DVec3, axes: [DVec3; 3], half: DVec3) -> Self {
         let size = 2.0 * half.length();
         let magnitude = center.abs().max_element() + half.length();
-        let mut b = Builder::empty_at(center, tolerance(size, magnitude));
+        let mut b = Builder::empty_at(center, build_tolerance(size, magnitude));
         for k in 0..3 {
             // Plane 2k: the -axis side, 2k+1: the +axis side.
             b.push_plane(Plane64 {
@@ -99,7 +109,7 @@ impl Builder {
         let origin = (aabb.min.as_dvec3() + aabb.max.as_dvec3()) * 0.5;
         let size = (aabb.max - aabb.min).as_dvec3().length();
         let magnitude = aabb.min.abs().max(aabb.max.abs()).max_element() as f64;
-        let mut b = Builder::empty_at(origin, tolerance(size, magnitude));
+        let mut b = Builder::empty_at(origin, build_tolerance(size, magnitude));
         for &(n, d) in &poly.planes {
             let n = n.as_dvec3().normalize();
             b.push_plane(Plane64 {
@@ -137,7 +147,7 @@ impl Builder {
             }
         }
         let magnitude = unit.iter().fold(0.0f64, |m, p| m.max(p.d.abs()));
-        let tol = tolerance(0.0, magnitude);
+        let tol = build_tolerance(0.0, magnitude);
         let mut found: SmallVec<[DVec3; 64]> = SmallVec::new();
         if !infeasible {
             let m = unit.len();
@@ -177,7 +187,7 @@ impl Builder {
         } else {
             lo.abs().max(hi.abs()).max_element()
         };
-        let mut b = Builder::empty_at(origin, tolerance(size, magnitude));
+        let mut b = Builder::empty_at(origin, build_tolerance(size, magnitude));
         for p in unit {
             b.push_plane(Plane64 {
                 n: p.n,

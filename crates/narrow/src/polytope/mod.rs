@@ -317,7 +317,7 @@ impl ConvexPolytope {
         let magnitude = out.aabb().min.abs().max(out.aabb().max.abs()).max_element();
         out.tolerance = self
             .tolerance
-            .max(build::tolerance(0.0, magnitude as f64) as f32);
+            .max(build::build_tolerance(0.0, magnitude as f64) as f32);
         out
     }
 
