@@ -52,23 +52,7 @@ fn closest_on_plane(cons: &[Plane64], h: Plane64, tol: f64) -> Option<DVec3> {
             // On the line a·y = b, the closest point to y = 0 is y0; clamp along w.
             let y0 = a * (b / (len * len));
             let w = a.perp() / len;
-            let (mut t_lo, mut t_hi) = (f64::NEG_INFINITY, f64::INFINITY);
-            for &(ak, bk) in &lines {
-                let coef = ak.dot(w);
-                let rhs = bk - ak.dot(y0) + tol;
-                if coef.abs() < PARALLEL {
-                    if rhs < 0.0 {
-                        return None;
-                    }
-                } else if coef > 0.0 {
-                    t_hi = t_hi.min(rhs / coef);
-                } else {
-                    t_lo = t_lo.max(rhs / coef);
-                }
-            }
-            if t_lo > t_hi {
-                return None;
-            }
+            let (t_lo, t_hi) = super::feasible::clip_line(&lines, y0, w, tol)?;
             y = y0 + w * 0.0f64.clamp(t_lo, t_hi);
         }
         lines.push((a, b));

@@ -21,6 +21,35 @@ const OBJECTIVE: DVec3 = DVec3::new(1.0, 0.577_350_269_189_625_8, 0.211_324_865_
 /// Below this |cosine| a constraint counts as parallel to a sub-problem's plane or line.
 const PARALLEL: f64 = 1e-12;
 
+/// The interval of `t` for which `y0 + t w` satisfies every 2D half-plane `a · y <= b`
+/// (relaxed by `tol`), or `None` if it is empty. Shared by the feasibility test and the
+/// closest-point solver: both reduce a violated constraint to this 1D problem on its line.
+pub(crate) fn clip_line(
+    lines: &[(DVec2, f64)],
+    y0: DVec2,
+    w: DVec2,
+    tol: f64,
+) -> Option<(f64, f64)> {
+    let (mut t_lo, mut t_hi) = (f64::NEG_INFINITY, f64::INFINITY);
+    for &(ak, bk) in lines {
+        let coef = ak.dot(w);
+        let rhs = bk - ak.dot(y0) + tol;
+        if coef.abs() < PARALLEL {
+            if rhs < 0.0 {
+                return None;
+            }
+        } else if coef > 0.0 {
+            t_hi = t_hi.min(rhs / coef);
+        } else {
+            t_lo = t_lo.max(rhs / coef);
+        }
+    }
+    if t_lo > t_hi || t_lo.is_nan() || t_hi.is_nan() {
+        return None;
+    }
+    Some((t_lo, t_hi))
+}
+
 /// Whether the box `[lo, hi]` and the half-spaces `extra` (unit normals, same frame)
 /// have a common point when every constraint is relaxed by `tol`. The box bounds the
 /// problem; `center` should be its centre (the frame origin is best placed near it).
@@ -88,23 +117,7 @@ fn optimum_on_plane(
         }
         let y0 = a * (b / (len * len));
         let w = a.perp() / len;
-        let (mut t_lo, mut t_hi) = (f64::NEG_INFINITY, f64::INFINITY);
-        for &(ak, bk) in &lines[..j] {
-            let coef = ak.dot(w);
-            let rhs = bk - ak.dot(y0) + tol;
-            if coef.abs() < PARALLEL {
-                if rhs < 0.0 {
-                    return None;
-                }
-            } else if coef > 0.0 {
-                t_hi = t_hi.min(rhs / coef);
-            } else {
-                t_lo = t_lo.max(rhs / coef);
-            }
-        }
-        if t_lo > t_hi || t_lo.is_nan() || t_hi.is_nan() {
-            return None;
-        }
+        let (t_lo, t_hi) = clip_line(&lines[..j], y0, w, tol)?;
         y = y0 + w * if goal.dot(w) >= 0.0 { t_hi } else { t_lo };
     }
     Some(p0 + u * y.x + v * y.y)
