@@ -230,6 +230,44 @@ fn tiny_capsule_on_plane_relative_error() {
     }
 }
 
+/// A capsule tilted 2° with both ends sunk into a box face (from `mixed_shapes.ron` with
+/// the sphere rain's seed 5: with one point at the deeper end the capsule pivoted on it
+/// and sank through the ground). Both ends are points, as on a plane (MuJoCo's rule),
+/// at their own depths along the face normal; the same for the box as a 6-DOP polytope.
+#[test]
+fn tilted_capsule_on_box_face_keeps_both_ends_mixed_shapes_seed5() {
+    let ground = cuboid(Vec3::new(60.0, 0.5, 60.0));
+    let ground_pose = Pose::from_translation(Vec3::new(0.0, -0.5, 0.0));
+    let c = capsule(Vec3::new(0.0, -0.5, 0.0), Vec3::new(0.0, 0.5, 0.0), 0.25);
+    let q = Quat::from_xyzw(0.39501467, -0.18023399, 0.6020163, 0.670116).normalize();
+    let at = pose(Vec3::new(2.2617655, 0.18652728, -0.3248971), q);
+    let ends = [Vec3::new(0.0, -0.5, 0.0), Vec3::new(0.0, 0.5, 0.0)]
+        .map(|e| at.transform_point(e).y - 0.25);
+    assert!(ends[0] < 0.0 && ends[1] < 0.0 && (ends[0] - ends[1]).abs() > 0.03);
+    let slabs = [-60.0, 60.0, -0.5, 0.5, -60.0, 60.0];
+    let polytope = Shape::Convex(std::sync::Arc::new(
+        impact_narrow::polytope::ConvexPolytope::from_kdop(
+            &impact_narrow::Kdop::<6>::new(slabs).unwrap(),
+        ),
+    ));
+    for (name, b) in [("box", &ground), ("6-DOP", &polytope)] {
+        for (m, flip) in [
+            (contact(b, &ground_pose, &c, &at, 0.0).unwrap(), 1.0),
+            (contact(&c, &at, b, &ground_pose, 0.0).unwrap(), -1.0),
+        ] {
+            assert_eq!(m.points.len(), 2, "{name}: {m:?}");
+            assert!((m.normal * flip - Vec3::Y).length() < 1e-5, "{name}: {m:?}");
+            let mut depths: Vec<f32> = m.points.iter().map(|p| p.distance).collect();
+            depths.sort_by(f32::total_cmp);
+            let mut want = ends.to_vec();
+            want.sort_by(f32::total_cmp);
+            for (got, want) in depths.iter().zip(&want) {
+                assert!((got - want).abs() < 1e-4, "{name}: {depths:?} vs {want:?}");
+            }
+        }
+    }
+}
+
 /// Near-parallel sweep: angle 10^-k, k = 1..12, against an f64 reference: bounded
 /// error, never NaN.
 #[test]

@@ -1,9 +1,10 @@
 //! Contact pairs kept from step to step, and the begin/end events.
 
 use crate::body::BodyId;
-use glam::Vec3;
+use glam::{Quat, Vec3};
 use impact_broad::Pair;
 use impact_narrow::contact::Manifold;
+use impact_narrow::Pose;
 
 /// The normal impulse a manifold point ended the last step with, for warm starting.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -24,6 +25,32 @@ pub(crate) struct CachedFriction {
     pub twist: f32,
 }
 
+/// A manifold point pinned to both bodies at the pair's last full narrow-phase update.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub(crate) struct Anchor {
+    /// The point on a's surface, in a's frame: it rides with a while the pair is
+    /// recycled, so separations still follow the bodies.
+    pub local_a: Vec3,
+    /// The point on b's surface, in b's frame.
+    pub local_b: Vec3,
+    /// The solver's lever arms (contact point minus each centre of mass, world frame),
+    /// frozen at the update.
+    pub arm_a: Vec3,
+    pub arm_b: Vec3,
+}
+
+/// The configuration a pair's manifold was computed at, to tell how far the pair has
+/// moved since.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Frozen {
+    /// b's pose in a's frame.
+    pub relative: Pose,
+    /// Each body's world orientation: the normal and lever arms are world vectors, so
+    /// a pair turning rigidly as a whole also invalidates them.
+    pub rotation_a: Quat,
+    pub rotation_b: Quat,
+}
+
 /// A pair with a non-empty manifold.
 #[derive(Clone, Debug)]
 pub(crate) struct ContactPair {
@@ -34,6 +61,10 @@ pub(crate) struct ContactPair {
     pub impulses: [CachedImpulse; 4],
     /// The manifold's friction impulses.
     pub friction: CachedFriction,
+    /// The points pinned to the bodies, aligned with `manifold.points`.
+    pub anchors: [Anchor; 4],
+    /// Where the manifold was computed.
+    pub frozen: Frozen,
     /// Whether a point is at or below zero distance.
     pub touching: bool,
 }

@@ -22,6 +22,11 @@ pub struct WorldConfig {
     pub iterations: u32,
     /// Speculative contact margin, metres.
     pub margin: f32,
+    /// How far (metres) a pair's bodies may move relative to each other before its
+    /// manifold is computed again rather than recycled; 0 computes every manifold every
+    /// step. Used only with the contact effect: detection alone always reports exact
+    /// manifolds.
+    pub recycle_distance: f32,
     /// The broad phase.
     pub broad_phase: BroadPhaseKind,
     /// The effects and their parameters.
@@ -82,13 +87,20 @@ impl World {
     /// The world a scene describes (validated; generators expanded).
     pub fn from_scene(scene: &Scene) -> Result<World, SceneError> {
         let bodies = scene.resolve()?;
+        let effects = Effects::from_list(&scene.effects);
         let mut world = World::new(WorldConfig {
             dt: scene.dt,
             substeps: scene.substeps,
             iterations: scene.iterations,
             margin: scene.margin,
+            // Detection alone reports exact manifolds; recycling is for the solver.
+            recycle_distance: if effects.contact.is_some() {
+                scene.recycle_distance
+            } else {
+                0.0
+            },
             broad_phase: scene.broad_phase,
-            effects: Effects::from_list(&scene.effects),
+            effects,
             reduce_contacts: scene.reduce_contacts,
         });
         world.bodies.reserve(bodies.len());

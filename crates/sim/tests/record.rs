@@ -69,8 +69,8 @@ fn two_runs_of_every_fixture_scene_give_identical_hash_sequences() {
 /// speed) must leave them as they are.
 const GOLDEN: [(&str, u32, u64); 3] = [
     ("detection_only.ron", 100, 0xe969_8c28_d1fa_9f9d),
-    ("pyramid.ron", 100, 0x55ac_4084_4842_5885),
-    ("mixed_shapes.ron", 100, 0xfbf4_b63d_ceaf_4f61),
+    ("pyramid.ron", 100, 0x617a_8ae7_219f_4d3c),
+    ("mixed_shapes.ron", 100, 0x39b7_7fb4_9d78_9d01),
 ];
 
 #[test]
@@ -272,7 +272,8 @@ fn a_stepped_world_cannot_start_a_recording() {
 }
 
 /// The contacts of detection alone on frame `k` are the ones step `k + 1` of the
-/// simulation computed (no fixture here sleeps, so every manifold is recomputed).
+/// simulation computed: detection runs the same narrow phase on the same poses, contact
+/// recycling included (no fixture here sleeps).
 #[test]
 fn detect_only_replay_finds_the_contacts_the_simulation_found() {
     let scene = Scene::from_ron_str(SCENE, "inline").unwrap();

@@ -1,5 +1,6 @@
 //! Stacks settle and stay: the 10-box column and the 210-box pyramid drift less than
 //! 1 mm over 10 s of simulated time once settled; the mixed scene never gains energy.
+//! Tall stacks stand: a 60-cube column and the 5,050-cube pyramid.
 //! Sleeping is off in all of these, so nothing is frozen into place.
 
 use glam::Vec3;
@@ -139,4 +140,68 @@ fn mixed_scene_lands_and_dissipates_what_it_fell() {
         released > 0.0 && ke < 0.1 * released,
         "kinetic {ke} J of {released} J released"
     );
+}
+
+/// The largest sideways displacement of any dynamic body from where it was built.
+fn worst_lateral(world: &World, start: &[Vec3]) -> f32 {
+    dynamic_positions(world)
+        .iter()
+        .zip(start)
+        .map(|(p, s)| (p.x - s.x).hypot(p.z - s.z))
+        .fold(0.0, f32::max)
+}
+
+/// A 60-cube column on soft contacts is statically unstable: any lean grows. Re-derived
+/// lever arms feed the lean back into the torque of the warm-started impulses and it
+/// fell by step 250; with the arms frozen while a pair's manifold is recycled (rapier
+/// 0.36's anchor freezing) the lean stays bounded. 1,500 steps is 25 s.
+#[test]
+fn column_of_60_cubes_stands_rapier_anchor_freezing() {
+    let path = format!(
+        "{}/../../fixtures/scenes/column.ron",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let text = std::fs::read_to_string(path).unwrap();
+    let scene = Scene::from_ron_str(&text.replace("count: 10", "count: 60"), "column60").unwrap();
+    let mut world = World::from_scene(&scene).unwrap();
+    assert_eq!(world.body_count(), 61);
+    let start = dynamic_positions(&world);
+    let mut worst = 0.0f32;
+    for _ in 0..1500 {
+        world.step();
+        worst = worst.max(worst_lateral(&world, &start));
+    }
+    assert!(worst < 0.1, "a cube moved {worst} m sideways");
+    // Without recycling the same column falls: the freezing is what holds it.
+    let mut scene = scene;
+    scene.recycle_distance = 0.0;
+    let mut world = World::from_scene(&scene).unwrap();
+    let fell = (0..1500).any(|_| {
+        world.step();
+        worst_lateral(&world, &start) > 1.0
+    });
+    assert!(
+        fell,
+        "the control run without recycling stood: the test shows nothing"
+    );
+}
+
+/// Issue 5's target scene (the Box2D/Box3D large pyramid: base 100, 5,050 unit cubes):
+/// still standing after 500 steps, every cube within 0.25 m of where it was built.
+#[test]
+fn large_pyramid_of_5050_cubes_stands_500_steps_box3d_benchmark() {
+    let mut world = fixture("large_pyramid.ron");
+    let start = dynamic_positions(&world);
+    let top_y = start.iter().map(|p| p.y).fold(f32::MIN, f32::max);
+    for _ in 0..500 {
+        world.step();
+    }
+    let worst = worst_lateral(&world, &start);
+    assert!(worst < 0.25, "a cube moved {worst} m sideways");
+    let top = dynamic_positions(&world)
+        .iter()
+        .map(|p| p.y)
+        .fold(f32::MIN, f32::max);
+    // Settling into soft contacts lowers the top by the sum of 100 compressions.
+    assert!(top > top_y - 1.0, "top at {top}, built at {top_y}");
 }

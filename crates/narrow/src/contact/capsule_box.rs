@@ -56,7 +56,9 @@ pub(super) fn capsule_box(a: &Capsule, b: &Obb, margin: f32) -> Option<Manifold>
     );
 
     let len = d.length();
-    if !(len > 0.0) || d.dot(n).abs() > PARALLEL_SIN * len {
+    // Not only when parallel: a capsule tilted a few degrees with both ends in the face
+    // needs both to stand on, or it pivots on the deeper end and the other sinks in.
+    if !(len > 0.0) {
         return Some(m);
     }
     let Some(span) = lying_span(p, d, n, h) else {

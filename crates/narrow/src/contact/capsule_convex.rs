@@ -109,7 +109,9 @@ pub(super) fn capsule_convex(a: &Capsule, b: &ConvexPolytope, margin: f32) -> Op
 
     // Lying along a face or an edge: the part of the segment over it, depths along n.
     let len = d.length();
-    if !(len > 0.0) || d.dot(n).abs() > PARALLEL_SIN * len {
+    // Not only when parallel: a capsule tilted a few degrees with both ends in the face
+    // needs both to stand on, or it pivots on the deeper end and the other sinks in.
+    if !(len > 0.0) {
         return Some(m);
     }
     let support = b.extent(n).1;

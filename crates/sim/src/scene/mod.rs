@@ -42,6 +42,12 @@ pub struct Scene {
     /// points before they touch, which keeps resting contacts from flickering.
     #[serde(default = "default_margin")]
     pub margin: f32,
+    /// How far, metres, two touching bodies may move relative to each other before
+    /// their manifold is computed again instead of recycled (default 0.05, capped at a
+    /// twentieth of the smaller body; 0: every step). See
+    /// [`crate::WorldConfig::recycle_distance`].
+    #[serde(default = "default_recycle_distance")]
+    pub recycle_distance: f32,
     /// Reduce contact manifolds to 4 points before solving (default `true`; see
     /// [`crate::WorldConfig::reduce_contacts`]). Written only when `false`.
     #[serde(default = "yes", skip_serializing_if = "is_true")]
@@ -72,6 +78,10 @@ fn is_true(b: &bool) -> bool {
 
 fn default_margin() -> f32 {
     0.02
+}
+
+fn default_recycle_distance() -> f32 {
+    0.05
 }
 
 /// Which broad phase a world uses.
@@ -425,6 +435,12 @@ impl Scene {
         }
         if self.substeps == 0 || self.iterations == 0 {
             return bad("substeps and iterations must be at least 1".into());
+        }
+        if !(self.recycle_distance.is_finite() && self.recycle_distance >= 0.0) {
+            return bad(format!(
+                "recycle_distance must be finite and >= 0 (got {})",
+                self.recycle_distance
+            ));
         }
         if !(self.margin.is_finite() && self.margin >= 0.0) {
             return bad(format!(

@@ -63,8 +63,7 @@ struct Point {
 /// Why not one cone per point: three rows per manifold instead of eight for the same
 /// sticking and sliding of a face contact (the solver is a fifth faster on the 5,050-box
 /// pyramid), and the total limit does not let one unloaded corner slip while its
-/// neighbours grip. The centre's anchors also give static friction a position target
-/// within the step (see `solve`).
+/// neighbours grip.
 #[derive(Clone, Copy, Debug, Default)]
 struct Friction {
     /// Anchors of the friction centre from each body's centre of mass.
@@ -127,11 +126,12 @@ impl Softness {
 /// The solver's buffers, reused every step.
 #[derive(Default)]
 pub(crate) struct Solver {
-    constraints: Vec<Constraint>,
-    /// The constraints by colour, four per chunk (see [`wide`]).
+    /// The contacts with an awake body, by index.
+    active: Vec<u32>,
+    /// The contacts by colour, four per chunk (see [`wide`]).
     chunks: Vec<wide::Chunk>,
-    /// Constraints that found no colour, solved one at a time after the chunks.
-    overflow: Vec<u32>,
+    /// Contacts that found no colour, solved one at a time after the chunks.
+    constraints: Vec<Constraint>,
     // Scratch for the colouring.
     body_colors: Vec<u32>,
     colors: Vec<Option<u8>>,
@@ -235,7 +235,8 @@ fn effective_mass(
 }
 
 impl Solver {
-    /// Builds one constraint per manifold that touches an awake body.
+    /// Builds one constraint per manifold that touches an awake body: four-wide chunks
+    /// by colour, scalar constraints for the rest.
     pub(crate) fn prepare(
         &mut self,
         bodies: &[Body],
@@ -256,74 +257,81 @@ impl Solver {
         self.slop = params.slop;
         self.friction = effects.friction;
         self.restitution = effects.restitution;
-        self.constraints.clear();
-        for (index, c) in contacts.iter().enumerate() {
-            let (ia, ib) = (c.pair.lo as usize, c.pair.hi as usize);
-            let (a, b) = (&bodies[ia], &bodies[ib]);
-            if !(a.is_awake_dynamic() || b.is_awake_dynamic()) {
-                continue;
-            }
-            let (sa, sb) = (&states[ia], &states[ib]);
-            let n = Vec3A::from(c.manifold.normal);
-            let (t1, t2) = n.any_orthonormal_pair();
-            let inv_mass = [sa.inv_mass, sb.inv_mass];
-            let count = c.manifold.points.len().min(4);
-            let mut constraint = Constraint {
-                a: ia as u32,
-                b: ib as u32,
-                contact: index as u32,
-                normal: n,
-                tangents: [t1, t2],
-                inv_mass,
-                fixed: sa.inv_mass == 0.0 || sb.inv_mass == 0.0,
-                count: count as u8,
-                points: [Point::default(); 4],
-                friction: Friction::default(),
-            };
-            let (xa, xb) = (
-                Vec3A::from(a.pose.translation),
-                Vec3A::from(b.pose.translation),
-            );
-            let mut centre = Vec3A::ZERO;
-            for ((p, mp), cached) in constraint
-                .points
-                .iter_mut()
-                .zip(&c.manifold.points)
-                .zip(&c.impulses)
-            {
-                let point = Vec3A::from(mp.point);
-                centre += point;
-                let (ra, rb) = (point - xa, point - xb);
-                p.ra = ra;
-                p.rb = rb;
-                p.adjusted_separation = mp.distance - (rb - ra).dot(n);
-                let [na, nb] = normal_angular(&sa.inv_i, &sb.inv_i, p, n);
-                p.normal_mass = effective_mass(inv_mass, ra, rb, n, na, nb);
-                p.normal_impulse = cached.normal;
-                let dv = sb.v + sb.w.cross(rb) - sa.v - sa.w.cross(ra);
-                p.relative_velocity = dv.dot(n);
-            }
-            if self.friction.is_some() && count > 0 {
-                let centre = centre / count as f32;
-                for p in &mut constraint.points[..count] {
-                    p.twist_arm = (p.ra + xa - centre).reject_from_normalized(n).length();
-                }
-                let f = &mut constraint.friction;
-                (f.ra, f.rb) = (centre - xa, centre - xb);
-                let mass = |t: Vec3A| {
-                    let (aa, ab) = (sa.inv_i * f.ra.cross(t), sb.inv_i * f.rb.cross(t));
-                    effective_mass(inv_mass, f.ra, f.rb, t, aa, ab)
-                };
-                f.tangent_mass = [mass(t1), mass(t2)];
-                let k = n.dot(sa.inv_i * n) + n.dot(sb.inv_i * n);
-                f.twist_mass = if k > 0.0 { 1.0 / k } else { 0.0 };
-                let tangent = Vec3A::from(c.friction.tangent);
-                f.tangent_impulse = [tangent.dot(t1), tangent.dot(t2)];
-                f.twist_impulse = c.friction.twist;
-            }
-            self.constraints.push(constraint);
+        self.active.clear();
+        self.active.extend((0..contacts.len() as u32).filter(|&i| {
+            let pair = contacts[i as usize].pair;
+            bodies[pair.lo as usize].is_awake_dynamic()
+                || bodies[pair.hi as usize].is_awake_dynamic()
+        }));
+        self.build_chunks(contacts, states);
+    }
+
+    /// The scalar constraint of contact `index` (one that found no colour).
+    fn constraint(
+        index: usize,
+        c: &ContactPair,
+        states: &[BodyState],
+        friction: bool,
+    ) -> Constraint {
+        let (ia, ib) = (c.pair.lo as usize, c.pair.hi as usize);
+        let (sa, sb) = (&states[ia], &states[ib]);
+        let n = Vec3A::from(c.manifold.normal);
+        let (t1, t2) = n.any_orthonormal_pair();
+        let inv_mass = [sa.inv_mass, sb.inv_mass];
+        let count = c.manifold.points.len().min(4);
+        let mut constraint = Constraint {
+            a: ia as u32,
+            b: ib as u32,
+            contact: index as u32,
+            normal: n,
+            tangents: [t1, t2],
+            inv_mass,
+            fixed: sa.inv_mass == 0.0 || sb.inv_mass == 0.0,
+            count: count as u8,
+            points: [Point::default(); 4],
+            friction: Friction::default(),
+        };
+        // The lever arms are the ones frozen when the manifold was computed (see
+        // `stages::narrow_phase::recyclable`), not re-derived from today's points.
+        let (mut centre_a, mut centre_b) = (Vec3A::ZERO, Vec3A::ZERO);
+        for (((p, mp), cached), anchor) in constraint
+            .points
+            .iter_mut()
+            .zip(&c.manifold.points)
+            .zip(&c.impulses)
+            .zip(&c.anchors)
+        {
+            let (ra, rb) = (Vec3A::from(anchor.arm_a), Vec3A::from(anchor.arm_b));
+            centre_a += ra;
+            centre_b += rb;
+            p.ra = ra;
+            p.rb = rb;
+            p.adjusted_separation = mp.distance - (rb - ra).dot(n);
+            let [na, nb] = normal_angular(&sa.inv_i, &sb.inv_i, p, n);
+            p.normal_mass = effective_mass(inv_mass, ra, rb, n, na, nb);
+            p.normal_impulse = cached.normal;
+            let dv = sb.v + sb.w.cross(rb) - sa.v - sa.w.cross(ra);
+            p.relative_velocity = dv.dot(n);
         }
-        self.build_chunks(states);
+        if friction && count > 0 {
+            let (centre_a, centre_b) = (centre_a / count as f32, centre_b / count as f32);
+            for p in &mut constraint.points[..count] {
+                p.twist_arm = (p.ra - centre_a).reject_from_normalized(n).length();
+            }
+            let f = &mut constraint.friction;
+            (f.ra, f.rb) = (centre_a, centre_b);
+            let mass = |t: Vec3A| {
+                let (aa, ab) = (sa.inv_i * f.ra.cross(t), sb.inv_i * f.rb.cross(t));
+                effective_mass(inv_mass, f.ra, f.rb, t, aa, ab)
+            };
+            f.tangent_mass = [mass(t1), mass(t2)];
+            let k = n.dot(sa.inv_i * n) + n.dot(sb.inv_i * n);
+            f.twist_mass = if k > 0.0 { 1.0 / k } else { 0.0 };
+            let tangent = Vec3A::from(c.friction.tangent);
+            f.tangent_impulse = [tangent.dot(t1), tangent.dot(t2)];
+            f.twist_impulse = c.friction.twist;
+        }
+        constraint
     }
 
     /// Applies last step's impulses (normal ones matched by feature id) as a starting
@@ -333,8 +341,7 @@ impl Solver {
         for chunk in &self.chunks {
             chunk.warm_start(states, friction);
         }
-        for &k in &self.overflow {
-            let c = &self.constraints[k as usize];
+        for c in &self.constraints {
             let mut m = Motion::load(states, c);
             let (ia, ib) = (states[c.a as usize].inv_i, states[c.b as usize].inv_i);
             for p in c.points[..c.count as usize]
@@ -356,11 +363,16 @@ impl Solver {
         }
     }
 
-    /// One pass over every contact: non-penetration with the soft bias (`use_bias`) or
-    /// without it (relaxation), then Coulomb friction if that effect is on.
+    /// One pass over every contact: non-penetration with the soft bias (`use_bias`), or
+    /// without it (relaxation) followed by Coulomb friction if that effect is on.
     pub(crate) fn solve(&mut self, states: &mut [BodyState], use_bias: bool) {
         let (inv_h, push_out, slop) = (self.inv_h, self.push_out, self.slop);
-        let friction = self.friction;
+        // Friction only in the relaxation pass (rapier 0.36's default): friction that
+        // reacts to the bias pass's push-out velocities pumps a tall stack's lean, and
+        // leaving it out makes the biased pass a third cheaper. The 5,050-cube
+        // pyramid's kinetic energy after 1,000 steps: 6 J this way, 4,000 J with
+        // friction in both passes.
+        let friction = if use_bias { None } else { self.friction };
         let (softness, static_softness) = (self.softness, self.static_softness);
         let solve_one = |c: &mut Constraint, states: &mut [BodyState]| {
             let soft = match (use_bias, c.fixed) {
@@ -418,20 +430,10 @@ impl Solver {
                     m.twist(&ia, &ib, n, f.twist_impulse - old);
 
                     let [t1, t2] = c.tangents;
-                    // Static friction holds position, not only velocity: the biased pass
-                    // pulls the centre's two anchors back together along the tangents, so
-                    // the residual slip of an unconverged pass does not add up substep
-                    // after substep into a stack shearing apart.
-                    let slip = if use_bias {
-                        let (sa, sb) = (&states[c.a as usize], &states[c.b as usize]);
-                        ((sb.dp + sb.dq * f.rb - f.rb) - (sa.dp + sa.dq * f.ra - f.ra)) * inv_h
-                    } else {
-                        Vec3A::ZERO
-                    };
                     let old = f.tangent_impulse;
                     let mut new = [
-                        old[0] - f.tangent_mass[0] * (m.speed_along(f.ra, f.rb, t1) + slip.dot(t1)),
-                        old[1] - f.tangent_mass[1] * (m.speed_along(f.ra, f.rb, t2) + slip.dot(t2)),
+                        old[0] - f.tangent_mass[0] * m.speed_along(f.ra, f.rb, t1),
+                        old[1] - f.tangent_mass[1] * m.speed_along(f.ra, f.rb, t2),
                     ];
                     // Coulomb cone: the friction impulse stays within a circle.
                     let len2 = new[0] * new[0] + new[1] * new[1];
@@ -460,55 +462,65 @@ impl Solver {
                 use_bias,
             );
         }
-        for &k in &self.overflow {
-            solve_one(&mut self.constraints[k as usize], states);
+        for c in &mut self.constraints {
+            solve_one(c, states);
         }
     }
 
-    /// Colours the prepared constraints and packs each colour into chunks of four.
-    fn build_chunks(&mut self, states: &[BodyState]) {
+    /// Colours the active contacts and prepares each colour in chunks of four.
+    fn build_chunks(&mut self, contacts: &[ContactPair], states: &[BodyState]) {
         wide::color(
-            &self.constraints,
+            self.active.iter().map(|&i| {
+                let pair = contacts[i as usize].pair;
+                (pair.lo, pair.hi)
+            }),
             states,
             &mut self.body_colors,
             &mut self.colors,
         );
-        self.overflow.clear();
+        self.constraints.clear();
         self.chunks.clear();
-        // Counting sort by colour, stable: constraint order within a colour.
-        let mut starts = [0usize; wide::COLORS + 1];
+        // Counting sort by colour, stable: contact order within a colour.
+        const BUCKETS: usize = wide::COLORS;
+        let mut starts = [0usize; BUCKETS + 1];
         for c in self.colors.iter().flatten() {
             starts[*c as usize + 1] += 1;
         }
-        for k in 0..wide::COLORS {
+        for k in 0..BUCKETS {
             starts[k + 1] += starts[k];
         }
         let mut fill = starts;
         self.by_color.clear();
-        self.by_color.resize(starts[wide::COLORS], 0);
-        for (i, c) in self.colors.iter().enumerate() {
+        self.by_color.resize(starts[BUCKETS], 0);
+        let friction = self.friction.is_some();
+        for (&i, c) in self.active.iter().zip(&self.colors) {
             match c {
                 Some(c) => {
-                    self.by_color[fill[*c as usize]] = i as u32;
+                    self.by_color[fill[*c as usize]] = i;
                     fill[*c as usize] += 1;
                 }
-                None => self.overflow.push(i as u32),
+                None => self.constraints.push(Self::constraint(
+                    i as usize,
+                    &contacts[i as usize],
+                    states,
+                    friction,
+                )),
             }
         }
-        for k in 0..wide::COLORS {
+        for k in 0..BUCKETS {
             for group in self.by_color[starts[k]..starts[k + 1]].chunks(4) {
                 self.chunks
-                    .push(wide::Chunk::pack(group, &self.constraints, states));
+                    .push(wide::Chunk::prepare(group, contacts, states));
             }
         }
     }
 
     /// Restitution (when on and non-zero) and storing the impulses for warm starting.
     pub(crate) fn finish(&mut self, states: &mut [BodyState], contacts: &mut [ContactPair]) {
-        for chunk in &self.chunks {
-            chunk.unpack(&mut self.constraints);
-        }
         if let Some(e) = self.restitution.filter(|&e| e > 0.0) {
+            for chunk in &mut self.chunks {
+                chunk.restitution(states, e, RESTITUTION_THRESHOLD);
+            }
             for c in &mut self.constraints {
                 let mut m = Motion::load(states, c);
                 let (ia, ib) = (states[c.a as usize].inv_i, states[c.b as usize].inv_i);
@@ -526,6 +538,9 @@ impl Solver {
                 }
                 m.store(states, c);
             }
+        }
+        for chunk in &self.chunks {
+            chunk.store(contacts);
         }
         for c in &self.constraints {
             let contact = &mut contacts[c.contact as usize];

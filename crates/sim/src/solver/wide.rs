@@ -10,9 +10,10 @@
 //! Order is deterministic: colours are assigned greedily in constraint order (which is
 //! pair order), chunks follow constraint order within a colour.
 
-use super::{Constraint, Softness};
+use super::Softness;
 use crate::body::BodyState;
-use glam::{BVec4A, Mat4, Quat, Vec3A, Vec4};
+use crate::contacts::{CachedFriction, CachedImpulse, ContactPair};
+use glam::{BVec4A, Mat3A, Mat4, Quat, Vec3, Vec3A, Vec4};
 
 /// Colours available before a constraint overflows to the scalar path; a body touching
 /// more constraints than this is rare outside piles of small debris.
@@ -68,10 +69,40 @@ impl V4 {
         }
     }
 
-    fn lane(&mut self, i: usize, v: Vec3A) {
-        self.x[i] = v.x;
-        self.y[i] = v.y;
-        self.z[i] = v.z;
+    /// Zero in the lanes where `keep` is false.
+    #[inline(always)]
+    fn masked(self, keep: BVec4A) -> V4 {
+        V4 {
+            x: Vec4::select(keep, self.x, Vec4::ZERO),
+            y: Vec4::select(keep, self.y, Vec4::ZERO),
+            z: Vec4::select(keep, self.z, Vec4::ZERO),
+        }
+    }
+}
+
+/// Four 3×3 matrices, one per lane, by columns.
+struct M4 {
+    cols: [V4; 3],
+}
+
+impl M4 {
+    #[inline(always)]
+    fn from_lanes(m: [Mat3A; 4]) -> M4 {
+        M4 {
+            cols: [
+                transpose(m.map(|m| m.x_axis)),
+                transpose(m.map(|m| m.y_axis)),
+                transpose(m.map(|m| m.z_axis)),
+            ],
+        }
+    }
+
+    #[inline(always)]
+    fn mul(&self, v: V4) -> V4 {
+        self.cols[0]
+            .scale(v.x)
+            .add(self.cols[1].scale(v.y))
+            .add(self.cols[2].scale(v.z))
     }
 }
 
@@ -116,16 +147,20 @@ struct WidePoint {
     normal_impulse: Vec4,
     twist_arm: Vec4,
     max_normal_impulse: Vec4,
+    /// Normal velocity before solving, for restitution.
+    relative_velocity: Vec4,
 }
 
 /// Four constraints of one colour.
 #[derive(Clone, Copy, Debug)]
 pub(super) struct Chunk {
-    /// Indices into the scalar constraints, for writing the impulses back.
-    constraints: [u32; 4],
+    /// The contact pairs in the lanes, for writing the impulses back.
+    contacts: [u32; 4],
     a: [u32; 4],
     b: [u32; 4],
     lanes: u8,
+    /// Points of each lane's manifold.
+    counts: [u8; 4],
     normal: V4,
     t1: V4,
     t2: V4,
@@ -162,89 +197,167 @@ struct Bodies {
 }
 
 impl Chunk {
-    /// Packs up to four scalar constraints (already prepared) into lanes.
-    pub(super) fn pack(indices: &[u32], all: &[Constraint], states: &[BodyState]) -> Chunk {
-        let mut chunk = Chunk {
-            constraints: [0; 4],
-            a: [0; 4],
-            b: [0; 4],
-            lanes: indices.len() as u8,
-            normal: V4::default(),
-            t1: V4::default(),
-            t2: V4::default(),
-            inv_mass_a: Vec4::ZERO,
-            inv_mass_b: Vec4::ZERO,
-            fixed: BVec4A::splat(false),
-            points: [WidePoint::default(); 4],
-            fra: V4::default(),
-            frb: V4::default(),
-            t1_ang_a: V4::default(),
-            t1_ang_b: V4::default(),
-            t2_ang_a: V4::default(),
-            t2_ang_b: V4::default(),
-            tangent_mass: [Vec4::ZERO; 2],
-            tangent_impulse: [Vec4::ZERO; 2],
-            twist_ang_a: V4::default(),
-            twist_ang_b: V4::default(),
-            twist_mass: Vec4::ZERO,
-            twist_impulse: Vec4::ZERO,
-        };
-        let mut fixed = [false; 4];
-        for (i, &ci) in indices.iter().enumerate() {
-            let c = &all[ci as usize];
-            let (ia, ib) = (states[c.a as usize].inv_i, states[c.b as usize].inv_i);
-            chunk.constraints[i] = ci;
-            chunk.a[i] = c.a;
-            chunk.b[i] = c.b;
-            chunk.normal.lane(i, c.normal);
-            chunk.t1.lane(i, c.tangents[0]);
-            chunk.t2.lane(i, c.tangents[1]);
-            chunk.inv_mass_a[i] = c.inv_mass[0];
-            chunk.inv_mass_b[i] = c.inv_mass[1];
-            fixed[i] = c.fixed;
-            for (wp, p) in chunk.points.iter_mut().zip(&c.points[..c.count as usize]) {
-                wp.ra.lane(i, p.ra);
-                wp.rb.lane(i, p.rb);
-                wp.ang_a.lane(i, ia * p.ra.cross(c.normal));
-                wp.ang_b.lane(i, ib * p.rb.cross(c.normal));
-                wp.adjusted_separation[i] = p.adjusted_separation;
-                wp.normal_mass[i] = p.normal_mass;
-                wp.normal_impulse[i] = p.normal_impulse;
-                wp.twist_arm[i] = p.twist_arm;
-            }
-            let f = &c.friction;
-            chunk.fra.lane(i, f.ra);
-            chunk.frb.lane(i, f.rb);
-            let [t1, t2] = c.tangents;
-            chunk.t1_ang_a.lane(i, ia * f.ra.cross(t1));
-            chunk.t1_ang_b.lane(i, ib * f.rb.cross(t1));
-            chunk.t2_ang_a.lane(i, ia * f.ra.cross(t2));
-            chunk.t2_ang_b.lane(i, ib * f.rb.cross(t2));
-            chunk.tangent_mass[0][i] = f.tangent_mass[0];
-            chunk.tangent_mass[1][i] = f.tangent_mass[1];
-            chunk.tangent_impulse[0][i] = f.tangent_impulse[0];
-            chunk.tangent_impulse[1][i] = f.tangent_impulse[1];
-            chunk.twist_ang_a.lane(i, ia * c.normal);
-            chunk.twist_ang_b.lane(i, ib * c.normal);
-            chunk.twist_mass[i] = f.twist_mass;
-            chunk.twist_impulse[i] = f.twist_impulse;
+    /// Prepares up to four contact pairs (one colour) straight into lanes: the rows of
+    /// the scalar `Solver::constraint`, computed four at a time.
+    ///
+    /// Why not build scalar constraints and transpose them: preparing every constraint
+    /// twice (once per row, once per lane) cost as much as two solver passes.
+    pub(super) fn prepare(
+        indices: &[u32],
+        contacts: &[ContactPair],
+        states: &[BodyState],
+    ) -> Chunk {
+        let lanes = indices.len();
+        // Padding lanes repeat the first contact; every mass and impulse of theirs is
+        // masked to zero below, and they are never written back.
+        let index = |i: usize| indices[if i < lanes { i } else { 0 }];
+        let cs: [&ContactPair; 4] = std::array::from_fn(|i| &contacts[index(i) as usize]);
+        let a: [u32; 4] = cs.map(|c| c.pair.lo);
+        let b: [u32; 4] = cs.map(|c| c.pair.hi);
+        let (sa, sb): ([&BodyState; 4], [&BodyState; 4]) = (
+            std::array::from_fn(|i| &states[a[i] as usize]),
+            std::array::from_fn(|i| &states[b[i] as usize]),
+        );
+        let live = Vec4::from_array(std::array::from_fn(|i| if i < lanes { 1.0 } else { 0.0 }))
+            .cmpgt(Vec4::ZERO);
+        let n = transpose(cs.map(|c| Vec3A::from(c.manifold.normal)));
+        let tangents = cs.map(|c| Vec3A::from(c.manifold.normal).any_orthonormal_pair());
+        let t1 = transpose(tangents.map(|t| t.0));
+        let t2 = transpose(tangents.map(|t| t.1));
+        let inv_mass_a = Vec4::from_array(sa.map(|s| s.inv_mass));
+        let inv_mass_b = Vec4::from_array(sb.map(|s| s.inv_mass));
+        let ia = M4::from_lanes(sa.map(|s| s.inv_i));
+        let ib = M4::from_lanes(sb.map(|s| s.inv_i));
+        let (va, wa) = (transpose(sa.map(|s| s.v)), transpose(sa.map(|s| s.w)));
+        let (vb, wb) = (transpose(sb.map(|s| s.v)), transpose(sb.map(|s| s.w)));
+        let counts = cs.map(|c| c.manifold.points.len().min(4));
+        let count4 = Vec4::from_array(counts.map(|k| k as f32));
+        let zero = Vec4::ZERO;
+        let inverse = |k: Vec4, valid: BVec4A| Vec4::select(valid & k.cmpgt(zero), k.recip(), zero);
+
+        let mut points = [WidePoint::default(); 4];
+        let (mut centre_a, mut centre_b) = (V4::default(), V4::default());
+        for (k, wp) in points.iter_mut().enumerate() {
+            let valid = live & count4.cmpgt(Vec4::splat(k as f32));
+            // Lanes without a point k read their point 0: finite, and masked out.
+            let at = |i: usize| k.min(counts[i] - 1);
+            let anchors: [_; 4] = std::array::from_fn(|i| cs[i].anchors[at(i)]);
+            let ra = transpose(anchors.map(|x| Vec3A::from(x.arm_a)));
+            let rb = transpose(anchors.map(|x| Vec3A::from(x.arm_b)));
+            let distance = Vec4::from_array(std::array::from_fn(|i| {
+                cs[i].manifold.points[at(i)].distance
+            }));
+            let cached = Vec4::from_array(std::array::from_fn(|i| cs[i].impulses[at(i)].normal));
+            let (ra_n, rb_n) = (ra.cross(n), rb.cross(n));
+            let (ang_a, ang_b) = (ia.mul(ra_n), ib.mul(rb_n));
+            let k_n = inv_mass_a + inv_mass_b + ra_n.dot(ang_a) + rb_n.dot(ang_b);
+            *wp = WidePoint {
+                ra,
+                rb,
+                ang_a,
+                ang_b,
+                adjusted_separation: distance - rb.sub(ra).dot(n),
+                normal_mass: inverse(k_n, valid),
+                normal_impulse: Vec4::select(valid, cached, zero),
+                twist_arm: zero,
+                max_normal_impulse: zero,
+                relative_velocity: n.dot(vb.add(wb.cross(rb)).sub(va).sub(wa.cross(ra))),
+            };
+            centre_a = centre_a.add(ra.masked(valid));
+            centre_b = centre_b.add(rb.masked(valid));
         }
-        chunk.fixed = BVec4A::new(fixed[0], fixed[1], fixed[2], fixed[3]);
-        chunk
+        // Friction acts at the centre of the points (see `Friction`).
+        let per_point = count4.max(Vec4::ONE).recip();
+        let (fra, frb) = (centre_a.scale(per_point), centre_b.scale(per_point));
+        for (k, wp) in points.iter_mut().enumerate() {
+            let valid = live & count4.cmpgt(Vec4::splat(k as f32));
+            let off = wp.ra.sub(fra);
+            let along = off.sub(n.scale(off.dot(n)));
+            wp.twist_arm = Vec4::select(valid, along.dot(along).sqrt(), zero);
+        }
+        let tangent_row = |t: V4| {
+            let (ra_t, rb_t) = (fra.cross(t), frb.cross(t));
+            let (ang_a, ang_b) = (ia.mul(ra_t), ib.mul(rb_t));
+            let k = inv_mass_a + inv_mass_b + ra_t.dot(ang_a) + rb_t.dot(ang_b);
+            (ang_a, ang_b, inverse(k, live))
+        };
+        let (t1_ang_a, t1_ang_b, t1_mass) = tangent_row(t1);
+        let (t2_ang_a, t2_ang_b, t2_mass) = tangent_row(t2);
+        let (twist_ang_a, twist_ang_b) = (ia.mul(n), ib.mul(n));
+        let twist_mass = inverse(n.dot(twist_ang_a) + n.dot(twist_ang_b), live);
+        let cached_tangent = transpose(cs.map(|c| Vec3A::from(c.friction.tangent)));
+        let cached_twist = Vec4::from_array(cs.map(|c| c.friction.twist));
+        let fixed = inv_mass_a.cmpeq(zero) | inv_mass_b.cmpeq(zero);
+        Chunk {
+            contacts: std::array::from_fn(index),
+            a,
+            b,
+            lanes: lanes as u8,
+            counts: counts.map(|k| k as u8),
+            normal: n,
+            t1,
+            t2,
+            inv_mass_a,
+            inv_mass_b,
+            fixed,
+            points,
+            fra,
+            frb,
+            t1_ang_a,
+            t1_ang_b,
+            t2_ang_a,
+            t2_ang_b,
+            tangent_mass: [t1_mass, t2_mass],
+            tangent_impulse: [
+                Vec4::select(live, cached_tangent.dot(t1), zero),
+                Vec4::select(live, cached_tangent.dot(t2), zero),
+            ],
+            twist_ang_a,
+            twist_ang_b,
+            twist_mass,
+            twist_impulse: Vec4::select(live, cached_twist, zero),
+        }
     }
 
-    /// Writes the accumulated impulses back into the scalar constraints.
-    pub(super) fn unpack(&self, all: &mut [Constraint]) {
-        for i in 0..self.lanes as usize {
-            let c = &mut all[self.constraints[i] as usize];
-            let count = c.count as usize;
-            for (p, wp) in c.points[..count].iter_mut().zip(&self.points) {
-                p.normal_impulse = wp.normal_impulse[i];
-                p.max_normal_impulse = wp.max_normal_impulse[i];
+    /// Restitution after the substeps, as the scalar `Solver::finish` does it: points
+    /// that approached faster than the threshold and pushed get the bounce velocity.
+    pub(super) fn restitution(&mut self, states: &mut [BodyState], e: f32, threshold: f32) {
+        let mut g = self.gather(states, false);
+        let zero = Vec4::ZERO;
+        for k in 0..4 {
+            let p = self.points[k];
+            let bounce = p.relative_velocity.cmplt(Vec4::splat(-threshold))
+                & p.max_normal_impulse.cmpne(zero);
+            if !bounce.any() {
+                continue;
             }
-            let f = &mut c.friction;
-            f.tangent_impulse = [self.tangent_impulse[0][i], self.tangent_impulse[1][i]];
-            f.twist_impulse = self.twist_impulse[i];
+            let vn = Self::speed(&g, p.ra, p.rb, self.normal);
+            let impulse = -p.normal_mass * (vn + Vec4::splat(e) * p.relative_velocity);
+            let total = (p.normal_impulse + impulse).max(zero);
+            let impulse = Vec4::select(bounce, total - p.normal_impulse, zero);
+            self.points[k].normal_impulse += impulse;
+            self.apply(&mut g, self.normal, p.ang_a, p.ang_b, impulse);
+        }
+        self.scatter(states, &g);
+    }
+
+    /// Writes the accumulated impulses back to the contact pairs for warm starting.
+    pub(super) fn store(&self, contacts: &mut [ContactPair]) {
+        let (t1, t2) = (untranspose(self.t1), untranspose(self.t2));
+        for i in 0..self.lanes as usize {
+            let contact = &mut contacts[self.contacts[i] as usize];
+            let count = self.counts[i] as usize;
+            for (slot, wp) in contact.impulses[..count].iter_mut().zip(&self.points) {
+                *slot = CachedImpulse {
+                    normal: wp.normal_impulse[i],
+                };
+            }
+            contact.friction = CachedFriction {
+                tangent: Vec3::from(
+                    t1[i] * self.tangent_impulse[0][i] + t2[i] * self.tangent_impulse[1][i],
+                ),
+                twist: self.twist_impulse[i],
+            };
         }
     }
 
@@ -402,16 +515,9 @@ impl Chunk {
             g.wa = g.wa.sub(self.twist_ang_a.scale(d));
             g.wb = g.wb.add(self.twist_ang_b.scale(d));
 
-            let slip = if use_bias {
-                let moved_b = g.dpb.add(g.dqb.rotate(self.frb)).sub(self.frb);
-                let moved_a = g.dpa.add(g.dqa.rotate(self.fra)).sub(self.fra);
-                moved_b.sub(moved_a).scale(inv_h4)
-            } else {
-                V4::default()
-            };
             let old = self.tangent_impulse;
-            let s1 = Self::speed(&g, self.fra, self.frb, self.t1) + slip.dot(self.t1);
-            let s2 = Self::speed(&g, self.fra, self.frb, self.t2) + slip.dot(self.t2);
+            let s1 = Self::speed(&g, self.fra, self.frb, self.t1);
+            let s2 = Self::speed(&g, self.fra, self.frb, self.t2);
             let mut new = [
                 old[0] - self.tangent_mass[0] * s1,
                 old[1] - self.tangent_mass[1] * s2,
@@ -490,7 +596,7 @@ fn untranspose(v: V4) -> [Vec3A; 4] {
 /// its dynamic bodies has yet. Returns the colour of each constraint, `None` for those
 /// that found none (solved one at a time). `body_colors` is scratch, one mask per body.
 pub(super) fn color(
-    constraints: &[Constraint],
+    pairs: impl Iterator<Item = (u32, u32)>,
     states: &[BodyState],
     body_colors: &mut Vec<u32>,
     out: &mut Vec<Option<u8>>,
@@ -498,8 +604,8 @@ pub(super) fn color(
     body_colors.clear();
     body_colors.resize(states.len(), 0);
     out.clear();
-    for c in constraints {
-        let (a, b) = (c.a as usize, c.b as usize);
+    for (a, b) in pairs {
+        let (a, b) = (a as usize, b as usize);
         // Static and sleeping bodies are never written by the solver (zero inverse
         // mass), so they do not constrain the colouring.
         let mask_a = if states[a].inv_mass > 0.0 {

@@ -1,13 +1,17 @@
 use crate::body::Body;
-use crate::contacts::{CachedFriction, CachedImpulse, ContactEvent, ContactEventKind, ContactPair};
+use crate::contacts::{
+    Anchor, CachedFriction, CachedImpulse, ContactEvent, ContactEventKind, ContactPair, Frozen,
+};
 use crate::pipeline::StepReport;
 use crate::WorldConfig;
+use glam::Vec3;
 use impact_broad::Pair;
 use impact_narrow::contact::{ContactPoint, Manifold};
 
 /// Computes the manifold of every candidate pair that has an awake body, keeps the last
-/// manifold of pairs whose bodies are all asleep or static, carries impulses over by
-/// feature id, and records begin/end events.
+/// manifold of pairs whose bodies are all asleep or static, recycles the manifold of
+/// pairs that barely moved since it was computed (see [`recyclable`]), carries impulses
+/// over by feature id, and records begin/end events.
 ///
 /// `pairs` and `previous` are both sorted by pair, so matching them is a merge, not a
 /// hash lookup: the order of everything downstream is the order of the pairs.
@@ -32,7 +36,12 @@ pub(crate) fn narrow_phase(
         }
         let before = old.next_if(|p| p.pair == pair);
         let (a, b) = (&bodies[pair.lo as usize], &bodies[pair.hi as usize]);
-        let contact = if a.is_awake_dynamic() || b.is_awake_dynamic() {
+        let recycled = before
+            .filter(|before| recyclable(before, a, b, cfg.recycle_distance))
+            .map(|before| recycle(before, a, b));
+        let contact = if recycled.is_some() {
+            recycled
+        } else if a.is_awake_dynamic() || b.is_awake_dynamic() {
             crate::adapter::manifold(&a.shape, &a.pose, &b.shape, &b.pose, cfg).and_then(
                 |manifold| {
                     if manifold.points.is_empty() {
@@ -48,11 +57,28 @@ pub(crate) fn narrow_phase(
                         }
                     }
                     let touching = manifold.points.iter().any(|p| p.distance <= 0.0);
+                    let n = manifold.normal;
+                    let mut anchors = [Anchor::default(); 4];
+                    for (anchor, p) in anchors.iter_mut().zip(&manifold.points) {
+                        let half = 0.5 * p.distance * n;
+                        *anchor = Anchor {
+                            local_a: a.pose.inverse_transform_point(p.point - half),
+                            local_b: b.pose.inverse_transform_point(p.point + half),
+                            arm_a: p.point - a.pose.translation,
+                            arm_b: p.point - b.pose.translation,
+                        };
+                    }
                     Some(ContactPair {
                         pair,
                         manifold,
                         impulses,
                         friction,
+                        anchors,
+                        frozen: Frozen {
+                            relative: a.pose.inverse().mul_pose(&b.pose),
+                            rotation_a: a.pose.rotation,
+                            rotation_b: b.pose.rotation,
+                        },
                         touching,
                     })
                 },
@@ -86,6 +112,58 @@ pub(crate) fn narrow_phase(
             events.push(ContactEvent::new(ContactEventKind::End, p.pair));
         }
     }
+}
+
+/// Whether `before`'s manifold still describes the pair: no point of either body moved
+/// more than `limit` (capped at a twentieth of the smaller body, so small bodies stay
+/// exact) relative to the other since the manifold was computed, and neither body turned
+/// more than about 11° (the normal and lever arms are world vectors).
+///
+/// Why recycle: a resting stack's manifolds do not change, and recomputing them every
+/// step costs a third of the step. Why it also steadies tall stacks: lever arms
+/// re-derived every step from a slightly leaning body feed the lean back into the
+/// torque of the large warm-started impulses, a pump that topples a 60-cube column;
+/// frozen arms make that torque independent of the lean. Rapier 0.36 does the same
+/// (contact recycling with anchor freezing).
+fn recyclable(before: &ContactPair, a: &Body, b: &Body, limit: f32) -> bool {
+    if limit <= 0.0 {
+        return false;
+    }
+    let (ea, eb) = (a.local_half_extents.length(), b.local_half_extents.length());
+    // A plane's extent is zero: it is static and only the other body's points matter.
+    let smaller = if ea == 0.0 || eb == 0.0 {
+        ea.max(eb)
+    } else {
+        ea.min(eb)
+    };
+    let limit = limit.min(0.05 * smaller);
+    let f = &before.frozen;
+    let relative = a.pose.inverse().mul_pose(&b.pose);
+    let turn = relative.rotation * f.relative.rotation.inverse();
+    // |xyz| of a unit quaternion is sin(θ/2): the chord a point at distance `extent`
+    // from the origin sweeps is 2 sin(θ/2) extent.
+    let drift = (relative.translation - f.relative.translation).length()
+        + 2.0 * Vec3::new(turn.x, turn.y, turn.z).length() * ea.max(eb);
+    // cos θ from the quaternion dot cos(θ/2); 0.98 is about 11.5°.
+    let cos = |q0: glam::Quat, q1: glam::Quat| 2.0 * q0.dot(q1).powi(2) - 1.0;
+    drift <= limit
+        && cos(f.rotation_a, a.pose.rotation) > 0.98
+        && cos(f.rotation_b, b.pose.rotation) > 0.98
+}
+
+/// `before` with each point's separation (and position) read again from its anchors at
+/// the bodies' current poses; normal, lever arms, features and impulses as they were.
+fn recycle(before: &ContactPair, a: &Body, b: &Body) -> ContactPair {
+    let mut c = before.clone();
+    let n = c.manifold.normal;
+    for (p, anchor) in c.manifold.points.iter_mut().zip(&c.anchors) {
+        let pa = a.pose.transform_point(anchor.local_a);
+        let pb = b.pose.transform_point(anchor.local_b);
+        p.distance = (pb - pa).dot(n);
+        p.point = 0.5 * (pa + pb);
+    }
+    c.touching = c.manifold.points.iter().any(|p| p.distance <= 0.0);
+    c
 }
 
 /// How far a point may have moved since the last step and still inherit its impulse
