@@ -130,6 +130,8 @@ pub(crate) struct Solver {
     active: Vec<u32>,
     /// The contacts by colour, four per chunk (see [`wide`]).
     chunks: Vec<wide::Chunk>,
+    /// Beside each chunk when restitution is on.
+    bounces: Vec<wide::Bounce>,
     /// Contacts that found no colour, solved one at a time after the chunks.
     constraints: Vec<Constraint>,
     // Scratch for the colouring.
@@ -450,6 +452,7 @@ impl Solver {
             }
             m.store(states, c);
         };
+        let mut bounces = self.bounces.iter_mut();
         for chunk in &mut self.chunks {
             chunk.solve(
                 states,
@@ -460,6 +463,7 @@ impl Solver {
                 slop,
                 friction,
                 use_bias,
+                bounces.next(),
             );
         }
         for c in &mut self.constraints {
@@ -479,7 +483,6 @@ impl Solver {
             &mut self.colors,
         );
         self.constraints.clear();
-        self.chunks.clear();
         // Counting sort by colour, stable: contact order within a colour.
         const BUCKETS: usize = wide::COLORS;
         let mut starts = [0usize; BUCKETS + 1];
@@ -507,10 +510,20 @@ impl Solver {
                 )),
             }
         }
+        let count: usize = (0..BUCKETS)
+            .map(|k| (starts[k + 1] - starts[k]).div_ceil(4))
+            .sum();
+        // Kept from step to step: chunks are prepared in place.
+        self.chunks.resize(count, wide::Chunk::default());
+        let bouncy = self.restitution.is_some_and(|e| e > 0.0);
+        self.bounces
+            .resize(if bouncy { count } else { 0 }, wide::Bounce::default());
+        let mut chunks = self.chunks.iter_mut();
+        let mut bounces = self.bounces.iter_mut();
         for k in 0..BUCKETS {
             for group in self.by_color[starts[k]..starts[k + 1]].chunks(4) {
-                self.chunks
-                    .push(wide::Chunk::prepare(group, contacts, states));
+                let chunk = chunks.next().expect("counted above");
+                chunk.prepare(group, contacts, states, bounces.next());
             }
         }
     }
@@ -518,8 +531,8 @@ impl Solver {
     /// Restitution (when on and non-zero) and storing the impulses for warm starting.
     pub(crate) fn finish(&mut self, states: &mut [BodyState], contacts: &mut [ContactPair]) {
         if let Some(e) = self.restitution.filter(|&e| e > 0.0) {
-            for chunk in &mut self.chunks {
-                chunk.restitution(states, e, RESTITUTION_THRESHOLD);
+            for (chunk, bounce) in self.chunks.iter_mut().zip(&self.bounces) {
+                chunk.restitution(bounce, states, e, RESTITUTION_THRESHOLD);
             }
             for c in &mut self.constraints {
                 let mut m = Motion::load(states, c);

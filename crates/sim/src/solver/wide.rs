@@ -146,13 +146,22 @@ struct WidePoint {
     normal_mass: Vec4,
     normal_impulse: Vec4,
     twist_arm: Vec4,
-    max_normal_impulse: Vec4,
-    /// Normal velocity before solving, for restitution.
-    relative_velocity: Vec4,
+}
+
+/// What restitution needs of a chunk, kept beside it only when the scene has that
+/// effect: the solver streams chunks a dozen times per step, and these would be a
+/// twelfth of every chunk for nothing.
+#[derive(Clone, Copy, Debug, Default)]
+pub(super) struct Bounce {
+    /// Normal velocity of each point before solving.
+    relative_velocity: [Vec4; 4],
+    /// Largest normal impulse of the step: restitution applies only where the contact
+    /// actually pushed.
+    max_normal_impulse: [Vec4; 4],
 }
 
 /// Four constraints of one colour.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, Default)]
 pub(super) struct Chunk {
     /// The contact pairs in the lanes, for writing the impulses back.
     contacts: [u32; 4],
@@ -203,10 +212,12 @@ impl Chunk {
     /// Why not build scalar constraints and transpose them: preparing every constraint
     /// twice (once per row, once per lane) cost as much as two solver passes.
     pub(super) fn prepare(
+        &mut self,
         indices: &[u32],
         contacts: &[ContactPair],
         states: &[BodyState],
-    ) -> Chunk {
+        mut bounce: Option<&mut Bounce>,
+    ) {
         let lanes = indices.len();
         // Padding lanes repeat the first contact; every mass and impulse of theirs is
         // masked to zero below, and they are never written back.
@@ -228,16 +239,15 @@ impl Chunk {
         let inv_mass_b = Vec4::from_array(sb.map(|s| s.inv_mass));
         let ia = M4::from_lanes(sa.map(|s| s.inv_i));
         let ib = M4::from_lanes(sb.map(|s| s.inv_i));
-        let (va, wa) = (transpose(sa.map(|s| s.v)), transpose(sa.map(|s| s.w)));
-        let (vb, wb) = (transpose(sb.map(|s| s.v)), transpose(sb.map(|s| s.w)));
         let counts = cs.map(|c| c.manifold.points.len().min(4));
         let count4 = Vec4::from_array(counts.map(|k| k as f32));
         let zero = Vec4::ZERO;
         let inverse = |k: Vec4, valid: BVec4A| Vec4::select(valid & k.cmpgt(zero), k.recip(), zero);
 
-        let mut points = [WidePoint::default(); 4];
         let (mut centre_a, mut centre_b) = (V4::default(), V4::default());
-        for (k, wp) in points.iter_mut().enumerate() {
+        // Written field by field into the chunk in place: built whole and moved, each
+        // of a pyramid's 3,300 chunks was one more 2 kB copy.
+        for (k, wp) in self.points.iter_mut().enumerate() {
             let valid = live & count4.cmpgt(Vec4::splat(k as f32));
             // Lanes without a point k read their point 0: finite, and masked out.
             let at = |i: usize| k.min(counts[i] - 1);
@@ -260,16 +270,20 @@ impl Chunk {
                 normal_mass: inverse(k_n, valid),
                 normal_impulse: Vec4::select(valid, cached, zero),
                 twist_arm: zero,
-                max_normal_impulse: zero,
-                relative_velocity: n.dot(vb.add(wb.cross(rb)).sub(va).sub(wa.cross(ra))),
             };
+            if let Some(bounce) = bounce.as_deref_mut() {
+                let (va, wa) = (transpose(sa.map(|s| s.v)), transpose(sa.map(|s| s.w)));
+                let (vb, wb) = (transpose(sb.map(|s| s.v)), transpose(sb.map(|s| s.w)));
+                bounce.relative_velocity[k] = n.dot(vb.add(wb.cross(rb)).sub(va).sub(wa.cross(ra)));
+                bounce.max_normal_impulse[k] = zero;
+            }
             centre_a = centre_a.add(ra.masked(valid));
             centre_b = centre_b.add(rb.masked(valid));
         }
         // Friction acts at the centre of the points (see `Friction`).
         let per_point = count4.max(Vec4::ONE).recip();
         let (fra, frb) = (centre_a.scale(per_point), centre_b.scale(per_point));
-        for (k, wp) in points.iter_mut().enumerate() {
+        for (k, wp) in self.points.iter_mut().enumerate() {
             let valid = live & count4.cmpgt(Vec4::splat(k as f32));
             let off = wp.ra.sub(fra);
             let along = off.sub(n.scale(off.dot(n)));
@@ -288,51 +302,55 @@ impl Chunk {
         let cached_tangent = transpose(cs.map(|c| Vec3A::from(c.friction.tangent)));
         let cached_twist = Vec4::from_array(cs.map(|c| c.friction.twist));
         let fixed = inv_mass_a.cmpeq(zero) | inv_mass_b.cmpeq(zero);
-        Chunk {
-            contacts: std::array::from_fn(index),
-            a,
-            b,
-            lanes: lanes as u8,
-            counts: counts.map(|k| k as u8),
-            normal: n,
-            t1,
-            t2,
-            inv_mass_a,
-            inv_mass_b,
-            fixed,
-            points,
-            fra,
-            frb,
-            t1_ang_a,
-            t1_ang_b,
-            t2_ang_a,
-            t2_ang_b,
-            tangent_mass: [t1_mass, t2_mass],
-            tangent_impulse: [
-                Vec4::select(live, cached_tangent.dot(t1), zero),
-                Vec4::select(live, cached_tangent.dot(t2), zero),
-            ],
-            twist_ang_a,
-            twist_ang_b,
-            twist_mass,
-            twist_impulse: Vec4::select(live, cached_twist, zero),
-        }
+        self.contacts = std::array::from_fn(index);
+        self.a = a;
+        self.b = b;
+        self.lanes = lanes as u8;
+        self.counts = counts.map(|k| k as u8);
+        self.normal = n;
+        self.t1 = t1;
+        self.t2 = t2;
+        self.inv_mass_a = inv_mass_a;
+        self.inv_mass_b = inv_mass_b;
+        self.fixed = fixed;
+        self.fra = fra;
+        self.frb = frb;
+        self.t1_ang_a = t1_ang_a;
+        self.t1_ang_b = t1_ang_b;
+        self.t2_ang_a = t2_ang_a;
+        self.t2_ang_b = t2_ang_b;
+        self.tangent_mass = [t1_mass, t2_mass];
+        self.tangent_impulse = [
+            Vec4::select(live, cached_tangent.dot(t1), zero),
+            Vec4::select(live, cached_tangent.dot(t2), zero),
+        ];
+        self.twist_ang_a = twist_ang_a;
+        self.twist_ang_b = twist_ang_b;
+        self.twist_mass = twist_mass;
+        self.twist_impulse = Vec4::select(live, cached_twist, zero);
     }
 
     /// Restitution after the substeps, as the scalar `Solver::finish` does it: points
     /// that approached faster than the threshold and pushed get the bounce velocity.
-    pub(super) fn restitution(&mut self, states: &mut [BodyState], e: f32, threshold: f32) {
+    pub(super) fn restitution(
+        &mut self,
+        bounce: &Bounce,
+        states: &mut [BodyState],
+        e: f32,
+        threshold: f32,
+    ) {
         let mut g = self.gather(states, false);
         let zero = Vec4::ZERO;
         for k in 0..4 {
             let p = self.points[k];
-            let bounce = p.relative_velocity.cmplt(Vec4::splat(-threshold))
-                & p.max_normal_impulse.cmpne(zero);
+            let approach = bounce.relative_velocity[k];
+            let bounce =
+                approach.cmplt(Vec4::splat(-threshold)) & bounce.max_normal_impulse[k].cmpne(zero);
             if !bounce.any() {
                 continue;
             }
             let vn = Self::speed(&g, p.ra, p.rb, self.normal);
-            let impulse = -p.normal_mass * (vn + Vec4::splat(e) * p.relative_velocity);
+            let impulse = -p.normal_mass * (vn + Vec4::splat(e) * approach);
             let total = (p.normal_impulse + impulse).max(zero);
             let impulse = Vec4::select(bounce, total - p.normal_impulse, zero);
             self.points[k].normal_impulse += impulse;
@@ -458,6 +476,7 @@ impl Chunk {
         slop: f32,
         friction: Option<f32>,
         use_bias: bool,
+        mut bounce: Option<&mut Bounce>,
     ) {
         let mut g = self.gather(states, true);
         let n = self.normal;
@@ -499,7 +518,9 @@ impl Chunk {
             let impulse = accumulated - p.normal_impulse;
             let wp = &mut self.points[k];
             wp.normal_impulse = accumulated;
-            wp.max_normal_impulse = wp.max_normal_impulse.max(impulse);
+            if let Some(bounce) = bounce.as_deref_mut() {
+                bounce.max_normal_impulse[k] = bounce.max_normal_impulse[k].max(impulse);
+            }
             total += accumulated;
             twist_limit += accumulated * p.twist_arm;
             self.apply(&mut g, n, p.ang_a, p.ang_b, impulse);

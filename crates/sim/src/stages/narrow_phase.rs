@@ -36,59 +36,32 @@ pub(crate) fn narrow_phase(
         }
         let before = old.next_if(|p| p.pair == pair);
         let (a, b) = (&bodies[pair.lo as usize], &bodies[pair.hi as usize]);
-        let recycled = before
-            .filter(|before| recyclable(before, a, b, cfg.recycle_distance))
-            .map(|before| recycle(before, a, b));
-        let contact = if recycled.is_some() {
-            recycled
+        // Every branch pushes its result straight into `contacts`: a pair is a few
+        // hundred bytes, and a pyramid has 13,000 of them to carry over each step.
+        let pushed = if let Some(before) =
+            before.filter(|before| recyclable(before, a, b, cfg.recycle_distance))
+        {
+            contacts.push(before.clone());
+            refresh(contacts.last_mut().unwrap(), a, b);
+            true
         } else if a.is_awake_dynamic() || b.is_awake_dynamic() {
-            crate::adapter::manifold(&a.shape, &a.pose, &b.shape, &b.pose, cfg).and_then(
-                |manifold| {
-                    if manifold.points.is_empty() {
-                        return None;
-                    }
-                    let mut impulses = [CachedImpulse::default(); 4];
-                    let friction = before.map_or(CachedFriction::default(), |b| b.friction);
-                    if let Some(before) = before {
-                        for (slot, point) in impulses.iter_mut().zip(&manifold.points) {
-                            if let Some(k) = matching_point(&before.manifold, point) {
-                                *slot = before.impulses[k];
-                            }
-                        }
-                    }
-                    let touching = manifold.points.iter().any(|p| p.distance <= 0.0);
-                    let n = manifold.normal;
-                    let mut anchors = [Anchor::default(); 4];
-                    for (anchor, p) in anchors.iter_mut().zip(&manifold.points) {
-                        let half = 0.5 * p.distance * n;
-                        *anchor = Anchor {
-                            local_a: a.pose.inverse_transform_point(p.point - half),
-                            local_b: b.pose.inverse_transform_point(p.point + half),
-                            arm_a: p.point - a.pose.translation,
-                            arm_b: p.point - b.pose.translation,
-                        };
-                    }
-                    Some(ContactPair {
-                        pair,
-                        manifold,
-                        impulses,
-                        friction,
-                        anchors,
-                        frozen: Frozen {
-                            relative: a.pose.inverse().mul_pose(&b.pose),
-                            rotation_a: a.pose.rotation,
-                            rotation_b: b.pose.rotation,
-                        },
-                        touching,
-                    })
-                },
-            )
-        } else {
+            match crate::adapter::manifold(&a.shape, &a.pose, &b.shape, &b.pose, cfg) {
+                Some(manifold) if !manifold.points.is_empty() => {
+                    contacts.push(fresh(pair, manifold, before, a, b));
+                    true
+                }
+                _ => false,
+            }
+        } else if let Some(before) = before {
             // Nothing here moved since the manifold was made: keep it as it was.
-            before.cloned()
+            contacts.push(before.clone());
+            true
+        } else {
+            false
         };
+        let contact = if pushed { contacts.last() } else { None };
         let was = before.is_some_and(|p| p.touching);
-        let is = contact.as_ref().is_some_and(|c| c.touching);
+        let is = contact.is_some_and(|c| c.touching);
         if is && !was {
             events.push(ContactEvent::new(ContactEventKind::Begin, pair));
         } else if was && !is {
@@ -104,7 +77,6 @@ pub(crate) fn narrow_phase(
                     report.max_penetration = report.max_penetration.max(-p.distance);
                 }
             }
-            contacts.push(c);
         }
     }
     for p in old {
@@ -151,10 +123,54 @@ fn recyclable(before: &ContactPair, a: &Body, b: &Body, limit: f32) -> bool {
         && cos(f.rotation_b, b.pose.rotation) > 0.98
 }
 
-/// `before` with each point's separation (and position) read again from its anchors at
-/// the bodies' current poses; normal, lever arms, features and impulses as they were.
-fn recycle(before: &ContactPair, a: &Body, b: &Body) -> ContactPair {
-    let mut c = before.clone();
+/// A pair for a newly computed manifold: impulses carried over from `before` by feature
+/// id, each point pinned to both bodies.
+fn fresh(
+    pair: Pair,
+    manifold: Manifold,
+    before: Option<&ContactPair>,
+    a: &Body,
+    b: &Body,
+) -> ContactPair {
+    let mut impulses = [CachedImpulse::default(); 4];
+    let friction = before.map_or(CachedFriction::default(), |b| b.friction);
+    if let Some(before) = before {
+        for (slot, point) in impulses.iter_mut().zip(&manifold.points) {
+            if let Some(k) = matching_point(&before.manifold, point) {
+                *slot = before.impulses[k];
+            }
+        }
+    }
+    let touching = manifold.points.iter().any(|p| p.distance <= 0.0);
+    let n = manifold.normal;
+    let mut anchors = [Anchor::default(); 4];
+    for (anchor, p) in anchors.iter_mut().zip(&manifold.points) {
+        let half = 0.5 * p.distance * n;
+        *anchor = Anchor {
+            local_a: a.pose.inverse_transform_point(p.point - half),
+            local_b: b.pose.inverse_transform_point(p.point + half),
+            arm_a: p.point - a.pose.translation,
+            arm_b: p.point - b.pose.translation,
+        };
+    }
+    ContactPair {
+        pair,
+        manifold,
+        impulses,
+        friction,
+        anchors,
+        frozen: Frozen {
+            relative: a.pose.inverse().mul_pose(&b.pose),
+            rotation_a: a.pose.rotation,
+            rotation_b: b.pose.rotation,
+        },
+        touching,
+    }
+}
+
+/// A recycled pair: each point's separation (and position) read again from its anchors
+/// at the bodies' current poses; normal, lever arms, features and impulses as they were.
+fn refresh(c: &mut ContactPair, a: &Body, b: &Body) {
     let n = c.manifold.normal;
     for (p, anchor) in c.manifold.points.iter_mut().zip(&c.anchors) {
         let pa = a.pose.transform_point(anchor.local_a);
@@ -163,7 +179,6 @@ fn recycle(before: &ContactPair, a: &Body, b: &Body) -> ContactPair {
         p.point = 0.5 * (pa + pb);
     }
     c.touching = c.manifold.points.iter().any(|p| p.distance <= 0.0);
-    c
 }
 
 /// How far a point may have moved since the last step and still inherit its impulse
