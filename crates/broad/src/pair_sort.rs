@@ -171,3 +171,43 @@ impl Drop for Row<'_> {
         *self.len += self.hits;
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Both paths (tiny lists, the radix passes) give exactly what a comparison sort
+    /// gives, duplicates and all, for ids with and without spatial order.
+    #[test]
+    fn every_path_sorts_like_sort_unstable() {
+        let mut seed = 7u64;
+        let mut next = move |n: u32| (impact_narrow::rng::split_mix64(&mut seed) % n as u64) as u32;
+        let mut sorter = PairSorter::default();
+        for (len, ids, near) in [
+            (10, 50, true),
+            (63, 1_000, false),
+            (5_000, 2_000, true),
+            (40_000, 20_000, true),
+            (40_000, 20_000, false),
+            (300_000, 1_000_000, true),
+            (300_000, 1_000_000, false),
+        ] {
+            let mut pairs: Vec<Pair> = (0..len)
+                .map(|_| {
+                    let a = next(ids);
+                    // Spatially ordered ids pair with near ids; others with any id.
+                    let b = if near {
+                        (a + 1 + next(300)).min(ids)
+                    } else {
+                        next(ids + 1)
+                    };
+                    Pair::new(a, b)
+                })
+                .collect();
+            let mut want = pairs.clone();
+            want.sort_unstable();
+            sorter.sort(&mut pairs);
+            assert_eq!(pairs, want, "len {len}, ids {ids}, near {near}");
+        }
+    }
+}

@@ -188,6 +188,10 @@ fn invalid_scene_parameters_are_rejected() {
             .to_string()
     };
     assert!(param("dt: 0.0, steps: 1, broad_phase: BruteForce").contains("dt"));
+    assert!(
+        param("dt: 0.01, steps: 1, broad_phase: BruteForce, recycle_distance: -0.1")
+            .contains("recycle_distance")
+    );
     assert!(param("dt: 0.01, substeps: 0, steps: 1, broad_phase: BruteForce").contains("substeps"));
     assert!(param("dt: 0.01, steps: 1, broad_phase: UniformGrid(-1.0)").contains("cell size"));
     assert!(
@@ -218,4 +222,18 @@ fn every_fixture_builds_a_world() {
         let world = impact_sim::World::from_scene(&scene).unwrap_or_else(|e| panic!("{name}: {e}"));
         assert_eq!(world.body_count(), scene.resolve().unwrap().len(), "{name}");
     }
+}
+
+/// The complete example in SCENES.md is a scene that loads (the format's documentation
+/// cannot drift from the parser).
+#[test]
+fn the_documented_example_scene_loads() {
+    let doc = std::fs::read_to_string(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("SCENES.md"))
+        .unwrap();
+    let start = doc.find("```ron\n").expect("SCENES.md has a ron block") + 7;
+    let end = start + doc[start..].find("```").unwrap();
+    let scene =
+        Scene::from_ron_str(&doc[start..end], "SCENES.md").unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(scene.recycle_distance, 0.05);
+    assert!(scene.resolve().unwrap().len() > 1000);
 }
