@@ -212,6 +212,23 @@ impl Motion {
     }
 }
 
+/// Asks the cache for every line of `*x` without waiting for it (a no-op off x86-64).
+#[inline(always)]
+fn prefetch<T>(x: &T) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+        let p = (x as *const T).cast::<i8>();
+        for line in 0..std::mem::size_of::<T>().div_ceil(64) {
+            // SAFETY: a prefetch is a hint: it never faults and reads nothing, and SSE
+            // is part of the x86-64 baseline.
+            unsafe { _mm_prefetch::<_MM_HINT_T0>(p.wrapping_add(64 * line)) };
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = x;
+}
+
 /// `I⁻¹ (r × n)` of both bodies: recomputed rather than stored, like the tangents'.
 #[inline(always)]
 fn normal_angular(ia: &Mat3A, ib: &Mat3A, p: &Point, n: Vec3A) -> [Vec3A; 2] {
@@ -521,7 +538,14 @@ impl Solver {
         let mut chunks = self.chunks.iter_mut();
         let mut bounces = self.bounces.iter_mut();
         for k in 0..BUCKETS {
-            for group in self.by_color[starts[k]..starts[k + 1]].chunks(4) {
+            for (j, group) in self.by_color[starts[k]..starts[k + 1]].chunks(4).enumerate() {
+                // The colour order reads the contacts out of memory order, a cache
+                // miss per pair: ask for the ones two chunks ahead while this one is
+                // prepared (a fifth off preparing the pyramid's 13,000 contacts).
+                let ahead = starts[k] + 4 * j + 8;
+                for &i in self.by_color.get(ahead..ahead + 4).unwrap_or_default() {
+                    prefetch(&contacts[i as usize]);
+                }
                 let chunk = chunks.next().expect("counted above");
                 chunk.prepare(group, contacts, states, bounces.next());
             }
