@@ -114,9 +114,9 @@ pub(super) fn plane_convex(
         let [x, y, z] = &cols[i / 4];
         Vec3::new(lane(x, i), lane(y, i), lane(z, i))
     };
-    let out = |chosen: &[usize]| written(chosen, cols, height, normal, pose);
+    let out = |chosen: [usize; 4], n: usize| written(chosen, n, cols, height, normal, pose);
     if count <= 4 {
-        let mut chosen = [0; 4];
+        let mut chosen = [c0; 4];
         let mut n = 0;
         for (k, inside) in below.iter().enumerate() {
             let mut bits = inside.bitmask() & real_lanes(k, verts.len());
@@ -126,7 +126,7 @@ pub(super) fn plane_convex(
                 bits &= bits - 1;
             }
         }
-        return Some(out(&chosen[..n]));
+        return Some(out(chosen, n));
     }
     // Furthest from the deepest in the plane: |v - p0|² less the part along the normal,
     // which is the height difference (depth must not buy area).
@@ -194,7 +194,7 @@ pub(super) fn plane_convex(
             }
         });
     let chosen = picks.unwrap_or_else(|| fallback(normal, verts, height, margin, c0));
-    Some(out(&chosen))
+    Some(out(chosen, 4))
 }
 
 /// The manifold of vertices `chosen` (1 to 4), each point midway between its vertex and
@@ -202,7 +202,8 @@ pub(super) fn plane_convex(
 /// re-reads and re-checks the vector's length).
 #[inline(always)]
 fn written(
-    chosen: &[usize],
+    chosen: [usize; 4],
+    n: usize,
     cols: &[[Vec4; 3]],
     height: &[Vec4],
     normal: Vec3,
@@ -215,7 +216,9 @@ fn written(
         feature: 0,
     };
     let mut points = [none; 8];
-    for (slot, &i) in points.iter_mut().zip(chosen) {
+    // All four, whatever `n`: a loop of fixed length unrolls, and the spares are
+    // copies of the first.
+    for (slot, i) in points.iter_mut().zip(chosen) {
         let [x, y, z] = &cols[i / 4];
         let distance = lane(&height[i / 4], i);
         let v = Vec3::new(lane(x, i), lane(y, i), lane(z, i));
@@ -227,7 +230,7 @@ fn written(
     }
     Manifold {
         normal: pose.transform_vector(normal),
-        points: SmallVec::from_buf_and_len(points, chosen.len()),
+        points: SmallVec::from_buf_and_len(points, n),
     }
 }
 
