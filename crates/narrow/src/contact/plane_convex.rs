@@ -4,7 +4,7 @@
 //! More than 4 below are reduced to the deepest, the one furthest from it in the plane,
 //! and the furthest on either side of the line through those two: the largest
 //! quadrilateral with that diagonal. When one side reaches less than [`THIN`] of the
-//! other, a fourth pass takes [`super::reduce`]'s last step instead (the point adding
+//! other, a fourth pass takes [`super::reduce()`]'s last step instead (the point adding
 //! most area outside the triangle). Each choice is one pass over the polytope's vertex
 //! columns, four vertices per step, straight from the columns into the finished
 //! manifold (no point is gathered: a 26-DOP sunk into the ground has up to 48 vertices
