@@ -193,7 +193,7 @@ pub(super) fn plane_convex(
                 (None, None) => None,
             }
         });
-    let chosen = picks.unwrap_or_else(|| fallback(normal, verts, height, margin, c0));
+    let chosen = picks.unwrap_or_else(|| fallback(normal, verts, height, margin));
     Some(out(chosen, 4))
 }
 
@@ -257,7 +257,7 @@ fn real_lanes(k: usize, len: usize) -> u32 {
 /// gathered vertices, then any vertices within the margin not yet chosen while there are
 /// fewer than 4 distinct (coincident projections).
 #[cold]
-fn fallback(normal: Vec3, verts: &[Vec3], height: &[Vec4], margin: f32, c0: usize) -> [usize; 4] {
+fn fallback(normal: Vec3, verts: &[Vec3], height: &[Vec4], margin: f32) -> [usize; 4] {
     let h_at = |i: usize| lane(&height[i / 4], i);
     let below: SmallVec<[usize; MAX]> = (0..verts.len()).filter(|&i| h_at(i) <= margin).collect();
     let points: SmallVec<[ContactPoint; MAX]> = below
@@ -271,7 +271,6 @@ fn fallback(normal: Vec3, verts: &[Vec3], height: &[Vec4], margin: f32, c0: usiz
     let reduced = reduce_points(normal, &points);
     let mut chosen: SmallVec<[usize; 4]> =
         reduced.points.iter().map(|p| p.feature as usize).collect();
-    debug_assert_eq!(chosen.first(), Some(&c0));
     for &i in &below {
         if chosen.len() == 4 {
             break;

@@ -538,7 +538,10 @@ impl Solver {
         let mut chunks = self.chunks.iter_mut();
         let mut bounces = self.bounces.iter_mut();
         for k in 0..BUCKETS {
-            for (j, group) in self.by_color[starts[k]..starts[k + 1]].chunks(4).enumerate() {
+            for (j, group) in self.by_color[starts[k]..starts[k + 1]]
+                .chunks(4)
+                .enumerate()
+            {
                 // The colour order reads the contacts out of memory order, a cache
                 // miss per pair: ask for the ones two chunks ahead while this one is
                 // prepared (a fifth off preparing the pyramid's 13,000 contacts).
