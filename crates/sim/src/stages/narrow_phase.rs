@@ -98,7 +98,9 @@ pub(crate) fn narrow_phase(
 /// frozen arms make that torque independent of the lean. Rapier 0.36 does the same
 /// (contact recycling with anchor freezing).
 fn recyclable(before: &ContactPair, a: &Body, b: &Body, limit: f32) -> bool {
-    if limit <= 0.0 {
+    // Only the solver's four points have anchors: a raw manifold with more (contact
+    // reduction off, for measuring it) is computed again.
+    if limit <= 0.0 || before.manifold.points.len() > before.anchors.len() {
         return false;
     }
     let (ea, eb) = (a.local_half_extents.length(), b.local_half_extents.length());
