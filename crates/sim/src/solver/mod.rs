@@ -501,17 +501,16 @@ impl Solver {
         );
         self.constraints.clear();
         // Counting sort by colour, stable: contact order within a colour.
-        const BUCKETS: usize = wide::COLORS;
-        let mut starts = [0usize; BUCKETS + 1];
+        let mut starts = [0usize; wide::COLORS + 1];
         for c in self.colors.iter().flatten() {
             starts[*c as usize + 1] += 1;
         }
-        for k in 0..BUCKETS {
+        for k in 0..wide::COLORS {
             starts[k + 1] += starts[k];
         }
         let mut fill = starts;
         self.by_color.clear();
-        self.by_color.resize(starts[BUCKETS], 0);
+        self.by_color.resize(starts[wide::COLORS], 0);
         let friction = self.friction.is_some();
         for (&i, c) in self.active.iter().zip(&self.colors) {
             match c {
@@ -527,7 +526,7 @@ impl Solver {
                 )),
             }
         }
-        let count: usize = (0..BUCKETS)
+        let count: usize = (0..wide::COLORS)
             .map(|k| (starts[k + 1] - starts[k]).div_ceil(4))
             .sum();
         // Kept from step to step: chunks are prepared in place.
@@ -537,7 +536,7 @@ impl Solver {
             .resize(if bouncy { count } else { 0 }, wide::Bounce::default());
         let mut chunks = self.chunks.iter_mut();
         let mut bounces = self.bounces.iter_mut();
-        for k in 0..BUCKETS {
+        for k in 0..wide::COLORS {
             for (j, group) in self.by_color[starts[k]..starts[k + 1]]
                 .chunks(4)
                 .enumerate()
