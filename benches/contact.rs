@@ -1,7 +1,7 @@
 //! Contact manifolds, impact vs parry3d 0.31 on the same seeded penetrating poses.
 //!
 //! Groups `contact/<a>_<b>`; functions `impact` (the raw manifold), `impact_reduced`
-//! (raw, then reduced to at most 4 points by `Manifold::into_reduced`) and `parry3d` (`contact_manifolds` through
+//! (raw, then reduced to at most 4 points by `Manifold::reduce_in_place`) and `parry3d` (`contact_manifolds` through
 //! its `DefaultQueryDispatcher`, the path rapier uses). Each iteration is one pair at the
 //! next of 256 poses, so the reported time is per call.
 //!
@@ -12,7 +12,7 @@ mod common;
 
 use common::{random_shape, to_parry, Kind, Rng, PAIRS};
 use criterion::{criterion_group, criterion_main, Criterion};
-use impact_narrow::contact::{contact, Manifold, Shape};
+use impact_narrow::contact::{contact, Shape};
 use impact_narrow::Pose;
 use parry3d::math::Pose as PPose;
 use parry3d::query::{ContactManifold, DefaultQueryDispatcher, PersistentQueryDispatcher};
@@ -80,7 +80,11 @@ fn bench_pair(c: &mut Criterion, ka: Kind, kb: Kind, seed: u64) {
         bench.iter(|| {
             i = (i + 1) % POSES;
             let k = &cases[i];
-            black_box(contact(&k.a, &k.pa, &k.b, &k.pb, 0.0).map(Manifold::into_reduced))
+            let mut m = contact(&k.a, &k.pa, &k.b, &k.pb, 0.0);
+            if let Some(m) = &mut m {
+                m.reduce_in_place();
+            }
+            black_box(m)
         })
     });
     let mut manifolds: Vec<ContactManifold<(), ()>> = Vec::new();

@@ -101,3 +101,31 @@ fn single_body_and_empty() {
     run_scenario(70, 1, 10, style);
     run_scenario(71, 2, 30, style);
 }
+
+/// `pairs` writes over the caller's vector, reusing its length as room (no clear-and-fill
+/// per frame): whatever the vector held before, longer or shorter, none of it survives.
+#[test]
+fn output_vector_holding_old_pairs_is_overwritten_exactly() {
+    use glam::Vec3;
+    use impact_broad::{BroadPhase, BruteForce, Pair};
+    use impact_narrow::Aabb;
+    let unit = |x: f32| Aabb::new(Vec3::new(x, 0.0, 0.0), Vec3::new(x + 1.0, 1.0, 1.0)).unwrap();
+    let mut oracle = BruteForce::new();
+    let mut phases = common::phases();
+    for i in 0..20u32 {
+        oracle.insert(i, unit(i as f32 * 0.9));
+        for (_, p) in phases.iter_mut() {
+            p.insert(i, unit(i as f32 * 0.9));
+        }
+    }
+    let mut want = Vec::new();
+    oracle.pairs(&mut want);
+    assert_eq!(want.len(), 19);
+    for junk in [0usize, 5, 19, 1_000] {
+        for (name, p) in phases.iter_mut() {
+            let mut out = vec![Pair::new(7, 1_000_000); junk];
+            p.pairs(&mut out);
+            assert_eq!(out, want, "{name} with {junk} old pairs in the vector");
+        }
+    }
+}

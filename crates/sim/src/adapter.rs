@@ -32,12 +32,11 @@ pub(crate) fn manifold(
     pose_b: &Pose,
     cfg: &WorldConfig,
 ) -> Option<Manifold> {
-    let m = impact_narrow::contact::contact(a, pose_a, b, pose_b, cfg.margin)?;
-    Some(if cfg.reduce_contacts && m.points.len() > 4 {
-        m.reduced()
-    } else {
-        m
-    })
+    let mut m = impact_narrow::contact::contact(a, pose_a, b, pose_b, cfg.margin)?;
+    if cfg.reduce_contacts {
+        m.reduce_in_place();
+    }
+    Some(m)
 }
 
 /// The polytope of a k-DOP given by its slabs (length 6, 14, 18 or 26, checked by the

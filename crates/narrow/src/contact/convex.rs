@@ -164,7 +164,9 @@ pub(super) fn polytope_polytope(
             }
         }
     };
-    m.non_empty().map(Manifold::into_reduced)
+    let mut m = m.non_empty()?;
+    m.reduce_in_place();
+    Some(m)
 }
 
 /// The clipped manifold of a face axis.

@@ -196,11 +196,31 @@ impl Manifold {
     /// At most 4 of the points, like [`reduce`], without copying a manifold that
     /// already has 4 or fewer.
     #[inline]
-    pub fn into_reduced(self) -> Manifold {
-        if self.points.len() <= 4 {
-            self
-        } else {
-            reduce(&self)
+    pub fn into_reduced(mut self) -> Manifold {
+        self.reduce_in_place();
+        self
+    }
+
+    /// Keeps at most 4 of the points, like [`reduce`]; a manifold with 4 or fewer is
+    /// left as it is. In place because a manifold is about 180 bytes: moving one
+    /// through `Option::map` and a by-value call costs more than a 4-point contact.
+    ///
+    /// ```
+    /// use impact_narrow::contact::{contact, Shape};
+    /// use impact_narrow::Pose;
+    /// use glam::{Quat, Vec3};
+    /// let cube = Shape::cuboid(Vec3::splat(0.5)).unwrap();
+    /// // A cube resting face down on a slightly turned one: 8 clipped points raw.
+    /// let above = Pose::new(Vec3::new(0.0, 0.0, 0.95), Quat::from_rotation_z(0.3)).unwrap();
+    /// let mut m = contact(&cube, &Pose::IDENTITY, &cube, &above, 0.0).unwrap();
+    /// assert!(m.points.len() > 4);
+    /// m.reduce_in_place();
+    /// assert_eq!(m.points.len(), 4);
+    /// ```
+    #[inline]
+    pub fn reduce_in_place(&mut self) {
+        if self.points.len() > 4 {
+            *self = reduce(self);
         }
     }
 
