@@ -793,7 +793,7 @@ impl BroadPhase for DynamicBvh {
     }
 
     fn pairs(&mut self, out: &mut Vec<Pair>) {
-        // `out` is overwritten by the pair writer, which reuses its length as room.
+        out.clear();
         self.refit();
         let all = std::mem::take(&mut self.all_changed);
         let mut found = std::mem::take(&mut self.found);

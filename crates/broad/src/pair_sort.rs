@@ -100,21 +100,18 @@ pub(crate) fn overlap_branchless(a: &impact_narrow::Aabb, b: &impact_narrow::Aab
         & (b.min.z <= a.max.z)
 }
 
-/// Fills a vector with pairs without a branch per candidate: every candidate is written
-/// past the pairs kept so far and the count advances only on a hit.
+/// Appends pairs to a vector without a branch per candidate: every candidate is written
+/// past the end and the length advances only on a hit. The vector's spare length is
+/// kept between calls, so the steady state allocates nothing.
 pub(crate) struct PairWriter<'a> {
     out: &'a mut Vec<Pair>,
     len: usize,
 }
 
 impl<'a> PairWriter<'a> {
-    /// Writes over `out` from its start (its contents are dropped). Its current length,
-    /// last frame's pairs, is the room written into: clearing it first would make the
-    /// first `reserve` fill the whole vector with zeros again, a wasted pass over a
-    /// buffer of several megabytes every frame. So the steady state neither allocates
-    /// nor fills.
     pub fn new(out: &'a mut Vec<Pair>) -> Self {
-        PairWriter { out, len: 0 }
+        let len = out.len();
+        PairWriter { out, len }
     }
 
     /// Makes room for `n` more candidates.

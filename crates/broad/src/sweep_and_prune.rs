@@ -419,7 +419,7 @@ impl BroadPhase for SweepAndPrune {
     }
 
     fn pairs(&mut self, out: &mut Vec<Pair>) {
-        // `out` is overwritten by the pair writer, which reuses its length as room.
+        out.clear();
         let live = self.bodies.live;
         let bulk = self.respan.len() * BULK_FRACTION > self.entries.len().max(64);
         if self.built_for == 0 || bulk || live > 2 * self.built_for || 2 * live < self.built_for {

@@ -318,7 +318,7 @@ impl BroadPhase for UniformGrid {
     }
 
     fn pairs(&mut self, out: &mut Vec<Pair>) {
-        // `out` is overwritten by the pair writer, which reuses its length as room.
+        out.clear();
         let live = self.bodies.live;
         let stale =
             self.chosen_for == 0 || live > 2 * self.chosen_for || 2 * live < self.chosen_for;
