@@ -16,7 +16,8 @@
 //!   rebalancing and a cached pair set in which only changed leaves are searched again
 //!   (per-leaf queries, or a self-traversal skipping unchanged subtrees).
 //!
-//! Which to choose, and measurements against parry3d: `crates/broad/README.md`.
+//! Which to choose, and measurements against parry3d: the top-level README's broad-phase
+//! section (linked from `crates/broad/README.md`).
 //!
 //! ```
 //! use impact_broad::{BroadPhase, BruteForce, DynamicBvh, Pair};
