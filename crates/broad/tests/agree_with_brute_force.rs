@@ -102,8 +102,8 @@ fn single_body_and_empty() {
     run_scenario(71, 2, 30, style);
 }
 
-/// `pairs` writes over the caller's vector, reusing its length as room (no clear-and-fill
-/// per frame): whatever the vector held before, longer or shorter, none of it survives.
+/// `pairs` replaces the caller's vector's contents: whatever it held before, more pairs or
+/// fewer, none of it survives (a simulation passes the same vector every step).
 #[test]
 fn output_vector_holding_old_pairs_is_overwritten_exactly() {
     use glam::Vec3;
