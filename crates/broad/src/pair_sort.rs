@@ -180,8 +180,8 @@ mod tests {
     /// gives, duplicates and all, for ids with and without spatial order.
     #[test]
     fn every_path_sorts_like_sort_unstable() {
-        let mut seed = 7u64;
-        let mut next = move |n: u32| (impact_narrow::rng::split_mix64(&mut seed) % n as u64) as u32;
+        let mut rng = impact_rng::SplitMix64::new(7);
+        let mut next = move |n: u32| rng.below(n as u64) as u32;
         let mut sorter = PairSorter::default();
         for (len, ids, near) in [
             (10, 50, true),

@@ -29,6 +29,7 @@ pub mod overlap;
 pub mod polytope;
 mod pose;
 pub mod ray;
+#[doc(hidden)]
 pub mod rng;
 mod volume;
 mod volumes;

@@ -195,9 +195,8 @@ fn circumsphere(a: DVec3, b: DVec3, c: DVec3, d: DVec3) -> Option<Ball> {
 /// Fisher–Yates with a fixed SplitMix64 stream: Welzl's expected linear time needs a
 /// random order, determinism needs the same one every time.
 pub(crate) fn shuffle<T>(v: &mut [T]) {
-    let mut state = 0x2545_F491_4F6C_DD1Du64;
+    let mut rng = impact_rng::SplitMix64::new(0x2545_F491_4F6C_DD1D);
     for i in (1..v.len()).rev() {
-        let z = crate::rng::split_mix64(&mut state);
-        v.swap(i, (z % (i as u64 + 1)) as usize);
+        v.swap(i, rng.below(i as u64 + 1) as usize);
     }
 }

@@ -47,21 +47,6 @@ fn check_gap(gap: f32) -> Result<(), String> {
     }
 }
 
-/// SplitMix64: tiny, seedable and identical on every platform, which is all a scene
-/// generator needs (no dependency on a random crate's version-to-version stability).
-struct SplitMix64(u64);
-
-impl SplitMix64 {
-    fn next_u64(&mut self) -> u64 {
-        impact_narrow::rng::split_mix64(&mut self.0)
-    }
-
-    /// Uniform in [0, 1) from the top 24 bits (exact in f32).
-    fn next_f32(&mut self) -> f32 {
-        (self.next_u64() >> 40) as f32 * (1.0 / (1u64 << 24) as f32)
-    }
-}
-
 pub(super) fn expand(g: &Generator, out: &mut Vec<BodyDesc>) -> Result<(), String> {
     match g {
         Generator::Grid {
@@ -98,23 +83,13 @@ pub(super) fn expand(g: &Generator, out: &mut Vec<BodyDesc>) -> Result<(), Strin
                     "rain box must be finite with min <= max (got {min} .. {max})"
                 ));
             }
-            let mut rng = SplitMix64(*seed);
+            let mut rng = impact_rng::SplitMix64::new(*seed);
             out.reserve(n);
             for _ in 0..n {
                 let t = Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32());
                 let p = *min + (*max - *min) * t;
                 let q = if *random_rotation {
-                    // Shoemake's uniform random rotation from three uniforms.
-                    let (u1, u2, u3) = (rng.next_f32(), rng.next_f32(), rng.next_f32());
-                    let tau = std::f32::consts::TAU;
-                    let (a, b) = ((1.0 - u1).sqrt(), u1.sqrt());
-                    Quat::from_xyzw(
-                        a * (tau * u2).sin(),
-                        a * (tau * u2).cos(),
-                        b * (tau * u3).sin(),
-                        b * (tau * u3).cos(),
-                    )
-                    .normalize()
+                    rng.next_rotation()
                 } else {
                     body.rotation
                 };
