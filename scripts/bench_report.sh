@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Runs the criterion benchmarks the README quotes and prints their tables (markdown).
+# Runs the criterion benchmarks docs/performance.md quotes and prints their tables (markdown).
 # Usage: bash scripts/bench_report.sh [overlap|contact|broad|step ...]   (default: all present)
 # Takes minutes per bench on 2 cores; run it on a quiet machine.
 set -euo pipefail

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Turn criterion results into the README's markdown tables.
+"""Turn criterion results into the markdown tables of docs/performance.md.
 
 Usage: python3 scripts/bench_table.py PREFIX... [--per N]
 

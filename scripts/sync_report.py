@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
-"""Copy the accuracy report's main tables into README.md.
+"""Copy the accuracy report's main tables into docs/accuracy.md.
 
-`impact report accuracy` writes benches/report/report.md; the README shows two of its
+`impact report accuracy` writes benches/report/report.md; docs/accuracy.md shows two of its
 tables verbatim between markers
 
     <!-- report:<section> -->
@@ -19,7 +19,7 @@ from pathlib import Path
 
 root = Path(__file__).resolve().parent.parent
 report = (root / "benches/report/report.md").read_text()
-readme_path = root / "README.md"
+readme_path = root / "docs/accuracy.md"
 readme = readme_path.read_text()
 
 
@@ -49,9 +49,9 @@ def replace(text: str) -> str:
 
     new, n = re.subn(r"<!-- report:(\d+) -->.*?<!-- /report:\1 -->", sub, text, flags=re.S)
     if n == 0:
-        sys.exit("README has no <!-- report:N --> markers")
+        sys.exit("docs/accuracy.md has no <!-- report:N --> markers")
     return new
 
 
 readme_path.write_text(replace(readme))
-print("README tables synced from benches/report/report.md")
+print("docs/accuracy.md tables synced from benches/report/report.md")

@@ -35,3 +35,8 @@ pub use body::{Body, BodyId};
 pub use contacts::{ContactEvent, ContactEventKind};
 pub use hash::NonFiniteState;
 pub use world::{World, WorldConfig};
+
+/// The README's examples, compiled and run as doctests so they cannot rot.
+#[doc = include_str!("../../../README.md")]
+#[cfg(doctest)]
+pub struct ReadmeDoctests;

@@ -260,6 +260,29 @@ pub struct BodyDesc {
     pub mass: MassDesc,
 }
 
+impl BodyDesc {
+    /// A dynamic body of `shape` at `position`, with the scene defaults: unrotated, at
+    /// rest, density 1. Set the other fields directly.
+    ///
+    /// ```
+    /// use impact_sim::scene::{BodyDesc, BodyKind, ShapeDesc};
+    /// let ball = BodyDesc::new(ShapeDesc::Sphere { radius: 0.5 }, glam::Vec3::Y);
+    /// assert_eq!(ball.kind, BodyKind::Dynamic);
+    /// ```
+    pub fn new(shape: ShapeDesc, position: Vec3) -> BodyDesc {
+        BodyDesc {
+            name: None,
+            shape,
+            position,
+            rotation: Quat::IDENTITY,
+            velocity: Vec3::ZERO,
+            angular_velocity: Vec3::ZERO,
+            kind: BodyKind::Dynamic,
+            mass: MassDesc::default(),
+        }
+    }
+}
+
 fn identity() -> Quat {
     Quat::IDENTITY
 }
