@@ -321,8 +321,11 @@ impl<K: KeyScheme> CellStore<K> {
         if K::ORDER_BITS > 0 {
             self.order[i] = order;
         }
+        // Written only when it changed: most frames leave the array clean in the cache.
         let changed = span != self.span[i];
-        self.span[i] = span;
+        if changed {
+            self.span[i] = span;
+        }
         changed
     }
 
@@ -483,7 +486,10 @@ pub(crate) struct Entry {
 /// Every entry goes in by insertion from the back of `out`, so the result is sorted
 /// whatever the new keys, in linear time when they moved a few places (coherence). A
 /// single read and write of the array, instead of separate drop, sort and merge passes:
-/// at 10⁶ bodies the array is larger than the caches.
+/// at 10⁶ bodies the array is larger than the caches. Kept out of line: inlined into
+/// the store's refresh it compiled to a loop that reloads its bounds (8 % more
+/// instructions on the merge).
+#[inline(never)]
 fn refresh_entries(
     entries: &[Entry],
     fresh: &[Entry],
