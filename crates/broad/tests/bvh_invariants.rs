@@ -181,7 +181,57 @@ fn most_leaves_escaping_uses_the_self_traversal_and_matches_brute_force() {
         assert_eq!(got, want, "frame {frame}");
         bvh.validate().unwrap();
     }
-    assert!(bvh.stats().refits + bvh.stats().reinserts > 1500 * 20);
+    let s = bvh.stats();
+    assert!(s.refits + s.reinserts > 1500 * 20, "{s:?}");
+    assert_eq!(s.self_traversal_passes, 30, "{s:?}");
+    assert_eq!(s.leaf_query_passes, 0, "{s:?}");
+}
+
+#[test]
+fn few_leaves_escaping_uses_per_leaf_queries_and_matches_brute_force() {
+    // A lattice of unit boxes 1.5 apart, a row of ten of which jumps 0.75 along y each
+    // frame, out of its fat boxes and onto the next row: one changed leaf in a hundred,
+    // so every pass after the first (the bulk insertion) queries per changed leaf.
+    let at = |id: u32, shift: f32| {
+        let cell = Vec3::new((id % 10) as f32, (id / 10 % 10) as f32, (id / 100) as f32);
+        let min = cell * 1.5 + Vec3::Y * shift;
+        Aabb {
+            min,
+            max: min + Vec3::ONE,
+        }
+    };
+    let mut bvh = DynamicBvh::new(0.1);
+    let mut oracle = BruteForce::new();
+    for id in 0..1000 {
+        bvh.insert(id, at(id, 0.0));
+        oracle.insert(id, at(id, 0.0));
+    }
+    let (mut got, mut want) = (Vec::new(), Vec::new());
+    bvh.pairs(&mut got);
+    oracle.pairs(&mut want);
+    assert_eq!(got, want);
+    let start = bvh.stats();
+    assert_eq!(start.self_traversal_passes, 1, "{start:?}");
+    let mut touching = 0;
+    for frame in 0..40u32 {
+        let shift = if frame < 20 { 0.75 } else { 0.0 };
+        for id in (frame % 20) * 10..(frame % 20) * 10 + 10 {
+            bvh.update(id, at(id, shift));
+            oracle.update(id, at(id, shift));
+        }
+        bvh.pairs(&mut got);
+        oracle.pairs(&mut want);
+        assert_eq!(got, want, "frame {frame}");
+        bvh.validate().unwrap();
+        touching += want.len();
+    }
+    assert!(touching > 0, "the moved rows never reached the next");
+    let s = bvh.stats();
+    assert_eq!(s.leaf_query_passes - start.leaf_query_passes, 40, "{s:?}");
+    assert_eq!(
+        s.self_traversal_passes, start.self_traversal_passes,
+        "{s:?}"
+    );
 }
 
 #[test]

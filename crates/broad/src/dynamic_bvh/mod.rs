@@ -58,6 +58,12 @@ pub struct BvhStats {
     pub rotations: u64,
     /// Full top-down rebuilds (bulk insertion or height above the bound).
     pub rebuilds: u64,
+    /// Pair passes that searched the changed leaves' pairs by the simultaneous
+    /// self-traversal (more than half the leaves changed, or a bulk rebuild).
+    pub self_traversal_passes: u64,
+    /// Pair passes that searched them by one tree query per changed leaf. A pass with no
+    /// changed leaf counts in neither.
+    pub leaf_query_passes: u64,
 }
 
 /// A dynamic bounding volume hierarchy over fat AABBs, with a persistent pair cache.
@@ -79,6 +85,7 @@ pub struct BvhStats {
 ///   mixed pair first); otherwise each changed leaf queries the tree with its fat box,
 ///   which costs only the nodes around it. The new pairs replace the changed leaves'
 ///   cached ones, and the cache is filtered by the tight boxes to give the frame's pairs.
+///   [`BvhStats`] counts the passes that took each way.
 ///
 /// Suits scenes with a wide range of sizes and many bodies at rest or moving slowly, and
 /// answers [`BroadQuery`] AABB and ray queries.

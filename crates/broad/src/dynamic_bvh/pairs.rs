@@ -21,8 +21,10 @@ impl DynamicBvh {
         found.clear();
         if self.root != NULL {
             if all || self.moved_ids.len() * SELF_TRAVERSAL_FRACTION > self.live {
+                self.stats.self_traversal_passes += 1;
                 self.changed_pairs(self.root, &mut found);
             } else {
+                self.stats.leaf_query_passes += !self.moved_ids.is_empty() as u64;
                 self.moved_leaf_pairs(&mut found);
             }
         }
