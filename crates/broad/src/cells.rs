@@ -2,8 +2,8 @@
 //! [`UniformGrid`](crate::UniformGrid): space cut into cells (the sweep's columns are
 //! the cells of a grid across two axes), one entry per (cell, body) kept sorted by key
 //! between frames, the owner-cell rule that reports a pair once, and the overflow list
-//! for bodies too large to bin. The two phases differ only in their [`KeyScheme`] and in
-//! how they test the bodies of one cell.
+//! for bodies too large to bin. The two phases differ only in their [`KeyScheme`], in
+//! when they re-choose it, and in how they test the bodies of one cell.
 
 use crate::pair_sort::PairSorter;
 use crate::{boxes_overlap, Pair};
@@ -487,8 +487,8 @@ pub(crate) struct Entry {
 /// whatever the new keys, in linear time when they moved a few places (coherence). A
 /// single read and write of the array, instead of separate drop, sort and merge passes:
 /// at 10⁶ bodies the array is larger than the caches. Kept out of line: inlined into
-/// the store's refresh it compiled to a loop that reloads its bounds (8 % more
-/// instructions on the merge).
+/// the store's refresh, the merge ran 10 % more instructions (cachegrind, grid on
+/// mixed/10000).
 #[inline(never)]
 fn refresh_entries(
     entries: &[Entry],
