@@ -2,8 +2,9 @@
 //! ../shared/reference/HARD_CASES.md. Each test names the suite or text it comes from.
 
 use glam::{Quat, Vec3};
-use impact_narrow::distance::{closest_point_on_segment, closest_points_segments};
-use impact_narrow::overlap::segment_box_distance_squared;
+use impact_narrow::distance::{
+    closest_point_on_segment, closest_points_segments, segment_box_distance_squared,
+};
 use impact_narrow::{Aabb, Capsule, Obb, Overlaps, Pose, ShapeError, Sphere};
 
 /// f64 reference for segment–segment distance: the distance from a point of segment 1 to

@@ -2,13 +2,12 @@
 //! a separating-axis test (3 face normals, 3 segment × edge axes) when it enters it, then
 //! two points when the capsule lies along a face or an edge.
 
-use super::box_box::EDGE_AXIS_MIN_SIN;
 use super::feature::{
     box_edge, box_feature_of_axes, box_vertex, capsule_at, edge, pair, with_side,
 };
+use super::sat::EDGE_AXIS_MIN_SIN;
 use super::{Manifold, PARALLEL_SIN};
-use crate::distance::closest_points_segments;
-use crate::overlap::segment_box_closest;
+use crate::distance::{closest_points_segments, segment_box_closest};
 use crate::{Capsule, Obb};
 use glam::Vec3;
 

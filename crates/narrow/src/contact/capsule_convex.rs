@@ -3,9 +3,9 @@
 //! axis test (face normals, segment × edge directions) when it enters it; two points
 //! when the capsule lies along a face or an edge.
 
-use super::box_box::EDGE_AXIS_MIN_SIN;
 use super::convex::closest_point;
 use super::feature::{capsule_at, edge, face, pair};
+use super::sat::EDGE_AXIS_MIN_SIN;
 use super::{Manifold, PARALLEL_SIN};
 use crate::distance::closest_points_segments;
 use crate::polytope::ConvexPolytope;

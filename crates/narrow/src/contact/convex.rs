@@ -1,13 +1,13 @@
 //! Shared machinery of the convex-polytope pairs (a k-DOP's [`ConvexPolytope`], or a box
-//! turned into one): closest points to a point or a segment, and the separating axis
-//! test between two polytopes with face clipping.
+//! turned into one): the closest point to a point, and the polytope–polytope manifold.
 //!
 //! Method: SAT over the face normals of both polytopes and the cross products of their
-//! edge directions (deduplicated: a k-DOP's edges run along few directions), then the
-//! incident face clipped against the reference face's side planes, as for boxes. Chosen
-//! over GJK/EPA because SAT's depth and normal are exact (EPA's stop at a tolerance, and
-//! parry's miss by up to 1e-3 rad on boxes), it reuses the box–box clipping and feature
-//! ids, and k-DOP polytopes are small (at most 26 faces).
+//! edge directions (deduplicated: a k-DOP's edges run along few directions; see
+//! [`super::sat`]), then the incident face clipped against the reference face's side
+//! planes ([`super::clip`]), as for boxes. Chosen over GJK/EPA because SAT's depth and
+//! normal are exact (EPA's stop at a tolerance, and parry's miss by up to 1e-3 rad on
+//! boxes), it shares the box–box axis rule and feature ids, and k-DOP polytopes are
+//! small (at most 26 faces).
 //!
 //! Cost: the polytope stores its distinct edge directions and its vertices as four-wide
 //! columns at construction, so each candidate axis costs two projections of four
@@ -16,8 +16,9 @@
 //! classes of 3–4 edges each, the arc tests per class pair cost as much as the two
 //! column projections they avoid, and add unpredictable branches.
 
-use super::box_box::{EDGE_AXIS_MIN_SIN, FACE_PREFERENCE};
+use super::clip::clip_polytope_faces;
 use super::feature::{edge, face, pair, vertex};
+use super::sat::{edge_beats_face, face_reaches_overlap, polytope_axes, PolytopeFace};
 use super::Manifold;
 use crate::distance::{closest_point_on_segment, closest_points_segments};
 use crate::polytope::{ConvexPolytope, NO_FACE};
@@ -75,13 +76,6 @@ pub(super) fn closest_point(poly: &ConvexPolytope, p: Vec3) -> Option<(Vec3, u16
     Some((best.1, best.2))
 }
 
-/// The SAT winner between polytopes `a` and `b`.
-enum Axis {
-    FaceA(usize),
-    FaceB(usize),
-    Edges(Vec3),
-}
-
 /// Polytope `a` against polytope `b`, both in world space; the raw clipped manifold is
 /// reduced to at most 4 points (MuJoCo's convex colliders give up to 4).
 pub(super) fn polytope_polytope(
@@ -89,79 +83,21 @@ pub(super) fn polytope_polytope(
     b: &ConvexPolytope,
     margin: f32,
 ) -> Option<Manifold> {
-    let (va, vb) = (a.vertices(), b.vertices());
-    if va.is_empty() || vb.is_empty() {
+    if a.vertices().is_empty() || b.vertices().is_empty() {
         return None;
     }
-    let mut face_sep = f32::NEG_INFINITY;
-    let mut face_axis = Axis::FaceA(0);
-    for (i, f) in a.faces().enumerate() {
-        let sep = b.min_projection(f.normal) - f.offset;
-        if !(sep <= margin) {
-            return None;
-        }
-        if sep > face_sep {
-            (face_sep, face_axis) = (sep, Axis::FaceA(i));
-        }
-    }
-    for (j, f) in b.faces().enumerate() {
-        let sep = a.min_projection(f.normal) - f.offset;
-        if !(sep <= margin) {
-            return None;
-        }
-        if sep > face_sep {
-            (face_sep, face_axis) = (sep, Axis::FaceB(j));
-        }
-    }
-    let mut edge_sep = f32::NEG_INFINITY;
-    let mut edge_n = Vec3::ZERO;
-    for &da in a.edge_directions() {
-        for &db in b.edge_directions() {
-            let l = da.cross(db);
-            let len = l.length();
-            if len <= EDGE_AXIS_MIN_SIN {
-                continue;
-            }
-            // The separation along the line, in whichever direction is shallower: a
-            // centroid orients the axis reliably only for symmetric shapes. Projected
-            // on the unnormalised cross product and scaled after, so the projections
-            // need not wait for the square root and division.
-            let ((la, ha), (lb, hb)) = (a.extent(l), b.extent(l));
-            let inv = len.recip();
-            let (up, down) = ((lb - ha) * inv, (la - hb) * inv);
-            // Orientation only matters for a new best: no branch on it per axis.
-            let sep = up.max(down);
-            if !(sep <= margin) {
-                return None;
-            }
-            if sep > edge_sep {
-                let n = l * inv;
-                (edge_sep, edge_n) = (sep, if up >= down { n } else { -n });
-            }
-        }
-    }
+    let sat = polytope_axes(a, b, margin)?;
     let size = (a.aabb().half_extents().max_element()).max(b.aabb().half_extents().max_element());
-    let edge_wins = edge_sep > face_sep + (FACE_PREFERENCE - 1.0) * edge_sep.abs() + 1e-6 * size;
-    let axis = if edge_wins {
-        Axis::Edges(edge_n)
+    let m = if edge_beats_face(sat.face_sep, sat.edge_sep, size) {
+        edge_manifold(a, b, sat.edge_normal, sat.edge_sep)
     } else {
-        face_axis
-    };
-    let m = match axis {
-        Axis::Edges(n) => edge_manifold(a, b, n, edge_sep),
-        _ => {
-            // A face kept by the preference may clip to nothing (the deepest vertex is
-            // not over it): then the edge pair it beat is the contact.
-            // Likewise when its deepest clipped point is shallower than the face's
-            // overlap: had the face been the true minimum, the support feature would
-            // lie over it and reach that depth.
-            let m = face_manifold(a, b, &axis, margin, size);
-            let reached = m.deepest().is_some_and(|d| d <= face_sep + 1e-5 * size);
-            if !reached && edge_sep > f32::NEG_INFINITY {
-                edge_manifold(a, b, edge_n, edge_sep)
-            } else {
-                m
-            }
+        // A face kept by the preference may clip to nothing, or short of its overlap:
+        // then the edge pair it beat is the contact.
+        let m = face_manifold(a, b, sat.face, margin, size);
+        if !face_reaches_overlap(&m, sat.face_sep, size) && sat.edge_sep > f32::NEG_INFINITY {
+            edge_manifold(a, b, sat.edge_normal, sat.edge_sep)
+        } else {
+            m
         }
     };
     let mut m = m.non_empty()?;
@@ -173,25 +109,24 @@ pub(super) fn polytope_polytope(
 fn face_manifold(
     a: &ConvexPolytope,
     b: &ConvexPolytope,
-    axis: &Axis,
+    axis: PolytopeFace,
     margin: f32,
     size: f32,
 ) -> Manifold {
     let mut m = Manifold::default();
-    match *axis {
-        Axis::FaceA(i) => {
+    match axis {
+        PolytopeFace::A(i) => {
             m.normal = a.faces().nth(i).map_or(Vec3::X, |f| f.normal);
             clip_polytope_faces(a, i, b, margin, size, |p, d, fr, fi| {
                 m.push(p, d, pair(fr, fi))
             });
         }
-        Axis::FaceB(j) => {
+        PolytopeFace::B(j) => {
             m.normal = b.faces().nth(j).map_or(Vec3::X, |f| -f.normal);
             clip_polytope_faces(b, j, a, margin, size, |p, d, fr, fi| {
                 m.push(p, d, pair(fi, fr))
             });
         }
-        Axis::Edges(_) => {}
     }
     m
 }
@@ -221,91 +156,4 @@ fn support_edge(poly: &ConvexPolytope, n: Vec3) -> ([Vec3; 2], u16) {
         }
     }
     (best.0, best.1)
-}
-
-/// Clips the face of `inc` most opposed to face `fi` of `reference` against that face's
-/// side planes and reports the clipped vertices within `margin` of it as (point midway,
-/// distance, reference feature, incident feature).
-fn clip_polytope_faces(
-    reference: &ConvexPolytope,
-    fi: usize,
-    inc: &ConvexPolytope,
-    margin: f32,
-    size: f32,
-    mut emit: impl FnMut(Vec3, f32, u16, u16),
-) {
-    let Some(rf) = reference.faces().nth(fi) else {
-        return;
-    };
-    let n = rf.normal;
-    let (rv, iv) = (reference.vertices(), inc.vertices());
-    // The incident face: the most opposed face among those holding the incident
-    // polytope's deepest vertex. (The most opposed face overall need not hold it: a
-    // vertex's normal cone can be long and thin, unlike a box's.)
-    let deepest = (0..iv.len())
-        .min_by(|&x, &y| iv[x].dot(n).total_cmp(&iv[y].dot(n)))
-        .unwrap_or(0) as u8;
-    let (mut best, mut inc_face) = (f32::INFINITY, None);
-    for f in inc.faces().filter(|f| f.vertices.contains(&deepest)) {
-        let d = f.normal.dot(n);
-        if d < best {
-            (best, inc_face) = (d, Some(f));
-        }
-    }
-    // Points with (position, reference feature, incident feature, incident edge out).
-    let mut poly: SmallVec<[(Vec3, u16, u16, u16); 16]> = match inc_face {
-        Some(f) => f
-            .vertices
-            .iter()
-            .map(|&v| {
-                (
-                    iv[v as usize],
-                    face(fi as u16),
-                    vertex(v as u16),
-                    edge(v as u16),
-                )
-            })
-            .collect(),
-        None => {
-            // A flat incident polytope without faces (a segment or a point).
-            iv.iter()
-                .enumerate()
-                .map(|(v, &p)| (p, face(fi as u16), vertex(v as u16), edge(v as u16)))
-                .collect()
-        }
-    };
-    let slack = 1e-3 * size;
-    let ids = rf.vertices;
-    for k in 0..ids.len() {
-        let (p0, p1) = (rv[ids[k] as usize], rv[ids[(k + 1) % ids.len()] as usize]);
-        let side = (p1 - p0).cross(n).normalize_or_zero();
-        let limit = side.dot(p0) + slack;
-        if poly.iter().all(|v| side.dot(v.0) <= limit) {
-            continue;
-        }
-        let mut next: SmallVec<[(Vec3, u16, u16, u16); 16]> = SmallVec::new();
-        let count = poly.len();
-        for c in 0..count {
-            let cur = poly[c];
-            let nxt = poly[(c + 1) % count];
-            let (dc, dn) = (side.dot(cur.0) - limit, side.dot(nxt.0) - limit);
-            if dc <= 0.0 {
-                next.push(cur);
-            }
-            if (dc <= 0.0) != (dn <= 0.0) && count > 1 {
-                let p = cur.0 + (nxt.0 - cur.0) * (dc / (dc - dn));
-                next.push((p, edge(ids[k] as u16), cur.3, cur.3));
-            }
-        }
-        poly = next;
-        if poly.is_empty() {
-            return;
-        }
-    }
-    for v in &poly {
-        let dist = n.dot(v.0) - rf.offset;
-        if dist <= margin {
-            emit(v.0 - n * (0.5 * dist), dist, v.1, v.2);
-        }
-    }
 }

@@ -28,6 +28,7 @@ mod box_convex;
 mod capsule_box;
 mod capsule_capsule;
 mod capsule_convex;
+mod clip;
 mod convex;
 mod convex_convex;
 pub mod feature;
@@ -36,13 +37,14 @@ mod plane_capsule;
 mod plane_convex;
 mod plane_sphere;
 mod reduce;
+mod sat;
 mod sphere_box;
 mod sphere_capsule;
 mod sphere_convex;
 mod sphere_sphere;
 
-pub use box_box::FACE_PREFERENCE;
 pub use reduce::reduce;
+pub use sat::FACE_PREFERENCE;
 
 use crate::error::{finite_vec, ShapeError};
 use crate::{Capsule, Obb, Pose, Sphere};
@@ -167,12 +169,6 @@ impl Manifold {
             .min_by(f32::total_cmp)
     }
 
-    /// At most 4 of the points: the deepest, then the ones spanning the largest area
-    /// (see [`reduce`]).
-    pub fn reduced(&self) -> Manifold {
-        reduce(self)
-    }
-
     /// The manifold seen from the other shape: normal reversed, feature halves swapped.
     #[inline]
     pub fn flipped(mut self) -> Manifold {
@@ -190,14 +186,6 @@ impl Manifold {
         for p in &mut self.points {
             p.point = pose.transform_point(p.point);
         }
-        self
-    }
-
-    /// At most 4 of the points, like [`reduce`], without copying a manifold that
-    /// already has 4 or fewer.
-    #[inline]
-    pub fn into_reduced(mut self) -> Manifold {
-        self.reduce_in_place();
         self
     }
 

@@ -9,6 +9,7 @@ use smallvec::SmallVec;
 /// At most 4 of `manifold`'s points, deepest first, chosen to cover the largest area in
 /// the plane of the normal; the normal and the chosen points are unchanged. Ties are
 /// broken by the points' order, so the choice is deterministic.
+/// [`Manifold::reduce_in_place`] does the same without a copy.
 ///
 /// ```
 /// use impact_narrow::contact::{contact, reduce, Shape};

@@ -20,11 +20,6 @@ mod sphere_kdop;
 mod sphere_obb;
 mod sphere_sphere;
 
-pub(crate) use capsule_box::segment_box_closest;
-pub use capsule_box::segment_box_distance_squared;
-
-mod capsule_box;
-
 /// `self ∩ other ≠ ∅`, both closed.
 pub trait Overlaps<Rhs: ?Sized> {
     /// Whether the two closed volumes share at least one point.

@@ -1,4 +1,5 @@
-use super::{segment_box_distance_squared, symmetric, Overlaps};
+use super::{symmetric, Overlaps};
+use crate::distance::segment_box_distance_squared;
 use crate::{Capsule, Obb};
 
 impl Overlaps<Capsule> for Obb {

@@ -1,4 +1,5 @@
-//! Exact segment–box distance, shared by the capsule–AABB and capsule–OBB tests.
+//! Exact segment–box distance, shared by the capsule–AABB and capsule–OBB overlap tests
+//! and the capsule–box contact.
 //!
 //! The squared distance from `p + s d` to a box is convex and piecewise quadratic in `s`,
 //! with breaks where the point crosses one of the six face planes. Minimising each piece
@@ -10,7 +11,7 @@ use glam::Vec3;
 /// Squared distance between segment `p–q` and the origin-centred box `[-h, h]`.
 ///
 /// ```
-/// use impact_narrow::overlap::segment_box_distance_squared;
+/// use impact_narrow::distance::segment_box_distance_squared;
 /// use glam::Vec3;
 /// // A segment passing 1 above the top face of the unit cube.
 /// let d2 = segment_box_distance_squared(Vec3::new(-5.0, 2.0, 0.0), Vec3::new(5.0, 2.0, 0.0), Vec3::ONE);
@@ -92,11 +93,8 @@ mod tests {
     #[test]
     fn exact_minimum_not_beaten_by_sampling() {
         let h = Vec3::new(1.0, 0.5, 2.0);
-        let mut seed = 7u32;
-        let mut rnd = || {
-            seed = seed.wrapping_mul(1664525).wrapping_add(1013904223);
-            (seed >> 8) as f32 / (1u32 << 24) as f32 * 8.0 - 4.0
-        };
+        let mut rng = impact_rng::SplitMix64::new(7);
+        let mut rnd = || rng.next_f32() * 8.0 - 4.0;
         for _ in 0..500 {
             let p = Vec3::new(rnd(), rnd(), rnd());
             let q = Vec3::new(rnd(), rnd(), rnd());
