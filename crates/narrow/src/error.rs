@@ -28,6 +28,14 @@ pub enum ShapeError {
         /// The quaternion's length.
         length: f32,
     },
+    /// A direction to be normalised (a plane's normal) has zero length, or a length
+    /// that overflows f32.
+    DegenerateDirection {
+        /// Which input (e.g. `"plane normal"`).
+        what: &'static str,
+        /// Its length.
+        length: f32,
+    },
     /// Fitting was asked to bound an empty point set.
     EmptyPointSet,
 }
@@ -43,6 +51,10 @@ impl fmt::Display for ShapeError {
             ShapeError::BadRotation { length } => write!(
                 f,
                 "rotation quaternion must have unit length (got length {length})"
+            ),
+            ShapeError::DegenerateDirection { what, length } => write!(
+                f,
+                "{what} must have a non-zero, finite length (got length {length})"
             ),
             ShapeError::EmptyPointSet => write!(f, "cannot fit a volume to an empty point set"),
         }

@@ -2,7 +2,7 @@
 //! names, the contact manifold of a pair of shapes (reduced to the solver's four
 //! points), and the polytope of a k-DOP body.
 
-use crate::scene::BroadPhaseKind;
+use crate::scene::{BodyError, BroadPhaseKind};
 use crate::WorldConfig;
 use impact_broad::{BroadPhase, BruteForce, DynamicBvh, SweepAndPrune, UniformGrid};
 use impact_narrow::contact::{Manifold, Shape};
@@ -40,28 +40,23 @@ pub(crate) fn manifold(
 }
 
 /// The polytope of a k-DOP given by its slabs (length 6, 14, 18 or 26, checked by the
-/// scene), or an error if the slabs leave nothing.
-pub(crate) fn kdop_polytope(slabs: &[f32]) -> Result<ConvexPolytope, String> {
-    fn build<const K: usize>(slabs: &[f32]) -> Result<ConvexPolytope, String> {
+/// scene), or an error if the slabs are malformed or leave nothing.
+pub(crate) fn kdop_polytope(slabs: &[f32]) -> Result<ConvexPolytope, BodyError> {
+    fn build<const K: usize>(slabs: &[f32]) -> Result<ConvexPolytope, BodyError> {
         let array: [f32; K] = slabs
             .try_into()
-            .map_err(|_| format!("a {K}-DOP needs {K} slabs"))?;
-        let kdop = Kdop::<K>::new(array).map_err(|e| e.to_string())?;
-        Ok(ConvexPolytope::from_kdop(&kdop))
+            .map_err(|_| BodyError::KdopSlabCount { count: slabs.len() })?;
+        Ok(ConvexPolytope::from_kdop(&Kdop::<K>::new(array)?))
     }
     let polytope = match slabs.len() {
         6 => build::<6>(slabs)?,
         14 => build::<14>(slabs)?,
         18 => build::<18>(slabs)?,
         26 => build::<26>(slabs)?,
-        n => {
-            return Err(format!(
-                "a k-DOP needs 6, 14, 18 or 26 slab values (got {n})"
-            ))
-        }
+        count => return Err(BodyError::KdopSlabCount { count }),
     };
     if polytope.is_empty() || polytope.volume() <= 0.0 {
-        return Err("the k-DOP's slabs enclose no volume".into());
+        return Err(BodyError::KdopEmpty);
     }
     Ok(polytope)
 }

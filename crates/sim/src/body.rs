@@ -1,6 +1,6 @@
 //! Bodies as the world stores them.
 
-use crate::scene::{mass_of, BodyDesc, BodyKind};
+use crate::scene::{mass_of, BodyDesc, BodyError, BodyKind};
 use glam::{Mat3, Mat3A, Quat, Vec3, Vec3A};
 use impact_narrow::contact::Shape;
 use impact_narrow::{Aabb, Pose};
@@ -30,9 +30,13 @@ pub struct Body {
 
 impl Body {
     /// Builds a body from a (validated) description.
-    pub(crate) fn from_desc(desc: &BodyDesc) -> Result<Body, String> {
+    pub(crate) fn from_desc(desc: &BodyDesc) -> Result<Body, BodyError> {
         let shape = desc.shape.to_shape()?;
-        let pose = Pose::new(desc.position, desc.rotation).map_err(|e| e.to_string())?;
+        let pose =
+            Pose::new(desc.position, desc.rotation).map_err(|source| BodyError::Rotation {
+                value: desc.rotation,
+                source,
+            })?;
         let mass = mass_of(desc);
         let props = desc.shape.mass_properties(mass);
         let dynamic = desc.kind == BodyKind::Dynamic;

@@ -3,7 +3,7 @@
 use crate::body::{Body, BodyId, BodyState};
 use crate::contacts::{ContactEvent, ContactEventKind, ContactPair};
 use crate::pipeline::{Effects, Pipeline, Stage, StepReport};
-use crate::scene::{BodyDesc, BodyKind, BroadPhaseKind, Scene, SceneError};
+use crate::scene::{BodyDesc, BodyError, BodyKind, BroadPhaseKind, Scene, SceneError};
 use crate::solver::Solver;
 use crate::stages;
 use impact_broad::{BroadPhase, Pair};
@@ -105,16 +105,17 @@ impl World {
         });
         world.bodies.reserve(bodies.len());
         for (i, desc) in bodies.iter().enumerate() {
-            world.add_body(desc).map_err(|message| SceneError::Body {
+            world.add_body(desc).map_err(|error| SceneError::Body {
                 body: format!("body {i} (after generators)"),
-                message,
+                error,
             })?;
         }
         Ok(world)
     }
 
-    /// Adds a body (validated as in a scene); returns its handle.
-    pub fn add_body(&mut self, desc: &BodyDesc) -> Result<BodyId, String> {
+    /// Adds a body (validated as in a scene); returns its handle, or what is wrong with
+    /// the description.
+    pub fn add_body(&mut self, desc: &BodyDesc) -> Result<BodyId, BodyError> {
         crate::scene::check_body(desc)?;
         let body = Body::from_desc(desc)?;
         let aabb = body.aabb(self.config.margin);

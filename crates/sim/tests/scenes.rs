@@ -125,7 +125,7 @@ fn body_error(body: &str) -> String {
         "Scene(dt: 0.01, steps: 1, broad_phase: BruteForce, bodies: [Body(shape: Sphere(radius: 1.0)), {body}])"
     );
     match Scene::from_ron_str(&text, "t").unwrap().resolve() {
-        Err(SceneError::Body { body, message }) => format!("{body}: {message}"),
+        Err(SceneError::Body { body, error }) => format!("{body}: {error}"),
         other => panic!("expected a body error, got {other:?}"),
     }
 }

@@ -5,7 +5,7 @@
 use glam::{Quat, Vec3};
 use impact_narrow::Pose;
 use impact_sim::pipeline::Stage;
-use impact_sim::scene::{BodyDesc, BodyKind, MassDesc, Scene, ShapeDesc};
+use impact_sim::scene::{BodyDesc, BodyError, BodyKind, MassDesc, Scene, ShapeDesc};
 use impact_sim::{BodyId, ContactEventKind, World};
 
 fn world(text: &str) -> World {
@@ -253,7 +253,13 @@ fn bodies_can_be_added_removed_and_moved_with_begin_and_end_events() {
     // Invalid bodies are refused, not panicked on.
     let mut bad = ball(Vec3::ZERO);
     bad.mass = MassDesc::Mass(0.0);
-    assert!(w.add_body(&bad).unwrap_err().contains("mass"));
+    assert!(matches!(
+        w.add_body(&bad),
+        Err(BodyError::Mass {
+            mass: 0.0,
+            desc: MassDesc::Mass(0.0)
+        })
+    ));
 }
 
 #[test]

@@ -6,7 +6,7 @@ use crate::XcheckError;
 use glam::{DVec3, Quat, Vec3};
 use impact_narrow::contact::{contact, Shape};
 use impact_narrow::polytope::ConvexPolytope;
-use impact_narrow::{fit, Capsule, Kdop, Pose, Sphere};
+use impact_narrow::{fit, Capsule, Kdop, Pose, ShapeError, Sphere};
 use std::sync::Arc;
 
 /// The most distinct face planes [`ConvexPolytope::from_planes`] uses.
@@ -44,9 +44,9 @@ impl DetectScene {
             .iter()
             .enumerate()
             .map(|(i, b)| {
-                to_shape(&b.shape).map_err(|reason| XcheckError::Shape {
+                to_shape(&b.shape).map_err(|e| XcheckError::Shape {
                     body: Some(i),
-                    reason,
+                    reason: e.to_string(),
                 })
             })
             .collect::<Result<Vec<_>, _>>()?;
@@ -137,10 +137,10 @@ pub fn detect(scene: &XcheckScene) -> Result<XcheckResult, XcheckError> {
     for (f, frame) in scene.frames.iter().enumerate() {
         poses.clear();
         for (b, p) in frame.iter().enumerate() {
-            poses.push(to_pose(p).map_err(|reason| XcheckError::Pose {
+            poses.push(to_pose(p).map_err(|e| XcheckError::Pose {
                 frame: f,
                 body: b,
-                reason,
+                reason: e.to_string(),
             })?);
         }
         frames.push(shapes.frame(&poses));
@@ -164,10 +164,38 @@ pub const ENGINE: &str = "impact";
 /// assert_eq!(p.rotation.z, 1.0);
 /// assert!((p.transform_point(glam::Vec3::X) - glam::Vec3::new(0.0, 2.0, 3.0)).length() < 1e-6);
 /// ```
-pub fn to_pose(p: &[f64; 7]) -> Result<Pose, String> {
+///
+/// Errors: [`ShapeError::NonFinite`] for a coordinate that is not finite (in f32),
+/// [`ShapeError::BadRotation`] for a quaternion that is not (nearly) unit.
+pub fn to_pose(p: &[f64; 7]) -> Result<Pose, ShapeError> {
     let translation = DVec3::new(p[0], p[1], p[2]).as_vec3();
     let rotation = Quat::from_xyzw(p[4] as f32, p[5] as f32, p[6] as f32, p[3] as f32);
-    Pose::new(translation, rotation).map_err(|e| e.to_string())
+    Pose::new(translation, rotation)
+}
+
+/// Why a file shape cannot become a contact [`Shape`].
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+pub enum ShapeSpecError {
+    /// A radius, extent or vertex our volume types reject (negative, not finite).
+    #[error(transparent)]
+    Invalid(#[from] ShapeError),
+    /// The convex vertices lie on one plane: no solid.
+    #[error("the convex vertices lie on one plane")]
+    FlatConvex,
+    /// The convex hull has more distinct face planes than the polytope supports.
+    #[error("the convex hull has {faces} distinct faces, at most {max} are supported")]
+    TooManyFaces {
+        /// Distinct face planes of the hull.
+        faces: usize,
+        /// The most supported.
+        max: usize,
+    },
+    /// The face planes, rounded to f32, bound no volume.
+    #[error("the convex hull has no volume (got {volume})")]
+    NoVolume {
+        /// The volume the planes bound (zero, negative or NaN).
+        volume: f32,
+    },
 }
 
 /// A file shape as our contact [`Shape`]: a convex vertex set becomes the
@@ -185,7 +213,7 @@ pub fn to_pose(p: &[f64; 7]) -> Result<Pose, String> {
 /// assert_eq!((cube.vertices().len(), cube.faces().count()), (8, 6));
 /// assert!((cube.volume() - 1.0).abs() < 1e-6);
 /// ```
-pub fn to_shape(spec: &ShapeSpec) -> Result<Shape, String> {
+pub fn to_shape(spec: &ShapeSpec) -> Result<Shape, ShapeSpecError> {
     let v = |p: &[f64; 3]| DVec3::from_array(*p).as_vec3();
     let shape = match spec {
         ShapeSpec::Sphere { radius } => Sphere::new(Vec3::ZERO, *radius as f32).map(Shape::Sphere),
@@ -198,7 +226,7 @@ pub fn to_shape(spec: &ShapeSpec) -> Result<Shape, String> {
                 .map(|p| Shape::Convex(Arc::new(p)))
         }
     };
-    shape.map_err(|e| e.to_string())
+    Ok(shape?)
 }
 
 /// The polytope of the convex hull of `points`.
@@ -208,10 +236,10 @@ pub fn to_shape(spec: &ShapeSpec) -> Result<Shape, String> {
 /// sets are rebuilt from their hull's face planes (coplanar triangles merged); there,
 /// planes rounded to f32 can split a vertex where more than three faces meet into a
 /// cluster of close vertices, which would add contact points, hence the k-DOP route first.
-fn convex_from_vertices(points: &[Vec3]) -> Result<ConvexPolytope, String> {
-    let hull = fit::convex_hull(points).map_err(|e| e.to_string())?;
+fn convex_from_vertices(points: &[Vec3]) -> Result<ConvexPolytope, ShapeSpecError> {
+    let hull = fit::convex_hull(points)?;
     if hull.is_flat() {
-        return Err("the convex vertices lie on one plane".into());
+        return Err(ShapeSpecError::FlatConvex);
     }
     let hv: Vec<DVec3> = hull.vertices().iter().map(|p| p.as_dvec3()).collect();
     let scale = hv.iter().map(|p| p.abs().max_element()).fold(0.0, f64::max);
@@ -246,18 +274,19 @@ fn convex_from_vertices(points: &[Vec3]) -> Result<ConvexPolytope, String> {
         }
     }
     if planes.len() > MAX_CONVEX_PLANES {
-        return Err(format!(
-            "the convex hull has {} distinct faces, at most {MAX_CONVEX_PLANES} are supported",
-            planes.len()
-        ));
+        return Err(ShapeSpecError::TooManyFaces {
+            faces: planes.len(),
+            max: MAX_CONVEX_PLANES,
+        });
     }
     let planes: Vec<(Vec3, f32)> = planes
         .iter()
         .map(|(n, d)| (n.as_vec3(), *d as f32))
         .collect();
     let polytope = ConvexPolytope::from_planes(&planes);
-    if polytope.volume().is_nan() || polytope.volume() <= 0.0 {
-        return Err("the convex hull has no volume".into());
+    let volume = polytope.volume();
+    if volume.is_nan() || volume <= 0.0 {
+        return Err(ShapeSpecError::NoVolume { volume });
     }
     Ok(polytope)
 }

@@ -30,7 +30,7 @@ mod result;
 mod scene;
 
 pub use compare::{compare, Comparison, Tolerances};
-pub use detect::{detect, to_pose, to_shape, DetectScene, ENGINE};
+pub use detect::{detect, to_pose, to_shape, DetectScene, ShapeSpecError, ENGINE};
 pub use export::export;
 pub use result::{NearPair, ResultFrame, TouchingPair, XcheckResult, GROUND, RESULT_FORMAT};
 pub use scene::{Body, Ground, ShapeSpec, XcheckScene, SCENE_FORMAT};

@@ -96,12 +96,16 @@ impl Shape {
     }
 
     /// A validated ground half-space `normal · p <= offset`; `normal` is normalised and
-    /// must be finite and non-zero.
+    /// must be finite and non-zero ([`ShapeError::DegenerateDirection`] otherwise).
     ///
     /// ```
     /// use impact_narrow::contact::Shape;
+    /// use impact_narrow::ShapeError;
     /// use glam::Vec3;
-    /// assert!(Shape::plane(Vec3::ZERO, 0.0).is_err());
+    /// assert!(matches!(
+    ///     Shape::plane(Vec3::ZERO, 0.0),
+    ///     Err(ShapeError::DegenerateDirection { what: "plane normal", .. })
+    /// ));
     /// assert_eq!(
     ///     Shape::plane(Vec3::new(0.0, 0.0, 2.0), 1.0).unwrap(),
     ///     Shape::Plane { normal: Vec3::Z, offset: 1.0 }
@@ -116,7 +120,10 @@ impl Shape {
         }
         let length = normal.length();
         if !(length > 0.0 && length.is_finite()) {
-            return Err(ShapeError::BadRotation { length });
+            return Err(ShapeError::DegenerateDirection {
+                what: "plane normal",
+                length,
+            });
         }
         Ok(Shape::Plane {
             normal: normal / length,

@@ -1,9 +1,12 @@
-use std::fmt;
+use super::MassDesc;
+use glam::{Quat, Vec3};
+use impact_narrow::ShapeError;
 
 /// Why a scene could not be loaded.
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum SceneError {
     /// The file could not be read.
+    #[error("{file}: {message}")]
     Io {
         /// The file.
         file: String,
@@ -11,6 +14,7 @@ pub enum SceneError {
         message: String,
     },
     /// The text is not a valid scene.
+    #[error("{file}:{line}:{column}: {message}")]
     Parse {
         /// The file (or the label given for inline text).
         file: String,
@@ -22,33 +26,168 @@ pub enum SceneError {
         message: String,
     },
     /// A scene-wide value is out of range.
+    #[error("scene: {message}")]
     Parameter {
         /// What is wrong.
         message: String,
     },
-    /// A body (or a generator) has an invalid value.
+    /// A body (listed, or made by a generator) has an invalid value.
+    #[error("{body}: {error}")]
     Body {
-        /// Which body: its index, name or generator.
+        /// Which body: its index and name, or its generator and index there.
         body: String,
         /// What is wrong.
-        message: String,
+        #[source]
+        error: BodyError,
+    },
+    /// A generator's own parameters are out of range.
+    #[error("{generator}: {error}")]
+    Generator {
+        /// Which generator: its index and kind.
+        generator: String,
+        /// What is wrong.
+        #[source]
+        error: GeneratorError,
     },
 }
 
-impl fmt::Display for SceneError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            SceneError::Io { file, message } => write!(f, "{file}: {message}"),
-            SceneError::Parse {
-                file,
-                line,
-                column,
-                message,
-            } => write!(f, "{file}:{line}:{column}: {message}"),
-            SceneError::Parameter { message } => write!(f, "scene: {message}"),
-            SceneError::Body { body, message } => write!(f, "{body}: {message}"),
-        }
-    }
+/// Why a body description was rejected, by [`Scene::resolve`](super::Scene::resolve) or
+/// [`World::add_body`](crate::World::add_body). Each variant names the field and the
+/// value that failed.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum BodyError {
+    /// A radius or half extent is zero, negative or not finite.
+    #[error("{field} must be positive and finite (got {value})")]
+    NotPositive {
+        /// The field (e.g. `"sphere radius"`, `"box half extent y"`).
+        field: &'static str,
+        /// Its value.
+        value: f32,
+    },
+    /// A length that may be zero is negative or not finite.
+    #[error("{field} must be finite and >= 0 (got {value})")]
+    Negative {
+        /// The field (`"capsule half_height"`).
+        field: &'static str,
+        /// Its value.
+        value: f32,
+    },
+    /// A vector field has a NaN or infinite component.
+    #[error("{field} must be finite (got {value})")]
+    NonFinite {
+        /// The field (`"position"`, `"velocity"`, `"angular_velocity"`,
+        /// `"plane normal"`).
+        field: &'static str,
+        /// Its value.
+        value: Vec3,
+    },
+    /// The plane's offset is NaN or infinite.
+    #[error("plane offset must be finite (got {value})")]
+    PlaneOffset {
+        /// The offset.
+        value: f32,
+    },
+    /// The plane's normal is (nearly) zero: it has no direction to normalise.
+    #[error("plane normal must not be zero (got {value})")]
+    ZeroPlaneNormal {
+        /// The normal.
+        value: Vec3,
+    },
+    /// A k-DOP's slab list is not 6, 14, 18 or 26 values long.
+    #[error("a k-DOP needs 6, 14, 18 or 26 slab values (got {count})")]
+    KdopSlabCount {
+        /// Values given.
+        count: usize,
+    },
+    /// A k-DOP slab is not finite or has `min >= max`.
+    #[error("k-DOP slab {slab} must be finite with min < max (got {min} .. {max})")]
+    KdopSlab {
+        /// Slab index (values `2 slab` and `2 slab + 1`).
+        slab: usize,
+        /// Its lower bound.
+        min: f32,
+        /// Its upper bound.
+        max: f32,
+    },
+    /// A face slab of a k-DOP does not contain the body origin, its centre of mass.
+    #[error(
+        "k-DOP face slab {axis} must contain the body origin (its centre of mass) (got {min} .. {max})"
+    )]
+    KdopOffCentre {
+        /// The axis (0, 1, 2 for x, y, z).
+        axis: usize,
+        /// The slab's lower bound.
+        min: f32,
+        /// The slab's upper bound.
+        max: f32,
+    },
+    /// The k-DOP's slabs bound no volume.
+    #[error("the k-DOP's slabs enclose no volume")]
+    KdopEmpty,
+    /// The rotation is not a (nearly) unit quaternion, or not finite.
+    #[error("rotation {value}: {source}")]
+    Rotation {
+        /// The rotation as given.
+        value: Quat,
+        /// Why the pose rejected it.
+        source: ShapeError,
+    },
+    /// The narrow phase rejected the shape (reached by
+    /// [`ShapeDesc::to_shape`](super::ShapeDesc::to_shape) on an unchecked shape).
+    #[error(transparent)]
+    Shape(#[from] ShapeError),
+    /// A static body has a non-zero velocity.
+    #[error("a static body cannot have a velocity (got velocity {velocity}, angular_velocity {angular_velocity})")]
+    StaticMotion {
+        /// Its linear velocity.
+        velocity: Vec3,
+        /// Its angular velocity.
+        angular_velocity: Vec3,
+    },
+    /// A plane was given a dynamic body.
+    #[error("a plane must be static")]
+    DynamicPlane,
+    /// A dynamic body's mass (given, or density times volume) is not positive and finite.
+    #[error("a dynamic body needs a positive finite mass (got {mass} from {desc:?})")]
+    Mass {
+        /// The resulting mass, kg.
+        mass: f32,
+        /// How it was given.
+        desc: MassDesc,
+    },
 }
 
-impl std::error::Error for SceneError {}
+/// Why a generator could not expand.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum GeneratorError {
+    /// It would make more bodies than one generator may.
+    #[error("would make {count} bodies (at most {max})")]
+    TooMany {
+        /// Bodies it would make.
+        count: u64,
+        /// The most allowed.
+        max: u64,
+    },
+    /// A gap is negative or not finite.
+    #[error("gap must be finite and >= 0 (got {value})")]
+    Gap {
+        /// The gap.
+        value: f32,
+    },
+    /// A grid's origin or spacing is not finite.
+    #[error("origin and spacing must be finite (got origin {origin}, spacing {spacing})")]
+    Grid {
+        /// The grid's origin.
+        origin: Vec3,
+        /// The grid's spacing.
+        spacing: Vec3,
+    },
+    /// The rain box is not finite or has `min > max` on an axis.
+    #[error("rain box must be finite with min <= max (got {min} .. {max})")]
+    RainBox {
+        /// The box's lower corner.
+        min: Vec3,
+        /// The box's upper corner.
+        max: Vec3,
+    },
+}

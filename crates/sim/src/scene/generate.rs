@@ -1,6 +1,6 @@
 //! Expansion of generators into bodies.
 
-use super::{BodyDesc, Generator, Template};
+use super::{BodyDesc, Generator, GeneratorError, Template};
 use glam::{Quat, Vec3};
 
 /// Hard cap on what one generator may produce, so a typo (a count of 10^9) is an error
@@ -29,25 +29,26 @@ fn body_at(t: &Template, position: Vec3, rotation: Quat) -> BodyDesc {
     }
 }
 
-fn check_count(count: u64) -> Result<usize, String> {
+fn check_count(count: u64) -> Result<usize, GeneratorError> {
     if count > MAX_GENERATED {
-        Err(format!(
-            "would make {count} bodies (at most {MAX_GENERATED})"
-        ))
+        Err(GeneratorError::TooMany {
+            count,
+            max: MAX_GENERATED,
+        })
     } else {
         Ok(count as usize)
     }
 }
 
-fn check_gap(gap: f32) -> Result<(), String> {
+fn check_gap(gap: f32) -> Result<(), GeneratorError> {
     if gap.is_finite() && gap >= 0.0 {
         Ok(())
     } else {
-        Err(format!("gap must be finite and >= 0 (got {gap})"))
+        Err(GeneratorError::Gap { value: gap })
     }
 }
 
-pub(super) fn expand(g: &Generator, out: &mut Vec<BodyDesc>) -> Result<(), String> {
+pub(super) fn expand(g: &Generator, out: &mut Vec<BodyDesc>) -> Result<(), GeneratorError> {
     match g {
         Generator::Grid {
             body,
@@ -57,7 +58,10 @@ pub(super) fn expand(g: &Generator, out: &mut Vec<BodyDesc>) -> Result<(), Strin
         } => {
             let n = check_count(counts.iter().map(|&c| c as u64).product())?;
             if !(origin.is_finite() && spacing.is_finite()) {
-                return Err("origin and spacing must be finite".into());
+                return Err(GeneratorError::Grid {
+                    origin: *origin,
+                    spacing: *spacing,
+                });
             }
             out.reserve(n);
             for y in 0..counts[1] {
@@ -79,9 +83,10 @@ pub(super) fn expand(g: &Generator, out: &mut Vec<BodyDesc>) -> Result<(), Strin
         } => {
             let n = check_count(*count as u64)?;
             if !(min.is_finite() && max.is_finite() && min.cmple(*max).all()) {
-                return Err(format!(
-                    "rain box must be finite with min <= max (got {min} .. {max})"
-                ));
+                return Err(GeneratorError::RainBox {
+                    min: *min,
+                    max: *max,
+                });
             }
             let mut rng = impact_rng::SplitMix64::new(*seed);
             out.reserve(n);

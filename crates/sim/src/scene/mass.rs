@@ -1,6 +1,6 @@
 //! Validation of one body and its mass properties.
 
-use super::{BodyDesc, BodyKind, MassDesc, ShapeDesc};
+use super::{BodyDesc, BodyError, BodyKind, MassDesc, ShapeDesc};
 use glam::Vec3;
 use impact_narrow::contact::Shape;
 use impact_narrow::{Capsule, Pose, Sphere};
@@ -84,23 +84,20 @@ impl ShapeDesc {
         MassProperties { mass, inertia }
     }
 
-    /// The narrow phase's shape (a k-DOP becomes its convex polytope).
-    pub fn to_shape(&self) -> Result<Shape, String> {
+    /// The narrow phase's shape (a k-DOP becomes its convex polytope). Errors where the
+    /// narrow phase rejects a size, or a k-DOP's slabs are malformed or enclose nothing;
+    /// a scene checks every shape fully before this (see [`BodyError`]).
+    pub fn to_shape(&self) -> Result<Shape, BodyError> {
         Ok(match self {
-            ShapeDesc::Sphere { radius } => {
-                Shape::Sphere(Sphere::new(Vec3::ZERO, *radius).map_err(|e| e.to_string())?)
-            }
+            ShapeDesc::Sphere { radius } => Shape::Sphere(Sphere::new(Vec3::ZERO, *radius)?),
             ShapeDesc::Capsule {
                 half_height,
                 radius,
-            } => Shape::Capsule(
-                Capsule::new(
-                    Vec3::new(0.0, -half_height, 0.0),
-                    Vec3::new(0.0, *half_height, 0.0),
-                    *radius,
-                )
-                .map_err(|e| e.to_string())?,
-            ),
+            } => Shape::Capsule(Capsule::new(
+                Vec3::new(0.0, -half_height, 0.0),
+                Vec3::new(0.0, *half_height, 0.0),
+                *radius,
+            )?),
             ShapeDesc::Box { half_extents } => Shape::Box {
                 half_extents: *half_extents,
             },
@@ -115,23 +112,23 @@ impl ShapeDesc {
     }
 }
 
-fn positive(x: f32, what: &str) -> Result<(), String> {
-    if x.is_finite() && x > 0.0 {
+fn positive(value: f32, field: &'static str) -> Result<(), BodyError> {
+    if value.is_finite() && value > 0.0 {
         Ok(())
     } else {
-        Err(format!("{what} must be positive and finite (got {x})"))
+        Err(BodyError::NotPositive { field, value })
     }
 }
 
-fn finite(v: Vec3, what: &str) -> Result<(), String> {
-    if v.is_finite() {
+fn finite(value: Vec3, field: &'static str) -> Result<(), BodyError> {
+    if value.is_finite() {
         Ok(())
     } else {
-        Err(format!("{what} must be finite (got {v})"))
+        Err(BodyError::NonFinite { field, value })
     }
 }
 
-fn check_shape(shape: &ShapeDesc) -> Result<(), String> {
+fn check_shape(shape: &ShapeDesc) -> Result<(), BodyError> {
     match shape {
         ShapeDesc::Sphere { radius } => positive(*radius, "sphere radius"),
         ShapeDesc::Capsule {
@@ -142,37 +139,37 @@ fn check_shape(shape: &ShapeDesc) -> Result<(), String> {
             if half_height.is_finite() && *half_height >= 0.0 {
                 Ok(())
             } else {
-                Err(format!(
-                    "capsule half_height must be finite and >= 0 (got {half_height})"
-                ))
+                Err(BodyError::Negative {
+                    field: "capsule half_height",
+                    value: *half_height,
+                })
             }
         }
         ShapeDesc::Box { half_extents } => {
-            for (axis, h) in ["x", "y", "z"].iter().zip(half_extents.to_array()) {
-                positive(h, &format!("box half extent {axis}"))?;
+            let fields = [
+                "box half extent x",
+                "box half extent y",
+                "box half extent z",
+            ];
+            for (field, h) in fields.into_iter().zip(half_extents.to_array()) {
+                positive(h, field)?;
             }
             Ok(())
         }
         ShapeDesc::Kdop { slabs } => {
             if ![6, 14, 18, 26].contains(&slabs.len()) {
-                return Err(format!(
-                    "a k-DOP needs 6, 14, 18 or 26 slab values (got {})",
-                    slabs.len()
-                ));
+                return Err(BodyError::KdopSlabCount { count: slabs.len() });
             }
-            for (i, pair) in slabs.chunks(2).enumerate() {
-                if !(pair[0].is_finite() && pair[1].is_finite() && pair[0] < pair[1]) {
-                    return Err(format!(
-                        "k-DOP slab {i} must be finite with min < max (got {} .. {})",
-                        pair[0], pair[1]
-                    ));
+            for (slab, pair) in slabs.chunks(2).enumerate() {
+                let (min, max) = (pair[0], pair[1]);
+                if !(min.is_finite() && max.is_finite() && min < max) {
+                    return Err(BodyError::KdopSlab { slab, min, max });
                 }
             }
             for axis in 0..3 {
-                if !(slabs[2 * axis] < 0.0 && slabs[2 * axis + 1] > 0.0) {
-                    return Err(format!(
-                        "k-DOP face slab {axis} must contain the body origin (its centre of mass)"
-                    ));
+                let (min, max) = (slabs[2 * axis], slabs[2 * axis + 1]);
+                if !(min < 0.0 && max > 0.0) {
+                    return Err(BodyError::KdopOffCentre { axis, min, max });
                 }
             }
             Ok(())
@@ -180,12 +177,12 @@ fn check_shape(shape: &ShapeDesc) -> Result<(), String> {
         ShapeDesc::Plane { normal, offset } => {
             finite(*normal, "plane normal")?;
             if normal.length_squared() < 1e-12 {
-                return Err("plane normal must not be zero".into());
+                return Err(BodyError::ZeroPlaneNormal { value: *normal });
             }
             if offset.is_finite() {
                 Ok(())
             } else {
-                Err(format!("plane offset must be finite (got {offset})"))
+                Err(BodyError::PlaneOffset { value: *offset })
             }
         }
     }
@@ -193,28 +190,34 @@ fn check_shape(shape: &ShapeDesc) -> Result<(), String> {
 
 /// Checks one body: shape sizes, finite pose and velocities, a unit quaternion, a
 /// positive mass for dynamic bodies, no motion for static ones.
-pub(crate) fn check_body(body: &BodyDesc) -> Result<(), String> {
+pub(crate) fn check_body(body: &BodyDesc) -> Result<(), BodyError> {
     check_shape(&body.shape)?;
     finite(body.position, "position")?;
     finite(body.velocity, "velocity")?;
     finite(body.angular_velocity, "angular_velocity")?;
-    Pose::new(body.position, body.rotation).map_err(|e| e.to_string())?;
+    Pose::new(body.position, body.rotation).map_err(|source| BodyError::Rotation {
+        value: body.rotation,
+        source,
+    })?;
     match body.kind {
         BodyKind::Static => {
             if body.velocity != Vec3::ZERO || body.angular_velocity != Vec3::ZERO {
-                return Err("a static body cannot have a velocity".into());
+                return Err(BodyError::StaticMotion {
+                    velocity: body.velocity,
+                    angular_velocity: body.angular_velocity,
+                });
             }
         }
         BodyKind::Dynamic => {
             if matches!(body.shape, ShapeDesc::Plane { .. }) {
-                return Err("a plane must be static".into());
+                return Err(BodyError::DynamicPlane);
             }
             let mass = body_mass(body);
             if !(mass.is_finite() && mass > 0.0) {
-                return Err(format!(
-                    "a dynamic body needs a positive finite mass (got {mass} from {:?})",
-                    body.mass
-                ));
+                return Err(BodyError::Mass {
+                    mass,
+                    desc: body.mass,
+                });
             }
         }
     }

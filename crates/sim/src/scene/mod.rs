@@ -10,7 +10,7 @@ mod error;
 mod generate;
 mod mass;
 
-pub use error::SceneError;
+pub use error::{BodyError, GeneratorError, SceneError};
 pub use mass::MassProperties;
 pub(crate) use mass::{body_mass as mass_of, check_body};
 
@@ -403,25 +403,22 @@ impl Scene {
                 Some(name) => format!("body {i} ({name:?})"),
                 None => format!("body {i}"),
             };
-            mass::check_body(body).map_err(|message| SceneError::Body {
-                body: label,
-                message,
-            })?;
+            mass::check_body(body).map_err(|error| SceneError::Body { body: label, error })?;
             out.push(body.clone());
         }
         for (g, generator) in self.generators.iter().enumerate() {
             let first = out.len();
-            generate::expand(generator, &mut out).map_err(|message| SceneError::Body {
-                body: format!("generator {g} ({})", generate::kind_name(generator)),
-                message,
+            generate::expand(generator, &mut out).map_err(|error| SceneError::Generator {
+                generator: format!("generator {g} ({})", generate::kind_name(generator)),
+                error,
             })?;
             for (k, body) in out[first..].iter().enumerate() {
-                mass::check_body(body).map_err(|message| SceneError::Body {
+                mass::check_body(body).map_err(|error| SceneError::Body {
                     body: format!(
                         "generator {g} ({}) body {k}",
                         generate::kind_name(generator)
                     ),
-                    message,
+                    error,
                 })?;
             }
         }
