@@ -164,8 +164,7 @@ fn bench(paths: &[PathBuf], steps: Option<u32>, csv: Option<&PathBuf>) -> Result
     }
     print!("{}", summary::bench_table(&rows));
     if let Some(file) = csv {
-        std::fs::write(file, summary::bench_csv(&rows))
-            .map_err(|e| format!("{}: {e}", file.display()))?;
+        summary::write_bench_csv(&rows, file).map_err(|e| format!("{}: {e}", file.display()))?;
     }
     Ok(())
 }

@@ -1,5 +1,6 @@
 //! What `impact run` and `impact bench` print.
 
+use impact_report::median;
 use impact_sim::pipeline::{Stage, StepReport};
 use impact_sim::scene::Scene;
 use impact_sim::World;
@@ -153,19 +154,6 @@ impl RunSummary {
     }
 }
 
-fn median(values: &mut [f64]) -> f64 {
-    if values.is_empty() {
-        return 0.0;
-    }
-    values.sort_by(f64::total_cmp);
-    let mid = values.len() / 2;
-    if values.len() % 2 == 1 {
-        values[mid]
-    } else {
-        0.5 * (values[mid - 1] + values[mid])
-    }
-}
-
 /// Medians of one scene's benchmark.
 pub struct BenchRow {
     scene: String,
@@ -196,6 +184,7 @@ impl BenchRow {
             file: file.display().to_string(),
             bodies,
             steps: reports.len(),
+            // `impact bench` runs at least one step: never the empty median.
             step_ms: median(&mut per_step),
             stage_ms,
         }
@@ -235,28 +224,29 @@ pub fn bench_table(rows: &[BenchRow]) -> String {
     out
 }
 
-/// The benchmark rows as CSV (median ms; empty where a stage did not run).
-pub fn bench_csv(rows: &[BenchRow]) -> String {
-    let mut out = String::from("scene,file,bodies,steps,median_step_ms");
-    for s in Stage::ALL {
-        let _ = write!(out, ",median_{}_ms", s.name());
-    }
-    out.push('\n');
+/// Writes the benchmark rows as CSV to `file` (median ms; empty where a stage did not
+/// run). Fields are quoted where needed: a scene name or path may hold commas or quotes.
+pub fn write_bench_csv(rows: &[BenchRow], file: &Path) -> Result<(), csv::Error> {
+    let mut out = csv::Writer::from_path(file)?;
+    let mut header: Vec<String> = ["scene", "file", "bodies", "steps", "median_step_ms"]
+        .map(String::from)
+        .to_vec();
+    header.extend(Stage::ALL.map(|s| format!("median_{}_ms", s.name())));
+    out.write_record(&header)?;
     for r in rows {
-        let _ = write!(
-            out,
-            "{},{},{},{},{:.6}",
-            r.scene, r.file, r.bodies, r.steps, r.step_ms
+        let mut record = vec![
+            r.scene.clone(),
+            r.file.clone(),
+            r.bodies.to_string(),
+            r.steps.to_string(),
+            format!("{:.6}", r.step_ms),
+        ];
+        record.extend(
+            r.stage_ms
+                .map(|ms| ms.map_or_else(String::new, |ms| format!("{ms:.6}"))),
         );
-        for ms in r.stage_ms {
-            match ms {
-                Some(ms) => {
-                    let _ = write!(out, ",{ms:.6}");
-                }
-                None => out.push(','),
-            }
-        }
-        out.push('\n');
+        out.write_record(&record)?;
     }
-    out
+    out.flush()?;
+    Ok(())
 }

@@ -103,6 +103,39 @@ fn bench_writes_medians_as_csv() {
     assert_eq!(static_row[5 + 3], "");
 }
 
+/// RFC 4180: a field holding a comma or a quote is quoted, its quotes doubled; a
+/// hand-joined line would split such a scene name into extra columns.
+#[test]
+fn bench_csv_quotes_a_scene_name_with_a_comma_and_a_quote() {
+    let name = r#"boxes, "stacked" high"#;
+    let scene = temp("quoted.ron");
+    std::fs::write(
+        &scene,
+        format!(
+            "Scene(name: {name:?}, dt: 0.01, steps: 2, broad_phase: BruteForce, \
+             bodies: [Body(shape: Sphere(radius: 0.5))])"
+        ),
+    )
+    .unwrap();
+    let csv_file = temp("quoted.csv");
+    let (ok, _, err) = impact(&["bench", &arg(&scene), "--csv", &arg(&csv_file)]);
+    let text = std::fs::read_to_string(&csv_file);
+    let _ = std::fs::remove_file(&scene);
+    let _ = std::fs::remove_file(&csv_file);
+    assert!(ok, "{err}");
+    let text = text.unwrap();
+    let mut reader = csv::Reader::from_reader(text.as_bytes());
+    let header = reader.headers().unwrap().clone();
+    let rows: Vec<csv::StringRecord> = reader.records().map(|r| r.unwrap()).collect();
+    assert_eq!(rows.len(), 1, "{text}");
+    assert_eq!(rows[0].len(), header.len(), "{text}");
+    assert_eq!(&rows[0][0], name);
+    assert_eq!(&rows[0][1], arg(&scene));
+    assert_eq!(&rows[0][2], "1");
+    assert_eq!(&rows[0][3], "2");
+    assert!(rows[0][4].parse::<f64>().unwrap() > 0.0, "{text}");
+}
+
 #[test]
 fn bad_scenes_fail_with_a_located_message() {
     let path = std::env::temp_dir().join(format!("impact-bad-{}.ron", std::process::id()));

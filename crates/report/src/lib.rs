@@ -33,6 +33,7 @@ pub use cost_model::CostRow;
 pub use machine::Machine;
 pub use progress::Progress;
 pub use sim::{ReductionRow, ShiftRow, SolverRow};
+pub use timing::median;
 pub use volumes::{Kind, ReboundRow, ShapeRow, VolumeRow};
 
 use std::fmt;

@@ -38,8 +38,16 @@ pub(crate) fn ns_per_call<T>(budget: Duration, mut f: impl FnMut() -> T) -> f64 
     median(&mut batches)
 }
 
-/// The median (upper of the two middles for an even count); NaN for an empty slice.
-pub(crate) fn median(v: &mut [f64]) -> f64 {
+/// The median of `v`, which it sorts in place (by `total_cmp`): the upper of the two
+/// middle values for an even count, so the result is always one of the measurements;
+/// NaN for an empty slice.
+///
+/// ```
+/// use impact_report::median;
+/// assert_eq!(median(&mut [3.0, 1.0, 2.0]), 2.0);
+/// assert_eq!(median(&mut [4.0, 1.0, 3.0, 2.0]), 3.0);
+/// ```
+pub fn median(v: &mut [f64]) -> f64 {
     if v.is_empty() {
         return f64::NAN;
     }
