@@ -203,8 +203,8 @@ pub(super) fn clip_box_faces(
     }
 }
 
-/// Clipping slack, and the distance under which clipped vertices count as one, as a
-/// fraction of the boxes' size.
+/// Clipping slack, and (for boxes) the distance under which clipped vertices count as
+/// one, as a fraction of the pair's size.
 const MERGE_FRACTION: f32 = 1e-3;
 
 /// The `(axis, plus)` of clipping side `side` (in the order the sides are clipped).
@@ -219,7 +219,9 @@ fn side_axis(side: u16, k1: usize, k2: usize) -> (usize, bool) {
 
 /// Clips the face of `inc` most opposed to face `fi` of `reference` against that face's
 /// side planes and reports the clipped vertices within `margin` of it as (point midway,
-/// distance, reference feature, incident feature).
+/// distance, reference feature, incident feature). The side planes sit
+/// [`MERGE_FRACTION`] of `size` (the pair's largest half extent) outside the face, as
+/// for boxes.
 pub(super) fn clip_polytope_faces(
     reference: &ConvexPolytope,
     fi: usize,
@@ -268,7 +270,7 @@ pub(super) fn clip_polytope_faces(
                 .collect()
         }
     };
-    let slack = 1e-3 * size;
+    let slack = MERGE_FRACTION * size;
     let ids = rf.vertices;
     for k in 0..ids.len() {
         let (p0, p1) = (rv[ids[k] as usize], rv[ids[(k + 1) % ids.len()] as usize]);

@@ -132,8 +132,9 @@ pub enum BodyError {
         /// Why the pose rejected it.
         source: ShapeError,
     },
-    /// The narrow phase rejected the shape (reached by
-    /// [`ShapeDesc::to_shape`](super::ShapeDesc::to_shape) on an unchecked shape).
+    /// The narrow phase rejected a value of the shape. The checks above reject every
+    /// such value first; this carries the narrow phase's own reason should they ever
+    /// fall behind its rules.
     #[error(transparent)]
     Shape(#[from] ShapeError),
     /// A static body has a non-zero velocity.

@@ -84,10 +84,19 @@ impl ShapeDesc {
         MassProperties { mass, inertia }
     }
 
-    /// The narrow phase's shape (a k-DOP becomes its convex polytope). Errors where the
-    /// narrow phase rejects a size, or a k-DOP's slabs are malformed or enclose nothing;
-    /// a scene checks every shape fully before this (see [`BodyError`]).
+    /// The narrow phase's shape (a k-DOP becomes its convex polytope), after the same
+    /// checks a scene makes of it: a size that is not positive and finite, a zero or
+    /// non-finite plane, or k-DOP slabs that are malformed or enclose nothing are a
+    /// [`BodyError`] naming the field and its value.
+    ///
+    /// ```
+    /// use impact_sim::scene::{BodyError, ShapeDesc};
+    /// let flat = ShapeDesc::Plane { normal: glam::Vec3::ZERO, offset: 0.0 };
+    /// assert!(matches!(flat.to_shape(), Err(BodyError::ZeroPlaneNormal { .. })));
+    /// assert!(ShapeDesc::Sphere { radius: 0.5 }.to_shape().is_ok());
+    /// ```
     pub fn to_shape(&self) -> Result<Shape, BodyError> {
+        check_shape(self)?;
         Ok(match self {
             ShapeDesc::Sphere { radius } => Shape::Sphere(Sphere::new(Vec3::ZERO, *radius)?),
             ShapeDesc::Capsule {
