@@ -1,6 +1,6 @@
 //! Expansion of generators into bodies.
 
-use super::{BodyDesc, Generator, Template};
+use super::{BodyDesc, BodyKind, Generator, MassDesc, ShapeDesc, Template};
 use glam::{Quat, Vec3};
 
 /// Hard cap on what one generator may produce, so a typo (a count of 10^9) is an error
@@ -13,6 +13,7 @@ pub(super) fn kind_name(g: &Generator) -> &'static str {
         Generator::Rain { .. } => "Rain",
         Generator::Pyramid { .. } => "Pyramid",
         Generator::Column { .. } => "Column",
+        Generator::Heap { .. } => "Heap",
     }
 }
 
@@ -138,6 +139,81 @@ pub(super) fn expand(g: &Generator, out: &mut Vec<BodyDesc>) -> Result<(), Strin
                 ));
             }
         }
+        Generator::Heap {
+            count,
+            origin,
+            columns,
+            size,
+            density,
+            seed,
+        } => heap(*count, *origin, *columns, *size, *density, *seed, out)?,
+    }
+    Ok(())
+}
+
+fn check_range(what: &str, (min, max): (f32, f32)) -> Result<(), String> {
+    if min.is_finite() && max.is_finite() && 0.0 < min && min <= max {
+        Ok(())
+    } else {
+        Err(format!(
+            "{what} range must be finite with 0 < min <= max (got {min} .. {max})"
+        ))
+    }
+}
+
+fn heap(
+    count: u32,
+    origin: Vec3,
+    columns: [u32; 2],
+    size: (f32, f32),
+    density: (f32, f32),
+    seed: u64,
+    out: &mut Vec<BodyDesc>,
+) -> Result<(), String> {
+    let n = check_count(count as u64)?;
+    check_range("size", size)?;
+    check_range("density", density)?;
+    if !origin.is_finite() {
+        return Err("origin must be finite".into());
+    }
+    if columns.contains(&0) {
+        return Err(format!("columns must be at least 1 each (got {columns:?})"));
+    }
+    // The bounding sphere of the largest box (a cube of edge `size.1`) fits a cell in
+    // any orientation.
+    let cell = size.1 * 3f32.sqrt();
+    let [nx, nz] = columns.map(|c| c as usize);
+    let corner = origin - Vec3::new(nx as f32 - 1.0, 0.0, nz as f32 - 1.0) * (0.5 * cell);
+    let mut rng = impact_rng::SplitMix64::new(seed);
+    out.reserve(n);
+    for i in 0..n {
+        let (x, z, y) = (i % nx, (i / nx) % nz, i / (nx * nz));
+        let s = size.0 + (size.1 - size.0) * rng.next_f32();
+        let shape = match rng.below(3) {
+            0 => ShapeDesc::Sphere { radius: 0.5 * s },
+            1 => ShapeDesc::Capsule {
+                half_height: 0.25 * s,
+                radius: 0.25 * s,
+            },
+            _ => {
+                let mut aspect = || 0.5 + 0.5 * rng.next_f32();
+                ShapeDesc::Box {
+                    half_extents: 0.5 * s * Vec3::new(1.0, aspect(), aspect()),
+                }
+            }
+        };
+        let rho = density.0 + (density.1 - density.0) * rng.next_f32();
+        let position = corner + Vec3::new(x as f32, y as f32 + 0.5, z as f32) * cell;
+        out.push(BodyDesc {
+            name: None,
+            shape,
+            position,
+            rotation: rng.next_rotation(),
+            velocity: Vec3::ZERO,
+            angular_velocity: Vec3::ZERO,
+            kind: BodyKind::Dynamic,
+            mass: MassDesc::Density(rho),
+        });
     }
     Ok(())
 }

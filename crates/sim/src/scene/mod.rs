@@ -367,6 +367,27 @@ pub enum Generator {
         #[serde(default)]
         gap: f32,
     },
+    /// A heap of `count` mixed bodies (spheres, capsules and boxes in turn at random),
+    /// each of a random size and density and randomly turned, placed in cells
+    /// `columns[0] × columns[1]` to a layer, layer by layer upwards from `origin` (the
+    /// centre of the lowest layer's bottom), so that none overlaps another before they
+    /// fall. A cell is as wide as the largest body can be across (`size.1 · √3`).
+    Heap {
+        /// How many bodies.
+        count: u32,
+        /// Centre of the bottom of the lowest layer.
+        origin: Vec3,
+        /// Cells per layer along x and z (each >= 1).
+        columns: [u32; 2],
+        /// Smallest and largest size, metres (0 < min <= max): a sphere's diameter, a
+        /// capsule's whole length (its diameter is half of it), a box's longest edge
+        /// (the other two are 0.5 to 1 times it).
+        size: (f32, f32),
+        /// Smallest and largest density, kg/m³ (0 < min <= max), drawn uniformly.
+        density: (f32, f32),
+        /// Seed of the random sequence.
+        seed: u64,
+    },
 }
 
 impl Scene {

@@ -1,0 +1,184 @@
+//! Heavy on light, side by side with rapier3d: the named cases of
+//! `fixtures/scenes/heavy_on_light.ron` and the 400-body `heavy_heap.ron` run in impact
+//! and in a rapier3d world built from the same scene file, and impact's deepest resting
+//! penetration may exceed rapier's nowhere (by more than [`TOLERANCE`]).
+//!
+//! Both worlds are measured with one yardstick: parry3d's exact contact query on the
+//! final poses, with the same parry shapes (the rapier colliders') for both.
+
+use impact_sim::pipeline::Effects;
+use impact_sim::scene::{BodyKind, MassDesc, Scene, ShapeDesc};
+use impact_sim::World;
+use rapier3d::parry::math::Pose as PPose;
+use rapier3d::parry::shape::Shape as PShape;
+use rapier3d::prelude::*;
+
+/// How much deeper than rapier3d impact may rest, metres: a millimetre, a twentieth of
+/// the smallest body in the cases (a 0.15 m ball of the heap) and below what either
+/// engine's soft contacts hold at 1:1.
+const TOLERANCE: f32 = 1e-3;
+
+fn scene(name: &str) -> Scene {
+    let path = format!("{}/fixtures/scenes/{name}", env!("CARGO_MANIFEST_DIR"));
+    Scene::load(path).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// The rapier world for a scene, as close to impact's as the two APIs allow (the step
+/// bench's builder), with the collider of each body in scene order.
+fn rapier_world(scene: &Scene) -> (PhysicsWorld, Vec<ColliderHandle>) {
+    let effects = Effects::from_list(&scene.effects);
+    let mut world = PhysicsWorld::new();
+    let g = effects.gravity.unwrap_or_default();
+    world.gravity = Vector::new(g.x, g.y, g.z);
+    let p = &mut world.integration_parameters;
+    p.dt = scene.dt;
+    p.num_solver_iterations = scene.substeps as usize;
+    p.num_internal_pgs_iterations = scene.iterations as usize;
+    let friction = effects.friction.unwrap_or(0.0);
+    let mut handles = Vec::new();
+    for body in scene.resolve().unwrap() {
+        let t = body.position;
+        let axis_angle = body.rotation.to_scaled_axis();
+        let builder = match body.kind {
+            BodyKind::Dynamic => RigidBodyBuilder::dynamic().can_sleep(false),
+            BodyKind::Static => RigidBodyBuilder::fixed(),
+        }
+        .translation(Vector::new(t.x, t.y, t.z))
+        .rotation(Vector::new(axis_angle.x, axis_angle.y, axis_angle.z))
+        .linvel(Vector::new(
+            body.velocity.x,
+            body.velocity.y,
+            body.velocity.z,
+        ))
+        .angvel(Vector::new(
+            body.angular_velocity.x,
+            body.angular_velocity.y,
+            body.angular_velocity.z,
+        ));
+        let collider = match body.shape {
+            ShapeDesc::Sphere { radius } => ColliderBuilder::ball(radius),
+            ShapeDesc::Capsule {
+                half_height,
+                radius,
+            } => ColliderBuilder::capsule_y(half_height, radius),
+            ShapeDesc::Box { half_extents: h } => ColliderBuilder::cuboid(h.x, h.y, h.z),
+            ref other => panic!("no rapier counterpart for {other:?}"),
+        };
+        let collider = match body.mass {
+            MassDesc::Density(rho) => collider.density(rho),
+            MassDesc::Mass(m) => collider.mass(m),
+        }
+        .friction(friction)
+        .restitution(0.0);
+        let (_, handle) = world.insert(builder, collider);
+        handles.push(handle);
+    }
+    (world, handles)
+}
+
+/// Deepest penetration of each body pair (`i < j`, by scene order) on these poses,
+/// metres; pairs that do not overlap are left out.
+fn penetrations(shapes: &[&dyn PShape], poses: &[PPose]) -> Vec<(usize, usize, f32)> {
+    let aabbs: Vec<_> = shapes
+        .iter()
+        .zip(poses)
+        .map(|(s, p)| s.compute_aabb(p))
+        .collect();
+    let mut out = Vec::new();
+    for i in 0..shapes.len() {
+        for j in i + 1..shapes.len() {
+            if !aabbs[i].intersects(&aabbs[j]) {
+                continue;
+            }
+            let c = rapier3d::parry::query::contact(&poses[i], shapes[i], &poses[j], shapes[j], 0.0)
+                .expect("sphere, capsule and box pairs are supported");
+            if let Some(c) = c.filter(|c| c.dist < 0.0) {
+                out.push((i, j, -c.dist));
+            }
+        }
+    }
+    out
+}
+
+/// Runs `steps` steps of the scene in both engines; returns the pair depths of impact
+/// and of rapier3d.
+type Depths = Vec<(usize, usize, f32)>;
+
+fn side_by_side(scene: &Scene, steps: usize) -> (Depths, Depths) {
+    let mut ours = World::from_scene(scene).unwrap();
+    let (mut theirs, handles) = rapier_world(scene);
+    for _ in 0..steps {
+        ours.step();
+        theirs.step();
+    }
+    let shapes: Vec<&dyn PShape> = handles
+        .iter()
+        .map(|&h| theirs.colliders[h].shape())
+        .collect();
+    let our_poses: Vec<PPose> = ours
+        .bodies()
+        .map(|(_, b)| {
+            let p = b.pose();
+            PPose::from_parts(p.translation, p.rotation)
+        })
+        .collect();
+    let their_poses: Vec<PPose> = handles
+        .iter()
+        .map(|&h| *theirs.colliders[h].position())
+        .collect();
+    (
+        penetrations(&shapes, &our_poses),
+        penetrations(&shapes, &their_poses),
+    )
+}
+
+fn deepest<'a>(depths: impl IntoIterator<Item = &'a (usize, usize, f32)>) -> f32 {
+    depths.into_iter().map(|d| d.2).fold(0.0, f32::max)
+}
+
+#[test]
+fn named_cases_rest_no_deeper_than_rapier3d() {
+    let scene = scene("heavy_on_light.ron");
+    let bodies = scene.resolve().unwrap();
+    // The case of a pair: the `case/` prefix of its dynamic body's name.
+    let case = |i: usize| bodies[i].name.as_deref().and_then(|n| n.split_once('/')).map(|c| c.0);
+    let mut cases: Vec<&str> = (0..bodies.len()).filter_map(case).collect();
+    cases.dedup();
+    assert_eq!(cases.len(), 4, "{cases:?}");
+    let (ours, theirs) = side_by_side(&scene, 600);
+    let of = |name: &str, d: &Depths| {
+        deepest(d.iter().filter(|&&(i, j, _)| case(i).or(case(j)) == Some(name)))
+    };
+    let mut worse = Vec::new();
+    for name in cases {
+        let (o, t) = (of(name, &ours), of(name, &theirs));
+        println!("{name}: impact {:.2} mm, rapier3d {:.2} mm", o * 1e3, t * 1e3);
+        if o > t + TOLERANCE {
+            worse.push(name);
+        }
+    }
+    assert!(worse.is_empty(), "deeper than rapier3d: {worse:?}");
+}
+
+#[test]
+fn mixed_heap_rests_no_deeper_than_rapier3d() {
+    let scene = scene("heavy_heap.ron");
+    let (ours, theirs) = side_by_side(&scene, scene.steps as usize);
+    let over = |d: &Depths, t: f32| d.iter().filter(|p| p.2 > t).count();
+    let (o, t) = (deepest(&ours), deepest(&theirs));
+    println!(
+        "heavy_heap: impact {:.2} mm ({} pairs > 1 cm), rapier3d {:.2} mm ({} pairs > 1 cm)",
+        o * 1e3,
+        over(&ours, 0.01),
+        t * 1e3,
+        over(&theirs, 0.01)
+    );
+    assert!(o <= t + TOLERANCE, "impact {o} m, rapier3d {t} m");
+}
+#[test]
+fn dbg_poses() {
+    let scene = scene("heavy_on_light.ron");
+    let (mut theirs, handles) = rapier_world(&scene);
+    for _ in 0..600 { theirs.step(); }
+    for h in handles { println!("{:?}", theirs.colliders[h].position().translation); }
+}
