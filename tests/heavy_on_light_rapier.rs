@@ -1,7 +1,8 @@
 //! Heavy on light, side by side with rapier3d: the named cases of
 //! `fixtures/scenes/heavy_on_light.ron` and the 400-body `heavy_heap.ron` run in impact
 //! and in a rapier3d world built from the same scene file, and impact's deepest resting
-//! penetration may exceed rapier's nowhere (by more than [`TOLERANCE`]).
+//! penetration may exceed rapier's nowhere (by more than [`TOLERANCE`]); where
+//! rapier3d's case collapses (the light body squeezed out), impact's must stand.
 //!
 //! Both worlds are measured with one yardstick: parry3d's exact contact query on the
 //! final poses, with the same parry shapes (the rapier colliders') for both.
@@ -90,8 +91,9 @@ fn penetrations(shapes: &[&dyn PShape], poses: &[PPose]) -> Vec<(usize, usize, f
             if !aabbs[i].intersects(&aabbs[j]) {
                 continue;
             }
-            let c = rapier3d::parry::query::contact(&poses[i], shapes[i], &poses[j], shapes[j], 0.0)
-                .expect("sphere, capsule and box pairs are supported");
+            let c =
+                rapier3d::parry::query::contact(&poses[i], shapes[i], &poses[j], shapes[j], 0.0)
+                    .expect("sphere, capsule and box pairs are supported");
             if let Some(c) = c.filter(|c| c.dist < 0.0) {
                 out.push((i, j, -c.dist));
             }
@@ -100,11 +102,15 @@ fn penetrations(shapes: &[&dyn PShape], poses: &[PPose]) -> Vec<(usize, usize, f
     out
 }
 
-/// Runs `steps` steps of the scene in both engines; returns the pair depths of impact
-/// and of rapier3d.
-type Depths = Vec<(usize, usize, f32)>;
+/// One engine's end of a run: each body pair's penetration (`i < j`, by scene order)
+/// and each body's final position.
+struct End {
+    depths: Vec<(usize, usize, f32)>,
+    positions: Vec<glam::Vec3>,
+}
 
-fn side_by_side(scene: &Scene, steps: usize) -> (Depths, Depths) {
+/// Runs `steps` steps of the scene in both engines; returns impact's end and rapier3d's.
+fn side_by_side(scene: &Scene, steps: usize) -> (End, End) {
     let mut ours = World::from_scene(scene).unwrap();
     let (mut theirs, handles) = rapier_world(scene);
     for _ in 0..steps {
@@ -126,10 +132,11 @@ fn side_by_side(scene: &Scene, steps: usize) -> (Depths, Depths) {
         .iter()
         .map(|&h| *theirs.colliders[h].position())
         .collect();
-    (
-        penetrations(&shapes, &our_poses),
-        penetrations(&shapes, &their_poses),
-    )
+    let end = |poses: &[PPose]| End {
+        depths: penetrations(&shapes, poses),
+        positions: poses.iter().map(|p| p.translation).collect(),
+    };
+    (end(&our_poses), end(&their_poses))
 }
 
 fn deepest<'a>(depths: impl IntoIterator<Item = &'a (usize, usize, f32)>) -> f32 {
@@ -141,31 +148,61 @@ fn named_cases_rest_no_deeper_than_rapier3d() {
     let scene = scene("heavy_on_light.ron");
     let bodies = scene.resolve().unwrap();
     // The case of a pair: the `case/` prefix of its dynamic body's name.
-    let case = |i: usize| bodies[i].name.as_deref().and_then(|n| n.split_once('/')).map(|c| c.0);
+    let case = |i: usize| {
+        bodies[i]
+            .name
+            .as_deref()
+            .and_then(|n| n.split_once('/'))
+            .map(|c| c.0)
+    };
     let mut cases: Vec<&str> = (0..bodies.len()).filter_map(case).collect();
     cases.dedup();
     assert_eq!(cases.len(), 4, "{cases:?}");
     let (ours, theirs) = side_by_side(&scene, 600);
-    let of = |name: &str, d: &Depths| {
-        deepest(d.iter().filter(|&&(i, j, _)| case(i).or(case(j)) == Some(name)))
+    let of = |name: &str, end: &End| {
+        let depth = deepest(
+            end.depths
+                .iter()
+                .filter(|&&(i, j, _)| case(i).or(case(j)) == Some(name)),
+        );
+        // A case stands while every body is within 2 cm sideways of where it was built
+        // (sinking is what the depth measures): a light body squeezed out from under
+        // the heavy one leaves no heavy-on-light contact to compare.
+        let sideways = |v: glam::Vec3| glam::Vec2::new(v.x, v.z).length();
+        let stands = (0..bodies.len())
+            .filter(|&i| case(i) == Some(name))
+            .all(|i| sideways(end.positions[i] - bodies[i].position) < 0.02);
+        (depth, stands)
     };
     let mut worse = Vec::new();
     for name in cases {
-        let (o, t) = (of(name, &ours), of(name, &theirs));
-        println!("{name}: impact {:.2} mm, rapier3d {:.2} mm", o * 1e3, t * 1e3);
-        if o > t + TOLERANCE {
+        let ((o, ours_stand), (t, theirs_stand)) = (of(name, &ours), of(name, &theirs));
+        let verdict = |s: bool| if s { "stands" } else { "collapsed" };
+        println!(
+            "{name}: impact {:.2} mm ({}), rapier3d {:.2} mm ({})",
+            o * 1e3,
+            verdict(ours_stand),
+            t * 1e3,
+            verdict(theirs_stand)
+        );
+        let fine = match (ours_stand, theirs_stand) {
+            (true, false) => true,
+            (true, true) => o <= t + TOLERANCE,
+            (false, _) => false,
+        };
+        if !fine {
             worse.push(name);
         }
     }
-    assert!(worse.is_empty(), "deeper than rapier3d: {worse:?}");
+    assert!(worse.is_empty(), "worse than rapier3d: {worse:?}");
 }
 
 #[test]
 fn mixed_heap_rests_no_deeper_than_rapier3d() {
     let scene = scene("heavy_heap.ron");
     let (ours, theirs) = side_by_side(&scene, scene.steps as usize);
-    let over = |d: &Depths, t: f32| d.iter().filter(|p| p.2 > t).count();
-    let (o, t) = (deepest(&ours), deepest(&theirs));
+    let over = |e: &End, t: f32| e.depths.iter().filter(|p| p.2 > t).count();
+    let (o, t) = (deepest(&ours.depths), deepest(&theirs.depths));
     println!(
         "heavy_heap: impact {:.2} mm ({} pairs > 1 cm), rapier3d {:.2} mm ({} pairs > 1 cm)",
         o * 1e3,
@@ -174,11 +211,4 @@ fn mixed_heap_rests_no_deeper_than_rapier3d() {
         over(&theirs, 0.01)
     );
     assert!(o <= t + TOLERANCE, "impact {o} m, rapier3d {t} m");
-}
-#[test]
-fn dbg_poses() {
-    let scene = scene("heavy_on_light.ron");
-    let (mut theirs, handles) = rapier_world(&scene);
-    for _ in 0..600 { theirs.step(); }
-    for h in handles { println!("{:?}", theirs.colliders[h].position().translation); }
 }

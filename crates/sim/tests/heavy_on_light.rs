@@ -6,7 +6,7 @@
 //! exact contact query, not read from the solver's (possibly recycled) manifolds.
 
 use impact_sim::scene::{BodyKind, Scene};
-use impact_sim::{BodyId, World};
+use impact_sim::World;
 
 fn load(name: &str) -> Scene {
     let path = format!(
@@ -38,11 +38,7 @@ fn penetrations(world: &World) -> Vec<Depth> {
                 &bb.pose(),
                 0.0,
             )?;
-            let depth = m
-                .points
-                .iter()
-                .map(|p| -p.distance)
-                .fold(0.0f32, f32::max);
+            let depth = m.points.iter().map(|p| -p.distance).fold(0.0f32, f32::max);
             Some(Depth {
                 a: a.0,
                 b: b.0,
@@ -70,58 +66,92 @@ fn settled(scene: &Scene, steps: usize) -> World {
     world
 }
 
-/// Deepest resting penetration per case of `heavy_on_light.ron` after 10 s.
-fn named_cases() -> Vec<(String, f32)> {
+/// The deepest resting penetration a heavy-on-light pair may keep: a centimetre, a
+/// fifteenth of the smallest body here (the heap's 0.15 m balls).
+const REST_DEPTH: f32 = 0.01;
+
+/// Runs `heavy_on_light.ron` for 10 s; returns the deepest penetration of `case` and
+/// how far its farthest-moved body ended from where it was built.
+fn named_case(case: &str) -> (f32, f32) {
     let scene = load("heavy_on_light.ron");
+    let start = scene.resolve().unwrap();
     let world = settled(&scene, 600);
-    let depths = penetrations(&world);
-    let mut cases: Vec<(String, f32)> = Vec::new();
-    for d in depths {
-        let case = case_of(&scene, d.a).or_else(|| case_of(&scene, d.b)).unwrap();
-        match cases.iter_mut().find(|(c, _)| *c == case) {
-            Some((_, deepest)) => *deepest = deepest.max(d.depth),
-            None => cases.push((case, d.depth)),
-        }
-    }
-    cases.sort_by(|x, y| x.0.cmp(&y.0));
-    cases
+    let deepest = penetrations(&world)
+        .iter()
+        .filter(|d| {
+            case_of(&scene, d.a)
+                .or_else(|| case_of(&scene, d.b))
+                .as_deref()
+                == Some(case)
+        })
+        .map(|d| d.depth)
+        .fold(0.0, f32::max);
+    let moved = world
+        .bodies()
+        .filter(|(id, _)| case_of(&scene, id.0).as_deref() == Some(case))
+        .map(|(id, b)| b.pose().translation.distance(start[id.0 as usize].position))
+        .fold(0.0, f32::max);
+    assert!(moved > 0.0, "{case}: no body of the case moved at all");
+    (deepest, moved)
 }
 
-#[test]
-fn print_baseline() {
-    for (case, depth) in named_cases() {
-        println!("{case}: {:.2} mm", depth * 1e3);
-    }
-    let scene = load("heavy_heap.ron");
-    let world = settled(&scene, 1500);
-    let depths = penetrations(&world);
-    let deeper = |t: f32| depths.iter().filter(|d| d.depth > t).count();
-    println!(
-        "heap: deepest {:.2} mm, {} pairs > 2 cm, {} > 1 cm",
-        depths[0].depth * 1e3,
-        deeper(0.02),
-        deeper(0.01)
+/// The case stays as built (nothing squeezed out sideways or sunk through: each body
+/// within 2 cm of where it started) and rests with no pair deeper than [`REST_DEPTH`].
+fn assert_rests(case: &str) {
+    let (deepest, moved) = named_case(case);
+    assert!(
+        moved < 0.02,
+        "{case}: a body moved {moved} m from where it was built"
     );
-    for d in &depths[..5] {
-        let (a, b) = (world.body(BodyId(d.a)).unwrap(), world.body(BodyId(d.b)).unwrap());
-        println!("  {:.1} mm  {:?} {:.2} kg  /  {:?} {:.2} kg", d.depth * 1e3, a.kind(), a.mass(), b.kind(), b.mass());
-    }
-    let fast = world.bodies().filter(|(_, b)| b.kind() == BodyKind::Dynamic && (b.velocity().length() > 1.0 || b.pose().translation.y < -1.0)).count();
-    println!("heap: bodies moving or fallen: {fast}, KE {}", world.kinetic_energy());
+    assert!(deepest <= REST_DEPTH, "{case}: rests {deepest} m deep");
 }
 
 #[test]
-fn print_poses() {
-    let scene = load("heavy_on_light.ron");
-    let world = settled(&scene, 600);
-    for (id, b) in world.bodies() {
-        println!("{:?} {:?} {}", id, scene.resolve().unwrap()[id.0 as usize].name, b.pose().translation);
-    }
+fn ten_tonne_box_on_ten_kilogram_ball_heavy_on_light_1_to_1000() {
+    assert_rests("box_on_ball");
+}
+
+#[test]
+fn two_box_stack_heavy_on_light_1_to_100() {
+    assert_rests("stack_1_100");
+}
+
+#[test]
+fn two_box_stack_heavy_on_light_1_to_1000() {
+    assert_rests("stack_1_1000");
+}
+
+#[test]
+fn heavy_plank_across_two_light_capsules_1_to_500() {
+    assert_rests("plank_on_capsules");
+}
+
+/// The mixed heap of the report that named the weakness: 400 bodies, mass ratios up to
+/// about 10⁴, 1,500 steps; no pair rests deeper than [`REST_DEPTH`] and nothing has
+/// been pushed through the ground.
+#[test]
+fn mixed_heap_of_400_heavy_on_light_1500_steps() {
     let scene = load("heavy_heap.ron");
-    let world = settled(&scene, 1500);
-    for (id, b) in world.bodies() {
-        if b.pose().translation.y < 0.0 || b.velocity().length() > 1.0 {
-            println!("{:?} {} {} m {}", id, b.pose().translation, b.velocity(), b.mass());
-        }
+    let world = settled(&scene, scene.steps as usize);
+    let depths = penetrations(&world);
+    assert!(
+        depths.len() > 400,
+        "the heap rests in contact ({} pairs)",
+        depths.len()
+    );
+    let deep: Vec<_> = depths.iter().filter(|d| d.depth > REST_DEPTH).collect();
+    assert!(
+        deep.is_empty(),
+        "pairs deeper than {REST_DEPTH} m: {deep:?}"
+    );
+    for (id, b) in world
+        .bodies()
+        .filter(|(_, b)| b.kind() == BodyKind::Dynamic)
+    {
+        assert!(
+            b.pose().translation.y > 0.0,
+            "{id:?} at {}",
+            b.pose().translation
+        );
     }
 }

@@ -70,7 +70,7 @@ fn two_runs_of_every_fixture_scene_give_identical_hash_sequences() {
 const GOLDEN: [(&str, u32, u64); 3] = [
     ("detection_only.ron", 100, 0xe969_8c28_d1fa_9f9d),
     ("pyramid.ron", 100, 0x617a_8ae7_219f_4d3c),
-    ("mixed_shapes.ron", 100, 0x39b7_7fb4_9d78_9d01),
+    ("mixed_shapes.ron", 100, 0x2a9c_fb9d_afbf_8121),
 ];
 
 #[test]

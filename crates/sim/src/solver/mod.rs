@@ -26,6 +26,10 @@ use glam::{Mat3A, Vec3, Vec3A};
 
 mod wide;
 
+/// The most a contact lets a body weigh on one below it, as a multiple of the lower
+/// body's mass (see [`MassClamp`]).
+const MAX_MASS_RATIO: f32 = 10.0;
+
 /// Relative normal speed below which restitution applies, m/s (as Box2D: slower
 /// impacts stick instead of jittering).
 const RESTITUTION_THRESHOLD: f32 = 1.0;
@@ -84,12 +88,74 @@ struct Constraint {
     normal: Vec3A,
     tangents: [Vec3A; 2],
     inv_mass: [f32; 2],
+    /// What the bodies' inverse masses and inertias are multiplied by in this contact
+    /// (see [`MassClamp`]); `inv_mass` already is.
+    scale: [f32; 2],
     /// Whether one body is static (or asleep): such contacts are made twice as stiff,
     /// as Box2D does, since nothing on the other side gives way.
     fixed: bool,
     count: u8,
     points: [Point; 4],
     friction: Friction,
+}
+
+impl Constraint {
+    /// The bodies' inverse inertias, world frame, as this contact sees them.
+    #[inline(always)]
+    fn inertia(&self, states: &[BodyState]) -> (Mat3A, Mat3A) {
+        (
+            states[self.a as usize].inv_i * self.scale[0],
+            states[self.b as usize].inv_i * self.scale[1],
+        )
+    }
+}
+
+/// Heavy on light: in a contact where a body lies under one more than
+/// [`MAX_MASS_RATIO`] times heavier, the lower body's inverse mass and inertia are cut
+/// until the ratio is that (a local, bounded form of shock propagation: the body below
+/// acts heavier towards what it carries).
+///
+/// Why: a soft contact is a spring of stiffness `m ω²` with `m` the pair's effective
+/// mass, the light body's, while it carries the heavy one's weight `M g`; it rests
+/// compressed by `(M / m) g / ω²`, 28 cm at 1:1,000 with the default 30 Hz, and one
+/// Gauss–Seidel pass per substep cannot move a heavy body through a light one, so more
+/// stiffness makes it bounce instead. With the ratio clamped at `R` every contact of a
+/// chain rests within `(1 + R) g / ω²` (3 mm at `R = 10`), the ground contact under the
+/// light body included, and the pass converges as for a 1:`R` stack. The price:
+/// momentum is not conserved in such a contact (the lower body takes less of the push,
+/// so the ground under it carries less than the whole weight above), which is
+/// dissipative and affects only pairs already above the ratio. Measured against the
+/// other candidates in `docs/heavy-on-light.md`.
+#[derive(Clone, Copy, Debug, Default)]
+struct MassClamp {
+    /// Against gravity, unit length; zero without gravity, and then no body is below
+    /// another.
+    up: Vec3A,
+}
+
+impl MassClamp {
+    /// Factors on the inverse masses (and inertias) of bodies `a` and `b` in a contact
+    /// whose normal `n` points from a to b.
+    #[inline]
+    fn scales(self, inv_mass: [f32; 2], n: Vec3A) -> [f32; 2] {
+        let [ia, ib] = inv_mass;
+        let up = n.dot(self.up);
+        // How much b lies above a: fully from 60° off the vertical up, fading to nothing
+        // at the horizontal. Continuous, since warm starting carries each contact's
+        // impulse into the next step: a cut that switched off at once would hand the
+        // impulse that held a heavy body to the light one alone (a 0.4 kg k-DOP under a
+        // 67 kg capsule, launched at 28 m/s).
+        let above = (2.0 * up).clamp(-1.0, 1.0);
+        // Static and sleeping bodies (zero inverse mass) never give way anyway.
+        let cut = |light: f32, heavy: f32, w: f32| {
+            if w > 0.0 && heavy > 0.0 && light > MAX_MASS_RATIO * heavy {
+                1.0 - w + w * (MAX_MASS_RATIO * heavy / light)
+            } else {
+                1.0
+            }
+        };
+        [cut(ia, ib, above), cut(ib, ia, -above)]
+    }
 }
 
 /// Soft constraint coefficients (Box2D's `b2Softness`).
@@ -140,6 +206,7 @@ pub(crate) struct Solver {
     by_color: Vec<u32>,
     softness: Softness,
     static_softness: Softness,
+    clamp: MassClamp,
     inv_h: f32,
     push_out: f32,
     slop: f32,
@@ -271,6 +338,11 @@ impl Solver {
         self.softness = Softness::new(params.hertz.min(cap), params.damping_ratio, h);
         self.static_softness =
             Softness::new((2.0 * params.hertz).min(cap), params.damping_ratio, h);
+        self.clamp = MassClamp {
+            up: effects
+                .gravity
+                .map_or(Vec3A::ZERO, |g| -Vec3A::from(g).normalize_or_zero()),
+        };
         self.inv_h = 1.0 / h;
         self.push_out = params.push_out;
         self.slop = params.slop;
@@ -287,6 +359,7 @@ impl Solver {
 
     /// The scalar constraint of contact `index` (one that found no colour).
     fn constraint(
+        clamp: MassClamp,
         index: usize,
         c: &ContactPair,
         states: &[BodyState],
@@ -296,7 +369,9 @@ impl Solver {
         let (sa, sb) = (&states[ia], &states[ib]);
         let n = Vec3A::from(c.manifold.normal);
         let (t1, t2) = n.any_orthonormal_pair();
-        let inv_mass = [sa.inv_mass, sb.inv_mass];
+        let scale = clamp.scales([sa.inv_mass, sb.inv_mass], n);
+        let inv_mass = [sa.inv_mass * scale[0], sb.inv_mass * scale[1]];
+        let (inv_ia, inv_ib) = (sa.inv_i * scale[0], sb.inv_i * scale[1]);
         let count = c.manifold.points.len().min(4);
         let mut constraint = Constraint {
             a: ia as u32,
@@ -305,6 +380,7 @@ impl Solver {
             normal: n,
             tangents: [t1, t2],
             inv_mass,
+            scale,
             fixed: sa.inv_mass == 0.0 || sb.inv_mass == 0.0,
             count: count as u8,
             points: [Point::default(); 4],
@@ -326,7 +402,7 @@ impl Solver {
             p.ra = ra;
             p.rb = rb;
             p.adjusted_separation = mp.distance - (rb - ra).dot(n);
-            let [na, nb] = normal_angular(&sa.inv_i, &sb.inv_i, p, n);
+            let [na, nb] = normal_angular(&inv_ia, &inv_ib, p, n);
             p.normal_mass = effective_mass(inv_mass, ra, rb, n, na, nb);
             p.normal_impulse = cached.normal;
             let dv = sb.v + sb.w.cross(rb) - sa.v - sa.w.cross(ra);
@@ -340,11 +416,11 @@ impl Solver {
             let f = &mut constraint.friction;
             (f.ra, f.rb) = (centre_a, centre_b);
             let mass = |t: Vec3A| {
-                let (aa, ab) = (sa.inv_i * f.ra.cross(t), sb.inv_i * f.rb.cross(t));
+                let (aa, ab) = (inv_ia * f.ra.cross(t), inv_ib * f.rb.cross(t));
                 effective_mass(inv_mass, f.ra, f.rb, t, aa, ab)
             };
             f.tangent_mass = [mass(t1), mass(t2)];
-            let k = n.dot(sa.inv_i * n) + n.dot(sb.inv_i * n);
+            let k = n.dot(inv_ia * n) + n.dot(inv_ib * n);
             f.twist_mass = if k > 0.0 { 1.0 / k } else { 0.0 };
             let tangent = Vec3A::from(c.friction.tangent);
             f.tangent_impulse = [tangent.dot(t1), tangent.dot(t2)];
@@ -362,7 +438,7 @@ impl Solver {
         }
         for c in &self.constraints {
             let mut m = Motion::load(states, c);
-            let (ia, ib) = (states[c.a as usize].inv_i, states[c.b as usize].inv_i);
+            let (ia, ib) = c.inertia(states);
             for p in c.points[..c.count as usize]
                 .iter()
                 .filter(|p| p.normal_impulse != 0.0)
@@ -404,7 +480,7 @@ impl Solver {
             // (dq r) · n = r · (dq⁻¹ n): one rotation per body instead of one per point.
             let (na, nb) = (sa.dq.inverse() * n, sb.dq.inverse() * n);
             let moved = (sb.dp - sa.dp).dot(n);
-            let (ia, ib) = (sa.inv_i, sb.inv_i);
+            let (ia, ib) = c.inertia(states);
             let mut m = Motion::load(states, c);
             let (mut total, mut twist_limit) = (0.0, 0.0);
             for p in &mut c.points[..c.count as usize] {
@@ -519,6 +595,7 @@ impl Solver {
                     fill[*c as usize] += 1;
                 }
                 None => self.constraints.push(Self::constraint(
+                    self.clamp,
                     i as usize,
                     &contacts[i as usize],
                     states,
@@ -549,7 +626,7 @@ impl Solver {
                     prefetch(&contacts[i as usize]);
                 }
                 let chunk = chunks.next().expect("counted above");
-                chunk.prepare(group, contacts, states, bounces.next());
+                chunk.prepare(group, contacts, states, self.clamp, bounces.next());
             }
         }
     }
@@ -562,7 +639,7 @@ impl Solver {
             }
             for c in &mut self.constraints {
                 let mut m = Motion::load(states, c);
-                let (ia, ib) = (states[c.a as usize].inv_i, states[c.b as usize].inv_i);
+                let (ia, ib) = c.inertia(states);
                 for p in &mut c.points[..c.count as usize] {
                     if p.relative_velocity > -RESTITUTION_THRESHOLD || p.max_normal_impulse == 0.0 {
                         continue;

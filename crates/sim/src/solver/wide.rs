@@ -10,7 +10,7 @@
 //! Order is deterministic: colours are assigned greedily in constraint order (which is
 //! pair order), chunks follow constraint order within a colour.
 
-use super::Softness;
+use super::{MassClamp, Softness};
 use crate::body::BodyState;
 use crate::contacts::{CachedFriction, CachedImpulse, ContactPair};
 use glam::{BVec4A, Mat3A, Mat4, Quat, Vec3, Vec3A, Vec4};
@@ -216,6 +216,7 @@ impl Chunk {
         indices: &[u32],
         contacts: &[ContactPair],
         states: &[BodyState],
+        clamp: MassClamp,
         mut bounce: Option<&mut Bounce>,
     ) {
         let lanes = indices.len();
@@ -235,10 +236,16 @@ impl Chunk {
         let tangents = cs.map(|c| Vec3A::from(c.manifold.normal).any_orthonormal_pair());
         let t1 = transpose(tangents.map(|t| t.0));
         let t2 = transpose(tangents.map(|t| t.1));
-        let inv_mass_a = Vec4::from_array(sa.map(|s| s.inv_mass));
-        let inv_mass_b = Vec4::from_array(sb.map(|s| s.inv_mass));
-        let ia = M4::from_lanes(sa.map(|s| s.inv_i));
-        let ib = M4::from_lanes(sb.map(|s| s.inv_i));
+        let scales: [[f32; 2]; 4] = std::array::from_fn(|i| {
+            clamp.scales(
+                [sa[i].inv_mass, sb[i].inv_mass],
+                Vec3A::from(cs[i].manifold.normal),
+            )
+        });
+        let inv_mass_a = Vec4::from_array(std::array::from_fn(|i| sa[i].inv_mass * scales[i][0]));
+        let inv_mass_b = Vec4::from_array(std::array::from_fn(|i| sb[i].inv_mass * scales[i][1]));
+        let ia = M4::from_lanes(std::array::from_fn(|i| sa[i].inv_i * scales[i][0]));
+        let ib = M4::from_lanes(std::array::from_fn(|i| sb[i].inv_i * scales[i][1]));
         let counts = cs.map(|c| c.manifold.points.len().min(4));
         let count4 = Vec4::from_array(counts.map(|k| k as f32));
         let zero = Vec4::ZERO;
