@@ -45,6 +45,8 @@ fn generators_make_the_named_counts() {
     assert_eq!(count("large_pyramid.ron"), 5050);
     assert_eq!(count("stress_10k.ron"), 10_000);
     assert_eq!(count("stress_100k.ron"), 100_000);
+    assert_eq!(count("heavy_heap.ron"), 400);
+    assert_eq!(count("heavy_on_light.ron"), 9);
 }
 
 #[test]
@@ -90,6 +92,73 @@ fn rain_is_seeded_and_inside_its_box() {
             (0.0..=1.0).contains(&p.x) && (1.0..=2.0).contains(&p.y) && (2.0..=3.0).contains(&p.z)
         );
     }
+}
+
+#[test]
+fn heap_is_seeded_mixed_within_its_ranges_and_starts_apart() {
+    use impact_sim::scene::{MassDesc, ShapeDesc};
+    let text = |seed: u64, count: u32, columns: &str, size: &str| {
+        format!(
+            "Scene(dt: 0.01, steps: 1, broad_phase: BruteForce, generators: [Heap(count: {count}, origin: (1.0, 0.0, -2.0), columns: {columns}, size: {size}, density: (200.0, 3000.0), seed: {seed})])"
+        )
+    };
+    let heap = |seed: u64| {
+        Scene::from_ron_str(&text(seed, 300, "(6, 5)", "(0.15, 0.8)"), "heap")
+            .unwrap()
+            .resolve()
+            .unwrap()
+    };
+    let (a, b, c) = (heap(7), heap(7), heap(8));
+    assert_eq!(a, b);
+    assert_ne!(a, c);
+    assert_eq!(a.len(), 300);
+    let mut kinds = [0; 3];
+    for body in &a {
+        let s = match body.shape {
+            ShapeDesc::Sphere { radius } => {
+                kinds[0] += 1;
+                2.0 * radius
+            }
+            ShapeDesc::Capsule {
+                half_height,
+                radius,
+            } => {
+                kinds[1] += 1;
+                assert_eq!(half_height, radius);
+                4.0 * radius
+            }
+            ShapeDesc::Box { half_extents } => {
+                kinds[2] += 1;
+                2.0 * half_extents.max_element()
+            }
+            ref other => panic!("{other:?}"),
+        };
+        assert!((0.15..=0.8).contains(&s), "size {s}");
+        let MassDesc::Density(rho) = body.mass else {
+            panic!("{:?}", body.mass)
+        };
+        assert!((200.0..=3000.0).contains(&rho), "density {rho}");
+        assert!(body.position.y > 0.0);
+    }
+    assert!(kinds.iter().all(|&k| k > 60), "{kinds:?}");
+    // Ten layers of 30 cells; no two bodies' bounding spheres overlap at the start.
+    let bound = |s: &ShapeDesc| s.local_half_extents().length();
+    for (i, p) in a.iter().enumerate() {
+        for q in &a[i + 1..] {
+            let gap = p.position.distance(q.position) - bound(&p.shape) - bound(&q.shape);
+            assert!(gap >= -1e-4, "{:?} and {:?} overlap", p.position, q.position);
+        }
+    }
+    let bad = |columns: &str, size: &str| {
+        Scene::from_ron_str(&text(1, 10, columns, size), "bad")
+            .unwrap()
+            .resolve()
+            .unwrap_err()
+            .to_string()
+    };
+    assert!(bad("(0, 4)", "(0.1, 0.2)").contains("columns"));
+    assert!(bad("(4, 4)", "(0.3, 0.2)").contains("size range"));
+    assert!(bad("(4, 4)", "(NaN, 0.2)").contains("size range"));
 }
 
 #[test]
