@@ -69,6 +69,20 @@ pub struct ShiftRow {
     pub jitter: f64,
 }
 
+/// A heavy unit cube resting on a 1 kg one at one mass ratio.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct MassRatioRow {
+    /// Heavy over light mass.
+    pub ratio: f64,
+    /// Deepest penetration while measuring, metres.
+    pub max_penetration: f64,
+    /// Largest sideways distance of either box from where it was built, metres: a light
+    /// box squeezed out from under the heavy one has moved, a standing stack has not.
+    pub sideways: f64,
+    /// Wall ms per step.
+    pub ms_per_step: f64,
+}
+
 #[derive(Clone, Debug, Default)]
 pub(crate) struct Notes {
     pub scene: String,
@@ -76,6 +90,9 @@ pub(crate) struct Notes {
     pub dt: f32,
     pub default_substeps: u32,
     pub default_iterations: u32,
+    /// The mass-ratio sweep (kept here, beside the section's other scene notes, since
+    /// it is this section's alone).
+    pub mass_ratio: Vec<MassRatioRow>,
 }
 
 pub(crate) struct Measured {
@@ -97,9 +114,52 @@ fn offsets() -> [f64; 5] {
     [0.0, 1e2, 1e3, 1e4, 1e5]
 }
 
+/// Heavy over light masses of the two-box stack, 1:1 … 1:10⁴.
+fn mass_ratios() -> [f64; 5] {
+    [1.0, 1e1, 1e2, 1e3, 1e4]
+}
+
+/// Two unit cubes on the ground, the upper `ratio` times the 1 kg lower one, with the
+/// default settings.
+fn heavy_on_light(ratio: f64) -> Result<Scene, ReportError> {
+    let text = format!(
+        "Scene(name: \"heavy_on_light\", dt: 0.016666668, substeps: 4, iterations: 1, steps: 1,
+           broad_phase: SweepAndPrune,
+           effects: [Gravity(0.0, -9.81, 0.0), Contact(), Friction(0.5)],
+           bodies: [
+             Body(shape: Box(half_extents: (5.0, 0.5, 5.0)), position: (0.0, -0.5, 0.0), kind: Static),
+             Body(shape: Box(half_extents: (0.5, 0.5, 0.5)), position: (0.0, 0.5, 0.0), mass: Mass(1.0)),
+             Body(shape: Box(half_extents: (0.5, 0.5, 0.5)), position: (0.0, 1.5, 0.0), mass: Mass({ratio:?})),
+           ])"
+    );
+    Scene::from_ron_str(&text, "heavy_on_light").map_err(|e| ReportError::Input(e.to_string()))
+}
+
+fn mass_ratio_row(ratio: f64, config: &ReportConfig) -> Result<MassRatioRow, ReportError> {
+    let scene = heavy_on_light(ratio)?;
+    let run = simulate(&scene, config)?;
+    let built = scene
+        .resolve()
+        .map_err(|e| ReportError::Input(e.to_string()))?;
+    let sideways = built
+        .iter()
+        .zip(&run.final_positions)
+        .map(|(b, p)| {
+            let d = *p - b.position.as_dvec3();
+            d.x.hypot(d.z)
+        })
+        .fold(0.0, f64::max);
+    Ok(MassRatioRow {
+        ratio,
+        max_penetration: run.max_penetration,
+        sideways,
+        ms_per_step: run.ms_per_step,
+    })
+}
+
 pub(crate) fn work_units(config: &ReportConfig) -> u64 {
     let (s, i) = settings(config);
-    (s.len() * i.len() + 4 + offsets().len()) as u64
+    (s.len() * i.len() + 4 + offsets().len() + mass_ratios().len()) as u64
 }
 
 struct Run {
@@ -210,12 +270,13 @@ fn yawed(scene: &Scene, seed: u64) -> Result<Scene, ReportError> {
 pub(crate) fn measure(config: &ReportConfig, progress: &Progress) -> Result<Measured, ReportError> {
     let path = config.scenes_dir.join(&config.sim_scene);
     let scene = Scene::load(&path).map_err(|e| ReportError::Input(e.to_string()))?;
-    let notes = Notes {
+    let mut notes = Notes {
         scene: config.sim_scene.clone(),
         bodies: scene.resolve().map_or(0, |b| b.len()),
         dt: scene.dt,
         default_substeps: scene.substeps,
         default_iterations: scene.iterations,
+        mass_ratio: Vec::new(),
     };
     let (substeps, iterations) = settings(config);
     let mut solver = Vec::new();
@@ -302,6 +363,10 @@ pub(crate) fn measure(config: &ReportConfig, progress: &Progress) -> Result<Meas
         });
         progress.tick("simulation: shifted from the origin");
     }
+    for ratio in mass_ratios() {
+        notes.mass_ratio.push(mass_ratio_row(ratio, config)?);
+        progress.tick("simulation: heavy on light");
+    }
     Ok(Measured {
         solver,
         reduction,
@@ -381,7 +446,35 @@ pub(crate) fn plots(m: &Measured, dir: &Path) -> Result<Vec<PathBuf>, ReportErro
         ],
         &[],
     )?;
-    Ok(vec![solver, shift])
+    let ratios = &m.notes.mass_ratio;
+    let heavy = plot::draw(
+        dir,
+        &Chart {
+            file: "sim_mass_ratio.svg",
+            title: "Heavy on light: a unit cube on a 1 kg one",
+            x_label: "mass ratio, heavy : light (log)",
+            y_label: "metres or ms (log)",
+            log_x: true,
+            log_y: true,
+            lines: true,
+            legend: Some(SeriesLabelPosition::UpperLeft),
+        },
+        &[
+            Series {
+                name: "deepest resting penetration (m)".into(),
+                points: ratios
+                    .iter()
+                    .map(|r| (r.ratio, r.max_penetration))
+                    .collect(),
+            },
+            Series {
+                name: "ms per step".into(),
+                points: ratios.iter().map(|r| (r.ratio, r.ms_per_step)).collect(),
+            },
+        ],
+        &[],
+    )?;
+    Ok(vec![solver, shift, heavy])
 }
 
 pub(crate) fn section(config: &ReportConfig, r: &Report, notes: &Notes) -> String {
@@ -492,5 +585,31 @@ pub(crate) fn section(config: &ReportConfig, r: &Report, notes: &Notes) -> Strin
     }
     s.push_str(&t.render());
     s.push_str("![f32 error against distance from the origin](sim_shift.svg)\n\n");
+    s.push_str(
+        "Heavy on light: a unit cube of 1 … 10⁴ kg resting on a 1 kg one on the ground, \
+         default settings (4 substeps × 1 iteration, 30 Hz contacts), settled and measured \
+         as above. A soft contact's spring is relative to the pair's effective mass (the \
+         light box's), so without help it would rest compressed by ratio × g / ω² (28 cm \
+         at 1:1,000); the solver lets a body under one more than 10 times heavier act at \
+         most 10 times lighter in that contact, which bounds it at 11 g / ω² ≈ 3 mm \
+         (`docs/heavy-on-light.md`). Sideways = how far either box ended from where it \
+         was built (a light box squeezed out moves; a standing stack does not).\n\n",
+    );
+    let mut t = Table::new(&[
+        "mass ratio",
+        "max penetration mm",
+        "sideways mm",
+        "ms per step",
+    ]);
+    for row in &notes.mass_ratio {
+        t.row(vec![
+            format!("1:{}", sig(row.ratio)),
+            sig(row.max_penetration * 1e3),
+            sig(row.sideways * 1e3),
+            sig(row.ms_per_step),
+        ]);
+    }
+    s.push_str(&t.render());
+    s.push_str("![heavy on light: penetration and ms per step against the mass ratio](sim_mass_ratio.svg)\n\n");
     s
 }

@@ -146,7 +146,12 @@ fn heap_is_seeded_mixed_within_its_ranges_and_starts_apart() {
     for (i, p) in a.iter().enumerate() {
         for q in &a[i + 1..] {
             let gap = p.position.distance(q.position) - bound(&p.shape) - bound(&q.shape);
-            assert!(gap >= -1e-4, "{:?} and {:?} overlap", p.position, q.position);
+            assert!(
+                gap >= -1e-4,
+                "{:?} and {:?} overlap",
+                p.position,
+                q.position
+            );
         }
     }
     let bad = |columns: &str, size: &str| {

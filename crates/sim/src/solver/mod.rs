@@ -10,7 +10,8 @@
 //! becomes motion. Substeps give most of the stiffness of a smaller time step at the
 //! cost of one narrow phase per step. Separation is tracked inside a step by moving the
 //! contact anchors with their bodies, so a tall stack converges without recomputing
-//! manifolds.
+//! manifolds. A body under one more than ten times heavier acts heavier in that contact
+//! ([`MassClamp`]), so heavy-on-light piles rest instead of sinking.
 //!
 //! Per step: `prepare` (anchors, effective masses, warm-start impulses matched by
 //! feature id, and the colouring into SIMD chunks of [`wide`]), then per substep
