@@ -603,7 +603,7 @@ pub(crate) fn section(config: &ReportConfig, r: &Report, notes: &Notes) -> Strin
     ]);
     for row in &notes.mass_ratio {
         t.row(vec![
-            format!("1:{}", sig(row.ratio)),
+            format!("1:{}", row.ratio),
             sig(row.max_penetration * 1e3),
             sig(row.sideways * 1e3),
             sig(row.ms_per_step),
