@@ -680,3 +680,48 @@ impl Solver {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::{MassClamp, MAX_MASS_RATIO};
+    use glam::Vec3A;
+
+    /// The cut of a 1 kg body under a 1,000 kg one against the tilt of the normal.
+    fn cut_at(degrees: f32) -> [f32; 2] {
+        let clamp = MassClamp { up: Vec3A::Y };
+        let (s, c) = degrees.to_radians().sin_cos();
+        clamp.scales([1.0, 1e-3], Vec3A::new(s, c, 0.0))
+    }
+
+    #[test]
+    fn mass_clamp_cuts_the_lower_light_body_to_the_ratio() {
+        let full = MAX_MASS_RATIO * 1e-3;
+        assert_eq!(cut_at(0.0), [full, 1.0]);
+        assert_eq!(cut_at(59.0), [full, 1.0]);
+        // Upside down the light body is above: nothing to cut, either way round.
+        assert_eq!(cut_at(180.0), [1.0, 1.0]);
+        let clamp = MassClamp { up: Vec3A::Y };
+        assert_eq!(clamp.scales([1e-3, 1.0], -Vec3A::Y), [1.0, full]);
+        // Pairs within the ratio, static partners and no gravity are left alone.
+        assert_eq!(clamp.scales([1.0, 0.5], Vec3A::Y), [1.0, 1.0]);
+        assert_eq!(clamp.scales([1.0, 0.0], Vec3A::Y), [1.0, 1.0]);
+        let weightless = MassClamp { up: Vec3A::ZERO };
+        assert_eq!(weightless.scales([1.0, 1e-3], Vec3A::Y), [1.0, 1.0]);
+    }
+
+    #[test]
+    fn mass_clamp_fades_continuously_to_the_horizontal() {
+        // Warm starting carries impulses across steps, so a small tilt of the normal
+        // must make a small change of the cut: no step anywhere from 0° to 90°.
+        let mut last = cut_at(0.0)[0];
+        for tenth in 1..=900 {
+            let now = cut_at(tenth as f32 / 10.0)[0];
+            assert!(
+                now >= last && now - last < 0.01,
+                "{last} -> {now} at {tenth}"
+            );
+            last = now;
+        }
+        assert!((last - 1.0).abs() < 1e-5, "{last}");
+    }
+}
