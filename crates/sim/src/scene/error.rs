@@ -191,4 +191,26 @@ pub enum GeneratorError {
         /// The box's upper corner.
         max: Vec3,
     },
+    /// A heap's size or density range is not finite, not positive, or has `min > max`.
+    #[error("{what} range must be finite with 0 < min <= max (got {min} .. {max})")]
+    HeapRange {
+        /// `"size"` or `"density"`.
+        what: &'static str,
+        /// The range's lower end.
+        min: f32,
+        /// The range's upper end.
+        max: f32,
+    },
+    /// A heap's origin is not finite.
+    #[error("origin must be finite (got {origin})")]
+    HeapOrigin {
+        /// The heap's origin.
+        origin: Vec3,
+    },
+    /// A heap has no column along an axis.
+    #[error("columns must be at least 1 each (got {columns:?})")]
+    HeapColumns {
+        /// Columns along x and z.
+        columns: [u32; 2],
+    },
 }
