@@ -10,8 +10,11 @@
 //! impact export-mujoco boxes.rec -o boxes.xcheck.json --frames 50
 //! impact contacts boxes.xcheck.json -o boxes.result.json
 //! impact report accuracy -o benches/report
+//! impact rays mesh.obj rays.json -o hits.json --structure bvh-aabb
+//! impact inside mesh.obj points.json -o inside.json
 //! ```
 
+mod mesh;
 mod record;
 mod replay;
 mod report;
@@ -79,6 +82,11 @@ enum Command {
         #[command(subcommand)]
         which: report::ReportCommand,
     },
+    /// First hit of every ray of an impact-rays/1 file on an OBJ mesh (impact-hits/1).
+    Rays(mesh::RaysArgs),
+    /// Whether each point of an impact-points/1 file is inside a closed OBJ mesh
+    /// (impact-inside/1; the surface counts as inside).
+    Inside(mesh::InsideArgs),
 }
 
 /// Runs longer than this many steps show a progress bar (on a terminal).
@@ -184,6 +192,8 @@ fn main() -> ExitCode {
         Command::ExportMujoco(args) => xcheck::export_mujoco(args),
         Command::Contacts(args) => xcheck::contacts(args),
         Command::Report { which } => report::report(which),
+        Command::Rays(args) => mesh::rays(args),
+        Command::Inside(args) => mesh::inside(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
