@@ -1,0 +1,197 @@
+//! Ray queries and builds over triangle meshes: impact-accel's hierarchies (one function
+//! per `--structure` name) beside parry3d's `TriMesh` (its default BVH) and obvhs's CWBVH
+//! (first hits), on the same triangles and rays, single thread.
+//!
+//! Groups `accel/<mesh>/<query>`: meshes `teapot-in-stadium` (≈ 254k triangles), `terrain`
+//! (≈ 1M), `torus` (10k); queries `ray_first_coherent` (a 256 × 256 camera image),
+//! `ray_first_incoherent` (65 536 rays, random origins and directions), `ray_any`
+//! (incoherent segments), `inside` (closed meshes) and `build`. Throughput is in rays (or
+//! points) per second; the memory of each structure is printed once as
+//! `accel-memory <mesh> <structure> bytes_per_triangle=…`.
+//!
+//! ```text
+//! cargo bench --bench accel -- 'accel/teapot-in-stadium/ray_first'
+//! ```
+
+use criterion::{criterion_group, criterion_main, BenchmarkGroup, Criterion, Throughput};
+use glam::{Vec3, Vec3A};
+use impact_accel::{generate, structure_name, BoundingVolume, BuildOptions, Bvh, TriMesh};
+use impact_narrow::{Aabb, Capsule, Kdop14, Kdop18, Kdop26, Kdop6, Obb, Ray, Sphere};
+use impact_rng::SplitMix64;
+use parry3d::query::RayCast;
+use std::hint::black_box;
+use std::time::Duration;
+
+struct Scene {
+    name: &'static str,
+    mesh: TriMesh,
+    coherent: Vec<Ray>,
+    incoherent: Vec<Ray>,
+    /// Every kind, or only the kinds whose parents merge their children (fast to build on
+    /// the large meshes).
+    all_kinds: bool,
+}
+
+fn scenes() -> Vec<Scene> {
+    let camera = |eye: Vec3, target: Vec3| generate::camera_rays(eye, target, 0.9, 256, 256);
+    let incoherent = |b: Aabb| generate::random_rays(&b, 65_536, 7);
+    let teapot = generate::teapot_in_stadium(250_000).unwrap();
+    let terrain = generate::terrain(708, 708, 100.0, 12.0, 1).unwrap();
+    let torus = generate::torus_with_triangles(10_000).unwrap();
+    let around = |m: &TriMesh| {
+        let b = m.aabb();
+        Aabb { min: b.center() - b.half_extents() * 1.2, max: b.center() + b.half_extents() * 1.2 }
+    };
+    vec![
+        Scene {
+            name: "teapot-in-stadium",
+            coherent: camera(Vec3::new(0.0, -5.0, 1.5), Vec3::ZERO),
+            incoherent: incoherent(Aabb { min: Vec3::splat(-3.0), max: Vec3::splat(3.0) }),
+            mesh: teapot,
+            all_kinds: false,
+        },
+        Scene {
+            name: "terrain",
+            coherent: camera(Vec3::new(50.0, -30.0, 50.0), Vec3::new(50.0, 50.0, 0.0)),
+            incoherent: incoherent(around(&terrain)),
+            mesh: terrain,
+            all_kinds: false,
+        },
+        Scene {
+            name: "torus",
+            coherent: camera(Vec3::new(0.0, -4.0, 2.0), Vec3::ZERO),
+            incoherent: incoherent(around(&torus)),
+            mesh: torus,
+            all_kinds: true,
+        },
+    ]
+}
+
+fn configure<'a>(c: &'a mut Criterion, name: String, elements: usize) -> BenchmarkGroup<'a, criterion::measurement::WallTime> {
+    let mut g = c.benchmark_group(name);
+    g.sample_size(10).warm_up_time(Duration::from_millis(500)).measurement_time(Duration::from_secs(2));
+    g.throughput(Throughput::Elements(elements as u64));
+    g
+}
+
+/// Queries one kind of hierarchy in every group of a scene.
+fn ours<V: BoundingVolume>(c: &mut Criterion, s: &Scene, segments: &[(Ray, f32)], points: &[Vec3]) {
+    let name = structure_name::<V>();
+    let bvh = Bvh::<V>::build(&s.mesh, BuildOptions::default()).unwrap();
+    eprintln!(
+        "accel-memory {} {name} bytes_per_triangle={:.1}",
+        s.name,
+        bvh.memory_bytes() as f64 / s.mesh.triangles().len() as f64
+    );
+    for (query, rays) in [("ray_first_coherent", &s.coherent), ("ray_first_incoherent", &s.incoherent)] {
+        let mut g = configure(c, format!("accel/{}/{query}", s.name), rays.len());
+        g.bench_function(name, |b| {
+            b.iter(|| rays.iter().filter(|r| bvh.ray_first(r, f32::INFINITY).is_some()).count())
+        });
+        g.finish();
+    }
+    let mut g = configure(c, format!("accel/{}/ray_any", s.name), segments.len());
+    g.bench_function(name, |b| b.iter(|| segments.iter().filter(|(r, t)| bvh.ray_any(r, *t)).count()));
+    g.finish();
+    if !points.is_empty() {
+        let mut g = configure(c, format!("accel/{}/inside", s.name), points.len());
+        g.bench_function(name, |b| b.iter(|| points.iter().filter(|p| bvh.contains_point(**p)).count()));
+        g.finish();
+    }
+    let mut g = configure(c, format!("accel/{}/build", s.name), s.mesh.triangles().len());
+    g.bench_function(name, |b| b.iter(|| Bvh::<V>::build(black_box(&s.mesh), BuildOptions::default()).unwrap()));
+    g.finish();
+}
+
+fn parry(c: &mut Criterion, s: &Scene, segments: &[(Ray, f32)], points: &[Vec3]) {
+    let build = || parry3d::shape::TriMesh::new(s.mesh.vertices().to_vec(), s.mesh.triangles().to_vec()).unwrap();
+    let mesh = build();
+    let cast = |r: &Ray, t: f32| mesh.cast_local_ray(&parry3d::query::Ray::new(r.origin, r.dir), t, false);
+    for (query, rays) in [("ray_first_coherent", &s.coherent), ("ray_first_incoherent", &s.incoherent)] {
+        let mut g = configure(c, format!("accel/{}/{query}", s.name), rays.len());
+        g.bench_function("parry3d", |b| b.iter(|| rays.iter().filter(|r| cast(r, f32::MAX).is_some()).count()));
+        g.finish();
+    }
+    let mut g = configure(c, format!("accel/{}/ray_any", s.name), segments.len());
+    g.bench_function("parry3d", |b| {
+        b.iter(|| segments.iter().filter(|(r, t)| mesh.intersects_local_ray(&parry3d::query::Ray::new(r.origin, r.dir), *t)).count())
+    });
+    g.finish();
+    if !points.is_empty() {
+        // parry's TriMesh without topology has no inside test; its point projection with
+        // `solid` gives one for oriented closed meshes once pseudo-normals are computed.
+        let solid = parry3d::shape::TriMesh::with_flags(
+            s.mesh.vertices().to_vec(),
+            s.mesh.triangles().to_vec(),
+            parry3d::shape::TriMeshFlags::ORIENTED,
+        )
+        .unwrap();
+        use parry3d::query::PointQuery;
+        let mut g = configure(c, format!("accel/{}/inside", s.name), points.len());
+        g.bench_function("parry3d", |b| b.iter(|| points.iter().filter(|p| solid.contains_local_point(**p)).count()));
+        g.finish();
+    }
+    let mut g = configure(c, format!("accel/{}/build", s.name), s.mesh.triangles().len());
+    g.bench_function("parry3d", |b| b.iter(build));
+    g.finish();
+}
+
+fn obvhs_peer(c: &mut Criterion, s: &Scene) {
+    use obvhs::{cwbvh::builder::build_cwbvh_from_tris, ray::RayHit, triangle::Triangle, BvhBuildParams};
+    let a = |v: Vec3| Vec3A::from_array(v.to_array());
+    let tris: Vec<Triangle> = (0..s.mesh.triangles().len())
+        .map(|i| {
+            let [p, q, r] = s.mesh.corners(i);
+            Triangle { v0: a(p), v1: a(q), v2: a(r) }
+        })
+        .collect();
+    let build = || build_cwbvh_from_tris(&tris, BvhBuildParams::medium_build(), &mut Duration::default());
+    let bvh = build();
+    // Triangles in the BVH's order, as obvhs's own examples do, so no index lookup.
+    let ordered: Vec<Triangle> = bvh.primitive_indices.iter().map(|&i| tris[i as usize]).collect();
+    for (query, rays) in [("ray_first_coherent", &s.coherent), ("ray_first_incoherent", &s.incoherent)] {
+        let mut g = configure(c, format!("accel/{}/{query}", s.name), rays.len());
+        g.bench_function("obvhs", |b| {
+            b.iter(|| {
+                rays.iter()
+                    .filter(|r| {
+                        let mut hit = RayHit::none();
+                        bvh.ray_traverse(obvhs::ray::Ray::new_inf(a(r.origin), a(r.dir)), &mut hit, |ray, id| ordered[id].intersect(ray))
+                    })
+                    .count()
+            })
+        });
+        g.finish();
+    }
+    let mut g = configure(c, format!("accel/{}/build", s.name), s.mesh.triangles().len());
+    g.bench_function("obvhs", |b| b.iter(build));
+    g.finish();
+}
+
+fn bench(c: &mut Criterion) {
+    for s in scenes() {
+        let mut rng = SplitMix64::new(3);
+        let diag = (s.mesh.aabb().max - s.mesh.aabb().min).length();
+        let segments: Vec<(Ray, f32)> = s.incoherent.iter().map(|r| (*r, rng.next_f32() * 0.2 * diag)).collect();
+        let points: Vec<Vec3> = if s.mesh.is_watertight() {
+            s.incoherent.iter().take(16_384).map(|r| r.origin).collect()
+        } else {
+            Vec::new()
+        };
+        ours::<Aabb>(c, &s, &segments, &points);
+        ours::<Kdop6>(c, &s, &segments, &points);
+        ours::<Kdop14>(c, &s, &segments, &points);
+        ours::<Kdop18>(c, &s, &segments, &points);
+        ours::<Kdop26>(c, &s, &segments, &points);
+        if s.all_kinds {
+            ours::<Sphere>(c, &s, &segments, &points);
+            ours::<Obb>(c, &s, &segments, &points);
+            ours::<Capsule>(c, &s, &segments, &points);
+        }
+        parry(c, &s, &segments, &points);
+        obvhs_peer(c, &s);
+    }
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
