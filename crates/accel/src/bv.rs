@@ -6,7 +6,7 @@ use impact_narrow::{fit, Aabb, Capsule, Kdop, Obb, Pose, RayCast, ShapeError, Sp
 
 /// `1 + 2γ₃` with `γₙ = nε / (1 − nε)`, `ε = 2⁻²⁴`: scaling the far slab distance by it
 /// makes the f32 slab test conservative (Ize 2013, "Robust BVH Ray Traversal").
-const SLAB_FAR_SCALE: f32 = 1.0 + 2.0 * (3.0 * f32::EPSILON * 0.5) / (1.0 - 3.0 * f32::EPSILON * 0.5);
+pub(crate) const SLAB_FAR_SCALE: f32 = 1.0 + 2.0 * (3.0 * f32::EPSILON * 0.5) / (1.0 - 3.0 * f32::EPSILON * 0.5);
 
 /// A volume kind for the hierarchy: fitting (impact-narrow's [`fit`]), a conservative
 /// ray entry, overlap through [`Volume`], and rigid motion.
@@ -15,6 +15,8 @@ pub trait BoundingVolume: Copy + std::fmt::Debug + Send + Sync + 'static {
     const NAME: &'static str;
     /// Whether the union bound of two children is the parent's own fit ([`merge`](Self::merge)).
     const MERGES: bool = false;
+    /// Whether first-hit rays use the 4-wide SIMD layout (the AABB only).
+    const WIDE: bool = false;
 
     /// The volume fitted to the triangles' corners.
     fn fit_triangles(tris: &[[Vec3; 3]]) -> Result<Self, ShapeError> {
@@ -43,6 +45,7 @@ pub trait BoundingVolume: Copy + std::fmt::Debug + Send + Sync + 'static {
 impl BoundingVolume for Aabb {
     const NAME: &'static str = "aabb";
     const MERGES: bool = true;
+    const WIDE: bool = true;
 
     fn fit_triangles(tris: &[[Vec3; 3]]) -> Result<Self, ShapeError> {
         let (mut lo, mut hi) = (Vec3::INFINITY, Vec3::NEG_INFINITY);

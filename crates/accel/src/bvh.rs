@@ -17,6 +17,7 @@ use crate::closest::{point_triangle_distance_squared, triangle_distance_squared,
 use crate::error::MeshError;
 use crate::mesh::{triangle_normal, TriMesh};
 use crate::triangle::{cross, intersect, Crossing, PreparedRay};
+use crate::wide::{collapse, BinaryChild, Node4, WideRay};
 use glam::Vec3;
 use impact_narrow::{Aabb, Pose, Ray, Volume};
 
@@ -52,7 +53,7 @@ struct Child<V> {
 
 /// An inner node: its two children.
 #[derive(Clone, Copy, Debug)]
-#[repr(C, align(32))]
+#[repr(C, align(64))]
 struct Node<V> {
     children: [Child<V>; 2],
 }
@@ -82,6 +83,8 @@ pub struct Bvh<V> {
     root: Child<V>,
     order: Vec<u32>,
     tris: Vec<[Vec3; 3]>,
+    /// The 4-wide copy of the tree for first-hit rays, for kinds with `WIDE`.
+    wide: Vec<Node4>,
     pad: f32,
     scale: f32,
     options: BuildOptions,
@@ -117,6 +120,7 @@ impl<V: BoundingVolume> Bvh<V> {
             root: link(topology.root),
             order: topology.order,
             tris,
+            wide: Vec::new(),
             pad: 0.0,
             scale: 0.0,
             options,
@@ -175,6 +179,16 @@ impl<V: BoundingVolume> Bvh<V> {
         } else {
             fitted[0].ok_or(MeshError::InvalidParameter("corrupt hierarchy"))?
         };
+        if V::WIDE && self.root.count == 0 {
+            let nodes = &self.nodes;
+            self.wide = collapse(self.root.index, &|b| {
+                nodes[b as usize].children.map(|c| BinaryChild {
+                    bounds: c.volume.bounds(),
+                    index: c.index,
+                    count: c.count,
+                })
+            });
+        }
         Ok(())
     }
 
@@ -191,6 +205,7 @@ impl<V: BoundingVolume> Bvh<V> {
     /// Bytes held by the hierarchy (nodes, triangle corners, index map).
     pub fn memory_bytes(&self) -> usize {
         self.nodes.len() * std::mem::size_of::<Node<V>>()
+            + self.wide.len() * std::mem::size_of::<Node4>()
             + self.tris.len() * std::mem::size_of::<[Vec3; 3]>()
             + self.order.len() * 4
             + std::mem::size_of::<Self>()
@@ -233,6 +248,9 @@ impl<V: BoundingVolume> Bvh<V> {
         let pr = PreparedRay::new(ray);
         if !pr.valid || !(max_t >= 0.0) {
             return None;
+        }
+        if !self.wide.is_empty() {
+            return self.ray_first_wide(&pr, max_t, stats);
         }
         let mut best_t = max_t;
         let mut best: Option<(usize, f32, Vec3)> = None;
@@ -290,10 +308,95 @@ impl<V: BoundingVolume> Bvh<V> {
         best.map(|(pos, t, bary)| self.hit_at(pos, t, bary))
     }
 
+    /// The first hit through the 4-wide layout (same answers as the binary traversal).
+    fn ray_first_wide(&self, pr: &PreparedRay, max_t: f32, stats: &mut TraversalStats) -> Option<MeshHit> {
+        let mut best_t = max_t;
+        let mut best: Option<(usize, f32, Vec3)> = None;
+        let mut best_id = u32::MAX;
+        self.root.volume.ray_entry(pr, best_t)?;
+        let ray = WideRay::new(pr);
+        // Three entries per wide level at most stay behind on the stack.
+        let mut stack = [(0u32, 0u32, 0f32); 3 * STACK];
+        stack[0] = (0, 0, 0.0);
+        let mut sp = 1;
+        while sp > 0 {
+            sp -= 1;
+            let (index, count, entry) = stack[sp];
+            if entry > best_t {
+                continue;
+            }
+            if count > 0 {
+                stats.triangles += count as u64;
+                for pos in index as usize..(index + count) as usize {
+                    let [a, b, c] = self.tris[pos];
+                    if let Some(h) = intersect(pr, a, b, c, best_t) {
+                        let id = self.order[pos];
+                        if before(h.t, id, best_t, best_id) {
+                            best_t = h.t;
+                            best_id = id;
+                            best = Some((pos, h.t, h.barycentric));
+                        }
+                    }
+                }
+                continue;
+            }
+            stats.nodes += 1;
+            let node = &self.wide[index as usize];
+            let (near, mut mask) = node.entries(&ray, best_t);
+            // Hit lanes sorted far to near, so the nearest is popped first.
+            let mut hits = [(0f32, 0usize); 4];
+            let mut n = 0;
+            while mask != 0 {
+                let lane = mask.trailing_zeros() as usize;
+                mask &= mask - 1;
+                let t = near[lane];
+                let mut k = n;
+                while k > 0 && hits[k - 1].0 < t {
+                    hits[k] = hits[k - 1];
+                    k -= 1;
+                }
+                hits[k] = (t, lane);
+                n += 1;
+            }
+            for &(t, lane) in &hits[..n] {
+                stack[sp] = (node.child[lane], node.count[lane], t);
+                sp += 1;
+            }
+        }
+        best.map(|(pos, t, bary)| self.hit_at(pos, t, bary))
+    }
+
     /// Visits every leaf the ray's segment `[0, max_t]` may touch; `leaf` returns `true`
     /// to stop.
     #[inline]
     fn ray_leaves(&self, pr: &PreparedRay, max_t: f32, mut leaf: impl FnMut(usize, usize) -> bool) {
+        if !self.wide.is_empty() {
+            if self.root.volume.ray_entry(pr, max_t).is_none() {
+                return;
+            }
+            let ray = WideRay::new(pr);
+            let mut stack = [(0u32, 0u32); 3 * STACK];
+            let mut sp = 1;
+            while sp > 0 {
+                sp -= 1;
+                let (index, count) = stack[sp];
+                if count > 0 {
+                    if leaf(index as usize, (index + count) as usize) {
+                        return;
+                    }
+                    continue;
+                }
+                let node = &self.wide[index as usize];
+                let (_, mut mask) = node.entries(&ray, max_t);
+                while mask != 0 {
+                    let lane = mask.trailing_zeros() as usize;
+                    mask &= mask - 1;
+                    stack[sp] = (node.child[lane], node.count[lane]);
+                    sp += 1;
+                }
+            }
+            return;
+        }
         let mut stack = [(0u32, 0u32); STACK];
         let mut sp = 0;
         if self.root.volume.ray_entry(pr, max_t).is_some() {

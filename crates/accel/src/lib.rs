@@ -40,6 +40,7 @@ mod mesh;
 mod obj;
 mod query;
 pub mod triangle;
+mod wide;
 
 pub use brute::Brute;
 pub use build::{BuildOptions, Split};
