@@ -40,13 +40,19 @@ fn scenes() -> Vec<Scene> {
     let torus = generate::torus_with_triangles(10_000).unwrap();
     let around = |m: &TriMesh| {
         let b = m.aabb();
-        Aabb { min: b.center() - b.half_extents() * 1.2, max: b.center() + b.half_extents() * 1.2 }
+        Aabb {
+            min: b.center() - b.half_extents() * 1.2,
+            max: b.center() + b.half_extents() * 1.2,
+        }
     };
     vec![
         Scene {
             name: "teapot-in-stadium",
             coherent: camera(Vec3::new(0.0, -5.0, 1.5), Vec3::ZERO),
-            incoherent: incoherent(Aabb { min: Vec3::splat(-3.0), max: Vec3::splat(3.0) }),
+            incoherent: incoherent(Aabb {
+                min: Vec3::splat(-3.0),
+                max: Vec3::splat(3.0),
+            }),
             mesh: teapot,
             all_kinds: false,
         },
@@ -67,9 +73,15 @@ fn scenes() -> Vec<Scene> {
     ]
 }
 
-fn configure<'a>(c: &'a mut Criterion, name: String, elements: usize) -> BenchmarkGroup<'a, criterion::measurement::WallTime> {
+fn configure<'a>(
+    c: &'a mut Criterion,
+    name: String,
+    elements: usize,
+) -> BenchmarkGroup<'a, criterion::measurement::WallTime> {
     let mut g = c.benchmark_group(name);
-    g.sample_size(10).warm_up_time(Duration::from_millis(500)).measurement_time(Duration::from_secs(2));
+    g.sample_size(10)
+        .warm_up_time(Duration::from_millis(500))
+        .measurement_time(Duration::from_secs(2));
     g.throughput(Throughput::Elements(elements as u64));
     g
 }
@@ -83,38 +95,71 @@ fn ours<V: BoundingVolume>(c: &mut Criterion, s: &Scene, segments: &[(Ray, f32)]
         s.name,
         bvh.memory_bytes() as f64 / s.mesh.triangles().len() as f64
     );
-    for (query, rays) in [("ray_first_coherent", &s.coherent), ("ray_first_incoherent", &s.incoherent)] {
+    for (query, rays) in [
+        ("ray_first_coherent", &s.coherent),
+        ("ray_first_incoherent", &s.incoherent),
+    ] {
         let mut g = configure(c, format!("accel/{}/{query}", s.name), rays.len());
         g.bench_function(name, |b| {
-            b.iter(|| rays.iter().filter(|r| bvh.ray_first(r, f32::INFINITY).is_some()).count())
+            b.iter(|| {
+                rays.iter()
+                    .filter(|r| bvh.ray_first(r, f32::INFINITY).is_some())
+                    .count()
+            })
         });
         g.finish();
     }
     let mut g = configure(c, format!("accel/{}/ray_any", s.name), segments.len());
-    g.bench_function(name, |b| b.iter(|| segments.iter().filter(|(r, t)| bvh.ray_any(r, *t)).count()));
+    g.bench_function(name, |b| {
+        b.iter(|| segments.iter().filter(|(r, t)| bvh.ray_any(r, *t)).count())
+    });
     g.finish();
     if !points.is_empty() {
         let mut g = configure(c, format!("accel/{}/inside", s.name), points.len());
-        g.bench_function(name, |b| b.iter(|| points.iter().filter(|p| bvh.contains_point(**p)).count()));
+        g.bench_function(name, |b| {
+            b.iter(|| points.iter().filter(|p| bvh.contains_point(**p)).count())
+        });
         g.finish();
     }
-    let mut g = configure(c, format!("accel/{}/build", s.name), s.mesh.triangles().len());
-    g.bench_function(name, |b| b.iter(|| Bvh::<V>::build(black_box(&s.mesh), BuildOptions::default()).unwrap()));
+    let mut g = configure(
+        c,
+        format!("accel/{}/build", s.name),
+        s.mesh.triangles().len(),
+    );
+    g.bench_function(name, |b| {
+        b.iter(|| Bvh::<V>::build(black_box(&s.mesh), BuildOptions::default()).unwrap())
+    });
     g.finish();
 }
 
 fn parry(c: &mut Criterion, s: &Scene, segments: &[(Ray, f32)], points: &[Vec3]) {
-    let build = || parry3d::shape::TriMesh::new(s.mesh.vertices().to_vec(), s.mesh.triangles().to_vec()).unwrap();
+    let build = || {
+        parry3d::shape::TriMesh::new(s.mesh.vertices().to_vec(), s.mesh.triangles().to_vec())
+            .unwrap()
+    };
     let mesh = build();
-    let cast = |r: &Ray, t: f32| mesh.cast_local_ray(&parry3d::query::Ray::new(r.origin, r.dir), t, false);
-    for (query, rays) in [("ray_first_coherent", &s.coherent), ("ray_first_incoherent", &s.incoherent)] {
+    let cast =
+        |r: &Ray, t: f32| mesh.cast_local_ray(&parry3d::query::Ray::new(r.origin, r.dir), t, false);
+    for (query, rays) in [
+        ("ray_first_coherent", &s.coherent),
+        ("ray_first_incoherent", &s.incoherent),
+    ] {
         let mut g = configure(c, format!("accel/{}/{query}", s.name), rays.len());
-        g.bench_function("parry3d", |b| b.iter(|| rays.iter().filter(|r| cast(r, f32::MAX).is_some()).count()));
+        g.bench_function("parry3d", |b| {
+            b.iter(|| rays.iter().filter(|r| cast(r, f32::MAX).is_some()).count())
+        });
         g.finish();
     }
     let mut g = configure(c, format!("accel/{}/ray_any", s.name), segments.len());
     g.bench_function("parry3d", |b| {
-        b.iter(|| segments.iter().filter(|(r, t)| mesh.intersects_local_ray(&parry3d::query::Ray::new(r.origin, r.dir), *t)).count())
+        b.iter(|| {
+            segments
+                .iter()
+                .filter(|(r, t)| {
+                    mesh.intersects_local_ray(&parry3d::query::Ray::new(r.origin, r.dir), *t)
+                })
+                .count()
+        })
     });
     g.finish();
     if !points.is_empty() {
@@ -128,42 +173,80 @@ fn parry(c: &mut Criterion, s: &Scene, segments: &[(Ray, f32)], points: &[Vec3])
         .unwrap();
         use parry3d::query::PointQuery;
         let mut g = configure(c, format!("accel/{}/inside", s.name), points.len());
-        g.bench_function("parry3d", |b| b.iter(|| points.iter().filter(|p| solid.contains_local_point(**p)).count()));
+        g.bench_function("parry3d", |b| {
+            b.iter(|| {
+                points
+                    .iter()
+                    .filter(|p| solid.contains_local_point(**p))
+                    .count()
+            })
+        });
         g.finish();
     }
-    let mut g = configure(c, format!("accel/{}/build", s.name), s.mesh.triangles().len());
+    let mut g = configure(
+        c,
+        format!("accel/{}/build", s.name),
+        s.mesh.triangles().len(),
+    );
     g.bench_function("parry3d", |b| b.iter(build));
     g.finish();
 }
 
 fn obvhs_peer(c: &mut Criterion, s: &Scene) {
-    use obvhs::{cwbvh::builder::build_cwbvh_from_tris, ray::RayHit, triangle::Triangle, BvhBuildParams};
+    use obvhs::{
+        cwbvh::builder::build_cwbvh_from_tris, ray::RayHit, triangle::Triangle, BvhBuildParams,
+    };
     let a = |v: Vec3| Vec3A::from_array(v.to_array());
     let tris: Vec<Triangle> = (0..s.mesh.triangles().len())
         .map(|i| {
             let [p, q, r] = s.mesh.corners(i);
-            Triangle { v0: a(p), v1: a(q), v2: a(r) }
+            Triangle {
+                v0: a(p),
+                v1: a(q),
+                v2: a(r),
+            }
         })
         .collect();
-    let build = || build_cwbvh_from_tris(&tris, BvhBuildParams::medium_build(), &mut Duration::default());
+    let build = || {
+        build_cwbvh_from_tris(
+            &tris,
+            BvhBuildParams::medium_build(),
+            &mut Duration::default(),
+        )
+    };
     let bvh = build();
     // Triangles in the BVH's order, as obvhs's own examples do, so no index lookup.
-    let ordered: Vec<Triangle> = bvh.primitive_indices.iter().map(|&i| tris[i as usize]).collect();
-    for (query, rays) in [("ray_first_coherent", &s.coherent), ("ray_first_incoherent", &s.incoherent)] {
+    let ordered: Vec<Triangle> = bvh
+        .primitive_indices
+        .iter()
+        .map(|&i| tris[i as usize])
+        .collect();
+    for (query, rays) in [
+        ("ray_first_coherent", &s.coherent),
+        ("ray_first_incoherent", &s.incoherent),
+    ] {
         let mut g = configure(c, format!("accel/{}/{query}", s.name), rays.len());
         g.bench_function("obvhs", |b| {
             b.iter(|| {
                 rays.iter()
                     .filter(|r| {
                         let mut hit = RayHit::none();
-                        bvh.ray_traverse(obvhs::ray::Ray::new_inf(a(r.origin), a(r.dir)), &mut hit, |ray, id| ordered[id].intersect(ray))
+                        bvh.ray_traverse(
+                            obvhs::ray::Ray::new_inf(a(r.origin), a(r.dir)),
+                            &mut hit,
+                            |ray, id| ordered[id].intersect(ray),
+                        )
                     })
                     .count()
             })
         });
         g.finish();
     }
-    let mut g = configure(c, format!("accel/{}/build", s.name), s.mesh.triangles().len());
+    let mut g = configure(
+        c,
+        format!("accel/{}/build", s.name),
+        s.mesh.triangles().len(),
+    );
     g.bench_function("obvhs", |b| b.iter(build));
     g.finish();
 }
@@ -172,7 +255,11 @@ fn bench(c: &mut Criterion) {
     for s in scenes() {
         let mut rng = SplitMix64::new(3);
         let diag = (s.mesh.aabb().max - s.mesh.aabb().min).length();
-        let segments: Vec<(Ray, f32)> = s.incoherent.iter().map(|r| (*r, rng.next_f32() * 0.2 * diag)).collect();
+        let segments: Vec<(Ray, f32)> = s
+            .incoherent
+            .iter()
+            .map(|r| (*r, rng.next_f32() * 0.2 * diag))
+            .collect();
         let points: Vec<Vec3> = if s.mesh.is_watertight() {
             s.incoherent.iter().take(16_384).map(|r| r.origin).collect()
         } else {

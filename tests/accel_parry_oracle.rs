@@ -23,7 +23,10 @@ fn reference(mesh: &TriMesh, ray: &Ray, max_t: f32) -> Band {
     let o = ray.origin.as_dvec3();
     let d = ray.dir.as_dvec3();
     let slack = 1e-6;
-    let mut band = Band { inner: f64::INFINITY, outer: f64::INFINITY };
+    let mut band = Band {
+        inner: f64::INFINITY,
+        outer: f64::INFINITY,
+    };
     for i in 0..mesh.triangles().len() {
         let [a, b, c] = mesh.corners(i).map(|v| v.as_dvec3());
         let (e1, e2) = (b - a, c - a);
@@ -65,13 +68,18 @@ fn consistent(answer: Option<f32>, band: &Band, tol: f64) -> bool {
 
 fn oracle(name: &str, mesh: &TriMesh, rays: &[Ray]) {
     let bvh = Bvh::<Aabb>::build(mesh, BuildOptions::default()).unwrap();
-    let parry = parry3d::shape::TriMesh::new(mesh.vertices().to_vec(), mesh.triangles().to_vec()).unwrap();
+    let parry =
+        parry3d::shape::TriMesh::new(mesh.vertices().to_vec(), mesh.triangles().to_vec()).unwrap();
     let tol = 1e-5 * mesh.scale() as f64;
     let (mut agree, mut parry_wrong, mut mismatches, mut ambiguous) = (0, 0, 0, 0);
     let mut hits = 0;
     for ray in rays {
         let ours = bvh.ray_first(ray, f32::INFINITY).map(|h| h.t);
-        let theirs = parry.cast_local_ray(&parry3d::query::Ray::new(ray.origin, ray.dir), f32::MAX, false);
+        let theirs = parry.cast_local_ray(
+            &parry3d::query::Ray::new(ray.origin, ray.dir),
+            f32::MAX,
+            false,
+        );
         hits += ours.is_some() as u32;
         let same = match (ours, theirs) {
             (None, None) => true,
@@ -84,12 +92,18 @@ fn oracle(name: &str, mesh: &TriMesh, rays: &[Ray]) {
         }
         let band = reference(mesh, ray, f32::INFINITY);
         let tol_t = tol / ray.dir.length() as f64;
-        match (consistent(ours, &band, tol_t), consistent(theirs, &band, tol_t)) {
+        match (
+            consistent(ours, &band, tol_t),
+            consistent(theirs, &band, tol_t),
+        ) {
             (true, false) => parry_wrong += 1,
             (true, true) => ambiguous += 1,
             (false, _) => {
                 mismatches += 1;
-                eprintln!("{name}: ours {ours:?} parry {theirs:?} reference [{}, {}] for {ray:?}", band.outer, band.inner);
+                eprintln!(
+                    "{name}: ours {ours:?} parry {theirs:?} reference [{}, {}] for {ray:?}",
+                    band.outer, band.inner
+                );
             }
         }
     }
@@ -104,15 +118,24 @@ fn oracle(name: &str, mesh: &TriMesh, rays: &[Ray]) {
 fn around(mesh: &TriMesh) -> Aabb {
     let b = mesh.aabb();
     let (c, h) = (b.center(), b.half_extents() * 1.5);
-    Aabb { min: c - h, max: c + h }
+    Aabb {
+        min: c - h,
+        max: c + h,
+    }
 }
 
 #[test]
 fn first_hits_agree_with_parry_on_every_mesh() {
     let meshes = [
         ("torus", generate::torus_with_triangles(10_000).unwrap()),
-        ("sphere", generate::uv_sphere(Vec3::ZERO, 2.0, 40, 80).unwrap()),
-        ("terrain", generate::terrain(100, 100, 50.0, 6.0, 2).unwrap()),
+        (
+            "sphere",
+            generate::uv_sphere(Vec3::ZERO, 2.0, 40, 80).unwrap(),
+        ),
+        (
+            "terrain",
+            generate::terrain(100, 100, 50.0, 6.0, 2).unwrap(),
+        ),
         ("soup", generate::soup(3000, 4.0, 0.5, 3).unwrap()),
     ];
     for (i, (name, mesh)) in meshes.iter().enumerate() {
@@ -121,6 +144,13 @@ fn first_hits_agree_with_parry_on_every_mesh() {
     }
     let stadium = generate::teapot_in_stadium(20_000).unwrap();
     let mut rays = generate::camera_rays(Vec3::new(0.0, -6.0, 2.0), Vec3::ZERO, 0.8, 200, 200);
-    rays.extend(generate::random_rays(&Aabb { min: Vec3::splat(-3.0), max: Vec3::splat(3.0) }, 60_000, 9));
+    rays.extend(generate::random_rays(
+        &Aabb {
+            min: Vec3::splat(-3.0),
+            max: Vec3::splat(3.0),
+        },
+        60_000,
+        9,
+    ));
     oracle("teapot-in-stadium", &stadium, &rays);
 }

@@ -1,7 +1,10 @@
 //! Brute force over all triangles: the reference every structure is tested against.
 
 use crate::bvh::{before, MeshHit};
-use crate::closest::{point_triangle_distance_squared, triangle_distance_squared, triangle_meets_volume, triangles_meet};
+use crate::closest::{
+    point_triangle_distance_squared, triangle_distance_squared, triangle_meets_volume,
+    triangles_meet,
+};
 use crate::mesh::{triangle_normal, TriMesh};
 use crate::triangle::{cross, intersect, Crossing, PreparedRay};
 use glam::Vec3;
@@ -17,7 +20,10 @@ pub struct Brute<'a> {
 impl<'a> Brute<'a> {
     /// Brute force over `mesh`.
     pub fn new(mesh: &'a TriMesh) -> Brute<'a> {
-        Brute { mesh, scale: mesh.scale() }
+        Brute {
+            mesh,
+            scale: mesh.scale(),
+        }
     }
 
     /// The mesh.
@@ -83,7 +89,8 @@ impl<'a> Brute<'a> {
             self.scale,
             |q, d| {
                 let d2 = d as f64 * d as f64;
-                self.corners().any(|(_, t)| point_triangle_distance_squared(q, t) <= d2)
+                self.corners()
+                    .any(|(_, t)| point_triangle_distance_squared(q, t) <= d2)
             },
             |r| {
                 let pr = PreparedRay::new(r);
@@ -103,7 +110,11 @@ impl<'a> Brute<'a> {
     /// See [`Bvh::overlapping`](crate::Bvh::overlapping).
     pub fn overlapping(&self, query: &Volume, out: &mut Vec<u32>) {
         out.clear();
-        out.extend(self.corners().filter(|(_, t)| triangle_meets_volume(*t, query)).map(|(i, _)| i));
+        out.extend(
+            self.corners()
+                .filter(|(_, t)| triangle_meets_volume(*t, query))
+                .map(|(i, _)| i),
+        );
     }
 
     /// See [`Bvh::overlapping_pairs`](crate::Bvh::overlapping_pairs).

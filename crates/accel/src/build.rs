@@ -1,7 +1,7 @@
 //! Topology of the hierarchy: median or binned-SAH splits over the triangles' centroids,
 //! nodes in pre-order (a parent before its children, so a reverse sweep is bottom-up).
 
-use glam::Vec3;
+use glam::{Vec3, Vec3A};
 use impact_narrow::Aabb;
 
 /// How nodes are split.
@@ -60,46 +60,96 @@ pub(crate) struct Topology {
     pub root: Link,
 }
 
-struct Builder<'a> {
-    centroids: &'a [Vec3],
-    boxes: &'a [Aabb],
-    order: Vec<u32>,
+/// A triangle as the builder sees it: its box, centroid and index, kept together and
+/// partitioned in place so every pass reads memory in order.
+#[derive(Clone, Copy)]
+#[repr(C, align(16))]
+struct Prim {
+    lo: Vec3,
+    id: u32,
+    hi: Vec3,
+    _pad: u32,
+}
+
+impl Prim {
+    #[inline(always)]
+    fn lo(&self) -> Vec3A {
+        self.lo.into()
+    }
+    #[inline(always)]
+    fn hi(&self) -> Vec3A {
+        self.hi.into()
+    }
+    /// Twice the centroid (the factor ½ cancels in every comparison and bin).
+    #[inline(always)]
+    fn centroid2(&self) -> Vec3A {
+        self.lo() + self.hi()
+    }
+}
+
+struct Builder {
+    prims: Vec<Prim>,
+    bins: Box<Bins>,
     nodes: Vec<[Link; 2]>,
     options: BuildOptions,
 }
 
 #[inline]
-fn half_area(lo: Vec3, hi: Vec3) -> f32 {
-    let d = (hi - lo).max(Vec3::ZERO);
+fn half_area(lo: Vec3A, hi: Vec3A) -> f32 {
+    let d = (hi - lo).max(Vec3A::ZERO);
     d.x * d.y + d.y * d.z + d.z * d.x
 }
 
-/// Builds the topology over triangles given by their boxes (and centroids).
+/// Builds the topology over triangles given by their boxes.
 pub(crate) fn build(boxes: &[Aabb], options: BuildOptions) -> Topology {
-    let centroids: Vec<Vec3> = boxes.iter().map(|b| (b.min + b.max) * 0.5).collect();
+    let prims = boxes
+        .iter()
+        .enumerate()
+        .map(|(i, b)| Prim {
+            lo: b.min,
+            id: i as u32,
+            hi: b.max,
+            _pad: 0,
+        })
+        .collect();
     let mut b = Builder {
-        centroids: &centroids,
-        boxes,
-        order: (0..boxes.len() as u32).collect(),
+        prims,
+        bins: Box::new(Bins {
+            lo: [[Vec3A::INFINITY; MAX_BINS]; 3],
+            hi: [[Vec3A::NEG_INFINITY; MAX_BINS]; 3],
+            n: [[0; MAX_BINS]; 3],
+        }),
         nodes: Vec::with_capacity(2 * boxes.len() / options.max_leaf.max(1) as usize + 1),
         options: BuildOptions {
             max_leaf: options.max_leaf.clamp(1, 16),
             split: match options.split {
-                Split::Sah { bins } => Split::Sah { bins: bins.clamp(2, 64) },
+                Split::Sah { bins } => Split::Sah {
+                    bins: bins.clamp(2, MAX_BINS as u32),
+                },
                 s => s,
             },
         },
     };
-    let root = b.split(0, boxes.len(), 0);
+    let (clo, chi) = centroid_bounds(&b.prims);
+    let root = b.split(0, boxes.len(), 0, clo, chi);
     Topology {
-        order: b.order,
+        order: b.prims.iter().map(|p| p.id).collect(),
         nodes: b.nodes,
         root,
     }
 }
 
-impl Builder<'_> {
-    fn split(&mut self, lo: usize, hi: usize, depth: u32) -> Link {
+const MAX_BINS: usize = 64;
+
+/// Per-axis bins of the SAH sweep.
+struct Bins {
+    lo: [[Vec3A; MAX_BINS]; 3],
+    hi: [[Vec3A; MAX_BINS]; 3],
+    n: [[u32; MAX_BINS]; 3],
+}
+
+impl Builder {
+    fn split(&mut self, lo: usize, hi: usize, depth: u32, clo: Vec3A, chi: Vec3A) -> Link {
         let count = hi - lo;
         let leaf = Link {
             index: lo as u32,
@@ -108,17 +158,15 @@ impl Builder<'_> {
         if count <= 1 {
             return leaf;
         }
-        let (mut clo, mut chi) = (Vec3::INFINITY, Vec3::NEG_INFINITY);
-        for &i in &self.order[lo..hi] {
-            clo = clo.min(self.centroids[i as usize]);
-            chi = chi.max(self.centroids[i as usize]);
-        }
         let mid = match self.options.split {
-            Split::Sah { bins } if depth < MEDIAN_DEPTH => match self.sah(lo, hi, clo, chi, bins as usize) {
-                Some(Some(mid)) => mid,
-                Some(None) => return leaf,
-                None => self.median(lo, hi, clo, chi),
-            },
+            Split::Sah { bins } if depth < MEDIAN_DEPTH => {
+                // Small nodes get as many bins as triangles: more only cost sweeps.
+                match self.sah(lo, hi, clo, chi, (bins as usize).min(count.max(4))) {
+                    Some(Some(mid)) => mid,
+                    Some(None) => return leaf,
+                    None => self.median(lo, hi, clo, chi),
+                }
+            }
             _ => {
                 if count <= self.options.max_leaf as usize {
                     return leaf;
@@ -128,66 +176,87 @@ impl Builder<'_> {
         };
         let index = self.nodes.len() as u32;
         self.nodes.push([leaf; 2]);
-        let left = self.split(lo, mid, depth + 1);
-        let right = self.split(mid, hi, depth + 1);
+        let (llo, lhi) = centroid_bounds(&self.prims[lo..mid]);
+        let (rlo, rhi) = centroid_bounds(&self.prims[mid..hi]);
+        let left = self.split(lo, mid, depth + 1, llo, lhi);
+        let right = self.split(mid, hi, depth + 1, rlo, rhi);
         self.nodes[index as usize] = [left, right];
         Link { index, count: 0 }
     }
 
     /// Object median along the widest centroid axis (ties by triangle index, so the
     /// split is deterministic).
-    fn median(&mut self, lo: usize, hi: usize, clo: Vec3, chi: Vec3) -> usize {
+    fn median(&mut self, lo: usize, hi: usize, clo: Vec3A, chi: Vec3A) -> usize {
         let axis = (chi - clo).max_position();
         let mid = lo + (hi - lo) / 2;
-        let c = self.centroids;
-        self.order[lo..hi].select_nth_unstable_by(mid - lo, |&a, &b| {
-            c[a as usize][axis]
-                .total_cmp(&c[b as usize][axis])
-                .then(a.cmp(&b))
+        self.prims[lo..hi].select_nth_unstable_by(mid - lo, |a, b| {
+            a.centroid2()[axis]
+                .total_cmp(&b.centroid2()[axis])
+                .then(a.id.cmp(&b.id))
         });
         mid
     }
 
     /// The SAH split: `Some(Some(mid))` to split there, `Some(None)` for a leaf (cheaper
     /// than any split and small enough), `None` when no plane separates the centroids.
-    fn sah(&mut self, lo: usize, hi: usize, clo: Vec3, chi: Vec3, bins: usize) -> Option<Option<usize>> {
+    fn sah(
+        &mut self,
+        lo: usize,
+        hi: usize,
+        clo: Vec3A,
+        chi: Vec3A,
+        bins: usize,
+    ) -> Option<Option<usize>> {
         let count = hi - lo;
         let extent = chi - clo;
+        let scale = Vec3A::select(
+            extent.cmpgt(Vec3A::ZERO),
+            Vec3A::splat(bins as f32) / extent,
+            Vec3A::ZERO,
+        );
+        let b = &mut *self.bins;
+        for axis in 0..3 {
+            b.lo[axis][..bins].fill(Vec3A::INFINITY);
+            b.hi[axis][..bins].fill(Vec3A::NEG_INFINITY);
+            b.n[axis][..bins].fill(0);
+        }
+        // One pass bins every axis.
+        for p in &self.prims[lo..hi] {
+            let k = ((p.centroid2() - clo) * scale)
+                .as_uvec3()
+                .min(glam::UVec3::splat(bins as u32 - 1));
+            for axis in 0..3 {
+                let k = k[axis] as usize;
+                b.lo[axis][k] = b.lo[axis][k].min(p.lo());
+                b.hi[axis][k] = b.hi[axis][k].max(p.hi());
+                b.n[axis][k] += 1;
+            }
+        }
         let mut best = (f32::INFINITY, 0usize, 0usize);
-        let mut bin_lo = [Vec3::ZERO; 64];
-        let mut bin_hi = [Vec3::ZERO; 64];
-        let mut bin_n = [0u32; 64];
-        let mut parent_lo = Vec3::INFINITY;
-        let mut parent_hi = Vec3::NEG_INFINITY;
+        let (mut parent_lo, mut parent_hi) = (Vec3A::INFINITY, Vec3A::NEG_INFINITY);
         for axis in 0..3 {
             if !(extent[axis] > 0.0) {
                 continue;
             }
-            let scale = bins as f32 / extent[axis];
-            bin_lo[..bins].fill(Vec3::INFINITY);
-            bin_hi[..bins].fill(Vec3::NEG_INFINITY);
-            bin_n[..bins].fill(0);
-            for &i in &self.order[lo..hi] {
-                let k = bin_of(self.centroids[i as usize][axis], clo[axis], scale, bins);
-                let b = &self.boxes[i as usize];
-                bin_lo[k] = bin_lo[k].min(b.min);
-                bin_hi[k] = bin_hi[k].max(b.max);
-                bin_n[k] += 1;
-            }
+            let (bl, bh, bn) = (&b.lo[axis], &b.hi[axis], &b.n[axis]);
             // Sweep from the right, then from the left, costing each plane.
-            let mut right_cost = [0.0f32; 64];
-            let (mut rlo, mut rhi, mut rn) = (Vec3::INFINITY, Vec3::NEG_INFINITY, 0u32);
+            let mut right_cost = [0.0f32; MAX_BINS];
+            let (mut rlo, mut rhi, mut rn) = (Vec3A::INFINITY, Vec3A::NEG_INFINITY, 0u32);
             for k in (1..bins).rev() {
-                rlo = rlo.min(bin_lo[k]);
-                rhi = rhi.max(bin_hi[k]);
-                rn += bin_n[k];
-                right_cost[k] = if rn > 0 { half_area(rlo, rhi) * rn as f32 } else { 0.0 };
+                rlo = rlo.min(bl[k]);
+                rhi = rhi.max(bh[k]);
+                rn += bn[k];
+                right_cost[k] = if rn > 0 {
+                    half_area(rlo, rhi) * rn as f32
+                } else {
+                    0.0
+                };
             }
-            let (mut llo, mut lhi, mut ln) = (Vec3::INFINITY, Vec3::NEG_INFINITY, 0u32);
+            let (mut llo, mut lhi, mut ln) = (Vec3A::INFINITY, Vec3A::NEG_INFINITY, 0u32);
             for k in 0..bins - 1 {
-                llo = llo.min(bin_lo[k]);
-                lhi = lhi.max(bin_hi[k]);
-                ln += bin_n[k];
+                llo = llo.min(bl[k]);
+                lhi = lhi.max(bh[k]);
+                ln += bn[k];
                 if ln == 0 || ln as usize == count {
                     continue;
                 }
@@ -196,31 +265,45 @@ impl Builder<'_> {
                     best = (cost, axis, k + 1);
                 }
             }
-            parent_lo = parent_lo.min(llo.min(bin_lo[bins - 1]));
-            parent_hi = parent_hi.max(lhi.max(bin_hi[bins - 1]));
+            parent_lo = parent_lo.min(llo.min(bl[bins - 1]));
+            parent_hi = parent_hi.max(lhi.max(bh[bins - 1]));
         }
         if !best.0.is_finite() {
             return None;
         }
         let parent = half_area(parent_lo, parent_hi);
         // Traversal costs one triangle test; a leaf costs its triangles.
-        let split_cost = 1.0 + if parent > 0.0 { best.0 / parent } else { count as f32 };
+        let split_cost = 1.0
+            + if parent > 0.0 {
+                best.0 / parent
+            } else {
+                count as f32
+            };
         if count <= self.options.max_leaf as usize && split_cost >= count as f32 {
             return Some(None);
         }
         let (_, axis, plane) = best;
-        let scale = bins as f32 / extent[axis];
-        let (c, origin) = (self.centroids, clo[axis]);
-        let slice = &mut self.order[lo..hi];
+        let slice = &mut self.prims[lo..hi];
         let mut left = 0;
         for j in 0..slice.len() {
-            if bin_of(c[slice[j] as usize][axis], origin, scale, bins) < plane {
+            if bin_of(slice[j].centroid2()[axis], clo[axis], scale[axis], bins) < plane {
                 slice.swap(left, j);
                 left += 1;
             }
         }
         Some(Some(lo + left))
     }
+}
+
+/// The box of the (doubled) centroids.
+fn centroid_bounds(prims: &[Prim]) -> (Vec3A, Vec3A) {
+    let (mut lo, mut hi) = (Vec3A::INFINITY, Vec3A::NEG_INFINITY);
+    for p in prims {
+        let c = p.centroid2();
+        lo = lo.min(c);
+        hi = hi.max(c);
+    }
+    (lo, hi)
 }
 
 #[inline]

@@ -6,7 +6,8 @@ use impact_narrow::{fit, Aabb, Capsule, Kdop, Obb, Pose, RayCast, ShapeError, Sp
 
 /// `1 + 2γ₃` with `γₙ = nε / (1 − nε)`, `ε = 2⁻²⁴`: scaling the far slab distance by it
 /// makes the f32 slab test conservative (Ize 2013, "Robust BVH Ray Traversal").
-pub(crate) const SLAB_FAR_SCALE: f32 = 1.0 + 2.0 * (3.0 * f32::EPSILON * 0.5) / (1.0 - 3.0 * f32::EPSILON * 0.5);
+pub(crate) const SLAB_FAR_SCALE: f32 =
+    1.0 + 2.0 * (3.0 * f32::EPSILON * 0.5) / (1.0 - 3.0 * f32::EPSILON * 0.5);
 
 /// A volume kind for the hierarchy: fitting (impact-narrow's [`fit`]), a conservative
 /// ray entry, overlap through [`Volume`], and rigid motion.

@@ -13,7 +13,10 @@
 
 use crate::build::{build, BuildOptions, Link, STACK};
 use crate::bv::BoundingVolume;
-use crate::closest::{point_triangle_distance_squared, triangle_distance_squared, triangle_meets_volume, triangles_meet};
+use crate::closest::{
+    point_triangle_distance_squared, triangle_distance_squared, triangle_meets_volume,
+    triangles_meet,
+};
 use crate::error::MeshError;
 use crate::mesh::{triangle_normal, TriMesh};
 use crate::triangle::{cross, intersect, Crossing, PreparedRay};
@@ -104,18 +107,28 @@ impl<V: BoundingVolume> Bvh<V> {
             .collect();
         let topology = build(&boxes, options);
         drop(boxes);
-        let tris = topology.order.iter().map(|&i| mesh.corners(i as usize)).collect();
+        let tris = topology
+            .order
+            .iter()
+            .map(|&i| mesh.corners(i as usize))
+            .collect();
         let placeholder = Child {
             volume: V::fit_triangles(&[mesh.corners(0)]).map_err(MeshError::Fit)?,
             index: 0,
             count: 0,
         };
-        let link = |l: Link| Child { index: l.index, count: l.count, ..placeholder };
+        let link = |l: Link| Child {
+            index: l.index,
+            count: l.count,
+            ..placeholder
+        };
         let mut bvh = Bvh {
             nodes: topology
                 .nodes
                 .iter()
-                .map(|&[a, b]| Node { children: [link(a), link(b)] })
+                .map(|&[a, b]| Node {
+                    children: [link(a), link(b)],
+                })
                 .collect(),
             root: link(topology.root),
             order: topology.order,
@@ -134,7 +147,9 @@ impl<V: BoundingVolume> Bvh<V> {
     /// must be the mesh the hierarchy was built over, possibly with moved vertices.
     pub fn refit(&mut self, mesh: &TriMesh) -> Result<(), MeshError> {
         if mesh.triangles().len() != self.order.len() {
-            return Err(MeshError::InvalidParameter("refit needs the mesh the BVH was built over"));
+            return Err(MeshError::InvalidParameter(
+                "refit needs the mesh the BVH was built over",
+            ));
         }
         for (slot, &i) in self.tris.iter_mut().zip(&self.order) {
             *slot = mesh.corners(i as usize);
@@ -150,7 +165,11 @@ impl<V: BoundingVolume> Bvh<V> {
         // The span of leaf positions under each node, and its fitted volume.
         let mut spans = vec![(0u32, 0u32); self.nodes.len()];
         let mut fitted: Vec<Option<V>> = vec![None; self.nodes.len()];
-        let fit = |tris: &[[Vec3; 3]]| V::fit_triangles(tris).map(|v| v.inflated(pad)).map_err(MeshError::Fit);
+        let fit = |tris: &[[Vec3; 3]]| {
+            V::fit_triangles(tris)
+                .map(|v| v.inflated(pad))
+                .map_err(MeshError::Fit)
+        };
         for n in (0..self.nodes.len()).rev() {
             let mut span = (u32::MAX, 0u32);
             for c in 0..2 {
@@ -160,7 +179,8 @@ impl<V: BoundingVolume> Bvh<V> {
                     (fit(&self.tris[lo as usize..hi as usize])?, lo, hi)
                 } else {
                     let (lo, hi) = spans[child.index as usize];
-                    let v = fitted[child.index as usize].ok_or(MeshError::InvalidParameter("corrupt hierarchy"))?;
+                    let v = fitted[child.index as usize]
+                        .ok_or(MeshError::InvalidParameter("corrupt hierarchy"))?;
                     (v, lo, hi)
                 };
                 self.nodes[n].children[c].volume = volume;
@@ -244,7 +264,12 @@ impl<V: BoundingVolume> Bvh<V> {
     }
 
     /// [`ray_first`](Self::ray_first), counting the nodes visited and the triangles tested.
-    pub fn ray_first_counted(&self, ray: &Ray, max_t: f32, stats: &mut TraversalStats) -> Option<MeshHit> {
+    pub fn ray_first_counted(
+        &self,
+        ray: &Ray,
+        max_t: f32,
+        stats: &mut TraversalStats,
+    ) -> Option<MeshHit> {
         let pr = PreparedRay::new(ray);
         if !pr.valid || !(max_t >= 0.0) {
             return None;
@@ -289,7 +314,11 @@ impl<V: BoundingVolume> Bvh<V> {
             let h1 = c1.volume.ray_entry(&pr, best_t);
             match (h0, h1) {
                 (Some(t0), Some(t1)) => {
-                    let (near, far, tn, tf) = if t1 < t0 { (c1, c0, t1, t0) } else { (c0, c1, t0, t1) };
+                    let (near, far, tn, tf) = if t1 < t0 {
+                        (c1, c0, t1, t0)
+                    } else {
+                        (c0, c1, t0, t1)
+                    };
                     stack[sp] = (far.index, far.count, tf);
                     stack[sp + 1] = (near.index, near.count, tn);
                     sp += 2;
@@ -309,7 +338,12 @@ impl<V: BoundingVolume> Bvh<V> {
     }
 
     /// The first hit through the 4-wide layout (same answers as the binary traversal).
-    fn ray_first_wide(&self, pr: &PreparedRay, max_t: f32, stats: &mut TraversalStats) -> Option<MeshHit> {
+    fn ray_first_wide(
+        &self,
+        pr: &PreparedRay,
+        max_t: f32,
+        stats: &mut TraversalStats,
+    ) -> Option<MeshHit> {
         let mut best_t = max_t;
         let mut best: Option<(usize, f32, Vec3)> = None;
         let mut best_id = u32::MAX;
@@ -430,7 +464,9 @@ impl<V: BoundingVolume> Bvh<V> {
         }
         let mut hit = false;
         self.ray_leaves(&pr, max_t, |lo, hi| {
-            hit = self.tris[lo..hi].iter().any(|&[a, b, c]| intersect(&pr, a, b, c, max_t).is_some());
+            hit = self.tris[lo..hi]
+                .iter()
+                .any(|&[a, b, c]| intersect(&pr, a, b, c, max_t).is_some());
             hit
         });
         hit
@@ -522,7 +558,9 @@ impl<V: BoundingVolume> Bvh<V> {
         let d2 = distance as f64 * distance as f64;
         let mut near = false;
         self.volume_leaves(&Volume::Sphere(ball), |lo, hi| {
-            near = self.tris[lo..hi].iter().any(|&t| point_triangle_distance_squared(p, t) <= d2);
+            near = self.tris[lo..hi]
+                .iter()
+                .any(|&t| point_triangle_distance_squared(p, t) <= d2);
             near
         });
         near
@@ -531,7 +569,12 @@ impl<V: BoundingVolume> Bvh<V> {
     /// Whether `p` is inside the closed mesh; see [`crate::membership`] for the
     /// convention (the surface counts as inside).
     pub fn contains_point(&self, p: Vec3) -> bool {
-        crate::membership::contains(p, self.scale, |q, d| self.near_surface(q, d), |r| self.crossings(r))
+        crate::membership::contains(
+            p,
+            self.scale,
+            |q, d| self.near_surface(q, d),
+            |r| self.crossings(r),
+        )
     }
 
     /// Every pair `(a, b)` of a triangle of `self` and a triangle of `other` that meet,

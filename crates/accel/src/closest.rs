@@ -33,22 +33,53 @@ impl Flat {
                 let m = (q - p).cross(n).normalize();
                 (m, m.dot(p))
             };
-            planes[..5].copy_from_slice(&[(n, n.dot(a)), (-n, -n.dot(a)), edge(a, b), edge(b, c), edge(c, a)]);
-            return Flat { planes, len: 5, lo, hi };
+            planes[..5].copy_from_slice(&[
+                (n, n.dot(a)),
+                (-n, -n.dot(a)),
+                edge(a, b),
+                edge(b, c),
+                edge(c, a),
+            ]);
+            return Flat {
+                planes,
+                len: 5,
+                lo,
+                hi,
+            };
         }
         // Collinear: the segment between the two corners farthest apart.
         let (p, q) = [(a, b), (b, c), (c, a)]
             .into_iter()
-            .max_by(|x, y| x.0.distance_squared(x.1).total_cmp(&y.0.distance_squared(y.1)))
+            .max_by(|x, y| {
+                x.0.distance_squared(x.1)
+                    .total_cmp(&y.0.distance_squared(y.1))
+            })
             .unwrap_or((a, b));
         if p == q {
-            return Flat { planes, len: 0, lo, hi };
+            return Flat {
+                planes,
+                len: 0,
+                lo,
+                hi,
+            };
         }
         let d = (q - p).normalize();
         let u = d.any_orthonormal_vector();
         let w = d.cross(u);
-        planes = [(u, u.dot(p)), (-u, -u.dot(p)), (w, w.dot(p)), (-w, -w.dot(p)), (d, d.dot(q)), (-d, -d.dot(p))];
-        Flat { planes, len: 6, lo, hi }
+        planes = [
+            (u, u.dot(p)),
+            (-u, -u.dot(p)),
+            (w, w.dot(p)),
+            (-w, -w.dot(p)),
+            (d, d.dot(q)),
+            (-d, -d.dot(p)),
+        ];
+        Flat {
+            planes,
+            len: 6,
+            lo,
+            hi,
+        }
     }
 
     /// The half-spaces.
@@ -101,7 +132,11 @@ pub fn segment_segment_distance_squared(p1: DVec3, q1: DVec3, p2: DVec3, q2: DVe
         } else {
             let b = d1.dot(d2);
             let denom = a * e - b * b;
-            let mut s = if denom > 0.0 { ((b * f - c * e) / denom).clamp(0.0, 1.0) } else { 0.0 };
+            let mut s = if denom > 0.0 {
+                ((b * f - c * e) / denom).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
             let mut t = (b * s + f) / e;
             if t < 0.0 {
                 t = 0.0;
@@ -120,10 +155,14 @@ pub fn segment_segment_distance_squared(p1: DVec3, q1: DVec3, p2: DVec3, q2: DVe
 /// regions); for a zero-area triangle, the closest point of its edges.
 pub fn closest_point_on_triangle(p: DVec3, a: DVec3, b: DVec3, c: DVec3) -> DVec3 {
     if (b - a).cross(c - a) == DVec3::ZERO {
-        return [closest_on_segment(p, a, b), closest_on_segment(p, b, c), closest_on_segment(p, c, a)]
-            .into_iter()
-            .min_by(|x, y| x.distance_squared(p).total_cmp(&y.distance_squared(p)))
-            .unwrap_or(a);
+        return [
+            closest_on_segment(p, a, b),
+            closest_on_segment(p, b, c),
+            closest_on_segment(p, c, a),
+        ]
+        .into_iter()
+        .min_by(|x, y| x.distance_squared(p).total_cmp(&y.distance_squared(p)))
+        .unwrap_or(a);
     }
     let (ab, ac, ap) = (b - a, c - a, p - a);
     let (d1, d2) = (ab.dot(ap), ac.dot(ap));

@@ -11,7 +11,13 @@ use std::f32::consts::TAU;
 /// A grid surface `f(u, v)` for `u, v` in `[0, 1]`: `nu × nv` quads, two triangles each.
 /// A wrapped direction reuses its first column instead of a seam copy, so a torus comes
 /// out closed.
-fn grid(nu: u32, nv: u32, wrap_u: bool, wrap_v: bool, f: impl Fn(f32, f32) -> Vec3) -> (Vec<Vec3>, Vec<[u32; 3]>) {
+fn grid(
+    nu: u32,
+    nv: u32,
+    wrap_u: bool,
+    wrap_v: bool,
+    f: impl Fn(f32, f32) -> Vec3,
+) -> (Vec<Vec3>, Vec<[u32; 3]>) {
     let cols = if wrap_u { nu } else { nu + 1 };
     let rows = if wrap_v { nv } else { nv + 1 };
     let mut vertices = Vec::with_capacity((cols * rows) as usize);
@@ -36,12 +42,18 @@ fn grid(nu: u32, nv: u32, wrap_u: bool, wrap_v: bool, f: impl Fn(f32, f32) -> Ve
 /// around the tube, both ≥ 3), `0 < minor < major`.
 pub fn torus(major: f32, minor: f32, nu: u32, nv: u32) -> Result<TriMesh, MeshError> {
     if nu < 3 || nv < 3 || !(minor > 0.0 && minor < major && major.is_finite()) {
-        return Err(MeshError::InvalidParameter("torus needs nu, nv >= 3 and 0 < minor < major"));
+        return Err(MeshError::InvalidParameter(
+            "torus needs nu, nv >= 3 and 0 < minor < major",
+        ));
     }
     let (v, t) = grid(nu, nv, true, true, |u, v| {
         let (su, cu) = (TAU * u).sin_cos();
         let (sv, cv) = (TAU * v).sin_cos();
-        Vec3::new((major + minor * cv) * cu, (major + minor * cv) * su, minor * sv)
+        Vec3::new(
+            (major + minor * cv) * cu,
+            (major + minor * cv) * su,
+            minor * sv,
+        )
     });
     TriMesh::new(v, t, Degenerate::Reject)
 }
@@ -57,9 +69,16 @@ pub fn torus_with_triangles(triangles: u32) -> Result<TriMesh, MeshError> {
 
 /// A closed UV sphere: `slices` around the axis (≥ 3), `stacks` from pole to pole (≥ 2),
 /// one vertex per pole; `2 · slices · (stacks − 1)` triangles.
-pub fn uv_sphere(center: Vec3, radius: f32, stacks: u32, slices: u32) -> Result<TriMesh, MeshError> {
+pub fn uv_sphere(
+    center: Vec3,
+    radius: f32,
+    stacks: u32,
+    slices: u32,
+) -> Result<TriMesh, MeshError> {
     if stacks < 2 || slices < 3 || !(radius > 0.0 && radius.is_finite()) {
-        return Err(MeshError::InvalidParameter("uv_sphere needs stacks >= 2, slices >= 3, radius > 0"));
+        return Err(MeshError::InvalidParameter(
+            "uv_sphere needs stacks >= 2, slices >= 3, radius > 0",
+        ));
     }
     let mut vertices = vec![center + Vec3::Z * radius];
     for j in 1..stacks {
@@ -78,7 +97,12 @@ pub fn uv_sphere(center: Vec3, radius: f32, stacks: u32, slices: u32) -> Result<
     }
     for j in 1..stacks - 1 {
         for i in 0..slices {
-            let (a, b, c, d) = (ring(j, i), ring(j + 1, i), ring(j + 1, i + 1), ring(j, i + 1));
+            let (a, b, c, d) = (
+                ring(j, i),
+                ring(j + 1, i),
+                ring(j + 1, i + 1),
+                ring(j, i + 1),
+            );
             triangles.push([a, b, c]);
             triangles.push([a, c, d]);
         }
@@ -95,13 +119,17 @@ pub fn uv_sphere(center: Vec3, radius: f32, stacks: u32, slices: u32) -> Result<
 /// fine and half as high.
 pub fn terrain(nx: u32, ny: u32, size: f32, height: f32, seed: u64) -> Result<TriMesh, MeshError> {
     if nx == 0 || ny == 0 || !(size > 0.0 && size.is_finite() && height.is_finite()) {
-        return Err(MeshError::InvalidParameter("terrain needs nx, ny >= 1, size > 0, finite height"));
+        return Err(MeshError::InvalidParameter(
+            "terrain needs nx, ny >= 1, size > 0, finite height",
+        ));
     }
     let mut rng = SplitMix64::new(seed);
     let octaves: Vec<(usize, Vec<f32>)> = (0..4)
         .map(|o| {
             let cells = 4usize << o;
-            let lattice = (0..(cells + 1) * (cells + 1)).map(|_| rng.next_f32() * 2.0 - 1.0).collect();
+            let lattice = (0..(cells + 1) * (cells + 1))
+                .map(|_| rng.next_f32() * 2.0 - 1.0)
+                .collect();
             (cells, lattice)
         })
         .collect();
@@ -121,7 +149,9 @@ pub fn terrain(nx: u32, ny: u32, size: f32, height: f32, seed: u64) -> Result<Tr
         }
         z
     };
-    let (v, t) = grid(nx, ny, false, false, |u, v| Vec3::new(u * size, v * size, noise(u, v)));
+    let (v, t) = grid(nx, ny, false, false, |u, v| {
+        Vec3::new(u * size, v * size, noise(u, v))
+    });
     TriMesh::new(v, t, Degenerate::Keep)
 }
 
@@ -129,10 +159,14 @@ pub fn terrain(nx: u32, ny: u32, size: f32, height: f32, seed: u64) -> Result<Tr
 /// within `size` of the centre on each axis.
 pub fn soup(count: u32, extent: f32, size: f32, seed: u64) -> Result<TriMesh, MeshError> {
     if count == 0 || !(extent >= 0.0 && size > 0.0 && extent.is_finite() && size.is_finite()) {
-        return Err(MeshError::InvalidParameter("soup needs count >= 1, extent >= 0, size > 0"));
+        return Err(MeshError::InvalidParameter(
+            "soup needs count >= 1, extent >= 0, size > 0",
+        ));
     }
     let mut rng = SplitMix64::new(seed);
-    let mut uniform = |h: f32| Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * (2.0 * h) - Vec3::splat(h);
+    let mut uniform = |h: f32| {
+        Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * (2.0 * h) - Vec3::splat(h)
+    };
     let mut vertices = Vec::with_capacity(3 * count as usize);
     for _ in 0..count {
         let c = uniform(extent);

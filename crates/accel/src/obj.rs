@@ -37,7 +37,11 @@ pub fn load_obj(
 }
 
 /// [`load_obj`] on the text of a file (errors carry the path `"<obj>"`).
-pub fn parse_obj(text: &str, objects: ObjObjects, policy: Degenerate) -> Result<TriMesh, MeshError> {
+pub fn parse_obj(
+    text: &str,
+    objects: ObjObjects,
+    policy: Degenerate,
+) -> Result<TriMesh, MeshError> {
     let options = tobj::LoadOptions {
         single_index: false,
         triangulate: true,
@@ -95,14 +99,20 @@ fn first_bad_line(text: &str) -> Option<(usize, String)> {
             Some("v") => {
                 let coords: Vec<&str> = words.collect();
                 if coords.len() < 3 || coords[..3].iter().any(|c| c.parse::<f32>().is_err()) {
-                    return Some((n + 1, format!("vertex needs three numbers: `{}`", line.trim())));
+                    return Some((
+                        n + 1,
+                        format!("vertex needs three numbers: `{}`", line.trim()),
+                    ));
                 }
                 vertex_count += 1;
             }
             Some("f") => {
                 let corners: Vec<&str> = words.collect();
                 if corners.len() < 3 {
-                    return Some((n + 1, format!("face needs three corners: `{}`", line.trim())));
+                    return Some((
+                        n + 1,
+                        format!("face needs three corners: `{}`", line.trim()),
+                    ));
                 }
                 for c in corners {
                     let index = c.split('/').next().unwrap_or("");

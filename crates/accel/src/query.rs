@@ -102,7 +102,10 @@ pub const STRUCTURES: [&str; 9] = [
 
 /// The structure named `name` over `mesh`, built with default options. `Ok(None)` for an
 /// unknown name.
-pub fn build_structure<'a>(name: &str, mesh: &'a TriMesh) -> Result<Option<Box<dyn MeshQuery + 'a>>, MeshError> {
+pub fn build_structure<'a>(
+    name: &str,
+    mesh: &'a TriMesh,
+) -> Result<Option<Box<dyn MeshQuery + 'a>>, MeshError> {
     let o = BuildOptions::default();
     Ok(Some(match name {
         "bvh-aabb" => Box::new(Bvh::<Aabb>::build(mesh, o)?),

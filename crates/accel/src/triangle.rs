@@ -120,7 +120,10 @@ fn edge(px: f32, py: f32, qx: f32, qy: f32) -> f32 {
 
 /// Whether an exactly-zero edge function counts as inside: the top-left rule on the
 /// projected edge `(ex, ey)`, oriented so that the triangle's inside has positive edge
-/// functions. For any non-zero edge exactly one of `(ex, ey)` and `(−ex, −ey)` owns it.
+/// functions. It owns a half-open half-plane of edge directions, so of the two triangles
+/// on a shared edge (which see it in opposite directions) exactly one owns it, and going
+/// around a vertex's fan the owned/not-owned sequence of its edges switches exactly once,
+/// giving the vertex to exactly one triangle.
 #[inline(always)]
 fn owns(ex: f32, ey: f32) -> bool {
     ey < 0.0 || (ey == 0.0 && ex > 0.0)

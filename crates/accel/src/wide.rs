@@ -51,7 +51,12 @@ fn empty() -> Node4 {
     }
 }
 
-fn fill(out: &mut Vec<Node4>, slot: usize, binary: u32, children: &dyn Fn(u32) -> [BinaryChild; 2]) {
+fn fill(
+    out: &mut Vec<Node4>,
+    slot: usize,
+    binary: u32,
+    children: &dyn Fn(u32) -> [BinaryChild; 2],
+) {
     let mut kids: Vec<BinaryChild> = children(binary).to_vec();
     // Open the inner child with the largest box until there are four.
     while kids.len() < 4 {
@@ -117,8 +122,13 @@ impl Node4 {
         let t1y = (self.max[1] - ray.origin[1]) * ray.inv[1];
         let t0z = (self.min[2] - ray.origin[2]) * ray.inv[2];
         let t1z = (self.max[2] - ray.origin[2]) * ray.inv[2];
-        let near = t0x.min(t1x).max(t0y.min(t1y)).max(t0z.min(t1z)).max(Vec4::ZERO);
-        let far = (t0x.max(t1x).min(t0y.max(t1y)).min(t0z.max(t1z)) * SLAB_FAR_SCALE).min(Vec4::splat(max_t));
+        let near = t0x
+            .min(t1x)
+            .max(t0y.min(t1y))
+            .max(t0z.min(t1z))
+            .max(Vec4::ZERO);
+        let far = (t0x.max(t1x).min(t0y.max(t1y)).min(t0z.max(t1z)) * SLAB_FAR_SCALE)
+            .min(Vec4::splat(max_t));
         (near, near.cmple(far).bitmask() & self.valid)
     }
 }

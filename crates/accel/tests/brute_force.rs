@@ -4,7 +4,9 @@
 
 use glam::Vec3;
 use impact_accel::{generate, BoundingVolume, Brute, BuildOptions, Bvh, MeshHit, Split, TriMesh};
-use impact_narrow::{Aabb, Capsule, Kdop, Kdop14, Kdop18, Kdop26, Kdop6, Obb, Pose, Ray, Sphere, Volume};
+use impact_narrow::{
+    Aabb, Capsule, Kdop, Kdop14, Kdop18, Kdop26, Kdop6, Obb, Pose, Ray, Sphere, Volume,
+};
 use impact_rng::SplitMix64;
 
 const RAYS: usize = 100_000;
@@ -12,8 +14,14 @@ const RAYS: usize = 100_000;
 /// The mesh's box grown by half its size about its centre.
 fn grown(mesh: &TriMesh) -> Aabb {
     let b = mesh.aabb();
-    let (c, h) = (b.center(), b.half_extents() * 1.5 + Vec3::splat(1e-3 * mesh.scale()));
-    Aabb { min: c - h, max: c + h }
+    let (c, h) = (
+        b.center(),
+        b.half_extents() * 1.5 + Vec3::splat(1e-3 * mesh.scale()),
+    );
+    Aabb {
+        min: c - h,
+        max: c + h,
+    }
 }
 
 /// Rays and their `max_t`: every other one is a segment of random length.
@@ -23,24 +31,50 @@ fn rays(mesh: &TriMesh, seed: u64) -> Vec<(Ray, f32)> {
     generate::random_rays(&grown(mesh), RAYS, seed)
         .into_iter()
         .enumerate()
-        .map(|(i, r)| (r, if i % 2 == 0 { f32::INFINITY } else { rng.next_f32() * diag }))
+        .map(|(i, r)| {
+            (
+                r,
+                if i % 2 == 0 {
+                    f32::INFINITY
+                } else {
+                    rng.next_f32() * diag
+                },
+            )
+        })
         .collect()
 }
 
 fn random_volume(rng: &mut SplitMix64, bounds: &Aabb, kind: u64) -> Volume {
     let size = (bounds.max - bounds.min).length();
-    let mut point = || bounds.min + Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * (bounds.max - bounds.min);
+    let mut point = || {
+        bounds.min
+            + Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * (bounds.max - bounds.min)
+    };
     let (c, d) = (point(), point());
     let r = size * 0.05;
     match kind % 8 {
         0 => Volume::Sphere(Sphere::new(c, r).unwrap()),
-        1 => Volume::Aabb(Aabb::from_center_half_extents(c, Vec3::new(r, 0.5 * r, 2.0 * r)).unwrap()),
-        2 => Volume::Obb(Obb::new(c, Vec3::new(r, 0.3 * r, 1.5 * r), SplitMix64::new(kind).next_rotation()).unwrap()),
+        1 => {
+            Volume::Aabb(Aabb::from_center_half_extents(c, Vec3::new(r, 0.5 * r, 2.0 * r)).unwrap())
+        }
+        2 => Volume::Obb(
+            Obb::new(
+                c,
+                Vec3::new(r, 0.3 * r, 1.5 * r),
+                SplitMix64::new(kind).next_rotation(),
+            )
+            .unwrap(),
+        ),
         3 => Volume::Capsule(Capsule::new(c, c + (d - c) * 0.2, 0.3 * r).unwrap()),
         4 => Volume::Kdop6(Kdop6::from_points([c, c + Vec3::splat(r)]).unwrap()),
-        5 => Volume::Kdop14(Kdop14::from_points([c, c + Vec3::new(r, 0.0, 0.5 * r), c - Vec3::Y * r]).unwrap()),
+        5 => Volume::Kdop14(
+            Kdop14::from_points([c, c + Vec3::new(r, 0.0, 0.5 * r), c - Vec3::Y * r]).unwrap(),
+        ),
         6 => Volume::Kdop18(Kdop18::from_points([c, c + (d - c) * 0.1, c + Vec3::Z * r]).unwrap()),
-        _ => Volume::Kdop26(Kdop26::from_points([c, c + Vec3::new(r, r, 0.0), c + Vec3::new(0.0, 0.2 * r, r)]).unwrap()),
+        _ => Volume::Kdop26(
+            Kdop26::from_points([c, c + Vec3::new(r, r, 0.0), c + Vec3::new(0.0, 0.2 * r, r)])
+                .unwrap(),
+        ),
     }
 }
 
@@ -71,7 +105,9 @@ impl Reference {
         let points = if mesh.is_watertight() {
             (0..10_000)
                 .map(|_| {
-                    let p = bounds.min + Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * (bounds.max - bounds.min);
+                    let p = bounds.min
+                        + Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32())
+                            * (bounds.max - bounds.min);
                     (p, brute.contains_point(p))
                 })
                 .collect()
@@ -86,7 +122,13 @@ impl Reference {
                 (v, out)
             })
             .collect();
-        let r = Reference { rays, first, all, points, volumes };
+        let r = Reference {
+            rays,
+            first,
+            all,
+            points,
+            volumes,
+        };
         // Guard against a vacuous comparison.
         let hits = r.first.iter().filter(|h| h.is_some()).count();
         assert!(hits > RAYS / 20, "only {hits} hits");
@@ -102,8 +144,16 @@ impl Reference {
         let bvh = Bvh::<V>::build(mesh, options).unwrap();
         let name = V::NAME;
         for (i, ((ray, max_t), expected)) in self.rays.iter().zip(&self.first).enumerate() {
-            assert_eq!(bvh.ray_first(ray, *max_t), *expected, "{name}: first hit of ray {i} {ray:?} max_t {max_t}");
-            assert_eq!(bvh.ray_any(ray, *max_t), expected.is_some(), "{name}: any hit of ray {i}");
+            assert_eq!(
+                bvh.ray_first(ray, *max_t),
+                *expected,
+                "{name}: first hit of ray {i} {ray:?} max_t {max_t}"
+            );
+            assert_eq!(
+                bvh.ray_any(ray, *max_t),
+                expected.is_some(),
+                "{name}: any hit of ray {i}"
+            );
         }
         let mut out = Vec::new();
         for ((ray, max_t), expected) in self.rays.iter().zip(&self.all) {
@@ -123,8 +173,20 @@ impl Reference {
     fn check_all_kinds(&self, mesh: &TriMesh) {
         let o = BuildOptions::default();
         self.check::<Aabb>(mesh, o);
-        self.check::<Aabb>(mesh, BuildOptions { split: Split::Median, max_leaf: 2 });
-        self.check::<Aabb>(mesh, BuildOptions { split: Split::Sah { bins: 8 }, max_leaf: 1 });
+        self.check::<Aabb>(
+            mesh,
+            BuildOptions {
+                split: Split::Median,
+                max_leaf: 2,
+            },
+        );
+        self.check::<Aabb>(
+            mesh,
+            BuildOptions {
+                split: Split::Sah { bins: 8 },
+                max_leaf: 1,
+            },
+        );
         self.check::<Sphere>(mesh, o);
         self.check::<Obb>(mesh, o);
         self.check::<Capsule>(mesh, o);
@@ -163,11 +225,21 @@ fn soup_every_structure_equals_brute_force() {
 fn teapot_in_stadium_every_structure_equals_brute_force() {
     let mesh = generate::teapot_in_stadium(800).unwrap();
     // Rays around the teapot, where the dense part is.
-    let teapot_box = Aabb { min: Vec3::splat(-3.0), max: Vec3::splat(3.0) };
+    let teapot_box = Aabb {
+        min: Vec3::splat(-3.0),
+        max: Vec3::splat(3.0),
+    };
     let mut reference = Reference::new(&generate::torus_with_triangles(800).unwrap(), 5);
     let brute = Brute::new(&mesh);
-    reference.rays = generate::random_rays(&teapot_box, RAYS, 5).into_iter().map(|r| (r, f32::INFINITY)).collect();
-    reference.first = reference.rays.iter().map(|(r, t)| brute.ray_first(r, *t)).collect();
+    reference.rays = generate::random_rays(&teapot_box, RAYS, 5)
+        .into_iter()
+        .map(|r| (r, f32::INFINITY))
+        .collect();
+    reference.first = reference
+        .rays
+        .iter()
+        .map(|(r, t)| brute.ray_first(r, *t))
+        .collect();
     reference.all = reference.rays[..RAYS / 10]
         .iter()
         .map(|(r, t)| {
@@ -194,7 +266,12 @@ fn check_pairs<V: BoundingVolume>(a: &TriMesh, b: &TriMesh, poses: &[Pose]) {
         ba.overlapping_pairs(&bb, pose, &mut expected);
         assert_eq!(got, expected, "{}: pairs at {pose:?}", V::NAME);
         touching += !got.is_empty() as u32;
-        assert_eq!(ta.closest(&tb, pose), ba.closest(&bb, pose), "{}: closest at {pose:?}", V::NAME);
+        assert_eq!(
+            ta.closest(&tb, pose),
+            ba.closest(&bb, pose),
+            "{}: closest at {pose:?}",
+            V::NAME
+        );
     }
     assert!(touching > 0 && touching < poses.len() as u32);
 }
@@ -206,7 +283,8 @@ fn mesh_pairs_and_closest_distance_equal_brute_force() {
     let mut rng = SplitMix64::new(9);
     let poses: Vec<Pose> = (0..8)
         .map(|_| {
-            let t = Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 3.0 - Vec3::splat(1.5);
+            let t =
+                Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 3.0 - Vec3::splat(1.5);
             Pose::new(t, rng.next_rotation()).unwrap()
         })
         .collect();

@@ -30,7 +30,8 @@ fn grid_cube(n: u32) -> TriMesh {
                         p[v] = j + dj;
                         p
                     };
-                    let q = [corner(0, 0), corner(1, 0), corner(1, 1), corner(0, 1)].map(|p| id(p, &mut vertices));
+                    let q = [corner(0, 0), corner(1, 0), corner(1, 1), corner(0, 1)]
+                        .map(|p| id(p, &mut vertices));
                     // (u, v, axis) is right-handed: counter-clockwise in (u, v) faces +axis.
                     if side == n {
                         triangles.push([q[0], q[1], q[2]]);
@@ -100,10 +101,15 @@ fn shared_edge_and_vertex_rays_hit_once_woop_benthin_wald_2013() {
                     let hits = all_hits(&brute, &ray);
                     assert_eq!(hits, all_hits(&bvh, &ray));
                     let inside = crosses_interior(o, d, n as f32);
-                    let on_face_plane = (0..3).any(|a| d[a] == 0.0 && (o[a] == 0.0 || o[a] == n as f32));
+                    let on_face_plane =
+                        (0..3).any(|a| d[a] == 0.0 && (o[a] == 0.0 || o[a] == n as f32));
                     if inside && !on_face_plane {
                         crossing_rays += 1;
-                        assert_eq!(hits.len(), 2, "ray {ray:?} through the cube must enter once and leave once: {hits:?}");
+                        assert_eq!(
+                            hits.len(),
+                            2,
+                            "ray {ray:?} through the cube must enter once and leave once: {hits:?}"
+                        );
                         assert!(bvh.ray_first(&ray, f32::INFINITY).is_some());
                     } else if !on_face_plane {
                         assert!(hits.len() % 2 == 0, "ray {ray:?} outside the cube touches an even number of times: {hits:?}");
@@ -144,7 +150,12 @@ fn grazing_ray_on_a_silhouette_edge_hits_an_even_number() {
 
 #[test]
 fn ray_inside_a_triangle_plane_misses_it() {
-    let tri = TriMesh::new(vec![Vec3::ZERO, Vec3::X, Vec3::Y], vec![[0, 1, 2]], Degenerate::Reject).unwrap();
+    let tri = TriMesh::new(
+        vec![Vec3::ZERO, Vec3::X, Vec3::Y],
+        vec![[0, 1, 2]],
+        Degenerate::Reject,
+    )
+    .unwrap();
     let bvh = Bvh::<Aabb>::build(&tri, BuildOptions::default()).unwrap();
     for ray in [
         Ray::new(Vec3::new(-1.0, 0.25, 0.0), Vec3::X),
@@ -154,7 +165,12 @@ fn ray_inside_a_triangle_plane_misses_it() {
         assert_eq!(Brute::new(&tri).ray_first(&ray, f32::INFINITY), None);
     }
     // Just off the plane it hits.
-    let hit = bvh.ray_first(&Ray::new(Vec3::new(0.25, 0.25, 1.0), -Vec3::Z), f32::INFINITY).unwrap();
+    let hit = bvh
+        .ray_first(
+            &Ray::new(Vec3::new(0.25, 0.25, 1.0), -Vec3::Z),
+            f32::INFINITY,
+        )
+        .unwrap();
     assert_eq!((hit.t, hit.triangle), (1.0, 0));
     assert!((hit.barycentric - Vec3::new(0.5, 0.25, 0.25)).length() < 1e-6);
     assert_eq!(hit.normal, Vec3::Z);
@@ -162,10 +178,18 @@ fn ray_inside_a_triangle_plane_misses_it() {
 
 #[test]
 fn one_triangle_mesh_matches_brute_force() {
-    let tri = TriMesh::new(vec![Vec3::ZERO, Vec3::X, Vec3::Y], vec![[0, 1, 2]], Degenerate::Reject).unwrap();
+    let tri = TriMesh::new(
+        vec![Vec3::ZERO, Vec3::X, Vec3::Y],
+        vec![[0, 1, 2]],
+        Degenerate::Reject,
+    )
+    .unwrap();
     let bvh = Bvh::<Obb>::build(&tri, BuildOptions::default()).unwrap();
     let brute = Brute::new(&tri);
-    let bounds = Aabb { min: Vec3::splat(-1.0), max: Vec3::splat(2.0) };
+    let bounds = Aabb {
+        min: Vec3::splat(-1.0),
+        max: Vec3::splat(2.0),
+    };
     let mut hits = 0;
     for ray in generate::random_rays(&bounds, 20_000, 1) {
         let b = brute.ray_first(&ray, f32::INFINITY);
@@ -177,23 +201,41 @@ fn one_triangle_mesh_matches_brute_force() {
 
 #[test]
 fn zero_area_triangles_are_reported_and_never_hit() {
-    let v = vec![Vec3::ZERO, Vec3::X, Vec3::Y, Vec3::new(2.0, 0.0, 0.0), Vec3::new(0.5, 0.0, 0.0)];
+    let v = vec![
+        Vec3::ZERO,
+        Vec3::X,
+        Vec3::Y,
+        Vec3::new(2.0, 0.0, 0.0),
+        Vec3::new(0.5, 0.0, 0.0),
+    ];
     let t = vec![[0, 1, 2], [0, 3, 4], [1, 1, 2]];
     assert_eq!(
         TriMesh::new(v.clone(), t.clone(), Degenerate::Reject),
-        Err(impact_accel::MeshError::DegenerateTriangles { triangles: vec![1, 2] })
+        Err(impact_accel::MeshError::DegenerateTriangles {
+            triangles: vec![1, 2]
+        })
     );
     let kept = TriMesh::new(v.clone(), t.clone(), Degenerate::Keep).unwrap();
     assert_eq!(kept.degenerate(), &[1, 2]);
     let dropped = TriMesh::new(v, t, Degenerate::Drop).unwrap();
-    assert_eq!((dropped.triangles().len(), dropped.degenerate()), (1, &[1u32, 2][..]));
+    assert_eq!(
+        (dropped.triangles().len(), dropped.degenerate()),
+        (1, &[1u32, 2][..])
+    );
     let bvh = Bvh::<Aabb>::build(&kept, BuildOptions::default()).unwrap();
     // A ray straight down through the collinear triangle's segment hits only triangle 0.
     let mut hits = Vec::new();
-    bvh.ray_all(&Ray::new(Vec3::new(0.3, 0.0, 1.0), -Vec3::Z), f32::INFINITY, &mut hits);
+    bvh.ray_all(
+        &Ray::new(Vec3::new(0.3, 0.0, 1.0), -Vec3::Z),
+        f32::INFINITY,
+        &mut hits,
+    );
     assert!(hits.iter().all(|h| h.triangle == 0), "{hits:?}");
     // Overlap treats it as the segment it is: a box around (1.5, 0, 0) meets only it.
-    let b = Aabb { min: Vec3::new(1.4, -0.1, -0.1), max: Vec3::new(1.6, 0.1, 0.1) };
+    let b = Aabb {
+        min: Vec3::new(1.4, -0.1, -0.1),
+        max: Vec3::new(1.6, 0.1, 0.1),
+    };
     let mut out = Vec::new();
     bvh.overlapping(&Volume::Aabb(b), &mut out);
     assert_eq!(out, vec![1]);
@@ -231,12 +273,18 @@ fn membership_on_faces_edges_and_vertices_counts_inside() {
 
 /// First hits and membership on a torus scaled by `scale`, against brute force.
 fn scaled_torus_matches(scale: f32) {
-    let torus = generate::torus(1.0, 0.4, 40, 20).unwrap().transformed(scale, &Pose::IDENTITY).unwrap();
+    let torus = generate::torus(1.0, 0.4, 40, 20)
+        .unwrap()
+        .transformed(scale, &Pose::IDENTITY)
+        .unwrap();
     let bvh = Bvh::<Kdop26>::build(&torus, BuildOptions::default()).unwrap();
     let aabb = Bvh::<Aabb>::build(&torus, BuildOptions::default()).unwrap();
     let brute = Brute::new(&torus);
     let bounds = torus.aabb();
-    let grown = Aabb { min: bounds.min * 1.5, max: bounds.max * 1.5 };
+    let grown = Aabb {
+        min: bounds.min * 1.5,
+        max: bounds.max * 1.5,
+    };
     let mut hits = 0;
     for ray in generate::random_rays(&grown, 5000, 7) {
         let b = brute.ray_first(&ray, f32::INFINITY);

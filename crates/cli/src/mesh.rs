@@ -1,7 +1,9 @@
 //! `impact rays` and `impact inside`: queries against any OBJ mesh from a shell (formats
 //! in docs/formats-mesh.md).
 
-use impact_accel::{build_structure, load_obj, Degenerate, MeshQuery, ObjObjects, TriMesh, STRUCTURES};
+use impact_accel::{
+    build_structure, load_obj, Degenerate, MeshQuery, ObjObjects, TriMesh, STRUCTURES,
+};
 use impact_narrow::Ray;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
@@ -61,14 +63,22 @@ fn check_format(path: &Path, found: &str, expected: &str) -> Result<(), String> 
     if found == expected {
         Ok(())
     } else {
-        Err(format!("{}: format is {found:?}, expected {expected:?}", path.display()))
+        Err(format!(
+            "{}: format is {found:?}, expected {expected:?}",
+            path.display()
+        ))
     }
 }
 
 fn structure<'a>(name: &str, mesh: &'a TriMesh) -> Result<Box<dyn MeshQuery + 'a>, String> {
     build_structure(name, mesh)
         .map_err(|e| e.to_string())?
-        .ok_or_else(|| format!("unknown structure {name:?}; one of: {}", STRUCTURES.join(", ")))
+        .ok_or_else(|| {
+            format!(
+                "unknown structure {name:?}; one of: {}",
+                STRUCTURES.join(", ")
+            )
+        })
 }
 
 fn load_mesh(path: &Path) -> Result<TriMesh, String> {
@@ -118,8 +128,15 @@ pub fn rays(args: &RaysArgs) -> Result<(), String> {
 pub fn inside(args: &InsideArgs) -> Result<(), String> {
     let file: PointsFile = read_json(&args.points)?;
     check_format(&args.points, &file.format, "impact-points/1")?;
-    if let Some(i) = file.points.iter().position(|p| p.iter().any(|c| !c.is_finite())) {
-        return Err(format!("{}: points[{i}]: coordinates must be finite f32", args.points.display()));
+    if let Some(i) = file
+        .points
+        .iter()
+        .position(|p| p.iter().any(|c| !c.is_finite()))
+    {
+        return Err(format!(
+            "{}: points[{i}]: coordinates must be finite f32",
+            args.points.display()
+        ));
     }
     let mesh = load_mesh(&args.mesh)?;
     let query = structure(&args.structure, &mesh)?;
@@ -128,5 +145,8 @@ pub fn inside(args: &InsideArgs) -> Result<(), String> {
         .iter()
         .map(|&p| query.contains_point(glam::Vec3::from_array(p)))
         .collect();
-    write_json(&args.output, &serde_json::json!({"format": "impact-inside/1", "inside": inside}))
+    write_json(
+        &args.output,
+        &serde_json::json!({"format": "impact-inside/1", "inside": inside}),
+    )
 }

@@ -11,8 +11,14 @@ fn scratch(test: &str) -> PathBuf {
 }
 
 fn impact(args: &[&str]) -> (bool, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_impact")).args(args).output().unwrap();
-    (out.status.success(), String::from_utf8_lossy(&out.stderr).into_owned())
+    let out = Command::new(env!("CARGO_BIN_EXE_impact"))
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
 }
 
 /// The unit cube `[0, 1]³` as six outward quads (so triangulation is exercised): face k
@@ -57,8 +63,21 @@ fn rays_writes_first_hits_in_ray_order_for_every_structure() {
             [0.5, 0.25, 3, 0, 0, -2, null],
             [5, 5, 5, 1, 0, 0, null]]}"#,
     );
-    for structure in ["bvh-aabb", "bvh-obb", "bvh-sphere", "bvh-capsule", "bvh-kdop6", "bvh-kdop14", "bvh-kdop18", "bvh-kdop26", "brute"] {
-        let out = dir.join(format!("hits-{structure}.json")).display().to_string();
+    for structure in [
+        "bvh-aabb",
+        "bvh-obb",
+        "bvh-sphere",
+        "bvh-capsule",
+        "bvh-kdop6",
+        "bvh-kdop14",
+        "bvh-kdop18",
+        "bvh-kdop26",
+        "brute",
+    ] {
+        let out = dir
+            .join(format!("hits-{structure}.json"))
+            .display()
+            .to_string();
         let (ok, err) = impact(&["rays", &mesh, &rays, "-o", &out, "--structure", structure]);
         assert!(ok, "{err}");
         let hits = read_json(&out);
@@ -91,12 +110,26 @@ fn inside_counts_the_surface_as_inside() {
         r#"{"format": "impact-points/1", "points": [[0.5, 0.5, 0.5], [1.5, 0.5, 0.5], [1, 0.5, 0.5], [1, 1, 1], [0.5, 0, 0]]}"#,
     );
     for structure in ["bvh-aabb", "bvh-kdop26", "brute"] {
-        let out = dir.join(format!("inside-{structure}.json")).display().to_string();
-        let (ok, err) = impact(&["inside", &mesh, &points, "-o", &out, "--structure", structure]);
+        let out = dir
+            .join(format!("inside-{structure}.json"))
+            .display()
+            .to_string();
+        let (ok, err) = impact(&[
+            "inside",
+            &mesh,
+            &points,
+            "-o",
+            &out,
+            "--structure",
+            structure,
+        ]);
         assert!(ok, "{err}");
         let v = read_json(&out);
         assert_eq!(v["format"], "impact-inside/1");
-        assert_eq!(v["inside"], serde_json::json!([true, false, true, true, true]));
+        assert_eq!(
+            v["inside"],
+            serde_json::json!([true, false, true, true, true])
+        );
     }
 }
 
@@ -106,24 +139,60 @@ fn malformed_inputs_name_the_file_and_position() {
     let mesh = write(&dir, "cube.obj", CUBE);
     let out = dir.join("out.json").display().to_string();
     let cases = [
-        ("syntax.json", "{\"format\": \"impact-rays/1\",\n \"rays\": [[0, 0, 0, 1, 0, 0, null],\n ]}", "line 3"),
-        ("arity.json", "{\"format\": \"impact-rays/1\", \"rays\": [\n[0, 0, 0, 1, 0, 0]]}", "line 2"),
-        ("format.json", r#"{"format": "impact-points/1", "rays": []}"#, "expected \"impact-rays/1\""),
-        ("negative.json", r#"{"format": "impact-rays/1", "rays": [[0, 0, 0, 1, 0, 0, null], [0, 0, 0, 1, 0, 0, -1]]}"#, "rays[1]"),
+        (
+            "syntax.json",
+            "{\"format\": \"impact-rays/1\",\n \"rays\": [[0, 0, 0, 1, 0, 0, null],\n ]}",
+            "line 3",
+        ),
+        (
+            "arity.json",
+            "{\"format\": \"impact-rays/1\", \"rays\": [\n[0, 0, 0, 1, 0, 0]]}",
+            "line 2",
+        ),
+        (
+            "format.json",
+            r#"{"format": "impact-points/1", "rays": []}"#,
+            "expected \"impact-rays/1\"",
+        ),
+        (
+            "negative.json",
+            r#"{"format": "impact-rays/1", "rays": [[0, 0, 0, 1, 0, 0, null], [0, 0, 0, 1, 0, 0, -1]]}"#,
+            "rays[1]",
+        ),
     ];
     for (name, text, position) in cases {
         let rays = write(&dir, name, text);
         let (ok, err) = impact(&["rays", &mesh, &rays, "-o", &out]);
         assert!(!ok, "{name} accepted");
-        assert!(err.contains(name) && err.contains(position), "{name}: {err}");
+        assert!(
+            err.contains(name) && err.contains(position),
+            "{name}: {err}"
+        );
     }
-    let rays = write(&dir, "ok.json", r#"{"format": "impact-rays/1", "rays": []}"#);
+    let rays = write(
+        &dir,
+        "ok.json",
+        r#"{"format": "impact-rays/1", "rays": []}"#,
+    );
     let bad_obj = write(&dir, "bad.obj", "v 0 0 0\nv 1 0 0\nf 1 2 7\n");
     let (ok, err) = impact(&["rays", &bad_obj, &rays, "-o", &out]);
-    assert!(!ok && err.contains("bad.obj") && err.contains("line 3"), "{err}");
+    assert!(
+        !ok && err.contains("bad.obj") && err.contains("line 3"),
+        "{err}"
+    );
     let (ok, err) = impact(&["rays", &mesh, &rays, "-o", &out, "--structure", "octree"]);
-    assert!(!ok && err.contains("octree") && err.contains("bvh-aabb"), "{err}");
-    let points = write(&dir, "points.json", "{\"format\": \"impact-points/1\", \"points\": [[0, 0]]}");
+    assert!(
+        !ok && err.contains("octree") && err.contains("bvh-aabb"),
+        "{err}"
+    );
+    let points = write(
+        &dir,
+        "points.json",
+        "{\"format\": \"impact-points/1\", \"points\": [[0, 0]]}",
+    );
     let (ok, err) = impact(&["inside", &mesh, &points, "-o", &out]);
-    assert!(!ok && err.contains("points.json") && err.contains("line 1"), "{err}");
+    assert!(
+        !ok && err.contains("points.json") && err.contains("line 1"),
+        "{err}"
+    );
 }
