@@ -38,7 +38,7 @@ impl<'a> Brute<'a> {
     /// See [`Bvh::ray_first`](crate::Bvh::ray_first).
     pub fn ray_first(&self, ray: &Ray, max_t: f32) -> Option<MeshHit> {
         let pr = PreparedRay::new(ray);
-        if !pr.valid || !(max_t >= 0.0) {
+        if !pr.valid || max_t.is_nan() || max_t < 0.0 {
             return None;
         }
         let mut best: Option<MeshHit> = None;
@@ -66,7 +66,7 @@ impl<'a> Brute<'a> {
     pub fn ray_all(&self, ray: &Ray, max_t: f32, out: &mut Vec<MeshHit>) {
         out.clear();
         let pr = PreparedRay::new(ray);
-        if !pr.valid || !(max_t >= 0.0) {
+        if !pr.valid || max_t.is_nan() || max_t < 0.0 {
             return;
         }
         for (i, [a, b, c]) in self.corners() {

@@ -235,7 +235,7 @@ impl Builder {
         let mut best = (f32::INFINITY, 0usize, 0usize);
         let (mut parent_lo, mut parent_hi) = (Vec3A::INFINITY, Vec3A::NEG_INFINITY);
         for axis in 0..3 {
-            if !(extent[axis] > 0.0) {
+            if extent[axis].is_nan() || extent[axis] <= 0.0 {
                 continue;
             }
             let (bl, bh, bn) = (&b.lo[axis], &b.hi[axis], &b.n[axis]);

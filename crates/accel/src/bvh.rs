@@ -271,7 +271,7 @@ impl<V: BoundingVolume> Bvh<V> {
         stats: &mut TraversalStats,
     ) -> Option<MeshHit> {
         let pr = PreparedRay::new(ray);
-        if !pr.valid || !(max_t >= 0.0) {
+        if !pr.valid || max_t.is_nan() || max_t < 0.0 {
             return None;
         }
         if !self.wide.is_empty() {
@@ -459,7 +459,7 @@ impl<V: BoundingVolume> Bvh<V> {
     /// hit found).
     pub fn ray_any(&self, ray: &Ray, max_t: f32) -> bool {
         let pr = PreparedRay::new(ray);
-        if !pr.valid || !(max_t >= 0.0) {
+        if !pr.valid || max_t.is_nan() || max_t < 0.0 {
             return false;
         }
         let mut hit = false;
@@ -476,7 +476,7 @@ impl<V: BoundingVolume> Bvh<V> {
     pub fn ray_all(&self, ray: &Ray, max_t: f32, out: &mut Vec<MeshHit>) {
         out.clear();
         let pr = PreparedRay::new(ray);
-        if !pr.valid || !(max_t >= 0.0) {
+        if !pr.valid || max_t.is_nan() || max_t < 0.0 {
             return;
         }
         self.ray_leaves(&pr, max_t, |lo, hi| {

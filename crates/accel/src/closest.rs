@@ -209,15 +209,14 @@ fn segment_triangle_distance_squared(p: DVec3, q: DVec3, a: DVec3, b: DVec3, c: 
         // A segment through the triangle's interior is at distance 0; every other closest
         // pair involves an end point or an edge.
         let (dp, dq) = (n.dot(p - a), n.dot(q - a));
-        if (dp <= 0.0 && dq >= 0.0) || (dp >= 0.0 && dq <= 0.0) {
-            if dp != dq {
-                let x = p + (q - p) * (dp / (dp - dq));
-                let inside = n.dot((b - a).cross(x - a)) >= 0.0
-                    && n.dot((c - b).cross(x - b)) >= 0.0
-                    && n.dot((a - c).cross(x - c)) >= 0.0;
-                if inside {
-                    return 0.0;
-                }
+        let straddles = (dp <= 0.0 && dq >= 0.0) || (dp >= 0.0 && dq <= 0.0);
+        if straddles && dp != dq {
+            let x = p + (q - p) * (dp / (dp - dq));
+            let inside = n.dot((b - a).cross(x - a)) >= 0.0
+                && n.dot((c - b).cross(x - b)) >= 0.0
+                && n.dot((a - c).cross(x - c)) >= 0.0;
+            if inside {
+                return 0.0;
             }
         }
     }

@@ -47,7 +47,6 @@ pub fn parse_obj(
         triangulate: true,
         ignore_points: true,
         ignore_lines: true,
-        ..Default::default()
     };
     let mut reader = std::io::BufReader::new(text.as_bytes());
     let loaded = tobj::load_obj_buf(&mut reader, &options, |_| {

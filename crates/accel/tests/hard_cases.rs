@@ -112,7 +112,7 @@ fn shared_edge_and_vertex_rays_hit_once_woop_benthin_wald_2013() {
                         );
                         assert!(bvh.ray_first(&ray, f32::INFINITY).is_some());
                     } else if !on_face_plane {
-                        assert!(hits.len() % 2 == 0, "ray {ray:?} outside the cube touches an even number of times: {hits:?}");
+                        assert!(hits.len() & 1 == 0, "ray {ray:?} outside the cube touches an even number of times: {hits:?}");
                     }
                 }
             }
@@ -143,7 +143,7 @@ fn grazing_ray_on_a_silhouette_edge_hits_an_even_number() {
     for y in [0.5f32, 1.0, 1.5] {
         let ray = Ray::new(Vec3::new(-1.0, y, 1.0), Vec3::new(1.0, 0.0, -1.0));
         let hits = all_hits(&bvh, &ray);
-        assert!(hits.len() % 2 == 0, "{hits:?}");
+        assert!(hits.len() & 1 == 0, "{hits:?}");
         assert_eq!(hits, all_hits(&Brute::new(&cube), &ray));
     }
 }

@@ -39,11 +39,14 @@ pub struct InsideArgs {
     structure: String,
 }
 
+/// One entry of impact-rays/1: origin, direction, `max_t` (`null` for ∞).
+type RayEntry = (f32, f32, f32, f32, f32, f32, Option<f32>);
+
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RaysFile {
     format: String,
-    rays: Vec<(f32, f32, f32, f32, f32, f32, Option<f32>)>,
+    rays: Vec<RayEntry>,
 }
 
 #[derive(Deserialize)]
