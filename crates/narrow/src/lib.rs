@@ -7,7 +7,9 @@
 //! * `contains(point)` on every volume;
 //! * [`RayCast`]: solid ray casts;
 //! * [`fit`]: each volume fitted to a point set, with its tightness;
-//! * [`contact`]: contact manifolds for simulation.
+//! * [`contact`]: contact manifolds for simulation;
+//! * [`distance::shape_distance`] and [`toi::time_of_impact`]: distance and time of impact
+//!   between placed and moving shapes.
 //!
 //! Constructors validate and return [`ShapeError`]; queries on valid volumes never panic
 //! and never return NaN.
@@ -31,6 +33,7 @@ mod pose;
 pub mod ray;
 #[doc(hidden)]
 pub mod rng;
+pub mod toi;
 mod volume;
 mod volumes;
 

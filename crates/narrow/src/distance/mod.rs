@@ -1,9 +1,16 @@
-//! Distances and closest points used by the overlap and contact queries.
+//! Distances and closest points used by the overlap and contact queries, and between
+//! placed shapes ([`shape_distance`]).
 
+mod gjk;
 mod segment;
+mod shape;
+pub(crate) mod support;
 
+pub use gjk::{GJK_MAX_ITERATIONS, GJK_TOLERANCE};
 #[allow(unused_imports)]
 pub(crate) use segment::clamp01;
 pub use segment::{
     closest_point_on_segment, closest_points_segments, segment_segment_distance_squared,
 };
+pub use shape::{shape_distance, ShapeDistance};
+pub(crate) use shape::{world_core_distance, CoreDistance};

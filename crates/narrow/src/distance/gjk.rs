@@ -1,0 +1,283 @@
+//! GJK distance between two convex cores given by support maps (Gilbert, Johnson and
+//! Keerthi 1988), with the closest-point-on-simplex steps of Ericson's RTCD 5.1.5 and
+//! 5.1.6 in place of Johnson's sub-algorithm, as Box2D v3's `b2ShapeDistance` does in 2D.
+//!
+//! The simplex lives in the Minkowski difference `B − A`; each step moves to the point of
+//! the current simplex closest to the origin, `v`, and adds the support point `w` of
+//! `B − A` along `−v`. `|v|` is an upper bound on the distance and `v · w / |v|` a lower
+//! bound, so stopping when they are within [`GJK_TOLERANCE`] × (size of both cores) of
+//! each other bounds the error by that. It also stops when a support point repeats or
+//! `|v|` stops decreasing (f32 has then nothing more to give), and after
+//! [`GJK_MAX_ITERATIONS`] steps; all exits report the best simplex found, so the answer
+//! is an upper bound on the true distance, never NaN.
+
+use super::support::Placed;
+use glam::Vec3;
+
+/// The stopping gap between GJK's upper and lower distance bounds, relative to the sum of
+/// both cores' extents (their diameters): 1e-5 is about 100 f32 ulps of a coordinate of
+/// the size of the shapes, small against any contact or TOI tolerance.
+pub const GJK_TOLERANCE: f32 = 1e-5;
+
+/// The most GJK steps one query takes. A step adds one support point; boxes and k-DOP
+/// polytopes (at most 48 vertices) converge in well under 20, and every exit keeps the
+/// best simplex, so the cap only bounds the time of degenerate, flat-on-flat cases.
+pub const GJK_MAX_ITERATIONS: u32 = 32;
+
+/// One simplex vertex: the support points on a and b and their difference.
+#[derive(Clone, Copy, Debug, Default)]
+struct Vertex {
+    a: Vec3,
+    b: Vec3,
+    w: Vec3,
+}
+
+/// Up to four vertices with the barycentric weights of the closest point.
+#[derive(Clone, Copy, Debug, Default)]
+struct Simplex {
+    v: [Vertex; 4],
+    weight: [f32; 4],
+    len: usize,
+}
+
+/// The outcome of [`gjk`], in the query frame.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct GjkOutput {
+    /// Closest point on core a.
+    pub point_a: Vec3,
+    /// Closest point on core b.
+    pub point_b: Vec3,
+    /// `|point_b − point_a|`; 0 when the cores overlap.
+    pub distance: f32,
+    /// Whether the cores overlap (or touch within the tolerance).
+    pub overlap: bool,
+}
+
+/// Distance between two placed cores; `hint` (any non-zero vector, e.g. the previous
+/// normal) seeds the first search direction.
+pub(crate) fn gjk(a: &Placed, b: &Placed, hint: Vec3) -> GjkOutput {
+    let scale = a.core.extent() + b.core.extent();
+    let tol = GJK_TOLERANCE * scale;
+    let mut dir = if hint.length_squared() > 0.0 && hint.is_finite() {
+        hint
+    } else {
+        b.translation - a.translation
+    };
+    if !(dir.length_squared() > 0.0) {
+        dir = Vec3::X;
+    }
+    let support = |d: Vec3| {
+        // Support of B − A along d.
+        let pa = a.support(-d);
+        let pb = b.support(d);
+        Vertex {
+            a: pa,
+            b: pb,
+            w: pb - pa,
+        }
+    };
+    let mut s = Simplex {
+        len: 1,
+        ..Default::default()
+    };
+    s.v[0] = support(-dir);
+    s.weight[0] = 1.0;
+    let mut v = s.v[0].w;
+    let mut overlap = false;
+    for _ in 0..GJK_MAX_ITERATIONS {
+        let vv = v.length_squared();
+        if vv <= tol * tol {
+            overlap = true;
+            break;
+        }
+        let w = support(-v);
+        let len = vv.sqrt();
+        // Upper bound |v| minus lower bound v·w/|v|, times |v|.
+        if vv - v.dot(w.w) <= (tol * len).max(1e-6 * vv) {
+            break;
+        }
+        if s.v[..s.len].iter().any(|x| x.w == w.w) {
+            break;
+        }
+        let saved = s;
+        s.v[s.len] = w;
+        s.len += 1;
+        match s.solve() {
+            None => {
+                overlap = true;
+                break;
+            }
+            Some(next) if next.length_squared() < vv => v = next,
+            Some(_) => {
+                s = saved;
+                break;
+            }
+        }
+    }
+    let (point_a, point_b) = s.witnesses();
+    GjkOutput {
+        point_a,
+        point_b,
+        distance: if overlap { 0.0 } else { v.length() },
+        overlap,
+    }
+}
+
+impl Simplex {
+    fn witnesses(&self) -> (Vec3, Vec3) {
+        let mut pa = Vec3::ZERO;
+        let mut pb = Vec3::ZERO;
+        for k in 0..self.len {
+            pa += self.v[k].a * self.weight[k];
+            pb += self.v[k].b * self.weight[k];
+        }
+        (pa, pb)
+    }
+
+    /// Keeps the smallest face of the simplex holding its point closest to the origin,
+    /// with that point's weights; returns the point, or `None` when the origin is inside
+    /// the tetrahedron.
+    fn solve(&mut self) -> Option<Vec3> {
+        let w = |k: usize| self.v[k].w;
+        let (ids, weights, n) = match self.len {
+            1 => VERTEX_0,
+            2 => segment(w(0), w(1), [0, 1]),
+            3 => triangle(w(0), w(1), w(2)),
+            _ => tetrahedron(w(0), w(1), w(2), w(3))?,
+        };
+        let old = self.v;
+        let mut p = Vec3::ZERO;
+        for k in 0..n {
+            self.v[k] = old[ids[k]];
+            self.weight[k] = weights[k];
+            p += old[ids[k]].w * weights[k];
+        }
+        self.len = n;
+        Some(p)
+    }
+}
+
+/// Indices (into the vertices passed), weights and count of a sub-simplex.
+type Sub = ([usize; 3], [f32; 3], usize);
+
+/// The point a sub-simplex of `pts` stands for.
+#[inline]
+fn point_of(sub: &Sub, pts: &[Vec3]) -> Vec3 {
+    let mut p = Vec3::ZERO;
+    for k in 0..sub.2 {
+        p += pts[sub.0[k]] * sub.1[k];
+    }
+    p
+}
+
+const VERTEX_0: Sub = ([0, 0, 0], [1.0, 0.0, 0.0], 1);
+
+/// Closest point of segment `a–b` to the origin.
+#[inline]
+fn segment(a: Vec3, b: Vec3, id: [usize; 2]) -> Sub {
+    let ab = b - a;
+    let t = -a.dot(ab);
+    let dd = ab.length_squared();
+    if !(t > 0.0) {
+        ([id[0], 0, 0], [1.0, 0.0, 0.0], 1)
+    } else if t >= dd {
+        ([id[1], 0, 0], [1.0, 0.0, 0.0], 1)
+    } else {
+        let u = t / dd;
+        ([id[0], id[1], 0], [1.0 - u, u, 0.0], 2)
+    }
+}
+
+/// Closest point of triangle `a b c` to the origin (RTCD 5.1.5, the query point at the
+/// origin); indices 0, 1, 2 name a, b, c. A collinear triangle answers its best edge.
+fn triangle(a: Vec3, b: Vec3, c: Vec3) -> Sub {
+    let ab = b - a;
+    let ac = c - a;
+    let d1 = -ab.dot(a);
+    let d2 = -ac.dot(a);
+    if d1 <= 0.0 && d2 <= 0.0 {
+        return VERTEX_0;
+    }
+    let d3 = -ab.dot(b);
+    let d4 = -ac.dot(b);
+    if d3 >= 0.0 && d4 <= d3 {
+        return ([1, 0, 0], [1.0, 0.0, 0.0], 1);
+    }
+    let vc = d1 * d4 - d3 * d2;
+    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
+        let v = d1 / (d1 - d3);
+        return ([0, 1, 0], [1.0 - v, v, 0.0], 2);
+    }
+    let d5 = -ab.dot(c);
+    let d6 = -ac.dot(c);
+    if d6 >= 0.0 && d5 <= d6 {
+        return ([2, 0, 0], [1.0, 0.0, 0.0], 1);
+    }
+    let vb = d5 * d2 - d1 * d6;
+    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
+        let w = d2 / (d2 - d6);
+        return ([0, 2, 0], [1.0 - w, w, 0.0], 2);
+    }
+    let va = d3 * d6 - d5 * d4;
+    if va <= 0.0 && d4 - d3 >= 0.0 && d5 - d6 >= 0.0 {
+        let w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+        return ([1, 2, 0], [1.0 - w, w, 0.0], 2);
+    }
+    let denom = va + vb + vc;
+    if denom > 0.0 && denom.is_finite() {
+        let v = vb / denom;
+        let w = vc / denom;
+        return ([0, 1, 2], [1.0 - v - w, v, w], 3);
+    }
+    // Collinear (or rounding put the origin in no region): the best edge.
+    let pts = [a, b, c];
+    [
+        segment(a, b, [0, 1]),
+        segment(a, c, [0, 2]),
+        segment(b, c, [1, 2]),
+    ]
+    .into_iter()
+    .map(|e| (point_of(&e, &pts).length_squared(), e))
+    .fold((f32::INFINITY, VERTEX_0), |best, e| {
+        if e.0 < best.0 {
+            e
+        } else {
+            best
+        }
+    })
+    .1
+}
+
+/// Closest point of tetrahedron `a b c d` to the origin (RTCD 5.1.6): the best of the
+/// faces the origin lies outside of; `None` when it is inside. A flat tetrahedron counts
+/// the origin as outside every face, so it answers its best face rather than a false
+/// overlap.
+fn tetrahedron(a: Vec3, b: Vec3, c: Vec3, d: Vec3) -> Option<Sub> {
+    const FACES: [([usize; 3], usize); 4] = [
+        ([0, 1, 2], 3),
+        ([0, 2, 3], 1),
+        ([0, 3, 1], 2),
+        ([1, 3, 2], 0),
+    ];
+    let pts = [a, b, c, d];
+    let mut best: Option<(f32, Sub)> = None;
+    for (id, opposite) in FACES {
+        let [p, q, r] = id.map(|k| pts[k]);
+        let o = pts[opposite];
+        let n = (q - p).cross(r - p);
+        let sign_origin = -p.dot(n);
+        let sign_opposite = (o - p).dot(n);
+        let flat =
+            sign_opposite * sign_opposite <= 1e-10 * n.length_squared() * (o - p).length_squared();
+        if !(sign_origin * sign_opposite < 0.0 || flat) {
+            continue;
+        }
+        let local = triangle(p, q, r);
+        let sub = (local.0.map(|k| id[k]), local.1, local.2);
+        let dist = point_of(&sub, &pts).length_squared();
+        if best.is_none_or(|(bd, _)| dist < bd) {
+            best = Some((dist, sub));
+        }
+    }
+    best.map(|(_, sub)| sub)
+}

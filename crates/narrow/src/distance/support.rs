@@ -1,0 +1,134 @@
+//! Shapes as a *core* plus a radius, as Box2D's distance proxies are: a sphere is a point
+//! inflated by its radius, a capsule a segment; boxes and polytopes have radius 0. The
+//! distance between two shapes is the distance between their cores less both radii, so
+//! the rounded part never goes through GJK (whose support map of a sphere is curved and
+//! converges only linearly).
+
+use crate::contact::Shape;
+use crate::polytope::ConvexPolytope;
+use glam::{Mat3, Vec3};
+
+/// The core of a shape in its body's local frame.
+#[derive(Clone, Copy, Debug)]
+pub(crate) enum Core<'a> {
+    /// The static half-space `normal · p <= offset`, in the world.
+    Plane { normal: Vec3, offset: f32 },
+    /// A sphere's centre.
+    Point(Vec3),
+    /// A capsule's core segment.
+    Segment(Vec3, Vec3),
+    /// A box `[-half, half]`.
+    Box(Vec3),
+    /// A convex polytope's vertices.
+    Convex(&'a ConvexPolytope),
+}
+
+impl<'a> Core<'a> {
+    /// The core of `shape` and the radius around it.
+    #[inline]
+    pub fn of(shape: &'a Shape) -> (Core<'a>, f32) {
+        match shape {
+            Shape::Sphere(s) => (Core::Point(s.center), s.radius),
+            Shape::Capsule(c) => (Core::Segment(c.a, c.b), c.radius),
+            Shape::Box { half_extents } => (Core::Box(*half_extents), 0.0),
+            Shape::Convex(c) => (Core::Convex(c), 0.0),
+            Shape::Plane { normal, offset } => (
+                Core::Plane {
+                    normal: *normal,
+                    offset: *offset,
+                },
+                0.0,
+            ),
+        }
+    }
+
+    /// Dispatch order of the distance pairs: the lower rank is shape a.
+    #[inline]
+    pub fn rank(&self) -> u8 {
+        match self {
+            Core::Plane { .. } => 0,
+            Core::Point(_) => 1,
+            Core::Segment(..) => 2,
+            Core::Box(_) => 3,
+            Core::Convex(_) => 4,
+        }
+    }
+
+    /// The core point furthest along local direction `d` (the first on ties, so the
+    /// answer is deterministic). A plane has no support point; it answers the origin.
+    #[inline]
+    pub fn support(&self, d: Vec3) -> Vec3 {
+        match *self {
+            Core::Point(p) => p,
+            Core::Segment(a, b) => {
+                if d.dot(b - a) > 0.0 {
+                    b
+                } else {
+                    a
+                }
+            }
+            Core::Box(h) => Vec3::select(d.cmpge(Vec3::ZERO), h, -h),
+            Core::Convex(c) => c.support(d),
+            Core::Plane { .. } => Vec3::ZERO,
+        }
+    }
+
+    /// The largest distance from `center` to a core point: bounds how fast a core point
+    /// moves when the body turns about `center`. Planes do not move.
+    pub fn reach_from(&self, center: Vec3) -> f32 {
+        match *self {
+            Core::Point(p) => p.distance(center),
+            Core::Segment(a, b) => a.distance(center).max(b.distance(center)),
+            Core::Box(h) => (h + center.abs()).length(),
+            Core::Convex(c) => c
+                .vertices()
+                .iter()
+                .map(|v| v.distance(center))
+                .fold(0.0, f32::max),
+            Core::Plane { .. } => 0.0,
+        }
+    }
+
+    /// The core's diameter-like size (0 for a point or a plane), which scales the GJK
+    /// tolerance.
+    pub fn extent(&self) -> f32 {
+        match *self {
+            Core::Point(_) | Core::Plane { .. } => 0.0,
+            Core::Segment(a, b) => a.distance(b),
+            Core::Box(h) => 2.0 * h.length(),
+            Core::Convex(c) => {
+                let b = c.aabb();
+                (b.max - b.min).length()
+            }
+        }
+    }
+
+    /// Whether every number of the core is finite.
+    pub fn is_finite(&self) -> bool {
+        match *self {
+            Core::Point(p) => p.is_finite(),
+            Core::Segment(a, b) => a.is_finite() && b.is_finite(),
+            Core::Box(h) => h.is_finite(),
+            // Built and validated by its constructors; vertices cannot be set by hand.
+            Core::Convex(_) => true,
+            Core::Plane { normal, offset } => normal.is_finite() && offset.is_finite(),
+        }
+    }
+}
+
+/// A core placed by a rotation and a translation (in the frame the query runs in).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Placed<'a> {
+    pub core: Core<'a>,
+    pub rotation: Mat3,
+    pub translation: Vec3,
+}
+
+impl Placed<'_> {
+    /// The placed core's point furthest along `d`.
+    #[inline]
+    pub fn support(&self, d: Vec3) -> Vec3 {
+        let local = self.rotation.transpose() * d;
+        self.rotation * self.core.support(local) + self.translation
+    }
+}
