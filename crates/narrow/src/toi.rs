@@ -18,9 +18,9 @@
 
 use crate::contact::Shape;
 use crate::distance::support::Core;
-use crate::distance::{world_core_distance, CoreDistance};
+use crate::distance::{local_core_distance, CoreDistance, GJK_TOLERANCE};
 use crate::{Pose, ROTATION_LENGTH_TOLERANCE};
-use glam::{Quat, Vec3};
+use glam::{Mat3, Quat, Vec3};
 
 /// The default linear slop as a fraction of the smaller shape's bounding radius: 0.5 %,
 /// Box2D's 5 mm on a 1 m body.
@@ -194,14 +194,14 @@ pub struct ToiResult {
     /// [`ToiState::Separated`], 0 for [`ToiState::Overlapping`], the last safe time for
     /// [`ToiState::Failed`].
     pub t: f32,
-    /// World point midway between the two surfaces' closest points at `t` (zero when
-    /// failed on input).
+    /// World point midway between the two surfaces' closest points at `t` (for
+    /// [`ToiState::Separated`], at the last time measured; zero when failed on input).
     pub point: Vec3,
-    /// Unit normal from a towards b at `t`; zero where the cores overlap or the input
-    /// was invalid.
+    /// Unit normal from a towards b where `point` was measured; zero where the cores
+    /// overlap or the input was invalid.
     pub normal: Vec3,
-    /// Signed gap between the surfaces at `t` (about minus the slop for rounded shapes,
-    /// plus the slop for polytopes at a hit).
+    /// Signed gap between the surfaces where `point` was measured (at a hit about minus
+    /// the slop for rounded shapes, plus the slop for polytopes).
     pub distance: f32,
     /// Advancement steps taken.
     pub iterations: u32,
@@ -238,101 +238,250 @@ pub fn time_of_impact(
     sweep_b: Sweep,
     options: ToiOptions,
 ) -> ToiResult {
-    let failed = |why| ToiResult {
-        state: ToiState::Failed(why),
-        t: 0.0,
-        point: Vec3::ZERO,
-        normal: Vec3::ZERO,
-        distance: 0.0,
-        iterations: 0,
-    };
     let (ca, ra) = Core::of(a);
     let (cb, rb) = Core::of(b);
     let (Some(mut sa), Some(mut sb)) = (sweep_a.checked(), sweep_b.checked()) else {
-        return failed(ToiFailure::InvalidInput);
+        return ToiResult::invalid();
     };
-    let slop_ok = options
-        .linear_slop
-        .is_none_or(|s| s.is_finite() && s >= 0.0);
+    let slop_ok = options.linear_slop.is_none_or(|s| s.is_finite() && s >= 0.0);
     if !ca.is_finite() || !cb.is_finite() || !options.t_max.is_finite() || !slop_ok {
-        return failed(ToiFailure::InvalidInput);
+        return ToiResult::invalid();
     }
     for (core, sweep) in [(&ca, &mut sa), (&cb, &mut sb)] {
         if matches!(core, Core::Plane { .. }) {
             *sweep = Sweep::still(Pose::IDENTITY);
         }
     }
+    let a = Body {
+        core: ca,
+        radius: ra,
+        sweep: sa,
+    };
+    let b = Body {
+        core: cb,
+        radius: rb,
+        sweep: sb,
+    };
+    // The distance pairs take the lower rank first.
+    if ca.rank() > cb.rank() {
+        let mut r = advance(&b, &a, &options);
+        r.normal = -r.normal;
+        return r;
+    }
+    advance(&a, &b, &options)
+}
+
+impl ToiResult {
+    fn invalid() -> ToiResult {
+        ToiResult {
+            state: ToiState::Failed(ToiFailure::InvalidInput),
+            t: 0.0,
+            point: Vec3::ZERO,
+            normal: Vec3::ZERO,
+            distance: 0.0,
+            iterations: 0,
+        }
+    }
+}
+
+/// One side of the query: core, radius and (checked) motion.
+struct Body<'a> {
+    core: Core<'a>,
+    radius: f32,
+    sweep: Sweep,
+}
+
+impl Body<'_> {
+    /// The rotation matrix and translation at `t`.
+    #[inline]
+    fn frame(&self, t: f32) -> (Mat3, Vec3) {
+        let pose = self.sweep.pose_at(t);
+        (Mat3::from_quat(pose.rotation), pose.translation)
+    }
+}
+
+/// Conservative advancement with `a.core.rank() <= b.core.rank()`. Distances run in a's
+/// frame at each time (for a translation, one frame: rotations are constant and b's
+/// position in a's frame moves along a line).
+fn advance(a: &Body, b: &Body, options: &ToiOptions) -> ToiResult {
     let t_max = options.t_max.clamp(0.0, 1.0);
+    let (ca, cb) = (&a.core, &b.core);
+    let (ea, eb) = (ca.extent(), cb.extent());
     let slop = options
         .linear_slop
-        .unwrap_or_else(|| default_slop(&ca, ra, &sa, &cb, rb, &sb));
-    let total_radius = ra + rb;
+        .unwrap_or_else(|| default_slop(ca, ea, a.radius, &a.sweep, cb, eb, b.radius, &b.sweep));
+    let total_radius = a.radius + b.radius;
     let target = slop.max(total_radius - slop);
     let tolerance = 0.25 * slop;
-    let reach_a = ca.reach_from(sa.local_center);
-    let reach_b = cb.reach_from(sb.local_center);
-    let relative = sb.translation - sa.translation;
+    let gjk_tol = GJK_TOLERANCE * (ea + eb);
+    let linear = a.sweep.rotation == Vec3::ZERO && b.sweep.rotation == Vec3::ZERO;
+    let (reach_a, reach_b) = if linear {
+        (0.0, 0.0)
+    } else {
+        (
+            ca.reach_from(a.sweep.local_center),
+            cb.reach_from(b.sweep.local_center),
+        )
+    };
+    let relative = b.sweep.translation - a.sweep.translation;
+
+    // a's frame at t = 0, and b placed in it; updated per step when turning.
+    let (mut rot_a, mut pos_a) = a.frame(0.0);
+    let (rot_b, pos_b) = b.frame(0.0);
+    let mut rotation = rot_a.transpose() * rot_b;
+    let start_translation = rot_a.transpose() * (pos_b - pos_a);
+    let mut translation = start_translation;
+    let local_relative = rot_a.transpose() * relative;
+    let start_a = pos_a;
+
+    let finish = |state, t: f32, d: &CoreDistance, rot_a: Mat3, pos_a: Vec3, iterations| {
+        let w = d.moved(rot_a, pos_a);
+        ToiResult {
+            state,
+            t,
+            point: 0.5 * (w.point_a + w.normal * a.radius + w.point_b - w.normal * b.radius),
+            normal: w.normal,
+            distance: d.distance - total_radius,
+            iterations,
+        }
+    };
+
+    if linear {
+        if let (Core::Point(p), Core::Point(q)) = (ca, cb) {
+            return point_point(PointCast {
+                start: rotation * *q + translation - *p,
+                velocity: local_relative,
+                target,
+                tolerance,
+                t_max,
+            })
+            .map(|(state, t, gap)| {
+                let d = CoreDistance::between(*p, *p + gap);
+                finish(state, t, &d, rot_a, pos_a + a.sweep.translation * t, 1)
+            })
+            .unwrap_or_else(|| {
+                let d = CoreDistance::between(*p, *p + rotation * *q + translation - *p);
+                finish(ToiState::Separated, t_max, &d, rot_a, pos_a, 1)
+            });
+        }
+    }
 
     let mut t = 0.0f32;
     let mut hint = Vec3::ZERO;
     let mut iterations = 0;
-    let at = |state, t: f32, d: &CoreDistance, iterations| ToiResult {
-        state,
-        t,
-        point: 0.5 * (d.point_a + d.normal * ra + d.point_b - d.normal * rb),
-        normal: d.normal,
-        distance: d.distance - total_radius,
-        iterations,
-    };
-    while iterations < options.max_iterations {
-        let d = world_core_distance(&ca, &sa.pose_at(t), &cb, &sb.pose_at(t), hint);
+    loop {
+        let d = local_core_distance(ca, cb, rotation, translation, hint, gjk_tol);
         iterations += 1;
         let below = d.overlap || d.distance < target - tolerance;
         if below && t == 0.0 {
-            return at(ToiState::Overlapping, 0.0, &d, iterations);
+            return finish(ToiState::Overlapping, 0.0, &d, rot_a, pos_a, iterations);
         }
         if below {
-            return at(ToiState::Failed(ToiFailure::Numerical), t, &d, iterations);
+            let state = ToiState::Failed(ToiFailure::Numerical);
+            return finish(state, t, &d, rot_a, pos_a, iterations);
         }
         if d.distance <= target + tolerance {
-            return at(ToiState::Hit, t, &d, iterations);
+            return finish(ToiState::Hit, t, &d, rot_a, pos_a, iterations);
         }
         let n = d.normal;
-        let rate = -n.dot(relative)
-            + n.cross(sa.rotation).length() * reach_a
-            + n.cross(sb.rotation).length() * reach_b;
+        let mut rate = -n.dot(if linear {
+            local_relative
+        } else {
+            rot_a.transpose() * relative
+        });
+        if !linear {
+            let world_n = rot_a * n;
+            rate += world_n.cross(a.sweep.rotation).length() * reach_a
+                + world_n.cross(b.sweep.rotation).length() * reach_b;
+        }
         // Also false for NaN: no approach along n, so none at all.
         if !(rate > 0.0) {
-            return at(ToiState::Separated, t_max, &d, iterations);
+            return finish(ToiState::Separated, t_max, &d, rot_a, pos_a, iterations);
         }
         let next = t + (d.distance - target) / rate;
         if !(next < t_max) {
-            return at(ToiState::Separated, t_max, &d, iterations);
+            return finish(ToiState::Separated, t_max, &d, rot_a, pos_a, iterations);
         }
         // A step below f32's resolution of t would repeat this one forever.
         if next <= t {
-            return at(ToiState::Hit, t, &d, iterations);
+            return finish(ToiState::Hit, t, &d, rot_a, pos_a, iterations);
+        }
+        if iterations >= options.max_iterations {
+            let state = ToiState::Failed(ToiFailure::OutOfIterations);
+            return finish(state, t, &d, rot_a, pos_a, iterations);
         }
         t = next;
-        hint = n;
+        if linear {
+            translation = start_translation + local_relative * t;
+            pos_a = start_a + a.sweep.translation * t;
+            hint = n;
+        } else {
+            let world_hint = rot_a * n;
+            let (ra, pa) = a.frame(t);
+            let (rb, pb) = b.frame(t);
+            rot_a = ra;
+            pos_a = pa;
+            rotation = ra.transpose() * rb;
+            translation = ra.transpose() * (pb - pa);
+            hint = ra.transpose() * world_hint;
+        }
     }
-    let d = world_core_distance(&ca, &sa.pose_at(t), &cb, &sb.pose_at(t), hint);
-    at(
-        ToiState::Failed(ToiFailure::OutOfIterations),
-        t,
-        &d,
-        iterations,
-    )
+}
+
+/// A point moving along a line relative to another: [`point_point`]'s input.
+struct PointCast {
+    start: Vec3,
+    velocity: Vec3,
+    target: f32,
+    tolerance: f32,
+    t_max: f32,
+}
+
+/// Sphere–sphere by translation in closed form: the first root of
+/// `|start + velocity t| = target`. Returns the state, time and the offset between the
+/// centres then, or `None` when the spheres stay apart.
+fn point_point(c: PointCast) -> Option<(ToiState, f32, Vec3)> {
+    let d0 = c.start.length();
+    if d0 < c.target - c.tolerance {
+        return Some((ToiState::Overlapping, 0.0, c.start));
+    }
+    if d0 <= c.target + c.tolerance {
+        return Some((ToiState::Hit, 0.0, c.start));
+    }
+    // |s + v t|² = target²: a t² + 2 h t + k = 0 with h < 0 when approaching.
+    let a = c.velocity.length_squared();
+    let h = c.start.dot(c.velocity);
+    let k = (d0 - c.target) * (d0 + c.target);
+    let disc = h * h - a * k;
+    if !(h < 0.0) || !(disc >= 0.0) {
+        return None;
+    }
+    // The smaller root without cancellation: k / (-h + sqrt(disc)).
+    let t = k / (-h + disc.sqrt());
+    if !(t <= c.t_max) {
+        return None;
+    }
+    Some((ToiState::Hit, t, c.start + c.velocity * t))
 }
 
 /// [`DEFAULT_SLOP_FRACTION`] of the smaller shape's bounding radius (core extent / 2 plus
 /// radius; planes excluded), at least a few f32 ulps of the coordinates involved.
-fn default_slop(ca: &Core, ra: f32, sa: &Sweep, cb: &Core, rb: f32, sb: &Sweep) -> f32 {
-    let size = |c: &Core, r: f32| match c {
+#[allow(clippy::too_many_arguments)]
+fn default_slop(
+    ca: &Core,
+    ea: f32,
+    ra: f32,
+    sa: &Sweep,
+    cb: &Core,
+    eb: f32,
+    rb: f32,
+    sb: &Sweep,
+) -> f32 {
+    let size = |c: &Core, e: f32, r: f32| match c {
         Core::Plane { .. } => f32::INFINITY,
-        _ => 0.5 * c.extent() + r,
+        _ => 0.5 * e + r,
     };
-    let (za, zb) = (size(ca, ra), size(cb, rb));
+    let (za, zb) = (size(ca, ea, ra), size(cb, eb, rb));
     let smaller = za.min(zb);
     let size = if smaller > 0.0 && smaller.is_finite() {
         smaller

@@ -53,11 +53,10 @@ pub(crate) struct GjkOutput {
     pub overlap: bool,
 }
 
-/// Distance between two placed cores; `hint` (any non-zero vector, e.g. the previous
-/// normal) seeds the first search direction.
-pub(crate) fn gjk(a: &Placed, b: &Placed, hint: Vec3) -> GjkOutput {
-    let scale = a.core.extent() + b.core.extent();
-    let tol = GJK_TOLERANCE * scale;
+/// Distance between two placed cores, to within `tol` ([`GJK_TOLERANCE`] × the sum of
+/// the cores' extents); `hint` (any non-zero vector, e.g. the previous normal) seeds the
+/// first search direction.
+pub(crate) fn gjk(a: &Placed, b: &Placed, hint: Vec3, tol: f32) -> GjkOutput {
     let mut dir = if hint.length_squared() > 0.0 && hint.is_finite() {
         hint
     } else {

@@ -13,4 +13,4 @@ pub use segment::{
     closest_point_on_segment, closest_points_segments, segment_segment_distance_squared,
 };
 pub use shape::{shape_distance, ShapeDistance};
-pub(crate) use shape::{world_core_distance, CoreDistance};
+pub(crate) use shape::{local_core_distance, CoreDistance};

@@ -4,7 +4,7 @@
 //! convex polytope but the plane's). Radii are margins around the cores (see
 //! [`support`](super::support)).
 
-use super::gjk::{gjk, GjkOutput};
+use super::gjk::{gjk, GjkOutput, GJK_TOLERANCE};
 use super::support::{Core, Placed};
 use super::{closest_point_on_segment, closest_points_segments};
 use crate::contact::Shape;
@@ -88,7 +88,7 @@ pub(crate) struct CoreDistance {
 }
 
 impl CoreDistance {
-    fn flipped(self) -> CoreDistance {
+    pub fn flipped(self) -> CoreDistance {
         CoreDistance {
             point_a: self.point_b,
             point_b: self.point_a,
@@ -97,7 +97,7 @@ impl CoreDistance {
         }
     }
 
-    fn moved(self, rotation: Mat3, translation: Vec3) -> CoreDistance {
+    pub fn moved(self, rotation: Mat3, translation: Vec3) -> CoreDistance {
         CoreDistance {
             point_a: rotation * self.point_a + translation,
             point_b: rotation * self.point_b + translation,
@@ -108,7 +108,7 @@ impl CoreDistance {
 
     /// From two closest points, both in the same frame.
     #[inline]
-    fn between(point_a: Vec3, point_b: Vec3) -> CoreDistance {
+    pub fn between(point_a: Vec3, point_b: Vec3) -> CoreDistance {
         let d = point_b - point_a;
         let distance = d.length();
         let overlap = !(distance > 0.0);
@@ -144,17 +144,20 @@ pub(crate) fn world_core_distance(
     let inv = ra.transpose();
     let rotation = inv * Mat3::from_quat(pose_b.rotation);
     let translation = inv * (pose_b.translation - pose_a.translation);
-    local_core_distance(a, b, rotation, translation, inv * hint).moved(ra, pose_a.translation)
+    let tol = GJK_TOLERANCE * (a.extent() + b.extent());
+    local_core_distance(a, b, rotation, translation, inv * hint, tol)
+        .moved(ra, pose_a.translation)
 }
 
 /// Core distance in a's frame, b placed by `rotation` and `translation`;
-/// `a.rank() <= b.rank()`.
+/// `a.rank() <= b.rank()`; `gjk_tol` is GJK's absolute tolerance.
 pub(crate) fn local_core_distance(
     a: &Core,
     b: &Core,
     rotation: Mat3,
     translation: Vec3,
     hint: Vec3,
+    gjk_tol: f32,
 ) -> CoreDistance {
     let at = |p: Vec3| rotation * p + translation;
     match (*a, *b) {
@@ -233,7 +236,7 @@ pub(crate) fn local_core_distance(
                 point_b,
                 distance,
                 overlap,
-            } = gjk(&pa, &pb, hint);
+            } = gjk(&pa, &pb, hint, gjk_tol);
             let normal = if overlap {
                 Vec3::ZERO
             } else {

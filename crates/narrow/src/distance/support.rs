@@ -6,7 +6,7 @@
 
 use crate::contact::Shape;
 use crate::polytope::ConvexPolytope;
-use glam::{Mat3, Vec3};
+use glam::{Mat3, Vec3, Vec4};
 
 /// The core of a shape in its body's local frame.
 #[derive(Clone, Copy, Debug)]
@@ -68,7 +68,7 @@ impl<'a> Core<'a> {
                 }
             }
             Core::Box(h) => Vec3::select(d.cmpge(Vec3::ZERO), h, -h),
-            Core::Convex(c) => c.support(d),
+            Core::Convex(c) => convex_support(c, d),
             Core::Plane { .. } => Vec3::ZERO,
         }
     }
@@ -80,11 +80,19 @@ impl<'a> Core<'a> {
             Core::Point(p) => p.distance(center),
             Core::Segment(a, b) => a.distance(center).max(b.distance(center)),
             Core::Box(h) => (h + center.abs()).length(),
-            Core::Convex(c) => c
-                .vertices()
-                .iter()
-                .map(|v| v.distance(center))
-                .fold(0.0, f32::max),
+            Core::Convex(c) => {
+                let (x, y, z) = (
+                    Vec4::splat(center.x),
+                    Vec4::splat(center.y),
+                    Vec4::splat(center.z),
+                );
+                let mut far = Vec4::ZERO;
+                for [bx, by, bz] in c.columns() {
+                    let (dx, dy, dz) = (*bx - x, *by - y, *bz - z);
+                    far = far.max(dx * dx + dy * dy + dz * dz);
+                }
+                far.max_element().sqrt()
+            }
             Core::Plane { .. } => 0.0,
         }
     }
@@ -97,8 +105,18 @@ impl<'a> Core<'a> {
             Core::Segment(a, b) => a.distance(b),
             Core::Box(h) => 2.0 * h.length(),
             Core::Convex(c) => {
-                let b = c.aabb();
-                (b.max - b.min).length()
+                let mut lo = [Vec4::INFINITY; 3];
+                let mut hi = [Vec4::NEG_INFINITY; 3];
+                for block in c.columns() {
+                    for k in 0..3 {
+                        lo[k] = lo[k].min(block[k]);
+                        hi[k] = hi[k].max(block[k]);
+                    }
+                }
+                let size = Vec3::from_array(
+                    [0, 1, 2].map(|k| (hi[k].max_element() - lo[k].min_element()).max(0.0)),
+                );
+                size.length()
             }
         }
     }
@@ -131,4 +149,42 @@ impl Placed<'_> {
         let local = self.rotation.transpose() * d;
         self.rotation * self.core.support(local) + self.translation
     }
+}
+
+/// The vertex of `c` furthest along `d` from its four-wide vertex columns, the lowest
+/// index on ties (the column padding repeats vertex 0, which ties resolve to it). A
+/// polytope without vertices answers the origin.
+#[inline]
+fn convex_support(c: &ConvexPolytope, d: Vec3) -> Vec3 {
+    let cols = c.columns();
+    if cols.is_empty() {
+        return Vec3::ZERO;
+    }
+    let (x, y, z) = (Vec4::splat(d.x), Vec4::splat(d.y), Vec4::splat(d.z));
+    let mut best = Vec4::NEG_INFINITY;
+    // Block indices as f32 (exact below 2^24) so that the lane select stays in SIMD.
+    let mut index = Vec4::ZERO;
+    let mut k = Vec4::ZERO;
+    for [bx, by, bz] in cols {
+        let p = *bx * x + *by * y + *bz * z;
+        let better = p.cmpgt(best);
+        best = Vec4::select(better, p, best);
+        index = Vec4::select(better, k, index);
+        k += Vec4::ONE;
+    }
+    let block = index.to_array().map(|b| b as usize);
+    let values = best.to_array();
+    let mut lane = 0;
+    for l in 1..4 {
+        let (v, w) = (values[l], values[lane]);
+        if v > w || (v == w && block[l] * 4 + l < block[lane] * 4 + lane) {
+            lane = l;
+        }
+    }
+    let [bx, by, bz] = cols[block[lane]];
+    Vec3::new(
+        bx.to_array()[lane],
+        by.to_array()[lane],
+        bz.to_array()[lane],
+    )
 }
