@@ -17,8 +17,10 @@
 //! [`DEFAULT_SLOP_FRACTION`] of the smaller shape's size unless set in [`ToiOptions`].
 
 use crate::contact::Shape;
-use crate::distance::support::Core;
-use crate::distance::{local_core_distance, CoreDistance, GJK_TOLERANCE};
+use crate::distance::support::{Core, Placed};
+use crate::distance::{
+    gjk_cast, local_core_distance, uses_gjk, CastEnd, CoreDistance, GJK_TOLERANCE,
+};
 use crate::{Pose, ROTATION_LENGTH_TOLERANCE};
 use glam::{Mat3, Quat, Vec3};
 
@@ -203,7 +205,9 @@ pub struct ToiResult {
     /// Signed gap between the surfaces where `point` was measured (at a hit about minus
     /// the slop for rounded shapes, plus the slop for polytopes).
     pub distance: f32,
-    /// Advancement steps taken.
+    /// Advancement steps taken: distance evaluations, or support points for a
+    /// translation of a pair that goes through GJK (cast by GJK ray casting, which
+    /// advances on each support point's separating plane).
     pub iterations: u32,
 }
 
@@ -243,13 +247,59 @@ pub fn time_of_impact(
     let (Some(mut sa), Some(mut sb)) = (sweep_a.checked(), sweep_b.checked()) else {
         return ToiResult::invalid();
     };
-    let slop_ok = options.linear_slop.is_none_or(|s| s.is_finite() && s >= 0.0);
+    let slop_ok = options
+        .linear_slop
+        .is_none_or(|s| s.is_finite() && s >= 0.0);
     if !ca.is_finite() || !cb.is_finite() || !options.t_max.is_finite() || !slop_ok {
         return ToiResult::invalid();
     }
     for (core, sweep) in [(&ca, &mut sa), (&cb, &mut sb)] {
         if matches!(core, Core::Plane { .. }) {
             *sweep = Sweep::still(Pose::IDENTITY);
+        }
+    }
+    if sa.rotation == Vec3::ZERO && sb.rotation == Vec3::ZERO {
+        match (ca, cb) {
+            (Core::Plane { normal, offset }, _) => {
+                return plane_cast(normal, offset, &cb, rb, &sb, &options, false)
+            }
+            (_, Core::Plane { normal, offset }) => {
+                return plane_cast(normal, offset, &ca, ra, &sa, &options, true)
+            }
+            (Core::Point(p), Core::Point(q)) => {
+                let slop = options
+                    .linear_slop
+                    .unwrap_or_else(|| default_slop(&ca, 0.0, ra, &sa, &cb, 0.0, rb, &sb));
+                let (pa, pb) = (sa.start.transform_point(p), sb.start.transform_point(q));
+                let cast = PointCast {
+                    start: pb - pa,
+                    velocity: sb.translation - sa.translation,
+                    target: slop.max(ra + rb - slop),
+                    tolerance: 0.25 * slop,
+                    t_max: options.t_max.clamp(0.0, 1.0),
+                };
+                let (state, t, gap) = point_point(&cast).unwrap_or((
+                    ToiState::Separated,
+                    cast.t_max,
+                    cast.start + cast.velocity * cast.t_max,
+                ));
+                let length = gap.length();
+                let normal = if length > 0.0 {
+                    gap / length
+                } else {
+                    Vec3::ZERO
+                };
+                let centre = pa + sa.translation * t;
+                return ToiResult {
+                    state,
+                    t,
+                    point: centre + normal * (0.5 * (length + ra - rb)),
+                    normal,
+                    distance: length - ra - rb,
+                    iterations: 1,
+                };
+            }
+            _ => {}
         }
     }
     let a = Body {
@@ -346,29 +396,47 @@ fn advance(a: &Body, b: &Body, options: &ToiOptions) -> ToiResult {
         }
     };
 
-    if linear {
-        if let (Core::Point(p), Core::Point(q)) = (ca, cb) {
-            return point_point(PointCast {
-                start: rotation * *q + translation - *p,
-                velocity: local_relative,
-                target,
-                tolerance,
-                t_max,
-            })
-            .map(|(state, t, gap)| {
-                let d = CoreDistance::between(*p, *p + gap);
-                finish(state, t, &d, rot_a, pos_a + a.sweep.translation * t, 1)
-            })
-            .unwrap_or_else(|| {
-                let d = CoreDistance::between(*p, *p + rotation * *q + translation - *p);
-                finish(ToiState::Separated, t_max, &d, rot_a, pos_a, 1)
-            });
-        }
-    }
-
     let mut t = 0.0f32;
     let mut hint = Vec3::ZERO;
     let mut iterations = 0;
+    if linear && uses_gjk(ca, cb) {
+        let placed_a = Placed {
+            core: *ca,
+            rotation: Mat3::IDENTITY,
+            translation: Vec3::ZERO,
+        };
+        let placed_b = Placed {
+            core: *cb,
+            rotation,
+            translation,
+        };
+        let cast = gjk_cast(
+            &placed_a,
+            &placed_b,
+            local_relative,
+            target,
+            tolerance,
+            t_max,
+            -local_relative,
+            options.max_iterations,
+        );
+        let d = CoreDistance::between(cast.point_a, cast.point_b);
+        let at_a = start_a + a.sweep.translation * cast.t;
+        match cast.end {
+            CastEnd::Hit => return finish(ToiState::Hit, cast.t, &d, rot_a, at_a, cast.iterations),
+            CastEnd::Miss => {
+                return finish(ToiState::Separated, t_max, &d, rot_a, at_a, cast.iterations)
+            }
+            // Measured, and continued if need be, on the exact distance.
+            CastEnd::AtStart | CastEnd::Stalled => {
+                t = cast.t;
+                iterations = cast.iterations;
+                translation = start_translation + local_relative * t;
+                pos_a = at_a;
+                hint = d.normal;
+            }
+        }
+    }
     loop {
         let d = local_core_distance(ca, cb, rotation, translation, hint, gjk_tol);
         iterations += 1;
@@ -428,6 +496,70 @@ fn advance(a: &Body, b: &Body, options: &ToiOptions) -> ToiResult {
     }
 }
 
+/// A translated core against a static plane in closed form: the core's deepest point
+/// does not change without rotation, so its height falls linearly. `flip` when the plane
+/// is shape b (the normal then points from the core to the plane).
+fn plane_cast(
+    normal: Vec3,
+    offset: f32,
+    core: &Core,
+    radius: f32,
+    sweep: &Sweep,
+    options: &ToiOptions,
+    flip: bool,
+) -> ToiResult {
+    let plane = Core::Plane { normal, offset };
+    let still = Sweep::still(Pose::IDENTITY);
+    let extent = core.extent();
+    let slop = options
+        .linear_slop
+        .unwrap_or_else(|| default_slop(&plane, 0.0, 0.0, &still, core, extent, radius, sweep));
+    let target = slop.max(radius - slop);
+    let tolerance = 0.25 * slop;
+    let t_max = options.t_max.clamp(0.0, 1.0);
+    let pose = sweep.start;
+    let deepest = match *core {
+        // Both ends at the same height: the middle, as the distance query answers.
+        Core::Segment(p, q) => {
+            let (p, q) = (pose.transform_point(p), pose.transform_point(q));
+            let (hp, hq) = (normal.dot(p), normal.dot(q));
+            if hp == hq {
+                0.5 * (p + q)
+            } else if hp < hq {
+                p
+            } else {
+                q
+            }
+        }
+        _ => pose.transform_point(core.support(pose.rotation.inverse() * -normal)),
+    };
+    let height = normal.dot(deepest) - offset;
+    let result = |state, t: f32, height: f32| {
+        let core_point = deepest + sweep.translation * t;
+        ToiResult {
+            state,
+            t,
+            point: core_point - normal * (0.5 * (height + radius)),
+            normal: if flip { -normal } else { normal },
+            distance: height - radius,
+            iterations: 1,
+        }
+    };
+    if height < target - tolerance {
+        return result(ToiState::Overlapping, 0.0, height);
+    }
+    if height <= target + tolerance {
+        return result(ToiState::Hit, 0.0, height);
+    }
+    let rate = -normal.dot(sweep.translation);
+    let t = (height - target) / rate;
+    // Also false for NaN (no approach).
+    if !(rate > 0.0) || !(t <= t_max) {
+        return result(ToiState::Separated, t_max, height - rate * t_max);
+    }
+    result(ToiState::Hit, t, target)
+}
+
 /// A point moving along a line relative to another: [`point_point`]'s input.
 struct PointCast {
     start: Vec3,
@@ -440,7 +572,7 @@ struct PointCast {
 /// Sphere–sphere by translation in closed form: the first root of
 /// `|start + velocity t| = target`. Returns the state, time and the offset between the
 /// centres then, or `None` when the spheres stay apart.
-fn point_point(c: PointCast) -> Option<(ToiState, f32, Vec3)> {
+fn point_point(c: &PointCast) -> Option<(ToiState, f32, Vec3)> {
     let d0 = c.start.length();
     if d0 < c.target - c.tolerance {
         return Some((ToiState::Overlapping, 0.0, c.start));

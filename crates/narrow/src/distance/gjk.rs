@@ -280,3 +280,152 @@ fn tetrahedron(a: Vec3, b: Vec3, c: Vec3, d: Vec3) -> Option<Sub> {
     }
     best.map(|(_, sub)| sub)
 }
+
+/// How [`gjk_cast`] ended.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum CastEnd {
+    /// The cores come within `target + tolerance` at `t`; at or above `target` in exact
+    /// arithmetic (every advance keeps a separating plane `target` away).
+    Hit,
+    /// A separating plane stays `target` away for every later `t`, or the first `t`
+    /// reaching it is past `t_max`.
+    Miss,
+    /// Within `target + tolerance` already at `t = 0` (the caller measures how deep).
+    AtStart,
+    /// Rounding stopped progress at `t` before the target (a conservative time).
+    Stalled,
+}
+
+/// The outcome of [`gjk_cast`], in the query frame.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct CastOutput {
+    pub end: CastEnd,
+    pub t: f32,
+    pub point_a: Vec3,
+    pub point_b: Vec3,
+    pub iterations: u32,
+}
+
+/// The first `t ∈ [0, t_max]` at which core `b` moved by `t · r` comes within `target` of
+/// core `a`: GJK ray casting (van den Bergen 2004, as Box2D v3's `b2ShapeCast`), which is
+/// conservative advancement on GJK's running lower bound: each support point gives a
+/// plane separating the Minkowski difference from the origin, `t` advances to where that
+/// plane is `target` away, and the simplex is kept, shifted with `b`, rather than
+/// restarted (every shifted vertex is still a point of the moved difference).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn gjk_cast(
+    a: &Placed,
+    b: &Placed,
+    r: Vec3,
+    target: f32,
+    tolerance: f32,
+    t_max: f32,
+    hint: Vec3,
+    max_iterations: u32,
+) -> CastOutput {
+    let mut dir = if hint.length_squared() > 0.0 && hint.is_finite() {
+        hint
+    } else {
+        b.translation - a.translation
+    };
+    if !(dir.length_squared() > 0.0) {
+        dir = Vec3::X;
+    }
+    let support = |d: Vec3, t: f32| {
+        let pa = a.support(-d);
+        let pb = b.support(d);
+        Vertex {
+            a: pa,
+            b: pb,
+            w: pb + r * t - pa,
+        }
+    };
+    let mut t = 0.0f32;
+    let mut s = Simplex {
+        len: 1,
+        ..Default::default()
+    };
+    s.v[0] = support(-dir, 0.0);
+    s.weight[0] = 1.0;
+    let mut v = s.v[0].w;
+    let mut iterations = 0;
+    let out = |end, t, s: &Simplex, iterations| {
+        let (point_a, point_b) = s.witnesses();
+        CastOutput {
+            end,
+            t,
+            point_a,
+            point_b: point_b + r * t,
+            iterations,
+        }
+    };
+    let limit = target + tolerance;
+    while v.length_squared() > limit * limit {
+        if iterations >= max_iterations {
+            return out(CastEnd::Stalled, t, &s, iterations);
+        }
+        iterations += 1;
+        let n = v.normalize();
+        let w = support(-v, t);
+        // Lowest point of the moved difference along n. Past the hit band the plane
+        // proves a gap and t advances to where it closes to the target; within it, the
+        // simplex is refined until |v| settles whether this t is already a hit.
+        let along = n.dot(w.w);
+        let advanced = along > limit;
+        if advanced {
+            let rate = -n.dot(r);
+            if !(rate > 0.0) {
+                return out(CastEnd::Miss, t, &s, iterations);
+            }
+            let next = t + (along - target) / rate;
+            if !(next <= t_max) {
+                return out(CastEnd::Miss, t_max, &s, iterations);
+            }
+            if !(next > t) {
+                return out(CastEnd::Stalled, t, &s, iterations);
+            }
+            t = next;
+            for k in 0..s.len {
+                s.v[k].w = s.v[k].b + r * t - s.v[k].a;
+            }
+        }
+        let w = Vertex {
+            w: w.b + r * t - w.a,
+            ..w
+        };
+        let repeat = s.v[..s.len].iter().any(|x| x.a == w.a && x.b == w.b);
+        if repeat && !advanced {
+            return out(CastEnd::Stalled, t, &s, iterations);
+        }
+        let before = v.length_squared();
+        let saved = s;
+        if !repeat {
+            s.v[s.len] = w;
+            s.len += 1;
+        }
+        match s.solve() {
+            // The origin inside the moved difference: only reachable through rounding
+            // once t > 0, as every advance keeps the target's gap.
+            None => {
+                let end = if t == 0.0 {
+                    CastEnd::AtStart
+                } else {
+                    CastEnd::Stalled
+                };
+                return out(end, t, &saved, iterations);
+            }
+            Some(next) => {
+                if !advanced && !(next.length_squared() < before) {
+                    return out(CastEnd::Stalled, t, &saved, iterations);
+                }
+                v = next;
+            }
+        }
+    }
+    let end = if t == 0.0 {
+        CastEnd::AtStart
+    } else {
+        CastEnd::Hit
+    };
+    out(end, t, &s, iterations)
+}

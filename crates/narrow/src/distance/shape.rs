@@ -145,8 +145,7 @@ pub(crate) fn world_core_distance(
     let rotation = inv * Mat3::from_quat(pose_b.rotation);
     let translation = inv * (pose_b.translation - pose_a.translation);
     let tol = GJK_TOLERANCE * (a.extent() + b.extent());
-    local_core_distance(a, b, rotation, translation, inv * hint, tol)
-        .moved(ra, pose_a.translation)
+    local_core_distance(a, b, rotation, translation, inv * hint, tol).moved(ra, pose_a.translation)
 }
 
 /// Core distance in a's frame, b placed by `rotation` and `translation`;
@@ -251,6 +250,20 @@ pub(crate) fn local_core_distance(
             }
         }
     }
+}
+
+/// Whether [`local_core_distance`] runs GJK for this pair (`a.rank() <= b.rank()`), so
+/// that a translation is better cast by GJK ray casting than stepped on distances.
+pub(crate) fn uses_gjk(a: &Core, b: &Core) -> bool {
+    !matches!(
+        (a, b),
+        (Core::Plane { .. }, _)
+            | (
+                Core::Point(_),
+                Core::Point(_) | Core::Segment(..) | Core::Box(_)
+            )
+            | (Core::Segment(..), Core::Segment(..))
+    )
 }
 
 /// Two half-spaces meet unless they face exactly away from each other with a gap.
