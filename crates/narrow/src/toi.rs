@@ -129,12 +129,19 @@ impl Sweep {
             && self.start.rotation.is_finite()
             && self.translation.is_finite()
             && self.rotation.is_finite();
-        let length = self.start.rotation.length();
-        if !finite || !((length - 1.0).abs() <= ROTATION_LENGTH_TOLERANCE) {
+        let length_squared = self.start.rotation.length_squared();
+        let (lo, hi) = (
+            (1.0 - ROTATION_LENGTH_TOLERANCE).powi(2),
+            (1.0 + ROTATION_LENGTH_TOLERANCE).powi(2),
+        );
+        if !finite || !(lo..=hi).contains(&length_squared) {
             return None;
         }
         let mut out = *self;
-        out.start.rotation = self.start.rotation / length;
+        // Already unit to f32 precision (the common case): left as it is.
+        if (length_squared - 1.0).abs() > 4.0 * f32::EPSILON {
+            out.start.rotation = self.start.rotation / length_squared.sqrt();
+        }
         Some(out)
     }
 }
@@ -142,8 +149,9 @@ impl Sweep {
 /// Settings of [`time_of_impact`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ToiOptions {
-    /// The linear slop, a length; `None` takes [`DEFAULT_SLOP_FRACTION`] of the smaller
-    /// shape's bounding radius (a plane has none).
+    /// The linear slop, a positive length; `None` takes [`DEFAULT_SLOP_FRACTION`] of the
+    /// smaller shape's bounding radius (half its core's extent plus its radius; a plane
+    /// has none), at least 32 f32 ulps of the coordinates the sweeps reach.
     pub linear_slop: Option<f32>,
     /// Only impacts at `t <= t_max` are reported (`t_max` is clamped to `[0, 1]`).
     pub t_max: f32,
@@ -400,18 +408,9 @@ fn advance(a: &Body, b: &Body, options: &ToiOptions) -> ToiResult {
     let mut hint = Vec3::ZERO;
     let mut iterations = 0;
     if linear && uses_gjk(ca, cb) {
-        let placed_a = Placed {
-            core: *ca,
-            rotation: Mat3::IDENTITY,
-            translation: Vec3::ZERO,
-        };
-        let placed_b = Placed {
-            core: *cb,
-            rotation,
-            translation,
-        };
+        let placed_b = Placed::new(*cb, rotation, translation);
         let cast = gjk_cast(
-            &placed_a,
+            ca,
             &placed_b,
             local_relative,
             target,
@@ -573,17 +572,18 @@ struct PointCast {
 /// `|start + velocity t| = target`. Returns the state, time and the offset between the
 /// centres then, or `None` when the spheres stay apart.
 fn point_point(c: &PointCast) -> Option<(ToiState, f32, Vec3)> {
-    let d0 = c.start.length();
-    if d0 < c.target - c.tolerance {
+    let d0_squared = c.start.length_squared();
+    let (low, high) = (c.target - c.tolerance, c.target + c.tolerance);
+    if d0_squared < low * low {
         return Some((ToiState::Overlapping, 0.0, c.start));
     }
-    if d0 <= c.target + c.tolerance {
+    if d0_squared <= high * high {
         return Some((ToiState::Hit, 0.0, c.start));
     }
     // |s + v t|² = target²: a t² + 2 h t + k = 0 with h < 0 when approaching.
     let a = c.velocity.length_squared();
     let h = c.start.dot(c.velocity);
-    let k = (d0 - c.target) * (d0 + c.target);
+    let k = d0_squared - c.target * c.target;
     let disc = h * h - a * k;
     if !(h < 0.0) || !(disc >= 0.0) {
         return None;
@@ -626,14 +626,11 @@ fn default_slop(
             0.0
         }
     };
-    let magnitude = [
-        sa.start.translation,
-        sb.start.translation,
-        sa.start.translation + sa.translation,
-        sb.start.translation + sb.translation,
-    ]
-    .iter()
-    .map(|v| v.abs().max_element())
-    .fold(size, f32::max);
+    // Bounds every coordinate the sweep reaches.
+    let reach = sa.start.translation.abs() + sa.translation.abs();
+    let magnitude = reach
+        .max(sb.start.translation.abs() + sb.translation.abs())
+        .max_element()
+        .max(size);
     (DEFAULT_SLOP_FRACTION * size).max(32.0 * f32::EPSILON * magnitude.max(f32::MIN_POSITIVE))
 }

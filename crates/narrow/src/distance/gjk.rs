@@ -11,7 +11,7 @@
 //! [`GJK_MAX_ITERATIONS`] steps; all exits report the best simplex found, so the answer
 //! is an upper bound on the true distance, never NaN.
 
-use super::support::Placed;
+use super::support::{Core, Placed};
 use glam::Vec3;
 
 /// The stopping gap between GJK's upper and lower distance bounds, relative to the sum of
@@ -53,14 +53,14 @@ pub(crate) struct GjkOutput {
     pub overlap: bool,
 }
 
-/// Distance between two placed cores, to within `tol` ([`GJK_TOLERANCE`] × the sum of
+/// Distance between core `a` (at the query frame's origin) and placed core `b`, to within `tol` ([`GJK_TOLERANCE`] × the sum of
 /// the cores' extents); `hint` (any non-zero vector, e.g. the previous normal) seeds the
 /// first search direction.
-pub(crate) fn gjk(a: &Placed, b: &Placed, hint: Vec3, tol: f32) -> GjkOutput {
+pub(crate) fn gjk(a: &Core, b: &Placed, hint: Vec3, tol: f32) -> GjkOutput {
     let mut dir = if hint.length_squared() > 0.0 && hint.is_finite() {
         hint
     } else {
-        b.translation - a.translation
+        b.translation
     };
     if !(dir.length_squared() > 0.0) {
         dir = Vec3::X;
@@ -306,15 +306,15 @@ pub(crate) struct CastOutput {
     pub iterations: u32,
 }
 
-/// The first `t ∈ [0, t_max]` at which core `b` moved by `t · r` comes within `target` of
-/// core `a`: GJK ray casting (van den Bergen 2004, as Box2D v3's `b2ShapeCast`), which is
+/// The first `t ∈ [0, t_max]` at which placed core `b` moved by `t · r` comes within
+/// `target` of core `a` (at the query frame's origin): GJK ray casting (van den Bergen 2004, as Box2D v3's `b2ShapeCast`), which is
 /// conservative advancement on GJK's running lower bound: each support point gives a
 /// plane separating the Minkowski difference from the origin, `t` advances to where that
 /// plane is `target` away, and the simplex is kept, shifted with `b`, rather than
 /// restarted (every shifted vertex is still a point of the moved difference).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn gjk_cast(
-    a: &Placed,
+    a: &Core,
     b: &Placed,
     r: Vec3,
     target: f32,
@@ -326,7 +326,7 @@ pub(crate) fn gjk_cast(
     let mut dir = if hint.length_squared() > 0.0 && hint.is_finite() {
         hint
     } else {
-        b.translation - a.translation
+        b.translation
     };
     if !(dir.length_squared() > 0.0) {
         dir = Vec3::X;

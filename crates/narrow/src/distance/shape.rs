@@ -168,11 +168,7 @@ pub(crate) fn local_core_distance(
             },
         ) => plane_plane(normal, offset, n2, o2),
         (Core::Plane { normal, offset }, _) => {
-            let placed = Placed {
-                core: *b,
-                rotation,
-                translation,
-            };
+            let placed = Placed::new(*b, rotation, translation);
             let deepest = match *b {
                 // Both ends at the same height: the middle, so the witness does not jump.
                 Core::Segment(p, q) => {
@@ -220,22 +216,13 @@ pub(crate) fn local_core_distance(
             CoreDistance::between(p, at(clamped))
         }
         _ => {
-            let pa = Placed {
-                core: *a,
-                rotation: Mat3::IDENTITY,
-                translation: Vec3::ZERO,
-            };
-            let pb = Placed {
-                core: *b,
-                rotation,
-                translation,
-            };
+            let pb = Placed::new(*b, rotation, translation);
             let GjkOutput {
                 point_a,
                 point_b,
                 distance,
                 overlap,
-            } = gjk(&pa, &pb, hint, gjk_tol);
+            } = gjk(a, &pb, hint, gjk_tol);
             let normal = if overlap {
                 Vec3::ZERO
             } else {

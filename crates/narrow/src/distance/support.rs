@@ -139,15 +139,26 @@ impl<'a> Core<'a> {
 pub(crate) struct Placed<'a> {
     pub core: Core<'a>,
     pub rotation: Mat3,
+    /// `rotation` transposed, once rather than per support call.
+    pub inverse: Mat3,
     pub translation: Vec3,
 }
 
-impl Placed<'_> {
+impl<'a> Placed<'a> {
+    #[inline]
+    pub fn new(core: Core<'a>, rotation: Mat3, translation: Vec3) -> Self {
+        Placed {
+            core,
+            rotation,
+            inverse: rotation.transpose(),
+            translation,
+        }
+    }
+
     /// The placed core's point furthest along `d`.
     #[inline]
     pub fn support(&self, d: Vec3) -> Vec3 {
-        let local = self.rotation.transpose() * d;
-        self.rotation * self.core.support(local) + self.translation
+        self.rotation * self.core.support(self.inverse * d) + self.translation
     }
 }
 
