@@ -248,19 +248,24 @@ fn triangle(a: Vec3, b: Vec3, c: Vec3) -> Sub {
 }
 
 /// Closest point of tetrahedron `a b c d` to the origin (RTCD 5.1.6): the best of the
-/// faces the origin lies outside of; `None` when it is inside. A flat tetrahedron counts
-/// the origin as outside every face, so it answers its best face rather than a false
-/// overlap.
+/// faces the origin lies outside of; `None` when it is inside. `d` is GJK's newest
+/// vertex, found beyond face `a b c` towards the origin, so the faces through `d` are
+/// tried first and `a b c` only if rounding put the origin outside none of them. A flat
+/// tetrahedron counts the origin as outside every face, so it answers its best face
+/// rather than a false overlap.
 fn tetrahedron(a: Vec3, b: Vec3, c: Vec3, d: Vec3) -> Option<Sub> {
     const FACES: [([usize; 3], usize); 4] = [
-        ([0, 1, 2], 3),
         ([0, 2, 3], 1),
         ([0, 3, 1], 2),
         ([1, 3, 2], 0),
+        ([0, 1, 2], 3),
     ];
     let pts = [a, b, c, d];
     let mut best: Option<(f32, Sub)> = None;
-    for (id, opposite) in FACES {
+    for (k, (id, opposite)) in FACES.into_iter().enumerate() {
+        if k == 3 && best.is_some() {
+            break;
+        }
         let [p, q, r] = id.map(|k| pts[k]);
         let o = pts[opposite];
         let n = (q - p).cross(r - p);

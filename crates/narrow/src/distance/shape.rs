@@ -277,3 +277,143 @@ fn plane_plane(n1: Vec3, o1: f32, n2: Vec3, o2: f32) -> CoreDistance {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::polytope::ConvexPolytope;
+    use crate::{Capsule, Kdop, Obb, Sphere};
+    use impact_rng::SplitMix64;
+    use std::sync::Arc;
+
+    fn pose(rng: &mut SplitMix64, spread: f32) -> Pose {
+        let t = Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 2.0 - Vec3::ONE;
+        Pose::new(t * spread, rng.next_rotation()).unwrap()
+    }
+
+    fn kdop(rng: &mut SplitMix64) -> ConvexPolytope {
+        let points: Vec<Vec3> = (0..8)
+            .map(|_| Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) - 0.5)
+            .collect();
+        ConvexPolytope::from_kdop(&Kdop::<18>::from_points(points).unwrap())
+    }
+
+    /// Exact distance between two polytopes from the polytope module's own point and
+    /// segment distances: apart, a closest pair always has an edge or a vertex of one
+    /// against the other; overlapping, a vertex of their intersection is a vertex of one
+    /// inside the other or an edge of one crossing the other.
+    fn polytope_distance(a: &ConvexPolytope, b: &ConvexPolytope) -> f32 {
+        let against = |p: &ConvexPolytope, q: &ConvexPolytope| {
+            let v = p.vertices();
+            let edges = p
+                .edges()
+                .iter()
+                .map(|&[i, j]| q.distance_squared_to_segment(v[i as usize], v[j as usize]));
+            let vertices = v.iter().map(|&x| q.distance_squared_to_point(x));
+            edges.chain(vertices).fold(f32::INFINITY, f32::min)
+        };
+        against(a, b).min(against(b, a)).sqrt()
+    }
+
+    /// GJK pairs against exact distances computed without GJK: capsule–box by the
+    /// piecewise-quadratic segment–box distance, sphere and capsule against a polytope
+    /// and box/polytope pairs by the polytope's exact feature distances.
+    #[test]
+    fn gjk_pairs_match_exact_distances_within_the_stated_tolerance() {
+        let mut rng = SplitMix64::new(41);
+        for case in 0..3000 {
+            let (pa, pb) = (pose(&mut rng, 2.0), pose(&mut rng, 2.0));
+            let h = Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) + 0.05;
+            let cube = Shape::cuboid(h).unwrap();
+            let poly = kdop(&mut rng);
+            let convex = Shape::Convex(Arc::new(poly.clone()));
+            let cap = Capsule::new(Vec3::new(0.0, 0.0, -0.7), Vec3::new(0.0, 0.0, 0.7), 0.2);
+            let capsule = Shape::Capsule(cap.unwrap());
+            let ball = Shape::Sphere(Sphere::new(Vec3::new(0.1, 0.0, 0.0), 0.3).unwrap());
+            let box_poly = |p: &Pose| {
+                ConvexPolytope::from_obb(&Obb {
+                    center: p.translation,
+                    half_extents: h,
+                    axes: p.rotation_matrix(),
+                })
+            };
+            let (a, b, exact) = match case % 5 {
+                0 => {
+                    let local = pb.inverse().mul_pose(&pa);
+                    let (p, q) = (
+                        local.transform_point(Vec3::new(0.0, 0.0, -0.7)),
+                        local.transform_point(Vec3::new(0.0, 0.0, 0.7)),
+                    );
+                    let d = crate::overlap::segment_box_distance_squared(p, q, h).sqrt();
+                    (&capsule, &cube, (d - 0.2).max(0.0))
+                }
+                1 => {
+                    let c = pa.transform_point(Vec3::new(0.1, 0.0, 0.0));
+                    let d = poly.transformed(&pb).distance_squared_to_point(c).sqrt();
+                    (&ball, &convex, (d - 0.3).max(0.0))
+                }
+                2 => {
+                    let (p, q) = (
+                        pa.transform_point(Vec3::new(0.0, 0.0, -0.7)),
+                        pa.transform_point(Vec3::new(0.0, 0.0, 0.7)),
+                    );
+                    let d = poly
+                        .transformed(&pb)
+                        .distance_squared_to_segment(p, q)
+                        .sqrt();
+                    (&capsule, &convex, (d - 0.2).max(0.0))
+                }
+                3 => (
+                    &cube,
+                    &convex,
+                    polytope_distance(&box_poly(&pa), &poly.transformed(&pb)),
+                ),
+                _ => (
+                    &cube,
+                    &cube,
+                    polytope_distance(&box_poly(&pa), &box_poly(&pb)),
+                ),
+            };
+            let d = shape_distance(a, &pa, b, &pb).unwrap();
+            let (ca, _) = Core::of(a);
+            let (cb, _) = Core::of(b);
+            let tol = crate::distance::GJK_TOLERANCE * (ca.extent() + cb.extent()) + 1e-5;
+            let err = (d.distance - exact).abs();
+            assert!(err <= tol, "case {case}: gjk {} exact {exact}", d.distance);
+            if d.distance > 0.0 {
+                assert!((d.normal.length() - 1.0).abs() < 1e-4);
+                let gap = (d.point_b - d.point_a).length();
+                assert!(
+                    (gap - d.distance).abs() <= tol,
+                    "case {case}: witnesses {gap}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn closed_forms_and_plane_pairs() {
+        let ball = Shape::Sphere(Sphere::new(Vec3::ZERO, 0.5).unwrap());
+        let ground = Shape::plane(Vec3::Z, 1.0).unwrap();
+        let up = Pose::from_translation(Vec3::new(3.0, 0.0, 4.0));
+        let d = shape_distance(&ground, &Pose::IDENTITY, &ball, &up).unwrap();
+        assert_eq!((d.distance, d.normal), (2.5, Vec3::Z));
+        assert_eq!(d.point_a, Vec3::new(3.0, 0.0, 1.0));
+        // Swapped: the normal flips, the points swap.
+        let e = shape_distance(&ball, &up, &ground, &Pose::IDENTITY).unwrap();
+        assert_eq!(
+            (e.distance, e.normal, e.point_b),
+            (2.5, -Vec3::Z, d.point_a)
+        );
+        // Overlap answers 0 and a zero normal where the cores overlap.
+        let inside = shape_distance(&ball, &Pose::IDENTITY, &ball, &Pose::IDENTITY).unwrap();
+        assert_eq!((inside.distance, inside.normal), (0.0, Vec3::ZERO));
+        // Two planes facing away with a gap of 1, and two that meet.
+        let down = Shape::plane(-Vec3::Z, -2.0).unwrap();
+        let apart = shape_distance(&ground, &Pose::IDENTITY, &down, &Pose::IDENTITY).unwrap();
+        assert_eq!(apart.distance, 1.0);
+        let tilted = Shape::plane(Vec3::X, 0.0).unwrap();
+        let meet = shape_distance(&ground, &Pose::IDENTITY, &tilted, &Pose::IDENTITY).unwrap();
+        assert_eq!(meet.distance, 0.0);
+    }
+}
