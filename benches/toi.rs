@@ -24,12 +24,15 @@ use std::hint::black_box;
 
 const CASTS: usize = 256;
 
+/// A cast in parry's terms: shape and pose of a, of b, and b's motion.
+type ParryCast = (Box<dyn PShape>, PPose, Box<dyn PShape>, PPose, Vec3);
+
 fn bench_pair(c: &mut Criterion, pair_index: usize) {
     let pair = PAIRS[pair_index];
     // The oracle's seed for this pair: the same casts it checks.
     let mut rng = SplitMix64::new(0x7013_0000 + pair_index as u64);
     let casts: Vec<Case> = (0..CASTS).map(|_| random_case(&mut rng, pair)).collect();
-    let parry: Vec<(Box<dyn PShape>, PPose, Box<dyn PShape>, PPose, Vec3)> = casts
+    let parry: Vec<ParryCast> = casts
         .iter()
         .map(|k| {
             let (sa, qa) = to_parry(&k.a, &k.pose_a);

@@ -134,10 +134,11 @@ fn solve(g: &[[f64; 3]; 3], rhs: &[f64; 3], k: usize) -> Option<[f64; 3]> {
         }
         m.swap(c, p);
         r.swap(c, p);
+        let pivot = m[c];
         for i in c + 1..k {
-            let f = m[i][c] / m[c][c];
-            for j in c..k {
-                m[i][j] -= f * m[c][j];
+            let f = m[i][c] / pivot[c];
+            for (x, y) in m[i][c..k].iter_mut().zip(&pivot[c..k]) {
+                *x -= f * y;
             }
             r[i] -= f * r[c];
         }

@@ -16,6 +16,10 @@
 //! from there finds a contact and no tunnelling. The slop is
 //! [`DEFAULT_SLOP_FRACTION`] of the smaller shape's size unless set in [`ToiOptions`].
 
+// `!(x > 0.0)` and the like are deliberate: they also take the NaN branch, which
+// `x <= 0.0` would not.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 use crate::contact::Shape;
 use crate::distance::support::{Core, Placed};
 use crate::distance::{

@@ -11,6 +11,10 @@
 //! [`GJK_MAX_ITERATIONS`] steps; all exits report the best simplex found, so the answer
 //! is an upper bound on the true distance, never NaN.
 
+// `!(x > 0.0)` and the like are deliberate: they also take the NaN branch, which
+// `x <= 0.0` would not.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 use super::support::{Core, Placed};
 use glam::Vec3;
 

@@ -4,6 +4,10 @@
 //! convex polytope but the plane's). Radii are margins around the cores (see
 //! [`support`](super::support)).
 
+// `!(x > 0.0)` and the like are deliberate: they also take the NaN branch, which
+// `x <= 0.0` would not.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 use super::gjk::{gjk, GjkOutput, GJK_TOLERANCE};
 use super::support::{Core, Placed};
 use super::{closest_point_on_segment, closest_points_segments};
