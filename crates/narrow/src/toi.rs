@@ -7,8 +7,16 @@
 //! `r` the furthest core point from its rotation centre — and advances by the time that
 //! bound needs to close `d` down to the target. The bound never underestimates the
 //! approach, so the shapes never come closer than the target between steps: a fast body
-//! cannot pass through a thin one. For pure translation the bound is exact along `n`,
-//! and the steps are those of a ray cast on the Minkowski difference.
+//! cannot pass through a thin one.
+//!
+//! For pure translation the bound is exact along `n`, and three cases skip the stepping
+//! on converged distances: a plane against anything and sphere–sphere are closed forms
+//! (the deepest point does not change; a quadratic), and pairs whose distance needs GJK
+//! (capsule–box, box–box, anything but a plane against a polytope) are cast by GJK ray
+//! casting (van den Bergen 2004, Box2D v3's `b2ShapeCast`): the same advancement, on
+//! each support point's separating plane instead of on a converged distance, with the
+//! simplex kept across steps. Should rounding stall it, the stepping above takes over
+//! from the time reached.
 //!
 //! The cores stop at `target = max(slop, rₐ + r_b − slop)` apart (within
 //! `tolerance = slop / 4`): rounded shapes (spheres, capsules) overlap by about the slop
