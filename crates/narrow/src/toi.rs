@@ -1,0 +1,648 @@
+//! Time of impact between two moving shapes by conservative advancement on the exact
+//! distance (Mirtich 1996; the target and tolerance of Box2D v3's `b2TimeOfImpact`).
+//!
+//! Each step measures the distance `d` between the shapes' cores and its normal `n` at
+//! the current time, bounds how fast any core point can approach along `n` — the
+//! relative velocity of the rotation centres along `n`, plus `|n × ω| · r` for each body,
+//! `r` the furthest core point from its rotation centre — and advances by the time that
+//! bound needs to close `d` down to the target. The bound never underestimates the
+//! approach, so the shapes never come closer than the target between steps: a fast body
+//! cannot pass through a thin one.
+//!
+//! For pure translation the bound is exact along `n`, and three cases skip the stepping
+//! on converged distances: a plane against anything and sphere–sphere are closed forms
+//! (the deepest point does not change; a quadratic), and pairs whose distance needs GJK
+//! (capsule–box, box–box, anything but a plane against a polytope) are cast by GJK ray
+//! casting (van den Bergen 2004, Box2D v3's `b2ShapeCast`): the same advancement, on
+//! each support point's separating plane instead of on a converged distance, with the
+//! simplex kept across steps. Should rounding stall it, the stepping above takes over
+//! from the time reached.
+//!
+//! The cores stop at `target = max(slop, rₐ + r_b − slop)` apart (within
+//! `tolerance = slop / 4`): rounded shapes (spheres, capsules) overlap by about the slop
+//! at the time returned, polytopes keep a gap of about the slop, so a solver that starts
+//! from there finds a contact and no tunnelling. The slop is
+//! [`DEFAULT_SLOP_FRACTION`] of the smaller shape's size unless set in [`ToiOptions`].
+
+// `!(x > 0.0)` and the like are deliberate: they also take the NaN branch, which
+// `x <= 0.0` would not.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
+use crate::contact::Shape;
+use crate::distance::support::{Core, Placed};
+use crate::distance::{
+    gjk_cast, local_core_distance, uses_gjk, CastEnd, CoreDistance, GJK_TOLERANCE,
+};
+use crate::{Pose, ROTATION_LENGTH_TOLERANCE};
+use glam::{Mat3, Quat, Vec3};
+
+/// The default linear slop as a fraction of the smaller shape's bounding radius: 0.5 %,
+/// Box2D's 5 mm on a 1 m body.
+pub const DEFAULT_SLOP_FRACTION: f32 = 0.005;
+
+/// The default cap on advancement steps. A translation converges in a few; the cap
+/// matters for fast spins, where the angular bound is loose and each step closes only
+/// part of the remaining gap.
+pub const DEFAULT_MAX_ITERATIONS: u32 = 64;
+
+/// The motion of a body over the sweep's time `t ∈ [0, 1]`: its rotation centre moves
+/// along a straight line while the body turns at a constant rate about a fixed
+/// world axis through that centre (several turns if the angle is large).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sweep {
+    /// The point the body turns about, in its local frame (its centre of mass).
+    pub local_center: Vec3,
+    /// The pose at `t = 0`.
+    pub start: Pose,
+    /// How far the rotation centre moves over the sweep, in the world.
+    pub translation: Vec3,
+    /// The turn over the sweep as a world-frame scaled axis (unit axis × angle in
+    /// radians; any length, so a fast spin over a long step is not folded back to
+    /// under half a turn).
+    pub rotation: Vec3,
+}
+
+impl Sweep {
+    /// A body that does not move.
+    pub fn still(pose: Pose) -> Sweep {
+        Sweep::linear(pose, Vec3::ZERO)
+    }
+
+    /// A body translated by `translation` without turning.
+    pub fn linear(pose: Pose, translation: Vec3) -> Sweep {
+        Sweep {
+            local_center: Vec3::ZERO,
+            start: pose,
+            translation,
+            rotation: Vec3::ZERO,
+        }
+    }
+
+    /// A body moving with constant `linear` velocity (of its rotation centre) and
+    /// `angular` velocity (world frame, rad per unit time) for `dt`.
+    ///
+    /// ```
+    /// use impact_narrow::toi::Sweep;
+    /// use impact_narrow::Pose;
+    /// use glam::Vec3;
+    /// let spin = Sweep::from_velocity(Pose::IDENTITY, Vec3::ZERO, Vec3::X, Vec3::Z * 50.0, 0.1);
+    /// let half = spin.pose_at(0.5);
+    /// assert!((half.translation - Vec3::new(0.05, 0.0, 0.0)).length() < 1e-6);
+    /// assert!((half.rotation.angle_between(glam::Quat::from_rotation_z(2.5))) < 1e-5);
+    /// ```
+    pub fn from_velocity(
+        pose: Pose,
+        local_center: Vec3,
+        linear: Vec3,
+        angular: Vec3,
+        dt: f32,
+    ) -> Sweep {
+        Sweep {
+            local_center,
+            start: pose,
+            translation: linear * dt,
+            rotation: angular * dt,
+        }
+    }
+
+    /// The motion from `start` to `end` turning about `local_center` by the shorter arc.
+    pub fn between(start: Pose, end: Pose, local_center: Vec3) -> Sweep {
+        let mut turn = end.rotation * start.rotation.inverse();
+        if turn.w < 0.0 {
+            turn = -turn;
+        }
+        Sweep {
+            local_center,
+            start,
+            translation: end.transform_point(local_center) - start.transform_point(local_center),
+            rotation: turn.to_scaled_axis(),
+        }
+    }
+
+    /// The pose at time `t` (not clamped: `t` outside `[0, 1]` extrapolates).
+    #[inline]
+    pub fn pose_at(&self, t: f32) -> Pose {
+        let center = self.start.transform_point(self.local_center) + self.translation * t;
+        let rotation = if self.rotation == Vec3::ZERO {
+            self.start.rotation
+        } else {
+            (Quat::from_scaled_axis(self.rotation * t) * self.start.rotation).normalize()
+        };
+        Pose {
+            translation: center - rotation * self.local_center,
+            rotation,
+        }
+    }
+
+    /// Finite numbers and a unit start rotation (renormalised), or `None`.
+    fn checked(&self) -> Option<Sweep> {
+        let finite = self.local_center.is_finite()
+            && self.start.translation.is_finite()
+            && self.start.rotation.is_finite()
+            && self.translation.is_finite()
+            && self.rotation.is_finite();
+        let length_squared = self.start.rotation.length_squared();
+        let (lo, hi) = (
+            (1.0 - ROTATION_LENGTH_TOLERANCE).powi(2),
+            (1.0 + ROTATION_LENGTH_TOLERANCE).powi(2),
+        );
+        if !finite || !(lo..=hi).contains(&length_squared) {
+            return None;
+        }
+        let mut out = *self;
+        // Already unit to f32 precision (the common case): left as it is.
+        if (length_squared - 1.0).abs() > 4.0 * f32::EPSILON {
+            out.start.rotation = self.start.rotation / length_squared.sqrt();
+        }
+        Some(out)
+    }
+}
+
+/// Settings of [`time_of_impact`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ToiOptions {
+    /// The linear slop, a positive length; `None` takes [`DEFAULT_SLOP_FRACTION`] of the
+    /// smaller shape's bounding radius (half its core's extent plus its radius; a plane
+    /// has none), at least 32 f32 ulps of the coordinates the sweeps reach.
+    pub linear_slop: Option<f32>,
+    /// Only impacts at `t <= t_max` are reported (`t_max` is clamped to `[0, 1]`).
+    pub t_max: f32,
+    /// The most advancement steps; past it the state is
+    /// [`ToiFailure::OutOfIterations`] with the last safe `t`.
+    pub max_iterations: u32,
+}
+
+impl Default for ToiOptions {
+    fn default() -> Self {
+        ToiOptions {
+            linear_slop: None,
+            t_max: 1.0,
+            max_iterations: DEFAULT_MAX_ITERATIONS,
+        }
+    }
+}
+
+/// How a time-of-impact query ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ToiState {
+    /// The shapes reach the target separation at `t`.
+    Hit,
+    /// The shapes stay further apart than the target until `t_max`.
+    Separated,
+    /// The shapes already overlap by more than the slop at `t = 0`.
+    Overlapping,
+    /// No answer; `t` is still a time up to which the shapes stay apart.
+    Failed(ToiFailure),
+}
+
+/// Why [`time_of_impact`] gave up.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ToiFailure {
+    /// A pose, sweep, shape or option was not finite, or a rotation not of unit length.
+    InvalidInput,
+    /// [`ToiOptions::max_iterations`] steps did not reach the target.
+    OutOfIterations,
+    /// Rounding put the shapes closer than the target after a step (the step bound is
+    /// exact arithmetic's).
+    Numerical,
+}
+
+/// The answer of [`time_of_impact`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ToiResult {
+    /// How the query ended.
+    pub state: ToiState,
+    /// The time in `[0, t_max]`: of impact for [`ToiState::Hit`], `t_max` for
+    /// [`ToiState::Separated`], 0 for [`ToiState::Overlapping`], the last safe time for
+    /// [`ToiState::Failed`].
+    pub t: f32,
+    /// World point midway between the two surfaces' closest points at `t` (for
+    /// [`ToiState::Separated`], at the last time measured; zero when failed on input).
+    pub point: Vec3,
+    /// Unit normal from a towards b where `point` was measured; zero where the cores
+    /// overlap or the input was invalid.
+    pub normal: Vec3,
+    /// Signed gap between the surfaces where `point` was measured (at a hit about minus
+    /// the slop for rounded shapes, plus the slop for polytopes).
+    pub distance: f32,
+    /// Advancement steps taken: distance evaluations, or support points for a
+    /// translation of a pair that goes through GJK (cast by GJK ray casting, which
+    /// advances on each support point's separating plane).
+    pub iterations: u32,
+}
+
+/// The first time in `[0, t_max]` at which shape `a` moving by `sweep_a` and shape `b`
+/// moving by `sweep_b` come within the target separation (see the [module](self) docs),
+/// by conservative advancement on the exact distance.
+///
+/// A plane is static: its sweep is ignored. Deterministic; never NaN: a non-finite
+/// input answers [`ToiFailure::InvalidInput`].
+///
+/// ```
+/// use impact_narrow::contact::Shape;
+/// use impact_narrow::toi::{time_of_impact, Sweep, ToiOptions, ToiState};
+/// use impact_narrow::{Pose, Sphere};
+/// use glam::Vec3;
+/// // A 5 cm ball at 1,000 m/s for one 60 Hz step towards a 10 cm wall 5 m away.
+/// let ball = Shape::Sphere(Sphere::new(Vec3::ZERO, 0.05).unwrap());
+/// let wall = Shape::cuboid(Vec3::new(0.05, 2.0, 2.0)).unwrap();
+/// let shot = Sweep::linear(Pose::IDENTITY, Vec3::new(1000.0 / 60.0, 0.0, 0.0));
+/// let still = Sweep::still(Pose::from_translation(Vec3::new(5.0, 0.0, 0.0)));
+/// let hit = time_of_impact(&ball, shot, &wall, still, ToiOptions::default());
+/// assert_eq!(hit.state, ToiState::Hit);
+/// // The ball's front reaches the wall's face (x = 4.95) within the slop.
+/// let front = 1000.0 / 60.0 * hit.t + 0.05;
+/// assert!((front - 4.95).abs() < 1e-3);
+/// assert_eq!(hit.normal, Vec3::X);
+/// ```
+pub fn time_of_impact(
+    a: &Shape,
+    sweep_a: Sweep,
+    b: &Shape,
+    sweep_b: Sweep,
+    options: ToiOptions,
+) -> ToiResult {
+    let (ca, ra) = Core::of(a);
+    let (cb, rb) = Core::of(b);
+    let (Some(mut sa), Some(mut sb)) = (sweep_a.checked(), sweep_b.checked()) else {
+        return ToiResult::invalid();
+    };
+    let slop_ok = options
+        .linear_slop
+        .is_none_or(|s| s.is_finite() && s >= 0.0);
+    if !ca.is_finite() || !cb.is_finite() || !options.t_max.is_finite() || !slop_ok {
+        return ToiResult::invalid();
+    }
+    for (core, sweep) in [(&ca, &mut sa), (&cb, &mut sb)] {
+        if matches!(core, Core::Plane { .. }) {
+            *sweep = Sweep::still(Pose::IDENTITY);
+        }
+    }
+    if sa.rotation == Vec3::ZERO && sb.rotation == Vec3::ZERO {
+        match (ca, cb) {
+            (Core::Plane { normal, offset }, _) => {
+                return plane_cast(normal, offset, &cb, rb, &sb, &options, false)
+            }
+            (_, Core::Plane { normal, offset }) => {
+                return plane_cast(normal, offset, &ca, ra, &sa, &options, true)
+            }
+            (Core::Point(p), Core::Point(q)) => {
+                let slop = options
+                    .linear_slop
+                    .unwrap_or_else(|| default_slop(&ca, 0.0, ra, &sa, &cb, 0.0, rb, &sb));
+                let (pa, pb) = (sa.start.transform_point(p), sb.start.transform_point(q));
+                let cast = PointCast {
+                    start: pb - pa,
+                    velocity: sb.translation - sa.translation,
+                    target: slop.max(ra + rb - slop),
+                    tolerance: 0.25 * slop,
+                    t_max: options.t_max.clamp(0.0, 1.0),
+                };
+                let (state, t, gap) = point_point(&cast).unwrap_or((
+                    ToiState::Separated,
+                    cast.t_max,
+                    cast.start + cast.velocity * cast.t_max,
+                ));
+                let length = gap.length();
+                let normal = if length > 0.0 {
+                    gap / length
+                } else {
+                    Vec3::ZERO
+                };
+                let centre = pa + sa.translation * t;
+                return ToiResult {
+                    state,
+                    t,
+                    point: centre + normal * (0.5 * (length + ra - rb)),
+                    normal,
+                    distance: length - ra - rb,
+                    iterations: 1,
+                };
+            }
+            _ => {}
+        }
+    }
+    let a = Body {
+        core: ca,
+        radius: ra,
+        sweep: sa,
+    };
+    let b = Body {
+        core: cb,
+        radius: rb,
+        sweep: sb,
+    };
+    // The distance pairs take the lower rank first.
+    if ca.rank() > cb.rank() {
+        let mut r = advance(&b, &a, &options);
+        r.normal = -r.normal;
+        return r;
+    }
+    advance(&a, &b, &options)
+}
+
+impl ToiResult {
+    fn invalid() -> ToiResult {
+        ToiResult {
+            state: ToiState::Failed(ToiFailure::InvalidInput),
+            t: 0.0,
+            point: Vec3::ZERO,
+            normal: Vec3::ZERO,
+            distance: 0.0,
+            iterations: 0,
+        }
+    }
+}
+
+/// One side of the query: core, radius and (checked) motion.
+struct Body<'a> {
+    core: Core<'a>,
+    radius: f32,
+    sweep: Sweep,
+}
+
+impl Body<'_> {
+    /// The rotation matrix and translation at `t`.
+    #[inline]
+    fn frame(&self, t: f32) -> (Mat3, Vec3) {
+        let pose = self.sweep.pose_at(t);
+        (Mat3::from_quat(pose.rotation), pose.translation)
+    }
+}
+
+/// Conservative advancement with `a.core.rank() <= b.core.rank()`. Distances run in a's
+/// frame at each time (for a translation, one frame: rotations are constant and b's
+/// position in a's frame moves along a line).
+fn advance(a: &Body, b: &Body, options: &ToiOptions) -> ToiResult {
+    let t_max = options.t_max.clamp(0.0, 1.0);
+    let (ca, cb) = (&a.core, &b.core);
+    let (ea, eb) = (ca.extent(), cb.extent());
+    let slop = options
+        .linear_slop
+        .unwrap_or_else(|| default_slop(ca, ea, a.radius, &a.sweep, cb, eb, b.radius, &b.sweep));
+    let total_radius = a.radius + b.radius;
+    let target = slop.max(total_radius - slop);
+    let tolerance = 0.25 * slop;
+    let gjk_tol = GJK_TOLERANCE * (ea + eb);
+    let linear = a.sweep.rotation == Vec3::ZERO && b.sweep.rotation == Vec3::ZERO;
+    let (reach_a, reach_b) = if linear {
+        (0.0, 0.0)
+    } else {
+        (
+            ca.reach_from(a.sweep.local_center),
+            cb.reach_from(b.sweep.local_center),
+        )
+    };
+    let relative = b.sweep.translation - a.sweep.translation;
+
+    // a's frame at t = 0, and b placed in it; updated per step when turning.
+    let (mut rot_a, mut pos_a) = a.frame(0.0);
+    let (rot_b, pos_b) = b.frame(0.0);
+    let mut rotation = rot_a.transpose() * rot_b;
+    let start_translation = rot_a.transpose() * (pos_b - pos_a);
+    let mut translation = start_translation;
+    let local_relative = rot_a.transpose() * relative;
+    let start_a = pos_a;
+
+    let finish = |state, t: f32, d: &CoreDistance, rot_a: Mat3, pos_a: Vec3, iterations| {
+        let w = d.moved(rot_a, pos_a);
+        ToiResult {
+            state,
+            t,
+            point: 0.5 * (w.point_a + w.normal * a.radius + w.point_b - w.normal * b.radius),
+            normal: w.normal,
+            distance: d.distance - total_radius,
+            iterations,
+        }
+    };
+
+    let mut t = 0.0f32;
+    let mut hint = Vec3::ZERO;
+    let mut iterations = 0;
+    if linear && uses_gjk(ca, cb) {
+        let placed_b = Placed::new(*cb, rotation, translation);
+        let cast = gjk_cast(
+            ca,
+            &placed_b,
+            local_relative,
+            target,
+            tolerance,
+            t_max,
+            -local_relative,
+            options.max_iterations,
+        );
+        let d = CoreDistance::between(cast.point_a, cast.point_b);
+        let at_a = start_a + a.sweep.translation * cast.t;
+        match cast.end {
+            CastEnd::Hit => return finish(ToiState::Hit, cast.t, &d, rot_a, at_a, cast.iterations),
+            CastEnd::Miss => {
+                return finish(ToiState::Separated, t_max, &d, rot_a, at_a, cast.iterations)
+            }
+            // Measured, and continued if need be, on the exact distance.
+            CastEnd::AtStart | CastEnd::Stalled => {
+                t = cast.t;
+                iterations = cast.iterations;
+                translation = start_translation + local_relative * t;
+                pos_a = at_a;
+                hint = d.normal;
+            }
+        }
+    }
+    loop {
+        let d = local_core_distance(ca, cb, rotation, translation, hint, gjk_tol);
+        iterations += 1;
+        let below = d.overlap || d.distance < target - tolerance;
+        if below && t == 0.0 {
+            return finish(ToiState::Overlapping, 0.0, &d, rot_a, pos_a, iterations);
+        }
+        if below {
+            let state = ToiState::Failed(ToiFailure::Numerical);
+            return finish(state, t, &d, rot_a, pos_a, iterations);
+        }
+        if d.distance <= target + tolerance {
+            return finish(ToiState::Hit, t, &d, rot_a, pos_a, iterations);
+        }
+        let n = d.normal;
+        let mut rate = -n.dot(if linear {
+            local_relative
+        } else {
+            rot_a.transpose() * relative
+        });
+        if !linear {
+            let world_n = rot_a * n;
+            rate += world_n.cross(a.sweep.rotation).length() * reach_a
+                + world_n.cross(b.sweep.rotation).length() * reach_b;
+        }
+        // Also false for NaN: no approach along n, so none at all.
+        if !(rate > 0.0) {
+            return finish(ToiState::Separated, t_max, &d, rot_a, pos_a, iterations);
+        }
+        let next = t + (d.distance - target) / rate;
+        if !(next < t_max) {
+            return finish(ToiState::Separated, t_max, &d, rot_a, pos_a, iterations);
+        }
+        // A step below f32's resolution of t would repeat this one forever.
+        if next <= t {
+            return finish(ToiState::Hit, t, &d, rot_a, pos_a, iterations);
+        }
+        if iterations >= options.max_iterations {
+            let state = ToiState::Failed(ToiFailure::OutOfIterations);
+            return finish(state, t, &d, rot_a, pos_a, iterations);
+        }
+        t = next;
+        if linear {
+            translation = start_translation + local_relative * t;
+            pos_a = start_a + a.sweep.translation * t;
+            hint = n;
+        } else {
+            let world_hint = rot_a * n;
+            let (ra, pa) = a.frame(t);
+            let (rb, pb) = b.frame(t);
+            rot_a = ra;
+            pos_a = pa;
+            rotation = ra.transpose() * rb;
+            translation = ra.transpose() * (pb - pa);
+            hint = ra.transpose() * world_hint;
+        }
+    }
+}
+
+/// A translated core against a static plane in closed form: the core's deepest point
+/// does not change without rotation, so its height falls linearly. `flip` when the plane
+/// is shape b (the normal then points from the core to the plane).
+fn plane_cast(
+    normal: Vec3,
+    offset: f32,
+    core: &Core,
+    radius: f32,
+    sweep: &Sweep,
+    options: &ToiOptions,
+    flip: bool,
+) -> ToiResult {
+    let plane = Core::Plane { normal, offset };
+    let still = Sweep::still(Pose::IDENTITY);
+    let extent = core.extent();
+    let slop = options
+        .linear_slop
+        .unwrap_or_else(|| default_slop(&plane, 0.0, 0.0, &still, core, extent, radius, sweep));
+    let target = slop.max(radius - slop);
+    let tolerance = 0.25 * slop;
+    let t_max = options.t_max.clamp(0.0, 1.0);
+    let pose = sweep.start;
+    let deepest = match *core {
+        // Both ends at the same height: the middle, as the distance query answers.
+        Core::Segment(p, q) => {
+            let (p, q) = (pose.transform_point(p), pose.transform_point(q));
+            let (hp, hq) = (normal.dot(p), normal.dot(q));
+            if hp == hq {
+                0.5 * (p + q)
+            } else if hp < hq {
+                p
+            } else {
+                q
+            }
+        }
+        _ => pose.transform_point(core.support(pose.rotation.inverse() * -normal)),
+    };
+    let height = normal.dot(deepest) - offset;
+    let result = |state, t: f32, height: f32| {
+        let core_point = deepest + sweep.translation * t;
+        ToiResult {
+            state,
+            t,
+            point: core_point - normal * (0.5 * (height + radius)),
+            normal: if flip { -normal } else { normal },
+            distance: height - radius,
+            iterations: 1,
+        }
+    };
+    if height < target - tolerance {
+        return result(ToiState::Overlapping, 0.0, height);
+    }
+    if height <= target + tolerance {
+        return result(ToiState::Hit, 0.0, height);
+    }
+    let rate = -normal.dot(sweep.translation);
+    let t = (height - target) / rate;
+    // Also false for NaN (no approach).
+    if !(rate > 0.0) || !(t <= t_max) {
+        return result(ToiState::Separated, t_max, height - rate * t_max);
+    }
+    result(ToiState::Hit, t, target)
+}
+
+/// A point moving along a line relative to another: [`point_point`]'s input.
+struct PointCast {
+    start: Vec3,
+    velocity: Vec3,
+    target: f32,
+    tolerance: f32,
+    t_max: f32,
+}
+
+/// Sphere–sphere by translation in closed form: the first root of
+/// `|start + velocity t| = target`. Returns the state, time and the offset between the
+/// centres then, or `None` when the spheres stay apart.
+fn point_point(c: &PointCast) -> Option<(ToiState, f32, Vec3)> {
+    let d0_squared = c.start.length_squared();
+    let (low, high) = (c.target - c.tolerance, c.target + c.tolerance);
+    if d0_squared < low * low {
+        return Some((ToiState::Overlapping, 0.0, c.start));
+    }
+    if d0_squared <= high * high {
+        return Some((ToiState::Hit, 0.0, c.start));
+    }
+    // |s + v t|² = target²: a t² + 2 h t + k = 0 with h < 0 when approaching.
+    let a = c.velocity.length_squared();
+    let h = c.start.dot(c.velocity);
+    let k = d0_squared - c.target * c.target;
+    let disc = h * h - a * k;
+    if !(h < 0.0) || !(disc >= 0.0) {
+        return None;
+    }
+    // The smaller root without cancellation: k / (-h + sqrt(disc)).
+    let t = k / (-h + disc.sqrt());
+    if !(t <= c.t_max) {
+        return None;
+    }
+    Some((ToiState::Hit, t, c.start + c.velocity * t))
+}
+
+/// [`DEFAULT_SLOP_FRACTION`] of the smaller shape's bounding radius (core extent / 2 plus
+/// radius; planes excluded), at least a few f32 ulps of the coordinates involved.
+#[allow(clippy::too_many_arguments)]
+fn default_slop(
+    ca: &Core,
+    ea: f32,
+    ra: f32,
+    sa: &Sweep,
+    cb: &Core,
+    eb: f32,
+    rb: f32,
+    sb: &Sweep,
+) -> f32 {
+    let size = |c: &Core, e: f32, r: f32| match c {
+        Core::Plane { .. } => f32::INFINITY,
+        _ => 0.5 * e + r,
+    };
+    let (za, zb) = (size(ca, ea, ra), size(cb, eb, rb));
+    let smaller = za.min(zb);
+    let size = if smaller > 0.0 && smaller.is_finite() {
+        smaller
+    } else {
+        // A point: its partner's size, or nothing.
+        let larger = za.max(zb);
+        if larger.is_finite() {
+            larger
+        } else {
+            0.0
+        }
+    };
+    // Bounds every coordinate the sweep reaches.
+    let reach = sa.start.translation.abs() + sa.translation.abs();
+    let magnitude = reach
+        .max(sb.start.translation.abs() + sb.translation.abs())
+        .max_element()
+        .max(size);
+    (DEFAULT_SLOP_FRACTION * size).max(32.0 * f32::EPSILON * magnitude.max(f32::MIN_POSITIVE))
+}
