@@ -348,7 +348,7 @@ mod tests {
                         local.transform_point(Vec3::new(0.0, 0.0, -0.7)),
                         local.transform_point(Vec3::new(0.0, 0.0, 0.7)),
                     );
-                    let d = crate::overlap::segment_box_distance_squared(p, q, h).sqrt();
+                    let d = crate::distance::segment_box_distance_squared(p, q, h).sqrt();
                     (&capsule, &cube, (d - 0.2).max(0.0))
                 }
                 1 => {
