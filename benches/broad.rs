@@ -7,15 +7,12 @@
 //!
 //! `cargo bench --bench broad` (all), or e.g. `cargo bench --bench broad -- broad/mixed/100000`.
 
-#[path = "../crates/broad/scenes/moving_boxes.rs"]
-mod moving_boxes;
-
 use criterion::{criterion_group, criterion_main, BenchmarkGroup, Criterion};
 use impact_broad::{
     BroadPhase, BruteForce, DynamicBvh, Pair, PairSorter, SweepAndPrune, UniformGrid,
 };
 use impact_narrow::Aabb;
-use moving_boxes::{MovingBoxes, Sizes};
+use impact_testkit::moving_boxes::{MovingBoxes, Sizes};
 use parry3d::partitioning::{Bvh, BvhBuildStrategy, BvhWorkspace};
 use std::hint::black_box;
 use std::time::{Duration, Instant};

@@ -7,13 +7,12 @@
 //!
 //! `cargo bench --bench contact`
 
-#[path = "../tests/contact_common.rs"]
-mod common;
-
-use common::{random_shape, to_parry, Kind, Rng, PAIRS};
 use criterion::{criterion_group, criterion_main, Criterion};
 use impact_narrow::contact::{contact, Shape};
 use impact_narrow::Pose;
+use impact_oracle::shapes::to_parry;
+use impact_testkit::shapes::{random_shape, Kind, PAIRS};
+use impact_testkit::Rng;
 use parry3d::math::Pose as PPose;
 use parry3d::query::{ContactManifold, DefaultQueryDispatcher, PersistentQueryDispatcher};
 use parry3d::shape::Shape as PShape;
@@ -34,16 +33,16 @@ struct Case {
 
 /// Penetrating poses (by parry's `query::contact`), drawn as in tests/contact_oracle.rs.
 fn cases(ka: Kind, kb: Kind, seed: u64) -> Vec<Case> {
-    let mut rng = Rng(seed);
+    let mut rng = Rng::new(seed);
     let mut out = Vec::with_capacity(POSES);
     while out.len() < POSES {
         let (a, ra) = random_shape(&mut rng, ka);
         let (b, rb) = random_shape(&mut rng, kb);
-        let pa = Pose::new(rng.unit() * rng.range(0.0, 1.0), rng.rotation()).unwrap();
+        let pa = rng.pose(1.0);
         let centre = if let Shape::Plane { normal, offset } = a {
-            normal * (offset + rng.range(-rb, rb)) + rng.unit()
+            normal * (offset + rng.range(-rb, rb)) + rng.direction()
         } else {
-            pa.translation + rng.unit() * rng.range(0.0, ra + rb)
+            pa.translation + rng.direction() * rng.range(0.0, ra + rb)
         };
         let pb = Pose::new(centre, rng.rotation()).unwrap();
         let (parry_a, qa) = to_parry(&a, &pa);

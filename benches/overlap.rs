@@ -3,12 +3,11 @@
 //! `cargo bench --bench overlap`; `python3 scripts/bench_table.py overlap ray` turns the
 //! results into the README table (ns per test = time per iteration / 1,024).
 
-#[path = "../tests/common/mod.rs"]
-mod common;
-
-use common::{all_pairs, random_volume, size, to_parry, translated, Kind, Rng};
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use impact_narrow::{overlaps, Aabb, Capsule, Obb, Overlaps, Ray, Sphere, Volume};
+use impact_oracle::volumes::to_parry;
+use impact_testkit::volumes::{all_pairs, random_volume, size, translated, Kind};
+use impact_testkit::Rng;
 use parry3d::math::Pose as PPose;
 use parry3d::shape::SharedShape;
 use std::hint::black_box;
@@ -25,7 +24,7 @@ fn pair_poses(ka: Kind, kb: Kind, seed: u64) -> Vec<(Volume, Volume)> {
             let sb = s * rng.log_uniform(0.3, 3.0);
             let b = random_volume(kb, &mut rng, sb, i / 4);
             // Centres spread over about twice the combined size: roughly half overlap.
-            let d = rng.unit_vec() * rng.range(0.0, 1.5) * (size(&a) + size(&b));
+            let d = rng.direction() * rng.range(0.0, 1.5) * (size(&a) + size(&b));
             (a, translated(&b, d))
         })
         .collect()
@@ -153,7 +152,7 @@ fn bench_ray(c: &mut Criterion) {
                 let s = rng.log_uniform(1e-2, 1e2);
                 let v = random_volume(kind, &mut rng, s, i);
                 let e = size(&v);
-                let origin = rng.unit_vec() * e * rng.range(1.2, 4.0);
+                let origin = rng.direction() * e * rng.range(1.2, 4.0);
                 let dir = rng.vec_in(1.2) * e - origin;
                 (v, Ray::new(origin, dir))
             })

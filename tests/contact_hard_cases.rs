@@ -2,13 +2,13 @@
 //! FCL, coal, Jolt, Box2D v3, MuJoCo, parry and Ericson's RTCD), plus the margin,
 //! feature-id and argument-order contracts.
 
-#[path = "contact_common.rs"]
-mod common;
-
-use common::{depth_is_minimal, random_shape, Kind, Rng, PAIRS};
 use glam::{DMat3, DVec3, Quat, Vec3};
 use impact_narrow::contact::{contact, feature, reduce, Manifold, Shape};
 use impact_narrow::{Capsule, Pose, Sphere};
+use impact_oracle::shapes::depth_is_minimal;
+use impact_testkit::contact::{dquat, reference_f64};
+use impact_testkit::shapes::{random_shape, Kind, PAIRS};
+use impact_testkit::Rng;
 use std::f32::consts::{FRAC_PI_2, FRAC_PI_4};
 
 fn pose(t: Vec3, q: Quat) -> Pose {
@@ -77,10 +77,10 @@ fn exactly_touching_spheres_are_in_contact() {
 #[test]
 fn sphere_centre_inside_box_fcl_test_sphere_box() {
     let h = Vec3::new(1.0, 2.0, 3.0);
-    let mut rng = Rng(5);
+    let mut rng = Rng::new(5);
     for _ in 0..1000 {
         let q = rng.rotation();
-        let pb = pose(rng.unit(), q);
+        let pb = pose(rng.direction(), q);
         let local = Vec3::new(
             rng.range(-1.0, 1.0),
             rng.range(-2.0, 2.0),
@@ -284,7 +284,7 @@ fn near_parallel_capsules_sweep_10_pow_minus_k() {
         let m = contact(&a, &Pose::IDENTITY, &b, &Pose::IDENTITY, 0.0).unwrap();
         unit_and_finite(&m);
         // f64: the segments' distance; the lines cross above x = 0.2 - cos·(0.2 / ...).
-        let reference = common::reference_f64(&a, &Pose::IDENTITY, &b, &Pose::IDENTITY).unwrap();
+        let reference = reference_f64(&a, &Pose::IDENTITY, &b, &Pose::IDENTITY).unwrap();
         assert!(
             (-m.deepest().unwrap() as f64 - reference.1).abs() < 1e-5,
             "k {k}: {m:?} vs {reference:?}"
@@ -298,7 +298,7 @@ fn near_parallel_capsules_sweep_10_pow_minus_k() {
 
 /// f64 SAT over the 15 axes: the separation (positive) or minus the depth of two boxes.
 fn box_box_separation_f64(ha: Vec3, pa: &Pose, hb: Vec3, pb: &Pose) -> f64 {
-    let rot = |q: Quat| DMat3::from_quat(common::dquat(q));
+    let rot = |q: Quat| DMat3::from_quat(dquat(q));
     let (ra, rb) = (rot(pa.rotation), rot(pb.rotation));
     let (ha, hb) = (ha.as_dvec3(), hb.as_dvec3());
     let t = pb.translation.as_dvec3() - pa.translation.as_dvec3();
@@ -329,13 +329,13 @@ fn box_box_separation_f64(ha: Vec3, pa: &Pose, hb: Vec3, pb: &Pose) -> f64 {
 /// no contact.
 #[test]
 fn near_parallel_box_edges_rtcd_4_4_1() {
-    let mut rng = Rng(17);
+    let mut rng = Rng::new(17);
     for size in [1.0f32, 100.0] {
         for angle in [0.0f32, 1e-8, 1e-4] {
             for gap in [1e-6f32, -1e-6] {
                 for _ in 0..50 {
                     let h = Vec3::new(0.5, 0.4, 0.3) * size;
-                    let q = Quat::from_axis_angle(rng.unit(), angle);
+                    let q = Quat::from_axis_angle(rng.direction(), angle);
                     let base = rng.rotation();
                     let pa = pose(Vec3::ZERO, base);
                     let lateral = Vec3::new(rng.range(-0.2, 0.2), rng.range(-0.2, 0.2), 0.0) * size;
@@ -404,7 +404,7 @@ fn box_box_face_face_exact_twist_octagon_edge_edge_one_point() {
 /// no panic, and every reported point lies on both surfaces to f32 resolution.
 #[test]
 fn kissing_tilted_boxes_sizes_0_01_to_1000_fcl_493() {
-    let mut rng = Rng(493);
+    let mut rng = Rng::new(493);
     for size in [0.01f32, 0.1, 1.0, 10.0, 100.0, 1000.0] {
         for sign in [1.0f32, -1.0] {
             for _ in 0..20 {
@@ -487,11 +487,11 @@ fn thin_plank_short_end_box2d_shape_distance() {
 fn random_pair(rng: &mut Rng, ka: Kind, kb: Kind) -> (Shape, Pose, Shape, Pose) {
     let (a, ra) = random_shape(rng, ka);
     let (b, rb) = random_shape(rng, kb);
-    let pa = pose(rng.unit() * rng.range(0.0, 1.0), rng.rotation());
+    let pa = rng.pose(1.0);
     let centre = if let Shape::Plane { normal, offset } = a {
-        normal * (offset + rng.range(-rb, rb)) + rng.unit()
+        normal * (offset + rng.range(-rb, rb)) + rng.direction()
     } else {
-        pa.translation + rng.unit() * rng.range(0.0, ra + rb)
+        pa.translation + rng.direction() * rng.range(0.0, ra + rb)
     };
     (a, pa, b, pose(centre, rng.rotation()))
 }
@@ -500,7 +500,7 @@ fn random_pair(rng: &mut Rng, ka: Kind, kb: Kind) -> (Shape, Pose, Shape, Pose) 
 /// per pair: moving b by 1.01 × depth along the normal separates, by 0.99 × does not.
 #[test]
 fn metamorphic_1_01_separates_0_99_overlaps_1000_poses_per_pair() {
-    let mut rng = Rng(101);
+    let mut rng = Rng::new(101);
     for (ka, kb) in PAIRS {
         let mut done = 0;
         while done < 1000 {
@@ -598,7 +598,7 @@ fn feature_ids_stable_under_small_motion() {
     };
     let base = scenes(0.0, 0.0);
     assert!(base.iter().all(|m| m.points.len() == 4 && distinct(m)));
-    let mut rng = Rng(9);
+    let mut rng = Rng::new(9);
     let mut persisted = 0;
     for _ in 0..200 {
         let (dx, angle) = (rng.range(-1e-4, 1e-4), rng.range(-1e-4, 1e-4));
@@ -626,7 +626,7 @@ fn feature_ids_stable_under_small_motion() {
 /// other shape's frame); plane–plane never collides.
 #[test]
 fn argument_order_flips_normal_and_swaps_features() {
-    let mut rng = Rng(77);
+    let mut rng = Rng::new(77);
     for (ka, kb) in PAIRS {
         for _ in 0..500 {
             let (a, pa, b, pb) = random_pair(&mut rng, ka, kb);
@@ -661,7 +661,7 @@ fn argument_order_flips_normal_and_swaps_features() {
 /// rotations of 1e-8: never NaN, never a panic.
 #[test]
 fn extreme_coordinates_and_sizes_never_nan() {
-    let mut rng = Rng(1234);
+    let mut rng = Rng::new(1234);
     let shapes = [
         ball(1e-4),
         capsule(Vec3::ZERO, Vec3::new(1e-4, 0.0, 0.0), 1e-4),
@@ -674,8 +674,11 @@ fn extreme_coordinates_and_sizes_never_nan() {
         for b in &shapes {
             for _ in 0..200 {
                 let base = Vec3::splat(1e5);
-                let pa = pose(base, Quat::from_axis_angle(rng.unit(), 1e-8));
-                let pb = pose(base + rng.unit() * rng.range(0.0, 2e-4), rng.rotation());
+                let pa = pose(base, Quat::from_axis_angle(rng.direction(), 1e-8));
+                let pb = pose(
+                    base + rng.direction() * rng.range(0.0, 2e-4),
+                    rng.rotation(),
+                );
                 if let Some(m) = contact(a, &pa, b, &pb, 1e-3) {
                     unit_and_finite(&m);
                 }

@@ -23,13 +23,13 @@
 //!
 //! Run: `cargo test --release --test contact_oracle -- --nocapture`.
 
-#[path = "contact_common.rs"]
-mod common;
-
-use common::{angle, depth_is_minimal, random_shape, to_parry, Kind, Rng};
 use glam::Vec3;
 use impact_narrow::contact::{contact, Shape};
 use impact_narrow::Pose;
+use impact_oracle::shapes::{depth_is_minimal, to_parry};
+use impact_testkit::contact::{angle, reference_f64};
+use impact_testkit::shapes::{random_shape, Kind};
+use impact_testkit::Rng;
 
 const CASES: usize = 20_000;
 const DEPTH_REL: f32 = 1e-4;
@@ -58,7 +58,7 @@ fn is_face_normal(n: Vec3, shape: &Shape, pose: &Pose) -> bool {
 
 fn run_pair(ka: Kind, kb: Kind, seed: u64) -> Tally {
     let name = format!("{}_{}", ka.name(), kb.name());
-    let mut rng = Rng(seed);
+    let mut rng = Rng::new(seed);
     let mut tally = Tally::default();
     let mut shown = 0;
     let mut attempts = 0usize;
@@ -67,20 +67,12 @@ fn run_pair(ka: Kind, kb: Kind, seed: u64) -> Tally {
         assert!(attempts < 50 * CASES, "{name}: too few penetrating poses");
         let (a, ra) = random_shape(&mut rng, ka);
         let (b, rb) = random_shape(&mut rng, kb);
-        let pa = Pose::new(
-            Vec3::new(
-                rng.range(-1.0, 1.0),
-                rng.range(-1.0, 1.0),
-                rng.range(-1.0, 1.0),
-            ),
-            rng.rotation(),
-        )
-        .unwrap();
+        let pa = Pose::new(rng.vec_in(1.0), rng.rotation()).unwrap();
         let centre_b = if let Shape::Plane { normal, offset } = a {
             // Near the plane's surface.
-            normal * (offset + rng.range(-rb, rb)) + rng.unit() * rng.range(0.0, 1.0)
+            normal * (offset + rng.range(-rb, rb)) + rng.direction() * rng.range(0.0, 1.0)
         } else {
-            pa.translation + rng.unit() * rng.range(0.0, ra + rb)
+            pa.translation + rng.direction() * rng.range(0.0, ra + rb)
         };
         let pb = Pose::new(centre_b, rng.rotation()).unwrap();
         let (sa, qa) = to_parry(&a, &pa);
@@ -118,7 +110,7 @@ fn run_pair(ka: Kind, kb: Kind, seed: u64) -> Tally {
         let parry_ok = depth_is_minimal(&a, &pa, &b, &pb, parry_normal, parry_depth, tau);
         // For capsule pairs an f64 reference (by another method) settles normals that
         // differ by more than the separation test can see.
-        let reference = common::reference_f64(&a, &pa, &b, &pb);
+        let reference = reference_f64(&a, &pa, &b, &pb);
         let reference_sides_with_us = reference.is_some_and(|(n, d)| {
             let near = |x: Vec3| n.is_none_or(|n| angle(x, n.as_vec3()) <= NORMAL_RAD);
             let ours = near(m.normal) && (depth as f64 - d).abs() <= (DEPTH_REL * size) as f64;

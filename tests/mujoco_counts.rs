@@ -2,13 +2,11 @@
 //! type", measured with mujoco-core 4.0.1 at margin 0 and penetration 1e-3), in both
 //! argument orders, plus MuJoCo's random-pose rules on 2,000 poses each.
 
-#[path = "contact_common.rs"]
-mod common;
-
-use common::Rng;
 use glam::{Quat, Vec3};
 use impact_narrow::contact::{contact, reduce, Shape};
 use impact_narrow::{Capsule, Pose, Sphere};
+use impact_testkit::shapes::{random_shape, Kind};
+use impact_testkit::Rng;
 use std::f32::consts::{FRAC_PI_2, FRAC_PI_4};
 
 /// MuJoCo's canonical configurations overlap by this much.
@@ -213,18 +211,14 @@ fn box_capsule_lying_2_standing_1_along_edge_2_across_edge_1() {
 /// MuJoCo's rule, 0 mismatches in 2000 poses: box–plane = min(corners below, 4).
 #[test]
 fn box_plane_random_poses_min_corners_below_4() {
-    let mut rng = Rng(41);
+    let mut rng = Rng::new(41);
     for _ in 0..2000 {
-        let n = rng.unit();
+        let n = rng.direction();
         let offset = rng.range(-1.0, 1.0);
         let plane = Shape::plane(n, offset).unwrap();
-        let h = Vec3::new(
-            rng.range(0.05, 1.0),
-            rng.range(0.05, 1.0),
-            rng.range(0.05, 1.0),
-        );
+        let h = rng.vec(0.05, 1.0);
         let p = pose(
-            n * (offset + rng.range(-1.0, 1.0)) + rng.unit(),
+            n * (offset + rng.range(-1.0, 1.0)) + rng.direction(),
             rng.rotation(),
         );
         let below = (0..8)
@@ -245,15 +239,15 @@ fn box_plane_random_poses_min_corners_below_4() {
 /// MuJoCo's rule, 0 mismatches in 2000 poses: capsule–plane = segment ends below.
 #[test]
 fn capsule_plane_random_poses_ends_below() {
-    let mut rng = Rng(42);
+    let mut rng = Rng::new(42);
     for _ in 0..2000 {
-        let n = rng.unit();
+        let n = rng.direction();
         let offset = rng.range(-1.0, 1.0);
         let plane = Shape::plane(n, offset).unwrap();
         let (hl, r) = (rng.range(0.05, 1.0), rng.range(0.05, 0.5));
         let c = capsule_x(hl, r);
         let p = pose(
-            n * (offset + rng.range(-1.0, 1.0)) + rng.unit(),
+            n * (offset + rng.range(-1.0, 1.0)) + rng.direction(),
             rng.rotation(),
         );
         let below = [-hl, hl]
@@ -268,22 +262,14 @@ fn capsule_plane_random_poses_ends_below() {
 /// 1 or 2; the reduced manifold has at most 4, keeps the deepest point and is a subset.
 #[test]
 fn random_box_box_1_to_8_box_capsule_1_or_2_reduced_at_most_4() {
-    let mut rng = Rng(43);
+    let mut rng = Rng::new(43);
     let mut seen = [0usize; 9];
     let mut pairs = 0;
     while pairs < 2000 {
-        let ha = Vec3::new(
-            rng.range(0.1, 1.0),
-            rng.range(0.1, 1.0),
-            rng.range(0.1, 1.0),
-        );
-        let hb = Vec3::new(
-            rng.range(0.1, 1.0),
-            rng.range(0.1, 1.0),
-            rng.range(0.1, 1.0),
-        );
+        let ha = rng.vec(0.1, 1.0);
+        let hb = rng.vec(0.1, 1.0);
         let pa = pose(Vec3::ZERO, rng.rotation());
-        let pb = pose(rng.unit() * rng.range(0.0, 2.0), rng.rotation());
+        let pb = rng.pose(2.0);
         let (a, b) = (Shape::cuboid(ha).unwrap(), Shape::cuboid(hb).unwrap());
         let Some(m) = contact(&a, &pa, &b, &pb, 0.0) else {
             continue;
@@ -310,14 +296,14 @@ fn random_box_box_1_to_8_box_capsule_1_or_2_reduced_at_most_4() {
 /// 2,000 random k-DOP poses.
 #[test]
 fn convex_plane_random_poses_min_vertices_below_4() {
-    let mut rng = Rng(44);
+    let mut rng = Rng::new(44);
     for _ in 0..2000 {
-        let n = rng.unit();
+        let n = rng.direction();
         let offset = rng.range(-1.0, 1.0);
         let plane = Shape::plane(n, offset).unwrap();
-        let (poly, size) = common::random_shape(&mut rng, common::Kind::Convex);
+        let (poly, size) = random_shape(&mut rng, Kind::Convex);
         let p = pose(
-            n * (offset + rng.range(-size, size)) + rng.unit(),
+            n * (offset + rng.range(-size, size)) + rng.direction(),
             rng.rotation(),
         );
         let Shape::Convex(c) = &poly else {

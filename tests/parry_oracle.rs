@@ -18,13 +18,12 @@
 //! parry 0.31's GJK intersection test reports overlap for capsules a few 1e-4 of their size
 //! apart (pinned, with an f64 reference, in `parry_capsule_false_positive_f64_reference`).
 
-mod common;
-
-use common::{
-    all_pairs, inflated, random_volume, reference, size, translated, try_to_parry, Kind, Rng,
-};
 use glam::Vec3;
 use impact_narrow::{overlaps, Ray, Volume};
+use impact_oracle::reference;
+use impact_oracle::volumes::try_to_parry;
+use impact_testkit::volumes::{all_pairs, inflated, random_volume, size, translated, Kind};
+use impact_testkit::Rng;
 use parry3d::math::Pose as PPose;
 use parry3d::query;
 use parry3d::shape::SharedShape;
@@ -46,7 +45,7 @@ enum Verdict {
     OursWrong,
 }
 
-/// Decides a disagreement with the f64 reference (tests/common/reference.rs), which shares
+/// Decides a disagreement with the f64 reference (`impact_oracle::reference`), which shares
 /// no code with the engine or parry. "Parry wrong" needs the reference to hold robustly:
 /// separated even with both volumes grown by the band, or overlapping even with both
 /// shrunk by it. A reference that agrees with us only without that margin puts the pose in
@@ -134,7 +133,7 @@ fn overlap_pairs_agree_with_parry() {
             let sb = rng_size(&mut rng);
             let b0 = random_volume(kb, &mut rng, sb, case / 4);
             let b0 = translated(&b0, a_center(&a));
-            let dir = rng.unit_vec();
+            let dir = rng.direction();
             let band = BAND * size(&a).max(size(&b0));
             let twins =
                 [0.0, band, -band].map(|d| (twin(&inflated(&a, d)), twin(&inflated(&b0, d))));
@@ -230,7 +229,7 @@ fn ray_casts_agree_with_parry() {
             let origin = if case % 8 == 0 {
                 c + rng.vec_in(0.3) * extent
             } else {
-                c + rng.unit_vec() * extent * rng.range(1.2, 4.0)
+                c + rng.direction() * extent * rng.range(1.2, 4.0)
             };
             let target = c + rng.vec_in(1.2) * extent;
             let dir = (target - origin) * rng.log_uniform(0.1, 10.0);

@@ -1,5 +1,5 @@
 //! Scaling run: time per body per frame against N for each of our broad phases on the
-//! benchmark scene (`scenes/moving_boxes.rs`, mixed sizes, constant density). Reports
+//! benchmark scene (`impact_testkit::moving_boxes`, mixed sizes, constant density). Reports
 //! wall time and this thread's CPU time (Linux `schedstat`); the per-body figure and its
 //! ratio to N = 10,000 use CPU time when available, as it is steadier on a shared machine.
 //!
@@ -7,43 +7,24 @@
 //! (`--max N` limits the largest scene, `--frames F` the timed frames per size,
 //! `--scene uniform|resting` picks another scene).
 
-#[path = "../scenes/moving_boxes.rs"]
-mod moving_boxes;
-
+use clap::Parser;
 use impact_broad::{BroadPhase, DynamicBvh, SweepAndPrune, UniformGrid};
-use moving_boxes::{MovingBoxes, Sizes};
+use impact_testkit::moving_boxes::{MovingBoxes, Sizes};
 use std::time::{Duration, Instant};
 
+/// What to time.
+#[derive(Parser)]
+#[command(about = "Time per body per frame against N for each broad phase")]
 struct Args {
+    /// The largest scene (sizes are 1,000, 10,000, 100,000 and 1,000,000 up to this).
+    #[arg(long, default_value_t = 1_000_000)]
     max: usize,
+    /// Timed frames per size.
+    #[arg(long, default_value_t = 20)]
     frames: u32,
+    /// The scene: mixed, uniform or resting.
+    #[arg(long = "scene", default_value = "mixed")]
     sizes: Sizes,
-}
-
-fn parse_args() -> Result<Args, String> {
-    let mut args = Args {
-        max: 1_000_000,
-        frames: 20,
-        sizes: Sizes::Mixed,
-    };
-    let mut it = std::env::args().skip(1);
-    while let Some(flag) = it.next() {
-        let mut value = || it.next().ok_or(format!("{flag} needs a value"));
-        match flag.as_str() {
-            "--max" => args.max = value()?.parse().map_err(|e| format!("--max: {e}"))?,
-            "--frames" => args.frames = value()?.parse().map_err(|e| format!("--frames: {e}"))?,
-            "--scene" => {
-                args.sizes = match value()?.as_str() {
-                    "mixed" => Sizes::Mixed,
-                    "uniform" => Sizes::Uniform,
-                    "resting" => Sizes::Resting,
-                    other => return Err(format!("unknown scene {other}")),
-                }
-            }
-            other => return Err(format!("unknown argument {other}")),
-        }
-    }
-    Ok(args)
 }
 
 /// CPU time this thread has run, from `/proc/thread-self/schedstat` (Linux), in ns: on a
@@ -86,13 +67,7 @@ fn time_phase(
 }
 
 fn main() {
-    let args = match parse_args() {
-        Ok(a) => a,
-        Err(e) => {
-            eprintln!("scaling: {e}");
-            std::process::exit(2);
-        }
-    };
+    let args = Args::parse();
     let sizes: Vec<usize> = [1_000, 10_000, 100_000, 1_000_000]
         .into_iter()
         .filter(|&n| n <= args.max)

@@ -2,10 +2,12 @@
 
 mod common;
 
-use common::{moved_box, random_box, Rng, Style};
+use common::{moved_box, random_box, Style};
 use glam::Vec3;
 use impact_broad::{BroadPhase, BroadQuery, BruteForce, DynamicBvh};
 use impact_narrow::{Aabb, Ray};
+use impact_testkit::moving_boxes::{MovingBoxes, Sizes};
+use impact_testkit::Rng;
 
 fn check_queries(rng: &mut Rng, bvh: &DynamicBvh, oracle: &BruteForce, style: &Style) {
     let (mut a, mut b) = (Vec::new(), Vec::new());
@@ -13,14 +15,7 @@ fn check_queries(rng: &mut Rng, bvh: &DynamicBvh, oracle: &BruteForce, style: &S
     bvh.query_aabb(&q, &mut a);
     oracle.query_aabb(&q, &mut b);
     assert_eq!(a, b, "query_aabb {q:?}");
-    let ray = Ray::new(
-        Vec3::new(
-            rng.range(-1.0, 1.0),
-            rng.range(-1.0, 1.0),
-            rng.range(-1.0, 1.0),
-        ) * style.world,
-        rng.direction() * style.world,
-    );
+    let ray = Ray::new(rng.vec_in(1.0) * style.world, rng.direction() * style.world);
     let (mut ra, mut rb) = (Vec::new(), Vec::new());
     bvh.ray_cast(&ray, 2.0, &mut ra);
     oracle.ray_cast(&ray, 2.0, &mut rb);
@@ -34,13 +29,13 @@ fn invariants_hold_after_every_operation() {
         world: 200.0,
         snap: 0.0,
     };
-    let mut rng = Rng(7);
+    let mut rng = Rng::new(7);
     let mut bvh = DynamicBvh::new(0.2);
     let mut oracle = BruteForce::new();
     let mut boxes: Vec<Option<Aabb>> = vec![None; 200];
     let mut pairs = Vec::new();
     for step in 0..4000 {
-        let id = rng.below(200);
+        let id = rng.below(200) as u32;
         match boxes[id as usize] {
             None => {
                 let b = random_box(&mut rng, &style);
@@ -107,7 +102,7 @@ fn height_bounded_after_sorted_insertions() {
 
 #[test]
 fn height_bounded_while_bodies_move_for_many_frames() {
-    let scene = common::moving_boxes::MovingBoxes::new(common::moving_boxes::Sizes::Mixed, 3000, 3);
+    let scene = MovingBoxes::new(Sizes::Mixed, 3000, 3);
     let mut boxes = Vec::new();
     let mut bvh = DynamicBvh::new(0.1);
     let mut pairs = Vec::new();
@@ -167,7 +162,7 @@ fn fat_margin_skips_tree_work_for_small_moves() {
 fn most_leaves_escaping_uses_the_self_traversal_and_matches_brute_force() {
     // Steps of 25 frames make nearly every body leave its fat box each frame: the pair
     // pass then runs the simultaneous self-traversal instead of per-leaf queries.
-    let scene = common::moving_boxes::MovingBoxes::new(common::moving_boxes::Sizes::Mixed, 1500, 5);
+    let scene = MovingBoxes::new(Sizes::Mixed, 1500, 5);
     let mut boxes = Vec::new();
     let mut bvh = DynamicBvh::new(0.05);
     let mut oracle = BruteForce::new();

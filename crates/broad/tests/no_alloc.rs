@@ -1,11 +1,8 @@
 //! Once warmed up, a frame (update every body, report all pairs) allocates nothing: a
 //! counting global allocator watches the frames of this thread.
 
-#[path = "../scenes/moving_boxes.rs"]
-mod moving_boxes;
-
 use impact_broad::{BroadPhase, DynamicBvh, SweepAndPrune, UniformGrid};
-use moving_boxes::{MovingBoxes, Sizes, PERIOD};
+use impact_testkit::moving_boxes::{MovingBoxes, Sizes, PERIOD};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 

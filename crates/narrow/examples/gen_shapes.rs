@@ -5,39 +5,29 @@
 //! cargo run -p impact-narrow --example gen_shapes -- DIR     # elsewhere
 //! ```
 //!
-//! Seeded (SplitMix64, one seed per shape): the same files every run on one platform.
+//! Seeded (`impact_testkit::Rng`, one seed per shape): the same files every run on one
+//! platform.
 //! Each shape is rotated off the world axes, so that OBBs have something to find.
 
+use clap::Parser;
 use glam::{Quat, Vec3};
-use std::f32::consts::{PI, TAU};
+use impact_testkit::Rng;
+use std::f32::consts::TAU;
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
-/// SplitMix64 (no `rand` dependency in the narrow crate).
-struct Rng(u64);
+/// Standard normal (Box–Muller).
+fn normal(rng: &mut Rng) -> f32 {
+    let u = rng.unit().max(1e-7);
+    (-2.0 * u.ln()).sqrt() * (TAU * rng.unit()).cos()
+}
 
-impl Rng {
-    fn unit(&mut self) -> f32 {
-        (impact_narrow::rng::split_mix64(&mut self.0) >> 40) as f32 / (1u64 << 24) as f32
-    }
-
-    fn range(&mut self, lo: f32, hi: f32) -> f32 {
-        lo + (hi - lo) * self.unit()
-    }
-
-    /// Uniform on the unit sphere (Archimedes: uniform height, uniform angle).
-    fn direction(&mut self) -> Vec3 {
-        let z = self.range(-1.0, 1.0);
-        let phi = self.range(0.0, TAU);
-        let s = (1.0 - z * z).max(0.0).sqrt();
-        Vec3::new(s * phi.cos(), s * phi.sin(), z)
-    }
-
-    /// Standard normal (Box–Muller).
-    fn normal(&mut self) -> f32 {
-        let u = self.unit().max(1e-7);
-        (-2.0 * u.ln()).sqrt() * (TAU * self.unit()).cos()
-    }
+/// Where to write the point sets.
+#[derive(Parser)]
+#[command(about = "Writes the point-set fixtures of fixtures/shapes/")]
+struct Args {
+    /// Output directory (default: the repository's `fixtures/shapes/`).
+    dir: Option<PathBuf>,
 }
 
 /// Points on the surface of the box `[lo, hi]`, area-weighted, plus its 8 corners.
@@ -55,7 +45,7 @@ fn box_surface(rng: &mut Rng, lo: Vec3, hi: Vec3, n: usize) -> Vec<Vec3> {
             pick -= areas[axis];
             axis += 1;
         }
-        let mut p = lo + d * Vec3::new(rng.unit(), rng.unit(), rng.unit());
+        let mut p = lo + d * rng.vec(0.0, 1.0);
         p[axis] = if rng.unit() < 0.5 { lo[axis] } else { hi[axis] };
         out.push(p);
     }
@@ -72,7 +62,7 @@ fn shapes() -> Vec<Shape> {
     let place =
         |q: Quat, t: Vec3, pts: Vec<Vec3>| pts.into_iter().map(|p| q * p + t).collect::<Vec<_>>();
 
-    let mut rng = Rng(1);
+    let mut rng = Rng::new(1);
     let ellipsoid = (0..1500)
         .map(|_| rng.direction() * Vec3::new(3.0, 1.0, 0.6))
         .collect();
@@ -82,7 +72,7 @@ fn shapes() -> Vec<Shape> {
         ellipsoid,
     );
 
-    let mut rng = Rng(2);
+    let mut rng = Rng::new(2);
     let plank = box_surface(
         &mut rng,
         Vec3::new(-2.0, -0.5, -0.05),
@@ -95,7 +85,7 @@ fn shapes() -> Vec<Shape> {
         plank,
     );
 
-    let mut rng = Rng(3);
+    let mut rng = Rng::new(3);
     let (arm_x, arm_y) = (
         (Vec3::ZERO, Vec3::new(3.0, 1.0, 1.0)),
         (Vec3::ZERO, Vec3::new(1.0, 3.0, 1.0)),
@@ -112,7 +102,7 @@ fn shapes() -> Vec<Shape> {
         l_block,
     );
 
-    let mut rng = Rng(4);
+    let mut rng = Rng::new(4);
     let (big, small) = (2.0, 0.5);
     let torus = (0..1500)
         .map(|_| {
@@ -127,11 +117,12 @@ fn shapes() -> Vec<Shape> {
         torus,
     );
 
-    let mut rng = Rng(5);
-    let spin = Quat::from_axis_angle(rng.direction(), rng.range(0.0, PI));
+    let mut rng = Rng::new(5);
+    let spin = rng.rotation();
     let blob = (0..800)
         .map(|_| {
-            spin * (Vec3::new(rng.normal(), rng.normal(), rng.normal()) * Vec3::new(2.0, 1.2, 0.8))
+            spin * (Vec3::new(normal(&mut rng), normal(&mut rng), normal(&mut rng))
+                * Vec3::new(2.0, 1.2, 0.8))
         })
         .collect();
     let blob = place(Quat::IDENTITY, Vec3::new(-1.0, -1.0, -4.0), blob);
@@ -167,9 +158,8 @@ fn shapes() -> Vec<Shape> {
 }
 
 fn main() -> std::io::Result<()> {
-    let dir = std::env::args()
-        .nth(1)
-        .map(PathBuf::from)
+    let dir = Args::parse()
+        .dir
         .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/shapes"));
     std::fs::create_dir_all(&dir)?;
     for shape in shapes() {

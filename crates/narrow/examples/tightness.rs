@@ -9,10 +9,21 @@
 //! Fit times are the best of several runs, for orientation only (the benchmarks are the
 //! place for speed claims).
 
+use clap::Parser;
 use glam::Vec3;
 use impact_narrow::fit;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
+
+/// Which point sets to fit.
+#[derive(Parser)]
+#[command(
+    about = "Fits every bounding volume to every .xyz point set and prints how tight each is"
+)]
+struct Args {
+    /// Directory of `.xyz` point sets (default: the repository's `fixtures/shapes/`).
+    dir: Option<PathBuf>,
+}
 
 /// Best-of-`RUNS` wall time of `f`, and its last result.
 fn timed<T>(mut f: impl FnMut() -> T) -> (T, Duration) {
@@ -50,9 +61,8 @@ fn fits(points: &[Vec3]) -> Result<Vec<(&'static str, f32, Duration)>, impact_na
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let dir = std::env::args()
-        .nth(1)
-        .map(PathBuf::from)
+    let dir = Args::parse()
+        .dir
         .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/shapes"));
     let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)?
         .filter_map(|e| e.ok().map(|e| e.path()))

@@ -29,8 +29,6 @@ pub mod overlap;
 pub mod polytope;
 mod pose;
 pub mod ray;
-#[doc(hidden)]
-pub mod rng;
 mod volume;
 mod volumes;
 

@@ -1,11 +1,10 @@
 //! Every fitted volume contains every input point, tested with the volume's own f32
 //! `contains` and no slack, on the fixtures and on degenerate and badly scaled sets.
 
-mod support;
-
 use glam::{Quat, Vec3};
 use impact_narrow::{fit, ShapeError};
-use support::Rng;
+use impact_testkit::points;
+use impact_testkit::Rng;
 
 fn assert_all_contain(name: &str, pts: &[Vec3]) {
     let s = fit::sphere(pts).unwrap();
@@ -52,7 +51,7 @@ fn assert_all_contain(name: &str, pts: &[Vec3]) {
 
 #[test]
 fn fixtures_are_contained() {
-    for (name, pts) in support::fixtures() {
+    for (name, pts) in points::fixtures() {
         assert_all_contain(name, &pts);
     }
 }
@@ -62,8 +61,8 @@ fn random_sets_are_contained() {
     let mut rng = Rng::new(11);
     for case in 0..60 {
         let n = 1 + rng.below(300);
-        let size = rng.log_range(1e-3, 1e3);
-        let offset = rng.vec(-1.0, 1.0) * rng.log_range(1e-3, 1e4);
+        let size = rng.log_uniform(1e-3, 1e3);
+        let offset = rng.vec(-1.0, 1.0) * rng.log_uniform(1e-3, 1e4);
         let q = rng.rotation();
         let stretch = Vec3::new(1.0, rng.range(0.05, 1.0), rng.range(0.01, 1.0));
         let pts: Vec<Vec3> = (0..n)
@@ -83,9 +82,9 @@ fn random_sets_are_contained() {
 #[test]
 fn degenerate_sets_are_contained_welzl_cospherical_and_coplanar() {
     let q = Quat::from_axis_angle(Vec3::new(1.0, 2.0, 2.0).normalize(), 0.9);
-    let cube = support::cube_corners();
+    let cube = points::cube_corners();
     let octahedron = [Vec3::X, -Vec3::X, Vec3::Y, -Vec3::Y, Vec3::Z, -Vec3::Z];
-    let grid = support::cube_face_grid(6);
+    let grid = points::cube_face_grid(6);
     let sets: Vec<(&str, Vec<Vec3>)> = vec![
         ("single point", vec![Vec3::new(3.0, -1.0, 2.0)]),
         ("duplicates", vec![Vec3::ONE; 50]),

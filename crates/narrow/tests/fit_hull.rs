@@ -1,13 +1,12 @@
 //! The convex hull against closed-form volumes, and its topology (closed, outward,
 //! holding every point) on random and degenerate sets.
 
-mod support;
-
 use glam::{Quat, Vec3};
 use impact_narrow::fit::{self, ConvexHull};
+use impact_testkit::points;
+use impact_testkit::Rng;
 use std::collections::BTreeMap;
 use std::f32::consts::PI;
-use support::Rng;
 
 /// Closed 2-manifold (every directed edge's reverse is in exactly one other face), Euler
 /// characteristic 2, and every input point on the inner side of every face plane.
@@ -60,10 +59,10 @@ fn assert_valid(name: &str, hull: &ConvexHull, points: &[Vec3]) {
 
 #[test]
 fn cube_volume_is_one() {
-    let hull = fit::convex_hull(&support::cube_corners()).unwrap();
+    let hull = fit::convex_hull(&points::cube_corners()).unwrap();
     assert_eq!((hull.vertices().len(), hull.faces().len()), (8, 12));
     assert!((hull.volume() - 1.0).abs() < 1e-6);
-    assert_valid("cube", &hull, &support::cube_corners());
+    assert_valid("cube", &hull, &points::cube_corners());
 }
 
 #[test]
@@ -83,7 +82,7 @@ fn tetrahedron_volume_is_one_sixth() {
 #[test]
 fn coplanar_face_grid_keeps_cube_volume() {
     let q = Quat::from_axis_angle(Vec3::new(1.0, 2.0, 2.0).normalize(), 0.9);
-    let pts: Vec<Vec3> = support::cube_face_grid(8)
+    let pts: Vec<Vec3> = points::cube_face_grid(8)
         .iter()
         .map(|&p| q * (p * 3.0) - Vec3::X)
         .collect();
@@ -122,8 +121,8 @@ fn random_hulls_are_closed_convex_and_order_independent() {
     let mut rng = Rng::new(99);
     for case in 0..40 {
         let n = 4 + rng.below(500);
-        let offset = rng.vec(-1.0, 1.0) * rng.log_range(1e-2, 1e4);
-        let size = rng.log_range(1e-3, 1e2);
+        let offset = rng.vec(-1.0, 1.0) * rng.log_uniform(1e-2, 1e4);
+        let size = rng.log_uniform(1e-3, 1e2);
         let mut pts: Vec<Vec3> = (0..n)
             .map(|_| match case % 2 {
                 0 => rng.vec(-1.0, 1.0) * size + offset,
@@ -164,7 +163,7 @@ fn flat_sets_have_zero_volume() {
 /// The sampled ellipsoid fixture's hull is just inside the ellipsoid it samples.
 #[test]
 fn ellipsoid_fixture_hull_is_near_closed_form() {
-    let (_, pts) = support::fixtures()
+    let (_, pts) = points::fixtures()
         .into_iter()
         .find(|(n, _)| *n == "ellipsoid.xyz")
         .unwrap();

@@ -1,11 +1,10 @@
 //! Welzl's ball is the minimum enclosing ball: checked against brute force over every
 //! support set of 2 to 4 points, and on closed-form cases.
 
-mod support;
-
 use glam::{DVec3, Vec3};
 use impact_narrow::fit;
-use support::Rng;
+use impact_testkit::points;
+use impact_testkit::Rng;
 
 /// The minimum enclosing ball by brute force: the smallest of the balls determined by 2,
 /// 3 or 4 of the points (circumscribed, smallest through them) that contains them all.
@@ -71,7 +70,7 @@ fn welzl_matches_brute_force_on_small_sets() {
 
 #[test]
 fn closed_form_balls() {
-    let cube: Vec<Vec3> = support::cube_corners().iter().map(|&p| p * 2.0).collect();
+    let cube: Vec<Vec3> = points::cube_corners().iter().map(|&p| p * 2.0).collect();
     let s = fit::sphere(&cube).unwrap();
     assert!((s.center - Vec3::ONE).length() < 1e-6 && (s.radius - 3f32.sqrt()).abs() < 1e-6);
     let s = fit::sphere(&[Vec3::X, Vec3::X * 3.0]).unwrap();

@@ -1,10 +1,10 @@
 //! Tightness ρ = v(hull) / v(bound) on the fixtures: the orderings theory fixes, and the
 //! k-DOP volumes against an independent vertex enumeration.
 
-mod support;
-
 use glam::{DVec3, Vec3};
 use impact_narrow::{fit, Kdop};
+use impact_testkit::points;
+use impact_testkit::Rng;
 
 struct Rho {
     ritter: f32,
@@ -44,7 +44,7 @@ fn at_least(a: f32, b: f32) -> bool {
 /// hull, so ρ <= 1. Welzl's ball is the smallest ball, so at least as tight as Ritter's.
 #[test]
 fn tightness_orderings_hold_on_fixtures() {
-    for (name, pts) in support::fixtures() {
+    for (name, pts) in points::fixtures() {
         let r = rho(&pts);
         let all = [
             r.ritter, r.welzl, r.aabb, r.obb, r.capsule, r.k6, r.k14, r.k18, r.k26,
@@ -76,7 +76,7 @@ fn tightness_orderings_hold_on_fixtures() {
 /// (it can never be worse, as its search includes the world axes).
 #[test]
 fn obb_beats_aabb_on_rotated_fixtures() {
-    for (name, pts) in support::fixtures() {
+    for (name, pts) in points::fixtures() {
         let r = rho(&pts);
         assert!(
             r.obb >= 1.5 * r.aabb,
@@ -92,7 +92,7 @@ fn obb_beats_aabb_on_rotated_fixtures() {
 /// by nearly that capsule.
 #[test]
 fn known_optimal_fits() {
-    let fixtures = support::fixtures();
+    let fixtures = points::fixtures();
     let get = |n: &str| &fixtures.iter().find(|(f, _)| *f == n).unwrap().1;
     let r = rho(get("plank.xyz"));
     assert!(r.obb > 0.9999, "plank OBB rho {}", r.obb);
@@ -103,7 +103,7 @@ fn known_optimal_fits() {
         r.obb
     );
 
-    let mut rng = support::Rng::new(8);
+    let mut rng = Rng::new(8);
     let q = rng.rotation();
     let pill: Vec<Vec3> = (0..3000)
         .map(|_| {
@@ -159,7 +159,7 @@ fn kdop_volume_matches_plane_triple_vertices() {
         }
         fit::convex_hull(&vertices).map_or(0.0, |h| h.volume())
     }
-    for (name, pts) in support::fixtures() {
+    for (name, pts) in points::fixtures() {
         let check = |ours: f32, independent: f32, k: usize| {
             assert!(
                 (ours - independent).abs() <= 1e-4 * independent,

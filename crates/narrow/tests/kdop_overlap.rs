@@ -11,8 +11,8 @@ use glam::{DVec3, Quat, Vec3};
 use impact_narrow::polytope::ConvexPolytope;
 use impact_narrow::{Aabb, Capsule, Kdop, Obb, Overlaps, Pose, Sphere};
 
-mod kdop_common;
-use kdop_common::{random_kdop, reference_polytope, Rng};
+use impact_testkit::kdop::{random_kdop, reference_polytope};
+use impact_testkit::Rng;
 
 fn size_of(p: &ConvexPolytope) -> f64 {
     let b = p.aabb();
@@ -102,9 +102,9 @@ fn place<T>(
     build: impl Fn(Vec3) -> T,
     ours: impl Fn(&T) -> bool,
 ) -> T {
-    let u = r.unit();
+    let u = r.direction();
     if !near {
-        return build(u * reach * r.f());
+        return build(u * reach * r.unit());
     }
     let (mut lo, mut hi) = (0.0f32, reach);
     for _ in 0..40 {
@@ -115,18 +115,18 @@ fn place<T>(
             hi = m;
         }
     }
-    let jitter = r.sym() * 10f32.powf(-4.0 + 3.0 * r.f());
+    let jitter = r.range(-1.0, 1.0) * r.log_uniform(1e-4, 1e-1);
     build(u * lo * (1.0 + jitter))
 }
 
 fn kdop_pairs<const K1: usize, const K2: usize>(seed: u64, n: usize) -> (usize, usize) {
-    let mut r = Rng(seed);
+    let mut r = Rng::new(seed);
     let mut t = Tally::default();
     let mut slab_only_wrong = 0;
     for i in 0..n {
-        let sa = r.scale();
+        let sa = r.log_uniform(1e-2, 1e2);
         let a = random_kdop::<K1>(&mut r, sa, Vec3::ZERO);
-        let sb = r.scale();
+        let sb = r.log_uniform(1e-2, 1e2);
         let base = random_kdop::<K2>(&mut r, sb, Vec3::ZERO);
         let reach = 4.0 * (size_of(&a.polytope()) as f32 + sb * 2.0);
         let b = place(
@@ -193,15 +193,15 @@ fn kdop_kdop_matches_brute_force_projection_hard_cases_kdops() {
 }
 
 fn kdop_vs_others<const K: usize>(seed: u64, n: usize) -> usize {
-    let mut r = Rng(seed);
+    let mut r = Rng::new(seed);
     let mut t = Tally::default();
     for i in 0..n {
-        let sa = r.scale();
+        let sa = r.log_uniform(1e-2, 1e2);
         let a = random_kdop::<K>(&mut r, sa, Vec3::ZERO);
         let pa = reference_polytope(&a);
-        let sb = r.scale();
-        let h = Vec3::new(sb, sb * (0.1 + r.f()), sb * (0.1 + r.f()));
-        let q = r.quat();
+        let sb = r.log_uniform(1e-2, 1e2);
+        let h = Vec3::new(sb, sb * (0.1 + r.unit()), sb * (0.1 + r.unit()));
+        let q = r.rotation();
         let reach = 4.0 * (size_of(&pa) as f32 + 2.0 * h.length());
         let obb = place(
             &mut r,
@@ -224,7 +224,7 @@ fn kdop_vs_others<const K: usize>(seed: u64, n: usize) -> usize {
         let sep = sat_separation(&pa, &ConvexPolytope::from_aabb(&aabb));
         assert_eq!(a.overlaps(&aabb), aabb.overlaps(&a));
         t.judge(a.overlaps(&aabb), sep, size, &format!("kdop{K}-aabb #{i}"));
-        let rad = r.scale();
+        let rad = r.log_uniform(1e-2, 1e2);
         let reach = 4.0 * (size_of(&pa) as f32 + 2.0 * rad);
         let ball = place(
             &mut r,
@@ -241,8 +241,8 @@ fn kdop_vs_others<const K: usize>(seed: u64, n: usize) -> usize {
             size_of(&pa) + 2.0 * rad as f64,
             &format!("kdop{K}-sphere #{i}"),
         );
-        let half = r.unit() * r.scale();
-        let cr = rad * (0.05 + 0.5 * r.f());
+        let half = r.direction() * r.log_uniform(1e-2, 1e2);
+        let cr = rad * (0.05 + 0.5 * r.unit());
         let cap = place(
             &mut r,
             i % 2 == 1,
@@ -438,10 +438,10 @@ fn degenerate_planar_quad_kdop_overlaps_itself_and_touching_hard_cases_kdops() {
 fn rebound_after_rotation_is_conservative_hard_cases_kdops() {
     fn check<const K: usize>(r: &mut Rng) {
         for _ in 0..60 {
-            let s = r.scale();
-            let c = r.v() * s;
+            let s = r.log_uniform(1e-2, 1e2);
+            let c = r.vec_in(1.0) * s;
             let k = random_kdop::<K>(r, s, c);
-            let pose = Pose::new(r.v() * 3.0 * s, r.quat()).unwrap();
+            let pose = Pose::new(r.vec_in(1.0) * 3.0 * s, r.rotation()).unwrap();
             let moved = k.rebound(&pose);
             let exact = k.polytope().transformed(&pose);
             for v in exact.vertices() {
@@ -451,8 +451,8 @@ fn rebound_after_rotation_is_conservative_hard_cases_kdops() {
                 );
             }
             for _ in 0..30 {
-                let c = exact.support(r.unit()) + r.v() * s;
-                let rad = s * r.f();
+                let c = exact.support(r.direction()) + r.vec_in(1.0) * s;
+                let rad = s * r.unit();
                 if exact.distance_squared_to_point(c) <= rad * rad {
                     assert!(
                         moved.overlaps(&Sphere::new(c, rad).unwrap()),
@@ -463,7 +463,7 @@ fn rebound_after_rotation_is_conservative_hard_cases_kdops() {
             assert!(moved.volume() >= exact.volume() * (1.0 - 1e-5));
         }
     }
-    let mut r = Rng(77);
+    let mut r = Rng::new(77);
     check::<6>(&mut r);
     check::<14>(&mut r);
     check::<18>(&mut r);

@@ -6,8 +6,8 @@ use glam::{Quat, Vec3};
 use impact_narrow::polytope::ConvexPolytope;
 use impact_narrow::{Aabb, Kdop, Pose};
 
-mod kdop_common;
-use kdop_common::{kdop_planes, random_kdop, Rng};
+use impact_testkit::kdop::{kdop_planes, random_kdop};
+use impact_testkit::Rng;
 
 /// Slabs from per-axis bounds `[lo, hi]` of `axis · x` for every axis of K.
 fn kdop_with<const K: usize>(bound: impl Fn(Vec3) -> (f32, f32)) -> Kdop<K> {
@@ -288,8 +288,8 @@ fn inconsistent_slabs_give_the_empty_polytope() {
 fn clipping_matches_plane_triples_on_random_kdops() {
     fn check<const K: usize>(r: &mut Rng) {
         for _ in 0..150 {
-            let scale = r.scale();
-            let c = r.v() * scale * 3.0;
+            let scale = r.log_uniform(1e-2, 1e2);
+            let c = r.vec_in(1.0) * scale * 3.0;
             let k = random_kdop::<K>(r, scale, c);
             let a = k.polytope();
             let b = ConvexPolytope::from_planes(&kdop_planes(&k));
@@ -349,7 +349,7 @@ fn clipping_matches_plane_triples_on_random_kdops() {
             assert!(edge_uses.iter().all(|&u| u == 2), "{edge_uses:?}");
         }
     }
-    let mut r = Rng(12345);
+    let mut r = Rng::new(12345);
     check::<6>(&mut r);
     check::<14>(&mut r);
     check::<18>(&mut r);
@@ -361,13 +361,13 @@ fn clipping_matches_plane_triples_on_random_kdops() {
 fn volume_matches_point_sampling() {
     fn check<const K: usize>(r: &mut Rng) {
         for _ in 0..6 {
-            let scale = r.scale();
-            let c = r.v() * scale * 3.0;
+            let scale = r.log_uniform(1e-2, 1e2);
+            let c = r.vec_in(1.0) * scale * 3.0;
             let k = random_kdop::<K>(r, scale, c);
             let b = k.aabb();
             let n = 40_000;
             let inside = (0..n)
-                .filter(|_| k.contains(b.min + (b.max - b.min) * Vec3::new(r.f(), r.f(), r.f())))
+                .filter(|_| k.contains(b.min + (b.max - b.min) * r.vec(0.0, 1.0)))
                 .count();
             let frac = inside as f64 / n as f64;
             let box_volume = b.volume() as f64;
@@ -380,7 +380,7 @@ fn volume_matches_point_sampling() {
             );
         }
     }
-    let mut r = Rng(999);
+    let mut r = Rng::new(999);
     check::<14>(&mut r);
     check::<18>(&mut r);
     check::<26>(&mut r);

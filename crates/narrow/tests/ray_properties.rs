@@ -3,11 +3,9 @@
 //! consistency: a hit nudged inward is inside, outward is outside, and a ray re-cast from
 //! just past the exit point misses).
 
-mod support;
-
 use glam::Vec3;
 use impact_narrow::{Aabb, Capsule, Kdop, Obb, Ray, RayCast, RayHit, Sphere};
-use support::Rng;
+use impact_testkit::Rng;
 
 /// A volume under test: its ray cast, its containment and a length scale.
 trait Solid: RayCast {
@@ -59,7 +57,7 @@ impl<const K: usize> Solid for Kdop<K> {
 
 /// A random volume of kind `kind` (0..8), size in `[1e-2, 1e2]`, aspect at most 4.
 fn random_solid(rng: &mut Rng, kind: usize) -> (Box<dyn Solid>, Vec3) {
-    let size = rng.log_range(1e-2, 1e2);
+    let size = rng.log_uniform(1e-2, 1e2);
     let c = rng.vec(-10.0, 10.0);
     let h = Vec3::new(
         size,
@@ -91,7 +89,7 @@ fn random_solid(rng: &mut Rng, kind: usize) -> (Box<dyn Solid>, Vec3) {
 /// point on an axis plane through the centre region (where slab planes may lie).
 fn random_ray(rng: &mut Rng, c: Vec3, size: f32) -> (Ray, f32) {
     let mut origin = c + rng.vec(-3.0, 3.0) * size;
-    let mut dir = rng.direction() * rng.log_range(1e-2, 1e2);
+    let mut dir = rng.direction() * rng.log_uniform(1e-2, 1e2);
     match rng.below(6) {
         0 => dir[rng.below(3)] = 0.0,
         1 => {
@@ -109,7 +107,7 @@ fn random_ray(rng: &mut Rng, c: Vec3, size: f32) -> (Ray, f32) {
     }
     let max_t = match rng.below(3) {
         0 => f32::INFINITY,
-        _ => rng.log_range(1e-2, 1e2),
+        _ => rng.log_uniform(1e-2, 1e2),
     };
     (Ray::new(origin, dir), max_t)
 }

@@ -1,5 +1,5 @@
 //! Section 3: broad phases on the moving-boxes benchmark scene
-//! (`crates/broad/scenes/moving_boxes.rs`, mixed sizes, every box moving).
+//! (`impact_testkit::moving_boxes`, mixed sizes, every box moving).
 //!
 //! A frame is what a simulation asks of a broad phase: `update` every moved box, then
 //! `pairs`. The boxes of a frame are computed before its clock starts. The sweeps count
@@ -7,13 +7,13 @@
 //! out not to touch (their boxes — the OBBs whose AABBs the phase sees — are disjoint):
 //! for the grid, the pairs sharing a cell; for the BVH, the pairs whose fat boxes overlap.
 
-use crate::moving_boxes::{MovingBoxes, Sizes};
 use crate::plot::{self, Chart, Series};
 use crate::table::{sig, Table};
 use crate::timing::median;
 use crate::{Progress, Report, ReportConfig, ReportError};
 use impact_broad::{BroadPhase, BruteForce, DynamicBvh, Pair, SweepAndPrune, UniformGrid};
 use impact_narrow::{Aabb, Overlaps};
+use impact_testkit::moving_boxes::{MovingBoxes, Sizes};
 use plotters::chart::SeriesLabelPosition;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -325,7 +325,7 @@ pub(crate) fn plots(m: &Measured, dir: &Path) -> Result<Vec<PathBuf>, ReportErro
 
 pub(crate) fn section(config: &ReportConfig, r: &Report) -> String {
     let mut s = String::from(
-        "## 3. Broad phase\n\nThe moving-boxes scene of `crates/broad/scenes/moving_boxes.rs` \
+        "## 3. Broad phase\n\nThe moving-boxes scene of `impact_testkit::moving_boxes` \
          (mixed sizes, every box oscillating and spinning). A frame = update every box + \
          `pairs`; median over the timed frames after 5 warm-up frames. `BruteForce` only \
          at small N; `DynamicBvh` with a fat margin of 0.3.\n\n",

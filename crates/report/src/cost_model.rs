@@ -11,14 +11,14 @@
 //! generation needs, no early exit). The primitive test is exact: two triangles meet
 //! when their ten half-spaces (two per face side, three edge planes each) are feasible.
 
-use crate::moving_boxes::Rng;
 use crate::table::{sig, Table};
 use crate::timing::{median, ns_per_call};
-use crate::volumes::{random_rotation, Kind};
+use crate::volumes::Kind;
 use crate::{Progress, ReportConfig, ReportError};
 use glam::{DVec3, Vec3};
 use impact_narrow::polytope::halfspaces_meet;
 use impact_narrow::{overlaps, Pose, Volume};
+use impact_testkit::Rng;
 use std::hint::black_box;
 use std::time::Instant;
 
@@ -281,13 +281,8 @@ pub(crate) fn measure(
     let budget = config.timing_budget;
     let tris = torus(config.mesh.0.max(3), config.mesh.1.max(3));
     let tree = build(&tris);
-    let mut rng = Rng(config.seed ^ 0xC057);
-    let poses: Vec<Pose> = (0..config.queries.max(1))
-        .map(|_| Pose {
-            translation: rng.direction() * rng.range(0.0, 1.6),
-            rotation: random_rotation(&mut rng),
-        })
-        .collect();
+    let mut rng = Rng::new(config.seed ^ 0xC057);
+    let poses: Vec<Pose> = (0..config.queries.max(1)).map(|_| rng.pose(1.6)).collect();
     let ta: Vec<TriPlanes> = tris.iter().map(|t| TriPlanes::new(t.corners)).collect();
     let tb: Vec<Vec<TriPlanes>> = poses
         .iter()

@@ -19,8 +19,6 @@
 mod broad;
 mod cost_model;
 mod machine;
-#[path = "../../broad/scenes/moving_boxes.rs"]
-mod moving_boxes;
 mod plot;
 mod progress;
 mod sim;

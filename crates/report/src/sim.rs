@@ -5,13 +5,13 @@
 //! largest displacement of any body over the measured steps; a standing stack drifts
 //! ~0), and wall ms per step over the whole run.
 
-use crate::moving_boxes::Rng;
 use crate::plot::{self, Chart, Series};
 use crate::table::{sig, Table};
 use crate::{Progress, Report, ReportConfig, ReportError};
 use glam::{DVec3, Quat, Vec3};
 use impact_sim::scene::{BodyDesc, BodyKind, Scene};
 use impact_sim::World;
+use impact_testkit::Rng;
 use plotters::chart::SeriesLabelPosition;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -194,7 +194,7 @@ const MAX_YAW: f32 = std::f32::consts::FRAC_PI_4;
 /// The scene with every dynamic body turned about the vertical by a random angle of up
 /// to [`MAX_YAW`].
 fn yawed(scene: &Scene, seed: u64) -> Result<Scene, ReportError> {
-    let mut rng = Rng(seed);
+    let mut rng = Rng::new(seed);
     with_bodies(scene, |b| {
         if b.kind != BodyKind::Dynamic {
             return b;

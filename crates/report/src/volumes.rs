@@ -11,17 +11,17 @@
 //! test calls overlapping. The same poses moved 2 % of the radius *inside* touching must
 //! all be called overlapping: a miss there is a bound that does not contain its shape.
 
-use crate::moving_boxes::Rng;
 use crate::plot::{self, Chart, Series};
 use crate::table::{percent, sig, Table};
 use crate::timing::ns_per_call;
 use crate::{Progress, Report, ReportConfig, ReportError};
-use glam::{DVec3, Quat, Vec3, Vec4};
+use glam::{DVec3, Quat, Vec3};
 use impact_narrow::polytope::halfspaces_meet;
 use impact_narrow::{
     fit, Aabb, Capsule, Kdop, Kdop14, Kdop18, Kdop26, Kdop6, Obb, Overlaps, Pose, Ray, RayCast,
     ShapeError, Sphere, Volume,
 };
+use impact_testkit::Rng;
 use std::hint::black_box;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
@@ -165,22 +165,6 @@ pub(crate) fn translated(v: &Volume, t: Vec3) -> Volume {
         Volume::Kdop14(k) => Volume::Kdop14(k.translated(t)),
         Volume::Kdop18(k) => Volume::Kdop18(k.translated(t)),
         Volume::Kdop26(k) => Volume::Kdop26(k.translated(t)),
-    }
-}
-
-/// A uniformly random rotation (a rejection-sampled point of the unit 4-ball, normalised).
-pub(crate) fn random_rotation(rng: &mut Rng) -> Quat {
-    loop {
-        let q = Vec4::new(
-            rng.range(-1.0, 1.0),
-            rng.range(-1.0, 1.0),
-            rng.range(-1.0, 1.0),
-            rng.range(-1.0, 1.0),
-        );
-        let l = q.length_squared();
-        if l > 1e-4 && l <= 1.0 {
-            return Quat::from_vec4(q / l.sqrt()).normalize();
-        }
     }
 }
 
@@ -414,7 +398,7 @@ fn hull_planes(hull: &fit::ConvexHull) -> Vec<(DVec3, f64)> {
 
 fn shuffle<T>(v: &mut [T], rng: &mut Rng) {
     for i in (1..v.len()).rev() {
-        let j = rng.below(i as u32 + 1) as usize;
+        let j = rng.below(i + 1);
         v.swap(i, j);
     }
 }
@@ -463,7 +447,7 @@ fn hulls_overlap(a: &Rotated, b: &Rotated, t: DVec3, scratch: &mut Vec<(DVec3, f
 
 pub(crate) fn measure(config: &ReportConfig, progress: &Progress) -> Result<Measured, ReportError> {
     let budget = config.timing_budget;
-    let mut rng = Rng(config.seed);
+    let mut rng = Rng::new(config.seed);
     let mut shapes = Vec::new();
     let mut notes = Notes::default();
     for (name, raw) in load_shapes(config)? {
@@ -474,7 +458,7 @@ pub(crate) fn measure(config: &ReportConfig, progress: &Progress) -> Result<Meas
         let radius = points.iter().map(|p| p.length()).fold(0.0f32, f32::max);
         let mut rotated = Vec::new();
         for _ in 0..config.rotations.max(1) {
-            let q = random_rotation(&mut rng);
+            let q = rng.rotation();
             rotated.push(rotate_shape(&points, q, &mut rng)?);
             progress.tick("bounding volumes: fitting");
         }
@@ -514,9 +498,9 @@ pub(crate) fn measure(config: &ReportConfig, progress: &Progress) -> Result<Meas
     let mut poses: Vec<(usize, usize, usize, Vec3, Vec3)> = Vec::new();
     let mut scratch = Vec::new();
     for (si, s) in shapes.iter().enumerate() {
-        let nr = s.rotated.len() as u32;
+        let nr = s.rotated.len();
         for _ in 0..config.near_miss_poses {
-            let (ia, ib) = (rng.below(nr) as usize, rng.below(nr) as usize);
+            let (ia, ib) = (rng.below(nr), rng.below(nr));
             let (a, b) = (&s.rotated[ia], &s.rotated[ib]);
             let d = rng.direction().as_dvec3();
             let (mut lo, mut hi) = (0.0f64, 2.0 * s.radius as f64 * 1.001 + 1e-6);
@@ -552,7 +536,7 @@ pub(crate) fn measure(config: &ReportConfig, progress: &Progress) -> Result<Meas
                 rng.range(-1.0, 1.0),
                 rng.range(-1.0, 1.0),
             ),
-            rotation: random_rotation(&mut rng),
+            rotation: rng.rotation(),
         })
         .collect();
 

@@ -8,50 +8,39 @@
 //! 6 decimals to keep the files small (both checkers read the same rounded numbers; the
 //! quaternions are renormalised on reading).
 
+use clap::Parser;
 use glam::{DQuat, DVec3, Vec3};
 use impact_narrow::contact::Shape;
 use impact_narrow::polytope::ConvexPolytope;
 use impact_narrow::{Capsule, Kdop, Pose, Sphere};
+use impact_testkit::Rng;
 use impact_xcheck::{export, Body, Ground, ShapeSpec, XcheckScene, SCENE_FORMAT};
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
+use std::path::PathBuf;
 use std::sync::Arc;
 
-struct Rng(u64);
+/// A rotation by at most `angle` about a random axis: the small frame-to-frame turn.
+fn nudge(rng: &mut Rng, angle: f64) -> DQuat {
+    let axis = vector(rng, 1.0);
+    DQuat::from_axis_angle(axis.normalize_or(DVec3::Z), rng.range_f64(-angle, angle))
+}
 
-impl Rng {
-    fn next_u64(&mut self) -> u64 {
-        impact_narrow::rng::split_mix64(&mut self.0)
-    }
-    /// Uniform in [lo, hi).
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn below(&mut self, n: usize) -> usize {
-        (self.next_u64() % n as u64) as usize
-    }
-    /// A uniformly random rotation (Shoemake).
-    fn rotation(&mut self) -> DQuat {
-        let (u1, u2, u3) = (
-            self.range(0.0, 1.0),
-            self.range(0.0, 1.0),
-            self.range(0.0, 1.0),
-        );
-        let (a, b) = ((1.0 - u1).sqrt(), u1.sqrt());
-        let (t2, t3) = (2.0 * PI * u2, 2.0 * PI * u3);
-        DQuat::from_xyzw(a * t2.sin(), a * t2.cos(), b * t3.sin(), b * t3.cos())
-    }
-    /// A rotation by at most `angle` about a random axis.
-    fn nudge(&mut self, angle: f64) -> DQuat {
-        let axis = DVec3::new(
-            self.range(-1.0, 1.0),
-            self.range(-1.0, 1.0),
-            self.range(-1.0, 1.0),
-        );
-        DQuat::from_axis_angle(axis.normalize_or(DVec3::Z), self.range(-angle, angle))
-    }
-    fn vector(&mut self, r: f64) -> DVec3 {
-        DVec3::new(self.range(-r, r), self.range(-r, r), self.range(-r, r))
-    }
+/// A point uniform in the cube `[-r, r)³`.
+fn vector(rng: &mut Rng, r: f64) -> DVec3 {
+    DVec3::new(
+        rng.range_f64(-r, r),
+        rng.range_f64(-r, r),
+        rng.range_f64(-r, r),
+    )
+}
+
+/// Where to write the scenes.
+#[derive(Parser)]
+#[command(about = "Writes the cross-check scenes")]
+struct Args {
+    /// Output directory.
+    #[arg(default_value = "fixtures/xcheck")]
+    dir: PathBuf,
 }
 
 fn round6(x: f64) -> f64 {
@@ -105,8 +94,8 @@ fn scene(ground_up: DVec3, specs: Vec<ShapeSpec>, frames: Vec<Vec<[f64; 7]>>) ->
 fn kdop_polytope(rng: &mut Rng, size: f64) -> ConvexPolytope {
     let cloud: Vec<Vec3> = (0..12)
         .map(|_| {
-            let p = rng.vector(1.0);
-            (p.normalize_or(DVec3::X) * size * rng.range(0.6, 1.0)).as_vec3()
+            let p = vector(rng, 1.0);
+            (p.normalize_or(DVec3::X) * size * rng.range_f64(0.6, 1.0)).as_vec3()
         })
         .collect();
     let polytope = match rng.below(3) {
@@ -133,16 +122,16 @@ fn sphere_rain(rng: &mut Rng) -> XcheckScene {
     let up = DVec3::Y;
     let specs: Vec<ShapeSpec> = (0..n)
         .map(|_| ShapeSpec::Sphere {
-            radius: round6(rng.range(0.03, 0.08)),
+            radius: round6(rng.range_f64(0.03, 0.08)),
         })
         .collect();
     let starts: Vec<(DVec3, f64, f64)> = specs
         .iter()
         .map(|s| {
             let r = s.bounding_radius();
-            let rest = r - rng.range(-5e-4, 2e-3);
-            let xz = DVec3::new(rng.range(-0.6, 0.6), 0.0, rng.range(-0.6, 0.6));
-            (xz, rest, rng.range(0.0, 1.5))
+            let rest = r - rng.range_f64(-5e-4, 2e-3);
+            let xz = DVec3::new(rng.range_f64(-0.6, 0.6), 0.0, rng.range_f64(-0.6, 0.6));
+            (xz, rest, rng.range_f64(0.0, 1.5))
         })
         .collect();
     let frames = (0..40)
@@ -166,8 +155,13 @@ fn boxes_spread(rng: &mut Rng) -> XcheckScene {
     let mut specs = Vec::new();
     let mut base = Vec::new();
     for i in 0..100 {
-        let h = [0.05, 0.05 * rng.range(0.6, 1.4), 0.05 * rng.range(0.6, 1.4)].map(round6);
-        let yaw = DQuat::from_rotation_z(rng.range(-PI, PI));
+        let h = [
+            0.05,
+            0.05 * rng.range_f64(0.6, 1.4),
+            0.05 * rng.range_f64(0.6, 1.4),
+        ]
+        .map(round6);
+        let yaw = DQuat::from_rotation_z(rng.range_f64(-PI, PI));
         let tilt = match i % 4 {
             0 => DQuat::IDENTITY,
             1 => DQuat::from_rotation_x(1f64.to_radians()),
@@ -176,7 +170,7 @@ fn boxes_spread(rng: &mut Rng) -> XcheckScene {
         };
         let q = yaw * tilt;
         let spec = ShapeSpec::Box { half_extents: h };
-        let z = -lowest(&spec, q, DVec3::Z) - rng.range(-1e-3, 2e-3);
+        let z = -lowest(&spec, q, DVec3::Z) - rng.range_f64(-1e-3, 2e-3);
         let xy = DVec3::new((i % 10) as f64 * 0.3, (i / 10) as f64 * 0.3, 0.0);
         base.push((xy + DVec3::Z * z, q));
         specs.push(spec);
@@ -199,8 +193,8 @@ fn jitter(
         .map(|_| {
             let frame = now.iter().map(|&(t, q)| pose(t, q)).collect();
             for (t, q) in &mut now {
-                *t += rng.vector(step);
-                *q = (rng.nudge(turn) * *q).normalize();
+                *t += vector(rng, step);
+                *q = (nudge(rng, turn) * *q).normalize();
             }
             frame
         })
@@ -218,13 +212,13 @@ fn boxes_piled(rng: &mut Rng) -> XcheckScene {
             let spec = ShapeSpec::Box {
                 half_extents: [h; 3],
             };
-            let q = DQuat::from_rotation_z(rng.range(-FRAC_PI_4, FRAC_PI_4)) * rng.nudge(1e-3);
+            let q = DQuat::from_rotation_z(rng.range_f64(-FRAC_PI_4, FRAC_PI_4)) * nudge(rng, 1e-3);
             let xy = DVec3::new(
-                (i % 5) as f64 * 2.05 * h + rng.range(-0.01, 0.01),
-                (i / 5) as f64 * 2.05 * h + rng.range(-0.01, 0.01),
+                (i % 5) as f64 * 2.05 * h + rng.range_f64(-0.01, 0.01),
+                (i / 5) as f64 * 2.05 * h + rng.range_f64(-0.01, 0.01),
                 0.0,
             );
-            let z = h + layer as f64 * (2.0 * h - 1e-3) - rng.range(-5e-4, 1.5e-3);
+            let z = h + layer as f64 * (2.0 * h - 1e-3) - rng.range_f64(-5e-4, 1.5e-3);
             base.push((xy + DVec3::Z * z, q));
             specs.push(spec);
         }
@@ -254,13 +248,15 @@ fn mixed(rng: &mut Rng) -> XcheckScene {
     for i in 0..72 {
         let shape = match i % 4 {
             0 => Shape::Sphere(
-                Sphere::new(Vec3::ZERO, rng.range(0.05, 0.07) as f32).expect("radius"),
+                Sphere::new(Vec3::ZERO, rng.range_f64(0.05, 0.07) as f32).expect("radius"),
             ),
-            1 => Shape::cuboid(rng.vector(0.02).abs().as_vec3() + Vec3::splat(0.035)).expect("box"),
-            2 => capsule(rng.range(0.02, 0.05), rng.range(0.025, 0.04)),
+            1 => {
+                Shape::cuboid(vector(rng, 0.02).abs().as_vec3() + Vec3::splat(0.035)).expect("box")
+            }
+            2 => capsule(rng.range_f64(0.02, 0.05), rng.range_f64(0.025, 0.04)),
             _ => Shape::Convex(Arc::new(kdop_polytope(rng, 0.065))),
         };
-        let q = rng.rotation();
+        let q = rng.rotation().as_dquat();
         let spec = export(std::slice::from_ref(&shape), &[vec![Pose::IDENTITY]])
             .expect("one shape")
             .bodies[0]
@@ -269,11 +265,11 @@ fn mixed(rng: &mut Rng) -> XcheckScene {
         let (col, row, layer) = (i % 6, (i / 6) % 6, i / 36);
         let low = -lowest(&spec, q, DVec3::Z);
         let z = if layer == 0 {
-            low - rng.range(-5e-4, 2e-3)
+            low - rng.range_f64(-5e-4, 2e-3)
         } else {
-            0.13 + low + rng.range(-0.01, 0.01)
+            0.13 + low + rng.range_f64(-0.01, 0.01)
         };
-        let xy = DVec3::new(col as f64 * 0.12, row as f64 * 0.12, 0.0) + rng.vector(0.006);
+        let xy = DVec3::new(col as f64 * 0.12, row as f64 * 0.12, 0.0) + vector(rng, 0.006);
         shapes.push(shape);
         base.push((DVec3::new(xy.x, xy.y, z), q));
     }
@@ -306,8 +302,8 @@ fn mixed(rng: &mut Rng) -> XcheckScene {
                 .map(|(t, q)| Pose::new(t.as_vec3(), q.as_quat()).expect("finite pose"))
                 .collect();
             for i in lattice.clone() {
-                now[i].0 += rng.vector(2e-4);
-                now[i].1 = (rng.nudge(2e-3) * now[i].1).normalize();
+                now[i].0 += vector(rng, 2e-4);
+                now[i].1 = (nudge(rng, 2e-3) * now[i].1).normalize();
             }
             frame
         })
@@ -323,7 +319,7 @@ fn large(rng: &mut Rng) -> XcheckScene {
     let mut specs = Vec::new();
     let mut base = Vec::new();
     for i in 0..1000 {
-        let size = cell * 0.5 * rng.range(0.85, 1.0);
+        let size = cell * 0.5 * rng.range_f64(0.85, 1.0);
         let spec = match rng.below(4) {
             0 => ShapeSpec::Sphere {
                 radius: round6(size),
@@ -331,8 +327,8 @@ fn large(rng: &mut Rng) -> XcheckScene {
             1 => ShapeSpec::Box {
                 half_extents: [
                     size * 0.75,
-                    size * rng.range(0.5, 0.75),
-                    size * rng.range(0.5, 0.75),
+                    size * rng.range_f64(0.5, 0.75),
+                    size * rng.range_f64(0.5, 0.75),
                 ]
                 .map(round6),
             },
@@ -348,14 +344,14 @@ fn large(rng: &mut Rng) -> XcheckScene {
                 vertices: kdop_vertices(rng, size),
             },
         };
-        let q = rng.rotation();
+        let q = rng.rotation().as_dquat();
         let (col, row, layer) = (i % 10, (i / 10) % 10, i / 100);
         let z = if layer == 0 {
-            -lowest(&spec, q, DVec3::Z) - rng.range(-1e-3, 2e-3)
+            -lowest(&spec, q, DVec3::Z) - rng.range_f64(-1e-3, 2e-3)
         } else {
-            cell * (layer as f64 + 0.5) + rng.range(-0.004, 0.004)
+            cell * (layer as f64 + 0.5) + rng.range_f64(-0.004, 0.004)
         };
-        let xy = DVec3::new(col as f64 * cell, row as f64 * cell, 0.0) + rng.vector(0.004);
+        let xy = DVec3::new(col as f64 * cell, row as f64 * cell, 0.0) + vector(rng, 0.004);
         base.push((DVec3::new(xy.x, xy.y, z), q));
         specs.push(spec);
     }
@@ -367,11 +363,9 @@ fn large(rng: &mut Rng) -> XcheckScene {
 type SceneMaker = fn(&mut Rng) -> XcheckScene;
 
 fn main() {
-    let dir = std::env::args()
-        .nth(1)
-        .unwrap_or_else(|| "fixtures/xcheck".to_string());
+    let dir = Args::parse().dir;
     std::fs::create_dir_all(&dir).expect("create the output directory");
-    let mut rng = Rng(0x5EED_0006);
+    let mut rng = Rng::new(0x5EED_0006);
     let scenes: [(&str, SceneMaker); 5] = [
         ("sphere_rain", sphere_rain),
         ("boxes_spread", boxes_spread),
@@ -382,11 +376,12 @@ fn main() {
     for (name, make) in scenes {
         let scene = make(&mut rng);
         scene.validate().expect("generated scenes are valid");
-        let path = format!("{dir}/{name}.json");
+        let path = dir.join(format!("{name}.json"));
         let text = scene.to_json();
         std::fs::write(&path, &text).expect("write the scene");
         eprintln!(
-            "{path}: {} bodies × {} frames, {:.1} MB",
+            "{}: {} bodies × {} frames, {:.1} MB",
+            path.display(),
             scene.bodies.len(),
             scene.frames.len(),
             text.len() as f64 / 1e6

@@ -2,13 +2,10 @@
 //! sequences, every phase checked against `BruteForce` after every frame.
 #![allow(dead_code)]
 
-#[path = "../../scenes/moving_boxes.rs"]
-pub mod moving_boxes;
-
 use glam::Vec3;
 use impact_broad::{BroadPhase, BruteForce, DynamicBvh, Pair, SweepAndPrune, UniformGrid};
 use impact_narrow::Aabb;
-pub use moving_boxes::Rng;
+use impact_testkit::Rng;
 
 /// Every phase under test, by name.
 pub fn phases() -> Vec<(&'static str, Box<dyn BroadPhase>)> {
@@ -38,12 +35,8 @@ pub struct Style {
 
 pub fn random_box(rng: &mut Rng, style: &Style) -> Aabb {
     let size = 10f32.powf(rng.unit() * style.decades) * rng.range(0.0, 1.0);
-    let centre = Vec3::new(
-        rng.range(-style.world, style.world),
-        rng.range(-style.world, style.world),
-        rng.range(-style.world, style.world),
-    );
-    let half = Vec3::new(rng.unit(), rng.unit(), rng.unit()) * size;
+    let centre = rng.vec_in(style.world);
+    let half = rng.vec(0.0, 1.0) * size;
     snap_box(centre - half, centre + half, style.snap)
 }
 
@@ -96,7 +89,7 @@ pub fn assert_canonical(name: &str, pairs: &[Pair]) {
 /// Runs `frames` frames of random operations on up to `max_bodies` ids, checking every
 /// phase against the oracle after each frame. Returns a digest of every frame's pairs.
 pub fn run_scenario(seed: u64, max_bodies: u32, frames: u32, style: Style) -> Vec<u64> {
-    let mut rng = Rng(seed);
+    let mut rng = Rng::new(seed);
     let mut oracle = BruteForce::new();
     let mut phases = phases();
     let mut boxes: Vec<Option<Aabb>> = vec![None; max_bodies as usize];
@@ -110,7 +103,7 @@ pub fn run_scenario(seed: u64, max_bodies: u32, frames: u32, style: Style) -> Ve
             1 + max_bodies / 4
         };
         for _ in 0..ops {
-            let id = rng.below(max_bodies);
+            let id = rng.below(max_bodies as usize) as u32;
             let slot = &mut boxes[id as usize];
             let roll = rng.below(100);
             let apply = |p: &mut dyn BroadPhase, op: u8, b: &Aabb| match op {

@@ -1,76 +1,27 @@
-//! Shared by the oracle tests and benchmarks: a seeded generator, random volumes of every
-//! kind, and their parry3d twins.
-#![allow(dead_code)]
+//! Random bounding volumes of every kind, and the edits the oracle tests make to them
+//! (moving, growing, shrinking).
 
-pub mod reference;
-
-use glam::{Mat3, Quat, Vec3};
+use crate::Rng;
+use glam::Vec3;
 use impact_narrow::{Aabb, Capsule, Kdop, Obb, Sphere, Volume};
-use parry3d::math::Pose as PPose;
-use parry3d::shape::SharedShape;
-
-/// SplitMix64: tiny, seedable, and good enough to spread poses.
-pub struct Rng(u64);
-
-impl Rng {
-    pub fn new(seed: u64) -> Self {
-        Rng(seed)
-    }
-    pub fn next_u64(&mut self) -> u64 {
-        impact_narrow::rng::split_mix64(&mut self.0)
-    }
-    /// Uniform in [0, 1).
-    pub fn unit(&mut self) -> f32 {
-        (self.next_u64() >> 40) as f32 / (1u64 << 24) as f32
-    }
-    pub fn range(&mut self, lo: f32, hi: f32) -> f32 {
-        lo + (hi - lo) * self.unit()
-    }
-    pub fn log_uniform(&mut self, lo: f32, hi: f32) -> f32 {
-        (lo.ln() + (hi.ln() - lo.ln()) * self.unit()).exp()
-    }
-    pub fn vec_in(&mut self, half: f32) -> Vec3 {
-        Vec3::new(
-            self.range(-half, half),
-            self.range(-half, half),
-            self.range(-half, half),
-        )
-    }
-    pub fn unit_vec(&mut self) -> Vec3 {
-        loop {
-            let v = self.vec_in(1.0);
-            let l = v.length_squared();
-            if l > 1e-4 && l <= 1.0 {
-                return v / l.sqrt();
-            }
-        }
-    }
-    /// Uniform random rotation (Shoemake).
-    pub fn rotation(&mut self) -> Quat {
-        let (u1, u2, u3) = (self.unit(), self.unit(), self.unit());
-        let tau = std::f32::consts::TAU;
-        let (a, b) = ((1.0 - u1).sqrt(), u1.sqrt());
-        Quat::from_xyzw(
-            a * (tau * u2).sin(),
-            a * (tau * u2).cos(),
-            b * (tau * u3).sin(),
-            b * (tau * u3).cos(),
-        )
-        .normalize()
-    }
-}
 
 /// The five volume kinds of the pair tables; k-DOPs cycle through K per case.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Kind {
+    /// [`Sphere`].
     Sphere,
+    /// [`Aabb`].
     Aabb,
+    /// [`Obb`].
     Obb,
+    /// [`Capsule`].
     Capsule,
+    /// [`Kdop`] with K = 6, 14, 18 or 26.
     Kdop,
 }
 
 impl Kind {
+    /// Every kind, in table order.
     pub const ALL: [Kind; 5] = [
         Kind::Sphere,
         Kind::Aabb,
@@ -78,6 +29,7 @@ impl Kind {
         Kind::Capsule,
         Kind::Kdop,
     ];
+    /// The kind's name in tables and messages.
     pub fn name(self) -> &'static str {
         match self {
             Kind::Sphere => "sphere",
@@ -121,7 +73,7 @@ pub fn random_volume(kind: Kind, rng: &mut Rng, size: f32, variant: usize) -> Vo
         Kind::Capsule => {
             let r = half(rng) * 0.5;
             let l = half(rng);
-            let d = rng.unit_vec() * l;
+            let d = rng.direction() * l;
             Volume::Capsule(Capsule::new(-d, d, r).unwrap())
         }
         Kind::Kdop => {
@@ -228,60 +180,6 @@ pub fn kdop_vertices<const K: usize>(k: &Kdop<K>) -> Vec<Vec3> {
     out.iter()
         .map(|x| Vec3::new(x[0] as f32, x[1] as f32, x[2] as f32))
         .collect()
-}
-
-/// parry3d's twin of a volume: the shape and its pose.
-pub fn to_parry(v: &Volume) -> (PPose, SharedShape) {
-    try_to_parry(v).expect("parry3d could not build the k-DOP's hull")
-}
-
-/// As [`to_parry`], or `None` where parry3d cannot build a hull of the k-DOP's vertices
-/// (a flat k-DOP).
-pub fn try_to_parry(v: &Volume) -> Option<(PPose, SharedShape)> {
-    Some(match v {
-        Volume::Sphere(s) => (
-            PPose::from_translation(s.center),
-            SharedShape::ball(s.radius),
-        ),
-        Volume::Aabb(b) => {
-            let h = b.half_extents();
-            (
-                PPose::from_translation(b.center()),
-                SharedShape::cuboid(h.x, h.y, h.z),
-            )
-        }
-        Volume::Obb(b) => {
-            let h = b.half_extents;
-            (
-                PPose::from_parts(b.center, b.rotation()),
-                SharedShape::cuboid(h.x, h.y, h.z),
-            )
-        }
-        Volume::Capsule(c) => (PPose::IDENTITY, SharedShape::capsule(c.a, c.b, c.radius)),
-        Volume::Kdop6(k) => convex(&kdop_vertices(k))?,
-        Volume::Kdop14(k) => convex(&kdop_vertices(k))?,
-        Volume::Kdop18(k) => convex(&kdop_vertices(k))?,
-        Volume::Kdop26(k) => convex(&kdop_vertices(k))?,
-    })
-}
-
-/// A convex polytope as parry's hull, expressed about its centroid so parry's internal
-/// tolerances see local coordinates.
-fn convex(vertices: &[Vec3]) -> Option<(PPose, SharedShape)> {
-    if vertices.len() < 4 {
-        return None;
-    }
-    let c = vertices.iter().copied().sum::<Vec3>() / vertices.len() as f32;
-    let local: Vec<Vec3> = vertices.iter().map(|v| *v - c).collect();
-    Some((
-        PPose::from_translation(c),
-        SharedShape::convex_hull(&local)?,
-    ))
-}
-
-/// Rotation matrix helper for tests.
-pub fn mat(q: Quat) -> Mat3 {
-    Mat3::from_quat(q)
 }
 
 fn inflate_kdop<const K: usize>(k: &Kdop<K>, delta: f32) -> Kdop<K> {

@@ -1,55 +1,14 @@
-//! The benchmark scene shared by `benches/broad.rs`, `examples/scaling.rs` and the tests:
-//! boxes on a jittered lattice (ids in lattice order, as bodies created row by row),
+//! The broad-phase benchmark scene, shared by the broad benchmark, the scaling example,
+//! the broad tests and the report: boxes on a jittered lattice (ids in lattice order, as bodies created row by row),
 //! oscillating about their rest point and spinning, so their AABBs drift and grow and
 //! shrink coherently from frame to frame. The lattice spacing keeps the density, and so
 //! the pairs per body, constant as `n` grows.
-#![allow(dead_code)]
 
+use crate::Rng;
 use glam::{Mat3, Quat, Vec3};
 use impact_broad::BroadPhase;
 use impact_narrow::{Aabb, Obb};
 use std::f32::consts::TAU;
-
-/// A small deterministic generator (SplitMix64).
-#[derive(Clone, Debug)]
-pub struct Rng(pub u64);
-
-impl Rng {
-    /// The next 64 random bits.
-    pub fn next_u64(&mut self) -> u64 {
-        impact_narrow::rng::split_mix64(&mut self.0)
-    }
-
-    /// Uniform in `[0, 1)`.
-    pub fn unit(&mut self) -> f32 {
-        (self.next_u64() >> 40) as f32 / (1u64 << 24) as f32
-    }
-
-    /// Uniform in `[lo, hi)`.
-    pub fn range(&mut self, lo: f32, hi: f32) -> f32 {
-        lo + (hi - lo) * self.unit()
-    }
-
-    /// Uniform integer in `[0, n)`.
-    pub fn below(&mut self, n: u32) -> u32 {
-        (((self.next_u64() >> 32) * n as u64) >> 32) as u32
-    }
-
-    /// A random unit vector.
-    pub fn direction(&mut self) -> Vec3 {
-        loop {
-            let v = Vec3::new(
-                self.range(-1.0, 1.0),
-                self.range(-1.0, 1.0),
-                self.range(-1.0, 1.0),
-            );
-            let l = v.length_squared();
-            if l > 1e-4 && l <= 1.0 {
-                return v / l.sqrt();
-            }
-        }
-    }
-}
 
 /// Which sizes the boxes have, and how many move.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -65,6 +24,9 @@ pub enum Sizes {
 }
 
 impl Sizes {
+    /// Every scene, in benchmark order.
+    pub const ALL: [Sizes; 3] = [Sizes::Mixed, Sizes::Uniform, Sizes::Resting];
+
     /// The scene name used in benchmark ids.
     pub fn name(self) -> &'static str {
         match self {
@@ -72,6 +34,18 @@ impl Sizes {
             Sizes::Uniform => "uniform",
             Sizes::Resting => "resting",
         }
+    }
+}
+
+impl std::str::FromStr for Sizes {
+    type Err = String;
+
+    /// The scene of a [`Sizes::name`].
+    fn from_str(s: &str) -> Result<Self, String> {
+        Sizes::ALL
+            .into_iter()
+            .find(|z| z.name() == s)
+            .ok_or_else(|| format!("unknown scene {s:?} (mixed, uniform or resting)"))
     }
 }
 
@@ -107,7 +81,7 @@ pub const PERIOD: f32 = 180.0;
 impl MovingBoxes {
     /// A scene of `n` boxes of the given sizes, from `seed`.
     pub fn new(sizes: Sizes, n: usize, seed: u64) -> Self {
-        let mut rng = Rng(seed);
+        let mut rng = Rng::new(seed);
         let side = (n as f64).cbrt().ceil().max(1.0) as usize;
         let bodies = (0..n)
             .map(|i| {
@@ -116,38 +90,21 @@ impl MovingBoxes {
                     ((i / side) % side) as f32,
                     (i / (side * side)) as f32,
                 );
-                let jitter = Vec3::new(
-                    rng.range(-0.3, 0.3),
-                    rng.range(-0.3, 0.3),
-                    rng.range(-0.3, 0.3),
-                );
+                let jitter = rng.vec_in(0.3);
                 let half = match sizes {
                     Sizes::Uniform => Vec3::splat(0.5),
                     Sizes::Mixed | Sizes::Resting => {
                         let base = 0.15 * 8f32.powf(rng.unit());
                         let big = if rng.below(100) == 0 { 4.0 } else { 1.0 };
-                        Vec3::new(
-                            rng.range(0.6, 1.4),
-                            rng.range(0.6, 1.4),
-                            rng.range(0.6, 1.4),
-                        ) * base
-                            * big
+                        rng.vec(0.6, 1.4) * base * big
                     }
                 };
                 let still = sizes == Sizes::Resting && rng.below(10) != 0;
                 let motion = if still { 0.0 } else { 1.0 };
                 Body {
                     rest: (cell + jitter) * SPACING,
-                    amplitude: Vec3::new(
-                        rng.range(0.3, 0.9),
-                        rng.range(0.3, 0.9),
-                        rng.range(0.3, 0.9),
-                    ) * motion,
-                    phase: Vec3::new(
-                        rng.range(0.0, TAU),
-                        rng.range(0.0, TAU),
-                        rng.range(0.0, TAU),
-                    ),
+                    amplitude: rng.vec(0.3, 0.9) * motion,
+                    phase: rng.vec(0.0, TAU),
                     half,
                     spin_axis: rng.direction(),
                     spin: rng.range(-0.03, 0.03) * motion,
