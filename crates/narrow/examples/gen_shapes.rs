@@ -118,14 +118,17 @@ fn shapes() -> Vec<Shape> {
     );
 
     let mut rng = Rng::new(5);
-    let spin = rng.rotation();
     let blob = (0..800)
         .map(|_| {
-            spin * (Vec3::new(normal(&mut rng), normal(&mut rng), normal(&mut rng))
-                * Vec3::new(2.0, 1.2, 0.8))
+            Vec3::new(normal(&mut rng), normal(&mut rng), normal(&mut rng))
+                * Vec3::new(2.0, 1.2, 0.8)
         })
         .collect();
-    let blob = place(Quat::IDENTITY, Vec3::new(-1.0, -1.0, -4.0), blob);
+    let blob = place(
+        Quat::from_axis_angle(Vec3::new(2.0, -1.0, 1.0).normalize(), 0.9),
+        Vec3::new(-1.0, -1.0, -4.0),
+        blob,
+    );
 
     vec![
         Shape {
@@ -150,8 +153,7 @@ fn shapes() -> Vec<Shape> {
         },
         Shape {
             file: "blob.xyz",
-            description:
-                "random convex blob: 800 Gaussian points, sigma 2 x 1.2 x 0.8, random rotation",
+            description: "random convex blob: 800 Gaussian points, sigma 2 x 1.2 x 0.8",
             points: blob,
         },
     ]

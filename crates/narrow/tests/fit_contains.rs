@@ -26,9 +26,12 @@ fn assert_all_contain(name: &str, pts: &[Vec3]) {
         assert!(k6.contains(p) && k14.contains(p), "{}", at("6/14-DOP"));
         assert!(k18.contains(p) && k26.contains(p), "{}", at("18/26-DOP"));
     }
-    // Welzl is optimal, Ritter is not: never the other way round.
+    // Welzl is optimal, Ritter is not: never the other way round, up to the rounding of
+    // the optimal centre to f32 (half an ulp per axis moves the farthest point by at most
+    // √3/2 ulp, which a small set far from the origin sees).
+    let centre_rounding = 0.87 * f32::EPSILON * s.center.abs().max_element();
     assert!(
-        s.radius <= r.radius * (1.0 + 1e-6),
+        s.radius <= r.radius * (1.0 + 1e-6) + centre_rounding,
         "{name}: {} > {}",
         s.radius,
         r.radius

@@ -25,11 +25,16 @@ use glam::{DVec3, Vec3};
 /// ```
 pub fn sphere(points: &[Vec3]) -> Result<Sphere, ShapeError> {
     check_points(points)?;
-    let mut p: Vec<DVec3> = points.iter().map(|v| v.as_dvec3()).collect();
+    // Relative to one of the points: the inside test's slack is relative to the radius,
+    // and a small set far from the origin would otherwise see the rounding of its absolute
+    // f64 coordinates exceed it, re-fit on support points that only look outside, and
+    // settle on a larger ball.
+    let origin = points[0].as_dvec3();
+    let mut p: Vec<DVec3> = points.iter().map(|v| v.as_dvec3() - origin).collect();
     shuffle(&mut p);
     let mut support = Vec::with_capacity(4);
     let ball = mtf_ball(&mut p, points.len(), &mut support);
-    covering_sphere(points, ball.center.as_vec3())
+    covering_sphere(points, (ball.center + origin).as_vec3())
 }
 
 /// Ritter's bounding sphere (1990): a ball through two far-apart points, grown to take
