@@ -2,13 +2,14 @@
 //! the two disagree.
 //!
 //! * Sphere and capsule against anything: the distance from a point of the core segment
-//!   to the other volume is convex along the segment, so a ternary search finds its
+//!   to the other volume is convex along the segment, so a golden-section search finds its
 //!   minimum; the point–volume distance is closed-form for spheres, boxes and capsules and
 //!   an active-set enumeration over the half-spaces for k-DOPs.
 //! * Polytope against polytope (AABB, OBB, k-DOP): the intersection of both half-space sets
 //!   is non-empty iff some plane triple meets at a point inside every half-space.
 
 use impact_narrow::{Kdop, Volume};
+use impact_testkit::search::golden_section;
 
 type V = [f64; 3];
 
@@ -197,31 +198,10 @@ pub fn distance(a: &Volume, b: &Volume) -> Option<f64> {
     };
     let r = radius as f64;
     let f = |s: f64| point_distance(lerp(core.0, core.1, s), other);
-    let (mut best, mut lo, mut hi) = (f(0.0).min(f(1.0)), 0.0f64, 1.0f64);
-    // Golden-section search of the convex distance along the core segment; 60 steps leave
-    // 0.618^60 ≈ 3e-13 of it. Stops as soon as a point is within the radius: overlap.
+    let mut best = f(0.0).min(f(1.0));
+    // The distance is convex along the core segment.
     if core.0 != core.1 && best > r {
-        let g = (5f64.sqrt() - 1.0) / 2.0;
-        let (mut x1, mut x2) = (hi - g * (hi - lo), lo + g * (hi - lo));
-        let (mut f1, mut f2) = (f(x1), f(x2));
-        for _ in 0..60 {
-            best = best.min(f1).min(f2);
-            if best <= r {
-                break;
-            }
-            if f1 <= f2 {
-                hi = x2;
-                (x2, f2) = (x1, f1);
-                x1 = hi - g * (hi - lo);
-                f1 = f(x1);
-            } else {
-                lo = x1;
-                (x1, f1) = (x2, f2);
-                x2 = lo + g * (hi - lo);
-                f2 = f(x2);
-            }
-        }
-        best = best.min(f1).min(f2);
+        best = best.min(f(golden_section(&f)));
     }
     Some((best - r).max(0.0))
 }

@@ -7,6 +7,8 @@ use impact_narrow::contact::Shape;
 use impact_narrow::polytope::ConvexPolytope;
 use impact_narrow::{Capsule, Obb, Pose};
 
+use crate::search::golden_section;
+
 /// Angle in radians between two unit vectors, accurate for small angles.
 pub fn angle(a: Vec3, b: Vec3) -> f32 {
     a.cross(b).length().atan2(a.dot(b))
@@ -108,10 +110,10 @@ fn segment_reference(a: &Shape, pa: &Pose, b: &Shape, pb: &Pose) -> Option<(DVec
             let (b0, b1, rb) = seg(b, pb)?;
             let f = |s: f64| {
                 let x = a0.lerp(a1, s);
-                let t = golden(|t| x.distance(b0.lerp(b1, t)));
+                let t = golden_section(|t| x.distance(b0.lerp(b1, t)));
                 (x, b0.lerp(b1, t))
             };
-            let s = golden(|s| {
+            let s = golden_section(|s| {
                 let (x, y) = f(s);
                 x.distance(y)
             });
@@ -130,7 +132,7 @@ fn segment_reference(a: &Shape, pa: &Pose, b: &Shape, pb: &Pose) -> Option<(DVec
                 let x = l0.lerp(l1, s);
                 x.distance(x.clamp(-h, h))
             };
-            let s = golden(dist);
+            let s = golden_section(dist);
             let x = l0.lerp(l1, s);
             let y = x.clamp(-h, h);
             let d = x - y;
@@ -166,34 +168,6 @@ fn segment_reference(a: &Shape, pa: &Pose, b: &Shape, pb: &Pose) -> Option<(DVec
     }
 }
 
-/// Minimiser of a convex function on [0, 1].
-fn golden(f: impl Fn(f64) -> f64) -> f64 {
-    let g = 0.5 * (5f64.sqrt() - 1.0);
-    let (mut lo, mut hi) = (0.0f64, 1.0f64);
-    let mut x1 = hi - g * (hi - lo);
-    let mut x2 = lo + g * (hi - lo);
-    let (mut f1, mut f2) = (f(x1), f(x2));
-    for _ in 0..90 {
-        if f1 <= f2 {
-            hi = x2;
-            (x2, f2) = (x1, f1);
-            x1 = hi - g * (hi - lo);
-            f1 = f(x1);
-        } else {
-            lo = x1;
-            (x1, f1) = (x2, f2);
-            x2 = lo + g * (hi - lo);
-            f2 = f(x2);
-        }
-    }
-    // The ends are candidates too: golden search never evaluates them.
-    let mid = 0.5 * (lo + hi);
-    [0.0, mid, 1.0]
-        .into_iter()
-        .min_by(|x, y| f(*x).total_cmp(&f(*y)))
-        .unwrap()
-}
-
 /// Signed distance (surface to surface, f64) for capsule–capsule and capsule–box, by
 /// golden-section search; `None` for other pairs. Negative values only mean
 /// "intersecting" (their size is not the depth).
@@ -209,10 +183,10 @@ pub fn core_distance_f64(a: &Shape, pa: &Pose, b: &Shape, pb: &Pose) -> Option<f
             let (a0, a1) = seg(ca, pa);
             let (b0, b1) = seg(cb, pb);
             let inner = |x: DVec3| {
-                let t = golden(|t| x.distance(b0.lerp(b1, t)));
+                let t = golden_section(|t| x.distance(b0.lerp(b1, t)));
                 x.distance(b0.lerp(b1, t))
             };
-            let s = golden(|s| inner(a0.lerp(a1, s)));
+            let s = golden_section(|s| inner(a0.lerp(a1, s)));
             Some(inner(a0.lerp(a1, s)) - ca.radius as f64 - cb.radius as f64)
         }
         (Shape::Capsule(c), Shape::Box { half_extents }) => {
@@ -225,7 +199,7 @@ pub fn core_distance_f64(a: &Shape, pa: &Pose, b: &Shape, pb: &Pose) -> Option<f
                 let x = l0.lerp(l1, s);
                 x.distance(x.clamp(-h, h))
             };
-            let s = golden(dist);
+            let s = golden_section(dist);
             Some(dist(s) - c.radius as f64)
         }
         (Shape::Box { .. }, Shape::Capsule(_)) => core_distance_f64(b, pb, a, pa),

@@ -21,6 +21,7 @@ pub mod kdop;
 pub mod moving_boxes;
 pub mod points;
 mod rng;
+pub mod search;
 pub mod shapes;
 pub mod volumes;
 
