@@ -23,7 +23,7 @@ struct Args {
     #[arg(long, default_value_t = 20)]
     frames: u32,
     /// The scene: mixed, uniform or resting.
-    #[arg(long = "scene", default_value = "mixed")]
+    #[arg(long = "scene", value_name = "SCENE", default_value = "mixed")]
     sizes: Sizes,
 }
 

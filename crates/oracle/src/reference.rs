@@ -201,7 +201,7 @@ pub fn distance(a: &Volume, b: &Volume) -> Option<f64> {
     let mut best = f(0.0).min(f(1.0));
     // The distance is convex along the core segment.
     if core.0 != core.1 && best > r {
-        best = best.min(f(golden_section(&f)));
+        best = best.min(f(golden_section(f)));
     }
     Some((best - r).max(0.0))
 }
