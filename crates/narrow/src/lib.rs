@@ -31,8 +31,6 @@ pub mod overlap;
 pub mod polytope;
 mod pose;
 pub mod ray;
-#[doc(hidden)]
-pub mod rng;
 pub mod toi;
 mod volume;
 mod volumes;

@@ -1,216 +1,13 @@
-//! Shared by the contact tests: a seeded generator, conversion of our shapes to parry3d's,
-//! and the 1.01 × / 0.99 × depth separation judge (HARD_CASES.md, "Metamorphic and
-//! oracle checks", after Jolt's LongCapsuleVsEmbeddedBox).
-#![allow(dead_code)]
+//! References for contact tests that need no outside engine: f64 distances and depths
+//! for the pairs whose closest features are easy to find another way, and exact
+//! intersection tests for pairs with a convex polytope.
 
 use glam::{DQuat, DVec3, Quat, Vec3};
 use impact_narrow::contact::Shape;
 use impact_narrow::polytope::ConvexPolytope;
-use impact_narrow::{Capsule, Pose, Sphere};
-use impact_narrow::{Kdop, Obb};
-use parry3d::math::Pose as PPose;
-use parry3d::shape::{
-    Ball, Capsule as PCapsule, ConvexPolyhedron, Cuboid, HalfSpace, Shape as PShape,
-};
-use std::sync::Arc;
+use impact_narrow::{Capsule, Obb, Pose};
 
-/// SplitMix64: small, seeded, identical on every platform.
-pub struct Rng(pub u64);
-
-impl Rng {
-    pub fn next_u64(&mut self) -> u64 {
-        impact_narrow::rng::split_mix64(&mut self.0)
-    }
-    /// Uniform in `[lo, hi)`.
-    pub fn range(&mut self, lo: f32, hi: f32) -> f32 {
-        let u = (self.next_u64() >> 40) as f32 / (1u64 << 24) as f32;
-        lo + (hi - lo) * u
-    }
-    pub fn unit(&mut self) -> Vec3 {
-        loop {
-            let v = Vec3::new(
-                self.range(-1.0, 1.0),
-                self.range(-1.0, 1.0),
-                self.range(-1.0, 1.0),
-            );
-            let l = v.length_squared();
-            if l > 1e-4 && l <= 1.0 {
-                return v / l.sqrt();
-            }
-        }
-    }
-    pub fn rotation(&mut self) -> Quat {
-        loop {
-            let q = Quat::from_xyzw(
-                self.range(-1.0, 1.0),
-                self.range(-1.0, 1.0),
-                self.range(-1.0, 1.0),
-                self.range(-1.0, 1.0),
-            );
-            let l = q.length_squared();
-            if l > 1e-4 && l <= 1.0 {
-                return q.normalize();
-            }
-        }
-    }
-}
-
-/// The kinds the generators draw.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Kind {
-    Plane,
-    Sphere,
-    Capsule,
-    Box,
-    Convex,
-}
-
-impl Kind {
-    pub fn name(self) -> &'static str {
-        match self {
-            Kind::Plane => "plane",
-            Kind::Sphere => "sphere",
-            Kind::Capsule => "capsule",
-            Kind::Box => "box",
-            Kind::Convex => "convex",
-        }
-    }
-}
-
-/// The pair types the random-pose tests and the benchmark cover.
-pub const PAIRS: [(Kind, Kind); 14] = [
-    (Kind::Sphere, Kind::Sphere),
-    (Kind::Sphere, Kind::Capsule),
-    (Kind::Sphere, Kind::Box),
-    (Kind::Capsule, Kind::Capsule),
-    (Kind::Capsule, Kind::Box),
-    (Kind::Box, Kind::Box),
-    (Kind::Plane, Kind::Sphere),
-    (Kind::Plane, Kind::Capsule),
-    (Kind::Plane, Kind::Box),
-    (Kind::Plane, Kind::Convex),
-    (Kind::Sphere, Kind::Convex),
-    (Kind::Capsule, Kind::Convex),
-    (Kind::Box, Kind::Convex),
-    (Kind::Convex, Kind::Convex),
-];
-
-/// A random shape of `kind` with sizes in 0.1..1.5 and its bounding radius.
-pub fn random_shape(rng: &mut Rng, kind: Kind) -> (Shape, f32) {
-    match kind {
-        Kind::Plane => {
-            let n = rng.unit();
-            (Shape::plane(n, rng.range(-1.0, 1.0)).unwrap(), 0.0)
-        }
-        Kind::Sphere => {
-            let r = rng.range(0.2, 1.5);
-            (Shape::Sphere(Sphere::new(Vec3::ZERO, r).unwrap()), r)
-        }
-        Kind::Capsule => {
-            let hl = rng.range(0.1, 1.5);
-            let r = rng.range(0.1, 1.0);
-            let c = Capsule::new(Vec3::new(0.0, 0.0, -hl), Vec3::new(0.0, 0.0, hl), r).unwrap();
-            (Shape::Capsule(c), hl + r)
-        }
-        Kind::Box => {
-            let h = Vec3::new(
-                rng.range(0.1, 1.5),
-                rng.range(0.1, 1.5),
-                rng.range(0.1, 1.5),
-            );
-            (Shape::cuboid(h).unwrap(), h.length())
-        }
-        Kind::Convex => {
-            // The k-DOP (K = 14, 18 or 26) of 8 random points in a random box.
-            let h = Vec3::new(
-                rng.range(0.2, 1.5),
-                rng.range(0.2, 1.5),
-                rng.range(0.2, 1.5),
-            );
-            let points: Vec<Vec3> = (0..8)
-                .map(|_| {
-                    Vec3::new(
-                        rng.range(-1.0, 1.0),
-                        rng.range(-1.0, 1.0),
-                        rng.range(-1.0, 1.0),
-                    ) * h
-                })
-                .collect();
-            let poly = match rng.next_u64() % 3 {
-                0 => ConvexPolytope::from_kdop(&Kdop::<14>::from_points(points).unwrap()),
-                1 => ConvexPolytope::from_kdop(&Kdop::<18>::from_points(points).unwrap()),
-                _ => ConvexPolytope::from_kdop(&Kdop::<26>::from_points(points).unwrap()),
-            };
-            let radius = poly
-                .vertices()
-                .iter()
-                .map(|v| v.length())
-                .fold(0.0, f32::max);
-            (Shape::Convex(Arc::new(poly)), radius)
-        }
-    }
-}
-
-/// parry3d's version of a shape, and the pose parry must use for it (a plane is a
-/// half-space through `normal * offset`).
-pub fn to_parry(shape: &Shape, pose: &Pose) -> (Box<dyn PShape>, PPose) {
-    let pp = |p: &Pose| PPose::from_parts(p.translation, p.rotation);
-    match shape {
-        Shape::Sphere(s) => (
-            Box::new(Ball::new(s.radius)),
-            pp(&pose.mul_pose(&Pose::from_translation(s.center))),
-        ),
-        Shape::Capsule(c) => (Box::new(PCapsule::new(c.a, c.b, c.radius)), pp(pose)),
-        Shape::Box { half_extents } => (Box::new(Cuboid::new(*half_extents)), pp(pose)),
-        Shape::Plane { normal, offset } => (
-            Box::new(HalfSpace::new(*normal)),
-            PPose::from_translation(*normal * *offset),
-        ),
-        Shape::Convex(c) => (
-            Box::new(ConvexPolyhedron::from_convex_hull(c.vertices()).expect("a solid k-DOP")),
-            pp(pose),
-        ),
-    }
-}
-
-/// Whether the shapes intersect with b moved by `shift`: for capsule–capsule and
-/// capsule–box by the f64 reference distance, for pairs with a convex polytope by
-/// [`convex_intersects`] (parry's GJK-based booleans for these have a tolerance of about
-/// 1e-4 × size, too blunt for a 1% test of a shallow contact), else by parry3d's
-/// `intersection_test`.
-pub fn intersects(a: &Shape, pa: &Pose, b: &Shape, pb: &Pose, shift: Vec3) -> bool {
-    let moved = Pose {
-        translation: pb.translation + shift,
-        rotation: pb.rotation,
-    };
-    if let Some(distance) = core_distance_f64(a, pa, b, &moved) {
-        return distance <= 0.0;
-    }
-    if let Some(hit) = convex_intersects(a, pa, b, &moved) {
-        return hit;
-    }
-    let (sa, qa) = to_parry(a, pa);
-    let (sb, qb) = to_parry(b, &moved);
-    parry3d::query::intersection_test(&qa, &*sa, &qb, &*sb)
-        .unwrap()
-        .intersecting
-}
-
-/// The metamorphic check of a claimed (normal a→b, depth): moving b by `(1 + tau)` ×
-/// depth along the normal separates the shapes, moving it by `(1 - tau)` × depth does
-/// not. `tau = 0.01` is the 1.01 × / 0.99 × test.
-pub fn depth_is_minimal(
-    a: &Shape,
-    pa: &Pose,
-    b: &Shape,
-    pb: &Pose,
-    normal: Vec3,
-    depth: f32,
-    tau: f32,
-) -> bool {
-    !intersects(a, pa, b, pb, normal * ((1.0 + tau) * depth))
-        && intersects(a, pa, b, pb, normal * ((1.0 - tau) * depth))
-}
+use crate::search::golden_section;
 
 /// Angle in radians between two unit vectors, accurate for small angles.
 pub fn angle(a: Vec3, b: Vec3) -> f32 {
@@ -313,10 +110,10 @@ fn segment_reference(a: &Shape, pa: &Pose, b: &Shape, pb: &Pose) -> Option<(DVec
             let (b0, b1, rb) = seg(b, pb)?;
             let f = |s: f64| {
                 let x = a0.lerp(a1, s);
-                let t = golden(|t| x.distance(b0.lerp(b1, t)));
+                let t = golden_section(|t| x.distance(b0.lerp(b1, t)));
                 (x, b0.lerp(b1, t))
             };
-            let s = golden(|s| {
+            let s = golden_section(|s| {
                 let (x, y) = f(s);
                 x.distance(y)
             });
@@ -335,7 +132,7 @@ fn segment_reference(a: &Shape, pa: &Pose, b: &Shape, pb: &Pose) -> Option<(DVec
                 let x = l0.lerp(l1, s);
                 x.distance(x.clamp(-h, h))
             };
-            let s = golden(dist);
+            let s = golden_section(dist);
             let x = l0.lerp(l1, s);
             let y = x.clamp(-h, h);
             let d = x - y;
@@ -371,34 +168,6 @@ fn segment_reference(a: &Shape, pa: &Pose, b: &Shape, pb: &Pose) -> Option<(DVec
     }
 }
 
-/// Minimiser of a convex function on [0, 1].
-fn golden(f: impl Fn(f64) -> f64) -> f64 {
-    let g = 0.5 * (5f64.sqrt() - 1.0);
-    let (mut lo, mut hi) = (0.0f64, 1.0f64);
-    let mut x1 = hi - g * (hi - lo);
-    let mut x2 = lo + g * (hi - lo);
-    let (mut f1, mut f2) = (f(x1), f(x2));
-    for _ in 0..90 {
-        if f1 <= f2 {
-            hi = x2;
-            (x2, f2) = (x1, f1);
-            x1 = hi - g * (hi - lo);
-            f1 = f(x1);
-        } else {
-            lo = x1;
-            (x1, f1) = (x2, f2);
-            x2 = lo + g * (hi - lo);
-            f2 = f(x2);
-        }
-    }
-    // The ends are candidates too: golden search never evaluates them.
-    let mid = 0.5 * (lo + hi);
-    [0.0, mid, 1.0]
-        .into_iter()
-        .min_by(|x, y| f(*x).total_cmp(&f(*y)))
-        .unwrap()
-}
-
 /// Signed distance (surface to surface, f64) for capsule–capsule and capsule–box, by
 /// golden-section search; `None` for other pairs. Negative values only mean
 /// "intersecting" (their size is not the depth).
@@ -414,10 +183,10 @@ pub fn core_distance_f64(a: &Shape, pa: &Pose, b: &Shape, pb: &Pose) -> Option<f
             let (a0, a1) = seg(ca, pa);
             let (b0, b1) = seg(cb, pb);
             let inner = |x: DVec3| {
-                let t = golden(|t| x.distance(b0.lerp(b1, t)));
+                let t = golden_section(|t| x.distance(b0.lerp(b1, t)));
                 x.distance(b0.lerp(b1, t))
             };
-            let s = golden(|s| inner(a0.lerp(a1, s)));
+            let s = golden_section(|s| inner(a0.lerp(a1, s)));
             Some(inner(a0.lerp(a1, s)) - ca.radius as f64 - cb.radius as f64)
         }
         (Shape::Capsule(c), Shape::Box { half_extents }) => {
@@ -430,7 +199,7 @@ pub fn core_distance_f64(a: &Shape, pa: &Pose, b: &Shape, pb: &Pose) -> Option<f
                 let x = l0.lerp(l1, s);
                 x.distance(x.clamp(-h, h))
             };
-            let s = golden(dist);
+            let s = golden_section(dist);
             Some(dist(s) - c.radius as f64)
         }
         (Shape::Box { .. }, Shape::Capsule(_)) => core_distance_f64(b, pb, a, pa),
