@@ -111,12 +111,17 @@ fn run_pair(ka: Kind, kb: Kind, seed: u64) -> Tally {
         // For capsule pairs an f64 reference (by another method) settles normals that
         // differ by more than the separation test can see.
         let reference = reference_f64(&a, &pa, &b, &pb);
+        // It sides with us when our claim is within the band and parry's is not, or when
+        // both are but parry's depth is off by more than ten times ours (plus 1e-6 of the
+        // size): near touching, where the band is wider than the depths themselves, the
+        // depth alone still tells who is right.
         let reference_sides_with_us = reference.is_some_and(|(n, d)| {
             let near = |x: Vec3| n.is_none_or(|n| angle(x, n.as_vec3()) <= NORMAL_RAD);
-            let ours = near(m.normal) && (depth as f64 - d).abs() <= (DEPTH_REL * size) as f64;
-            let theirs =
-                near(parry_normal) && (parry_depth as f64 - d).abs() <= (DEPTH_REL * size) as f64;
-            ours && !theirs
+            let band = (DEPTH_REL * size) as f64;
+            let (ours_err, theirs_err) = ((depth as f64 - d).abs(), (parry_depth as f64 - d).abs());
+            let ours = near(m.normal) && ours_err <= band;
+            let theirs = near(parry_normal) && theirs_err <= band;
+            ours && (!theirs || theirs_err > 10.0 * ours_err + 1e-6 * size as f64)
         });
         if (ours_ok && !parry_ok) || reference_sides_with_us {
             tally.parry_wrong += 1;

@@ -115,7 +115,7 @@ pub(super) fn capsule_convex(a: &Capsule, b: &ConvexPolytope, margin: f32) -> Op
         return Some(m);
     }
     let support = b.extent(n).1;
-    let mut span: Option<(f32, f32, u16)> = None;
+    let mut span: Option<(f32, f32, u16, Support)> = None;
     for (i, f) in b.faces().enumerate() {
         if f.normal.dot(n) < 1.0 - 0.5 * PARALLEL_SIN * PARALLEL_SIN {
             continue;
@@ -137,7 +137,7 @@ pub(super) fn capsule_convex(a: &Capsule, b: &ConvexPolytope, margin: f32) -> Op
                 hi = -1.0;
             }
         }
-        span = Some((lo, hi, face(i as u16)));
+        span = Some((lo, hi, face(i as u16), Support::Face(f.normal, f.offset)));
         break;
     }
     if span.is_none() {
@@ -148,12 +148,17 @@ pub(super) fn capsule_convex(a: &Capsule, b: &ConvexPolytope, margin: f32) -> Op
                 && (n.dot(e1) - support).abs() <= 1e-5 * (len + e.length());
             if on_top && e.cross(d).length() <= PARALLEL_SIN * e.length() * len {
                 let (t0, t1) = ((e0 - p).dot(d) / (len * len), (e1 - p).dot(d) / (len * len));
-                span = Some((t0.min(t1).max(0.0), t0.max(t1).min(1.0), edge(k as u16)));
+                span = Some((
+                    t0.min(t1).max(0.0),
+                    t0.max(t1).min(1.0),
+                    edge(k as u16),
+                    Support::Edge(e0, e),
+                ));
                 break;
             }
         }
     }
-    let Some((lo, hi, feature)) = span else {
+    let Some((lo, hi, feature, under)) = span else {
         return Some(m);
     };
     if !(hi - lo > PARALLEL_SIN) {
@@ -162,7 +167,13 @@ pub(super) fn capsule_convex(a: &Capsule, b: &ConvexPolytope, margin: f32) -> Op
     let mut two = Manifold::with_normal(normal);
     for (end, t) in [lo, hi].into_iter().enumerate() {
         let x = p + d * t;
-        let dist = x.dot(n) - support - r;
+        // The exact distance to the feature the span lies over, not the height along
+        // `n`: `n` may lean by up to PARALLEL_SIN from the face normal, and over a long
+        // span that lean alone would put a point deeper than the capsule really is.
+        let dist = match under {
+            Support::Face(normal, offset) => normal.dot(x) - offset,
+            Support::Edge(e0, e) => (x - e0).cross(e).length() / e.length(),
+        } - r;
         // A span end inside the segment is cut by the feature's boundary: edge 0 or 1
         // of the capsule names the first or second cut.
         let capsule_part = if t > 0.0 && t < 1.0 {
@@ -179,4 +190,12 @@ pub(super) fn capsule_convex(a: &Capsule, b: &ConvexPolytope, margin: f32) -> Op
         m = two;
     }
     Some(m)
+}
+
+/// What a two-point span lies over: a face plane `(normal, offset)` or an edge line
+/// (a point on it and its direction).
+#[derive(Clone, Copy)]
+enum Support {
+    Face(Vec3, f32),
+    Edge(Vec3, Vec3),
 }
