@@ -11,8 +11,7 @@
 //! engine is measured over the same stretch of the same simulation.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use impact_sim::pipeline::Effects;
-use impact_sim::scene::{BodyKind, MassDesc, Scene, ShapeDesc};
+use impact_sim::scene::Scene;
 use impact_sim::World;
 use rapier3d::prelude::*;
 use std::time::{Duration, Instant};
@@ -27,54 +26,10 @@ fn scene(path: &str) -> Scene {
     Scene::load(full).unwrap_or_else(|e| panic!("{e}"))
 }
 
-/// The rapier world for a scene, as close to impact's as the two APIs allow.
 fn rapier_world(scene: &Scene) -> PhysicsWorld {
-    let effects = Effects::from_list(&scene.effects);
-    let mut world = PhysicsWorld::new();
-    let g = effects.gravity.unwrap_or_default();
-    world.gravity = Vector::new(g.x, g.y, g.z);
-    let p = &mut world.integration_parameters;
-    p.dt = scene.dt;
-    p.num_solver_iterations = scene.substeps as usize;
-    p.num_internal_pgs_iterations = scene.iterations as usize;
-    let friction = effects.friction.unwrap_or(0.0);
-    for body in scene.resolve().unwrap() {
-        let t = body.position;
-        let axis_angle = body.rotation.to_scaled_axis();
-        let builder = match body.kind {
-            BodyKind::Dynamic => RigidBodyBuilder::dynamic().can_sleep(false),
-            BodyKind::Static => RigidBodyBuilder::fixed(),
-        }
-        .translation(Vector::new(t.x, t.y, t.z))
-        .rotation(Vector::new(axis_angle.x, axis_angle.y, axis_angle.z))
-        .linvel(Vector::new(
-            body.velocity.x,
-            body.velocity.y,
-            body.velocity.z,
-        ))
-        .angvel(Vector::new(
-            body.angular_velocity.x,
-            body.angular_velocity.y,
-            body.angular_velocity.z,
-        ));
-        let collider = match body.shape {
-            ShapeDesc::Sphere { radius } => ColliderBuilder::ball(radius),
-            ShapeDesc::Capsule {
-                half_height,
-                radius,
-            } => ColliderBuilder::capsule_y(half_height, radius),
-            ShapeDesc::Box { half_extents: h } => ColliderBuilder::cuboid(h.x, h.y, h.z),
-            ref other => panic!("no rapier counterpart for {other:?} in the step bench"),
-        };
-        let collider = match body.mass {
-            MassDesc::Density(rho) => collider.density(rho),
-            MassDesc::Mass(m) => collider.mass(m),
-        }
-        .friction(friction)
-        .restitution(0.0);
-        world.insert(builder, collider);
-    }
-    world
+    impact_oracle::rapier::rapier_world(scene)
+        .unwrap_or_else(|e| panic!("{e}"))
+        .0
 }
 
 /// Times `iters` single steps of a world that persists between calls and is rebuilt

@@ -7,8 +7,7 @@
 //! Both worlds are measured with one yardstick: parry3d's exact contact query on the
 //! final poses, with the same parry shapes (the rapier colliders') for both.
 
-use impact_sim::pipeline::Effects;
-use impact_sim::scene::{BodyKind, MassDesc, Scene, ShapeDesc};
+use impact_sim::scene::Scene;
 use impact_sim::World;
 use rapier3d::parry::math::Pose as PPose;
 use rapier3d::parry::shape::Shape as PShape;
@@ -24,57 +23,8 @@ fn scene(name: &str) -> Scene {
     Scene::load(path).unwrap_or_else(|e| panic!("{e}"))
 }
 
-/// The rapier world for a scene, as close to impact's as the two APIs allow (the step
-/// bench's builder), with the collider of each body in scene order.
 fn rapier_world(scene: &Scene) -> (PhysicsWorld, Vec<ColliderHandle>) {
-    let effects = Effects::from_list(&scene.effects);
-    let mut world = PhysicsWorld::new();
-    let g = effects.gravity.unwrap_or_default();
-    world.gravity = Vector::new(g.x, g.y, g.z);
-    let p = &mut world.integration_parameters;
-    p.dt = scene.dt;
-    p.num_solver_iterations = scene.substeps as usize;
-    p.num_internal_pgs_iterations = scene.iterations as usize;
-    let friction = effects.friction.unwrap_or(0.0);
-    let mut handles = Vec::new();
-    for body in scene.resolve().unwrap() {
-        let t = body.position;
-        let axis_angle = body.rotation.to_scaled_axis();
-        let builder = match body.kind {
-            BodyKind::Dynamic => RigidBodyBuilder::dynamic().can_sleep(false),
-            BodyKind::Static => RigidBodyBuilder::fixed(),
-        }
-        .translation(Vector::new(t.x, t.y, t.z))
-        .rotation(Vector::new(axis_angle.x, axis_angle.y, axis_angle.z))
-        .linvel(Vector::new(
-            body.velocity.x,
-            body.velocity.y,
-            body.velocity.z,
-        ))
-        .angvel(Vector::new(
-            body.angular_velocity.x,
-            body.angular_velocity.y,
-            body.angular_velocity.z,
-        ));
-        let collider = match body.shape {
-            ShapeDesc::Sphere { radius } => ColliderBuilder::ball(radius),
-            ShapeDesc::Capsule {
-                half_height,
-                radius,
-            } => ColliderBuilder::capsule_y(half_height, radius),
-            ShapeDesc::Box { half_extents: h } => ColliderBuilder::cuboid(h.x, h.y, h.z),
-            ref other => panic!("no rapier counterpart for {other:?}"),
-        };
-        let collider = match body.mass {
-            MassDesc::Density(rho) => collider.density(rho),
-            MassDesc::Mass(m) => collider.mass(m),
-        }
-        .friction(friction)
-        .restitution(0.0);
-        let (_, handle) = world.insert(builder, collider);
-        handles.push(handle);
-    }
-    (world, handles)
+    impact_oracle::rapier::rapier_world(scene).unwrap_or_else(|e| panic!("{e}"))
 }
 
 /// Deepest penetration of each body pair (`i < j`, by scene order) on these poses,

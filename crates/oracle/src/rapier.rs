@@ -1,0 +1,65 @@
+//! rapier3d, the peer of the simulation benchmarks and of the heavy-on-light comparison:
+//! its world built from one of our scenes.
+
+use impact_sim::pipeline::Effects;
+use impact_sim::scene::{BodyKind, MassDesc, Scene, SceneError, ShapeDesc};
+use rapier3d::prelude::*;
+
+/// The rapier world for `scene`, as close to impact's as the two APIs allow: the same
+/// bodies, time step, substeps (rapier's `num_solver_iterations`), iterations per substep
+/// (`num_internal_pgs_iterations`), gravity and friction, no restitution, sleeping off on
+/// every body and CCD off (rapier's default). Also the collider of each body, in the
+/// scene's order (generators expanded).
+///
+/// Panics on a shape rapier has no counterpart for here (k-DOPs and planes): the scenes it
+/// is used with hold spheres, capsules and boxes only.
+pub fn rapier_world(scene: &Scene) -> Result<(PhysicsWorld, Vec<ColliderHandle>), SceneError> {
+    let effects = Effects::from_list(&scene.effects);
+    let mut world = PhysicsWorld::new();
+    let g = effects.gravity.unwrap_or_default();
+    world.gravity = Vector::new(g.x, g.y, g.z);
+    let p = &mut world.integration_parameters;
+    p.dt = scene.dt;
+    p.num_solver_iterations = scene.substeps as usize;
+    p.num_internal_pgs_iterations = scene.iterations as usize;
+    let friction = effects.friction.unwrap_or(0.0);
+    let mut handles = Vec::new();
+    for body in scene.resolve()? {
+        let t = body.position;
+        let axis_angle = body.rotation.to_scaled_axis();
+        let builder = match body.kind {
+            BodyKind::Dynamic => RigidBodyBuilder::dynamic().can_sleep(false),
+            BodyKind::Static => RigidBodyBuilder::fixed(),
+        }
+        .translation(Vector::new(t.x, t.y, t.z))
+        .rotation(Vector::new(axis_angle.x, axis_angle.y, axis_angle.z))
+        .linvel(Vector::new(
+            body.velocity.x,
+            body.velocity.y,
+            body.velocity.z,
+        ))
+        .angvel(Vector::new(
+            body.angular_velocity.x,
+            body.angular_velocity.y,
+            body.angular_velocity.z,
+        ));
+        let collider = match body.shape {
+            ShapeDesc::Sphere { radius } => ColliderBuilder::ball(radius),
+            ShapeDesc::Capsule {
+                half_height,
+                radius,
+            } => ColliderBuilder::capsule_y(half_height, radius),
+            ShapeDesc::Box { half_extents: h } => ColliderBuilder::cuboid(h.x, h.y, h.z),
+            ref other => panic!("no rapier counterpart for {other:?}"),
+        };
+        let collider = match body.mass {
+            MassDesc::Density(rho) => collider.density(rho),
+            MassDesc::Mass(m) => collider.mass(m),
+        }
+        .friction(friction)
+        .restitution(0.0);
+        let (_, handle) = world.insert(builder, collider);
+        handles.push(handle);
+    }
+    Ok((world, handles))
+}
