@@ -1,4 +1,4 @@
-//! Named hard cases for contact manifolds, from reference/HARD_CASES.md (its sources:
+//! Named hard cases for contact manifolds, from docs/hard-cases.md (its sources:
 //! FCL, coal, Jolt, Box2D v3, MuJoCo, parry and Ericson's RTCD), plus the margin,
 //! feature-id and argument-order contracts.
 
@@ -119,7 +119,7 @@ fn sphere_centre_inside_box_fcl_test_sphere_box() {
     }
 }
 
-/// HARD_CASES "Scale mismatch": box (15,1,1) with r = 0.01, and r = 10 with a small box.
+/// Hard cases, "Scale mismatch": box (15,1,1) with r = 0.01, and r = 10 with a small box.
 #[test]
 fn scale_mismatch_long_box_tiny_sphere_and_big_sphere_small_box() {
     let m = touch(
@@ -657,7 +657,7 @@ fn argument_order_flips_normal_and_swaps_features() {
     assert!(contact(&ground, &Pose::IDENTITY, &ground, &Pose::IDENTITY, 1.0).is_none());
 }
 
-/// HARD_CASES "Bad input" and DESIGN's hard inputs: coordinates of 1e5, sizes of 1e-4,
+/// Hard cases, "Bad input", and the hard inputs every query must survive: coordinates of 1e5, sizes of 1e-4,
 /// rotations of 1e-8: never NaN, never a panic.
 #[test]
 fn extreme_coordinates_and_sizes_never_nan() {

@@ -1,4 +1,4 @@
-//! Raw contact counts against MuJoCo's (reference/MUJOCO.md, "Contact counts per pair
+//! Raw contact counts against MuJoCo's (docs/mujoco.md, "Contact counts per pair
 //! type", measured with mujoco-core 4.0.1 at margin 0 and penetration 1e-3), in both
 //! argument orders, plus MuJoCo's random-pose rules on 2,000 poses each.
 

@@ -1,4 +1,4 @@
-//! Our collision detection against MuJoCo's committed results (issue 6, item 7): every
+//! Our collision detection against MuJoCo's committed results (docs/mujoco.md): every
 //! cross-check scene in `fixtures/xcheck/` is run through `impact_xcheck::detect` and
 //! compared with `fixtures/mujoco/<scene>.result.json` (written by mujoco-core 4.0.1
 //! through `tests/mujoco/xcheck.py run`) under the rules of `tests/mujoco/README.md`:

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The live MuJoCo cross-check (issue 6): creates .venv at the repository root if missing,
+# The live MuJoCo cross-check (docs/mujoco.md): creates .venv at the repository root if missing,
 # runs our collision detection (`impact contacts`, the CLI) and MuJoCo (mujoco-core 4.0.1) on
 # every scene in fixtures/xcheck/, compares them (tests/mujoco/README.md), and fails if
 # MuJoCo's fresh results differ from the committed ones in fixtures/mujoco/.

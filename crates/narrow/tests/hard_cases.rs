@@ -1,5 +1,5 @@
 //! Named hard cases for segments, capsules, spheres and boxes, from
-//! ../shared/reference/HARD_CASES.md. Each test names the suite or text it comes from.
+//! docs/hard-cases.md. Each test names the suite or text it comes from.
 
 use glam::{Quat, Vec3};
 use impact_narrow::distance::{
@@ -112,7 +112,7 @@ fn parallel_colinear_segments_offset_shared_end_and_disjoint_fcl_parallel_segmen
 #[test]
 fn near_parallel_sweep_bounded_error_hard_cases_segments() {
     // Angle 10^-k for k = 1..12 between two segments of length 2, against an f64 reference:
-    // the error stays within ε^(7/8)·L (HARD_CASES.md; ~1.7e-6 for L = 2) and nothing is NaN.
+    // the error stays within ε^(7/8)·L (docs/hard-cases.md; ~1.7e-6 for L = 2) and nothing is NaN.
     let bound = f32::EPSILON.powf(7.0 / 8.0) as f64 * 2.0;
     for k in 1..=12 {
         let angle = 10f32.powi(-k);
@@ -156,7 +156,7 @@ fn random_segments_match_f64_reference() {
 
 #[test]
 fn tiny_capsule_is_a_segment_not_a_point_relative_threshold() {
-    // HARD_CASES.md: parry's absolute threshold treats any f32 segment shorter than
+    // docs/hard-cases.md: parry's absolute threshold treats any f32 segment shorter than
     // ~0.35 mm as a point. Ours is relative: a 1e-4 long capsule of radius 1e-5 keeps its
     // length.
     let cap = Capsule::new(Vec3::ZERO, Vec3::new(1e-4, 0.0, 0.0), 1e-5).unwrap();

@@ -1,5 +1,5 @@
 //! Exact k-DOP overlaps against independent references, and the k-DOP hard cases of
-//! ../shared/reference/HARD_CASES.md ("k-DOPs": degenerate slabs, empty k-DOPs,
+//! docs/hard-cases.md ("k-DOPs": degenerate slabs, empty k-DOPs,
 //! brute-force projection, conservative re-bounding).
 //!
 //! The references share no code with the tests under test (which work on the slabs with
@@ -288,7 +288,7 @@ fn empty14() -> Kdop<14> {
     Kdop::new(slabs).unwrap()
 }
 
-/// HARD_CASES k-DOPs: an empty k-DOP overlaps nothing, not even a volume containing its
+/// Hard cases, k-DOPs: an empty k-DOP overlaps nothing, not even a volume containing its
 /// whole slab box, nor itself.
 #[test]
 fn empty_kdop_overlaps_nothing_hard_cases_kdops() {
@@ -310,7 +310,7 @@ fn empty_kdop_overlaps_nothing_hard_cases_kdops() {
     assert!(!e.overlaps(&e));
 }
 
-/// HARD_CASES k-DOPs: the k-DOP of a single point overlaps itself and a k-DOP touching
+/// Hard cases, k-DOPs: the k-DOP of a single point overlaps itself and a k-DOP touching
 /// it at that point; a hair's breadth away it does not.
 #[test]
 fn degenerate_point_kdop_overlaps_itself_and_touching_hard_cases_kdops() {
@@ -352,7 +352,7 @@ fn degenerate_point_kdop_overlaps_itself_and_touching_hard_cases_kdops() {
     }
 }
 
-/// HARD_CASES k-DOPs: the k-DOP of a segment overlaps itself, a k-DOP touching an end,
+/// Hard cases, k-DOPs: the k-DOP of a segment overlaps itself, a k-DOP touching an end,
 /// and a sphere touching its middle from the side.
 #[test]
 fn degenerate_segment_kdop_overlaps_itself_and_touching_hard_cases_kdops() {
@@ -389,7 +389,7 @@ fn degenerate_segment_kdop_overlaps_itself_and_touching_hard_cases_kdops() {
     check::<26>(Vec3::ZERO, Vec3::ONE, Vec3::new(1.0, -1.0, 0.0).normalize());
 }
 
-/// HARD_CASES k-DOPs: the k-DOP of a planar quad overlaps itself, a box resting on it,
+/// Hard cases, k-DOPs: the k-DOP of a planar quad overlaps itself, a box resting on it,
 /// and a quad sharing an edge; a box lifted off it does not.
 #[test]
 fn degenerate_planar_quad_kdop_overlaps_itself_and_touching_hard_cases_kdops() {
@@ -432,7 +432,7 @@ fn degenerate_planar_quad_kdop_overlaps_itself_and_touching_hard_cases_kdops() {
     check::<26>();
 }
 
-/// HARD_CASES k-DOPs: re-bounding after a rotation is conservative: it contains every
+/// Hard cases, k-DOPs: re-bounding after a rotation is conservative: it contains every
 /// transformed vertex, and never misses a sphere that touches the moved exact shape.
 #[test]
 fn rebound_after_rotation_is_conservative_hard_cases_kdops() {
@@ -473,7 +473,7 @@ fn rebound_after_rotation_is_conservative_hard_cases_kdops() {
         .is_empty());
 }
 
-/// Coordinates of 1e5 and sizes of 1e-4 (HARD_CASES k-DOPs), with representable values:
+/// Coordinates of 1e5 and sizes of 1e-4 (hard cases, k-DOPs), with representable values:
 /// touching stays touching, a gap of a few ulps stays a gap.
 #[test]
 fn kdops_at_coordinates_1e5_and_sizes_1e4() {

@@ -1,6 +1,6 @@
 //! The k-DOP polytope: closed-form volumes and vertices, degenerate slabs, and agreement
 //! between the two independent constructions (clipping a box vs feasible plane triples).
-//! Hard cases from ../shared/reference/HARD_CASES.md, section "k-DOPs".
+//! Hard cases from docs/hard-cases.md, section "k-DOPs".
 
 use glam::{Quat, Vec3};
 use impact_narrow::polytope::ConvexPolytope;
@@ -162,7 +162,7 @@ fn truncated_cube_of_size_1e4() {
     );
 }
 
-/// Degenerate slabs (HARD_CASES k-DOPs): the k-DOP of one point is that point.
+/// Degenerate slabs (hard cases, k-DOPs): the k-DOP of one point is that point.
 #[test]
 fn degenerate_point_kdop_is_a_point_hard_cases_kdops() {
     fn check<const K: usize>(p: Vec3) {

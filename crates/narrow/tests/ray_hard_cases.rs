@@ -242,7 +242,7 @@ fn flat_kdop_hit_hard_cases_degenerate_slabs() {
 }
 
 /// Far from the origin f32 spacing is ~0.008: the hit must still be within a few ulps of
-/// the coordinate magnitude (HARD_CASES: rays at 1e5).
+/// the coordinate magnitude (hard cases: rays at 1e5).
 #[test]
 fn rays_at_1e5_coordinates() {
     let c = Vec3::new(1e5, -1e5, 1e5);

@@ -1,5 +1,5 @@
 //! Seeded random rays against random volumes of every kind: no NaN ever, and hits that
-//! are consistent with `contains` (parry issue #242, "cuboid ray cast" surface
+//! are consistent with `contains` (dimforge/parry#242, "cuboid ray cast" surface
 //! consistency: a hit nudged inward is inside, outward is outside, and a ray re-cast from
 //! just past the exit point misses).
 

@@ -186,7 +186,7 @@ fn column_of_60_cubes_stands_rapier_anchor_freezing() {
     );
 }
 
-/// Issue 5's target scene (the Box2D/Box3D large pyramid: base 100, 5,050 unit cubes):
+/// The Box2D/Box3D benchmark scene (the large pyramid: base 100, 5,050 unit cubes):
 /// still standing after 500 steps, every cube within 0.25 m of where it was built.
 #[test]
 fn large_pyramid_of_5050_cubes_stands_500_steps_box3d_benchmark() {

@@ -1,7 +1,7 @@
 //! # impact-xcheck
 //!
 //! Cross-checks of impact's collision detection against outside engines. Two JSON
-//! documents connect the engine to a checker (see `shared/reference/XCHECK.md`):
+//! documents connect the engine to a checker (specified in `docs/xcheck.md`):
 //!
 //! * [`XcheckScene`] (`xcheck-scene/1`): shapes in their body frames, an optional ground
 //!   half-space, and frames of poses (quaternions **w first**);
