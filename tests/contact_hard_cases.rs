@@ -187,7 +187,7 @@ fn parallel_capsules_two_points_in_overlap_fcl_parallel_segments() {
     }
 }
 
-/// FCL #436: capsule axes crossing (segment distance 0): normal along a1 × a2, depth
+/// flexible-collision-library/fcl#436: capsule axes crossing (segment distance 0): normal along a1 × a2, depth
 /// r1 + r2.
 #[test]
 fn crossing_capsule_axes_normal_along_cross_product_fcl_436() {
@@ -400,7 +400,7 @@ fn box_box_face_face_exact_twist_octagon_edge_edge_one_point() {
     );
 }
 
-/// FCL #493: kissing tilted boxes of sizes 0.01 … 1000 with gaps of ±1e-15 max(1, L):
+/// flexible-collision-library/fcl#493: kissing tilted boxes of sizes 0.01 … 1000 with gaps of ±1e-15 max(1, L):
 /// no panic, and every reported point lies on both surfaces to f32 resolution.
 #[test]
 fn kissing_tilted_boxes_sizes_0_01_to_1000_fcl_493() {

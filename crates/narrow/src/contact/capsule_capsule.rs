@@ -10,7 +10,7 @@ use glam::Vec3;
 
 /// Capsules `a` and `b` in world space.
 ///
-/// Segments that touch get the normal `d_a × d_b` (depth `r_a + r_b`, FCL #436), or any
+/// Segments that touch get the normal `d_a × d_b` (depth `r_a + r_b`, flexible-collision-library/fcl#436), or any
 /// perpendicular of the axis when they are also parallel (a coaxial capsule inside
 /// another), oriented from a's centre towards b's.
 ///
