@@ -136,17 +136,18 @@ impl Sweep {
 
     /// Finite numbers and a unit start rotation (renormalised), or `None`.
     fn checked(&self) -> Option<Sweep> {
-        let finite = self.local_center.is_finite()
-            && self.start.translation.is_finite()
-            && self.start.rotation.is_finite()
-            && self.translation.is_finite()
-            && self.rotation.is_finite();
+        const LO: f32 = (1.0 - ROTATION_LENGTH_TOLERANCE) * (1.0 - ROTATION_LENGTH_TOLERANCE);
+        const HI: f32 = (1.0 + ROTATION_LENGTH_TOLERANCE) * (1.0 + ROTATION_LENGTH_TOLERANCE);
+        // x · 0 is 0 for every finite x and NaN otherwise, so one comparison checks all
+        // twelve numbers (a sum of the numbers themselves could overflow).
+        let zeros = self.local_center * 0.0
+            + self.start.translation * 0.0
+            + self.translation * 0.0
+            + self.rotation * 0.0;
+        let finite = zeros == Vec3::ZERO;
+        // Not finite (NaN or ∞) is outside the range too.
         let length_squared = self.start.rotation.length_squared();
-        let (lo, hi) = (
-            (1.0 - ROTATION_LENGTH_TOLERANCE).powi(2),
-            (1.0 + ROTATION_LENGTH_TOLERANCE).powi(2),
-        );
-        if !finite || !(lo..=hi).contains(&length_squared) {
+        if !finite || !(LO..=HI).contains(&length_squared) {
             return None;
         }
         let mut out = *self;
@@ -290,7 +291,7 @@ pub fn time_of_impact(
                 let slop = options
                     .linear_slop
                     .unwrap_or_else(|| default_slop(&ca, 0.0, ra, &sa, &cb, 0.0, rb, &sb));
-                let (pa, pb) = (sa.start.transform_point(p), sb.start.transform_point(q));
+                let (pa, pb) = (place(&sa.start, p), place(&sb.start, q));
                 let cast = PointCast {
                     start: pb - pa,
                     velocity: sb.translation - sa.translation,
@@ -521,29 +522,34 @@ fn plane_cast(
 ) -> ToiResult {
     let plane = Core::Plane { normal, offset };
     let still = Sweep::still(Pose::IDENTITY);
-    let extent = core.extent();
+    let pose = sweep.start;
+    let (deepest, extent) = match *core {
+        Core::Point(p) => (place(&pose, p), 0.0),
+        // Both ends at the same height: the middle, as the distance query answers.
+        Core::Segment(p, q) => {
+            let extent = p.distance(q);
+            let (p, q) = (pose.transform_point(p), pose.transform_point(q));
+            let (hp, hq) = (normal.dot(p), normal.dot(q));
+            let deepest = if hp == hq {
+                0.5 * (p + q)
+            } else if hp < hq {
+                p
+            } else {
+                q
+            };
+            (deepest, extent)
+        }
+        _ => {
+            let (support, extent) = core.support_and_extent(pose.rotation.inverse() * -normal);
+            (pose.transform_point(support), extent)
+        }
+    };
     let slop = options
         .linear_slop
         .unwrap_or_else(|| default_slop(&plane, 0.0, 0.0, &still, core, extent, radius, sweep));
     let target = slop.max(radius - slop);
     let tolerance = 0.25 * slop;
     let t_max = options.t_max.clamp(0.0, 1.0);
-    let pose = sweep.start;
-    let deepest = match *core {
-        // Both ends at the same height: the middle, as the distance query answers.
-        Core::Segment(p, q) => {
-            let (p, q) = (pose.transform_point(p), pose.transform_point(q));
-            let (hp, hq) = (normal.dot(p), normal.dot(q));
-            if hp == hq {
-                0.5 * (p + q)
-            } else if hp < hq {
-                p
-            } else {
-                q
-            }
-        }
-        _ => pose.transform_point(core.support(pose.rotation.inverse() * -normal)),
-    };
     let height = normal.dot(deepest) - offset;
     let result = |state, t: f32, height: f32| {
         let core_point = deepest + sweep.translation * t;
@@ -569,6 +575,17 @@ fn plane_cast(
         return result(ToiState::Separated, t_max, height - rate * t_max);
     }
     result(ToiState::Hit, t, target)
+}
+
+/// `pose` applied to `p`; a point at the local origin (a sphere's usual centre) skips
+/// the rotation, which would add exact zeros.
+#[inline]
+fn place(pose: &Pose, p: Vec3) -> Vec3 {
+    if p == Vec3::ZERO {
+        pose.translation
+    } else {
+        pose.transform_point(p)
+    }
 }
 
 /// A point moving along a line relative to another: [`point_point`]'s input.

@@ -73,6 +73,20 @@ impl<'a> Core<'a> {
         }
     }
 
+    /// [`support`](Self::support) along `d` and [`extent`](Self::extent), a polytope's
+    /// in one pass over its vertices.
+    #[inline]
+    pub fn support_and_extent(&self, d: Vec3) -> (Vec3, f32) {
+        match *self {
+            Core::Convex(c) => {
+                let mut bounds = Bounds::EMPTY;
+                let support = convex_support_with(c, d, |block| bounds.add(block));
+                (support, bounds.diagonal())
+            }
+            _ => (self.support(d), self.extent()),
+        }
+    }
+
     /// The largest distance from `center` to a core point: bounds how fast a core point
     /// moves when the body turns about `center`. Planes do not move.
     pub fn reach_from(&self, center: Vec3) -> f32 {
@@ -105,18 +119,11 @@ impl<'a> Core<'a> {
             Core::Segment(a, b) => a.distance(b),
             Core::Box(h) => 2.0 * h.length(),
             Core::Convex(c) => {
-                let mut lo = [Vec4::INFINITY; 3];
-                let mut hi = [Vec4::NEG_INFINITY; 3];
+                let mut bounds = Bounds::EMPTY;
                 for block in c.columns() {
-                    for k in 0..3 {
-                        lo[k] = lo[k].min(block[k]);
-                        hi[k] = hi[k].max(block[k]);
-                    }
+                    bounds.add(block);
                 }
-                let size = Vec3::from_array(
-                    [0, 1, 2].map(|k| (hi[k].max_element() - lo[k].min_element()).max(0.0)),
-                );
-                size.length()
+                bounds.diagonal()
             }
         }
     }
@@ -162,11 +169,48 @@ impl<'a> Placed<'a> {
     }
 }
 
+/// Four-wide running bounds of vertex columns.
+#[derive(Clone, Copy)]
+struct Bounds {
+    lo: [Vec4; 3],
+    hi: [Vec4; 3],
+}
+
+impl Bounds {
+    const EMPTY: Bounds = Bounds {
+        lo: [Vec4::INFINITY; 3],
+        hi: [Vec4::NEG_INFINITY; 3],
+    };
+
+    #[inline]
+    fn add(&mut self, block: &[Vec4; 3]) {
+        for k in 0..3 {
+            self.lo[k] = self.lo[k].min(block[k]);
+            self.hi[k] = self.hi[k].max(block[k]);
+        }
+    }
+
+    /// The length of the box's diagonal; 0 when empty.
+    #[inline]
+    fn diagonal(&self) -> f32 {
+        let size = Vec3::from_array(
+            [0, 1, 2].map(|k| (self.hi[k].max_element() - self.lo[k].min_element()).max(0.0)),
+        );
+        size.length()
+    }
+}
+
 /// The vertex of `c` furthest along `d` from its four-wide vertex columns, the lowest
 /// index on ties (the column padding repeats vertex 0, which ties resolve to it). A
 /// polytope without vertices answers the origin.
 #[inline]
 fn convex_support(c: &ConvexPolytope, d: Vec3) -> Vec3 {
+    convex_support_with(c, d, |_| {})
+}
+
+/// [`convex_support`], showing each column block to `visit` on the way.
+#[inline]
+fn convex_support_with(c: &ConvexPolytope, d: Vec3, mut visit: impl FnMut(&[Vec4; 3])) -> Vec3 {
     let cols = c.columns();
     if cols.is_empty() {
         return Vec3::ZERO;
@@ -176,7 +220,9 @@ fn convex_support(c: &ConvexPolytope, d: Vec3) -> Vec3 {
     // Block indices as f32 (exact below 2^24) so that the lane select stays in SIMD.
     let mut index = Vec4::ZERO;
     let mut k = Vec4::ZERO;
-    for [bx, by, bz] in cols {
+    for block in cols {
+        visit(block);
+        let [bx, by, bz] = block;
         let p = *bx * x + *by * y + *bz * z;
         let better = p.cmpgt(best);
         best = Vec4::select(better, p, best);
