@@ -290,7 +290,7 @@ pub fn time_of_impact(
             (Core::Point(p), Core::Point(q)) => {
                 let slop = options
                     .linear_slop
-                    .unwrap_or_else(|| default_slop(&ca, 0.0, ra, &sa, &cb, 0.0, rb, &sb));
+                    .unwrap_or_else(|| default_slop(ra, rb, Some(&sa), &sb));
                 let (pa, pb) = (place(&sa.start, p), place(&sb.start, q));
                 let cast = PointCast {
                     start: pb - pa,
@@ -380,7 +380,10 @@ fn advance(a: &Body, b: &Body, options: &ToiOptions) -> ToiResult {
     let (ea, eb) = (ca.extent(), cb.extent());
     let slop = options
         .linear_slop
-        .unwrap_or_else(|| default_slop(ca, ea, a.radius, &a.sweep, cb, eb, b.radius, &b.sweep));
+        .unwrap_or_else(|| {
+        let (za, zb) = (slop_size(ca, ea, a.radius), slop_size(cb, eb, b.radius));
+        default_slop(za, zb, Some(&a.sweep), &b.sweep)
+    });
     let total_radius = a.radius + b.radius;
     let target = slop.max(total_radius - slop);
     let tolerance = 0.25 * slop;
@@ -520,8 +523,6 @@ fn plane_cast(
     options: &ToiOptions,
     flip: bool,
 ) -> ToiResult {
-    let plane = Core::Plane { normal, offset };
-    let still = Sweep::still(Pose::IDENTITY);
     let pose = sweep.start;
     let (deepest, extent) = match *core {
         Core::Point(p) => (place(&pose, p), 0.0),
@@ -546,7 +547,7 @@ fn plane_cast(
     };
     let slop = options
         .linear_slop
-        .unwrap_or_else(|| default_slop(&plane, 0.0, 0.0, &still, core, extent, radius, sweep));
+        .unwrap_or_else(|| default_slop(f32::INFINITY, slop_size(core, extent, radius), None, sweep));
     let target = slop.max(radius - slop);
     let tolerance = 0.25 * slop;
     let t_max = options.t_max.clamp(0.0, 1.0);
@@ -625,24 +626,21 @@ fn point_point(c: &PointCast) -> Option<(ToiState, f32, Vec3)> {
     Some((ToiState::Hit, t, c.start + c.velocity * t))
 }
 
-/// [`DEFAULT_SLOP_FRACTION`] of the smaller shape's bounding radius (core extent / 2 plus
-/// radius; planes excluded), at least a few f32 ulps of the coordinates involved.
-#[allow(clippy::too_many_arguments)]
-fn default_slop(
-    ca: &Core,
-    ea: f32,
-    ra: f32,
-    sa: &Sweep,
-    cb: &Core,
-    eb: f32,
-    rb: f32,
-    sb: &Sweep,
-) -> f32 {
-    let size = |c: &Core, e: f32, r: f32| match c {
+/// The size the slop rule takes of a core: half its extent plus its radius; a plane has
+/// none (infinite, so the other shape's counts).
+#[inline]
+fn slop_size(core: &Core, extent: f32, radius: f32) -> f32 {
+    match core {
         Core::Plane { .. } => f32::INFINITY,
-        _ => 0.5 * e + r,
-    };
-    let (za, zb) = (size(ca, ea, ra), size(cb, eb, rb));
+        _ => 0.5 * extent + radius,
+    }
+}
+
+/// [`DEFAULT_SLOP_FRACTION`] of the smaller of two [`slop_size`]s, at least a few f32
+/// ulps of the coordinates the sweeps reach (`sb` alone against a plane, which stays
+/// at the origin).
+#[inline]
+fn default_slop(za: f32, zb: f32, sa: Option<&Sweep>, sb: &Sweep) -> f32 {
     let smaller = za.min(zb);
     let size = if smaller > 0.0 && smaller.is_finite() {
         smaller
@@ -656,10 +654,10 @@ fn default_slop(
         }
     };
     // Bounds every coordinate the sweep reaches.
-    let reach = sa.start.translation.abs() + sa.translation.abs();
-    let magnitude = reach
-        .max(sb.start.translation.abs() + sb.translation.abs())
-        .max_element()
-        .max(size);
+    let mut reach = sb.start.translation.abs() + sb.translation.abs();
+    if let Some(sa) = sa {
+        reach = reach.max(sa.start.translation.abs() + sa.translation.abs());
+    }
+    let magnitude = reach.max_element().max(size);
     (DEFAULT_SLOP_FRACTION * size).max(32.0 * f32::EPSILON * magnitude.max(f32::MIN_POSITIVE))
 }
