@@ -378,9 +378,7 @@ fn advance(a: &Body, b: &Body, options: &ToiOptions) -> ToiResult {
     let t_max = options.t_max.clamp(0.0, 1.0);
     let (ca, cb) = (&a.core, &b.core);
     let (ea, eb) = (ca.extent(), cb.extent());
-    let slop = options
-        .linear_slop
-        .unwrap_or_else(|| {
+    let slop = options.linear_slop.unwrap_or_else(|| {
         let (za, zb) = (slop_size(ca, ea, a.radius), slop_size(cb, eb, b.radius));
         default_slop(za, zb, Some(&a.sweep), &b.sweep)
     });
@@ -545,9 +543,9 @@ fn plane_cast(
             (pose.transform_point(support), extent)
         }
     };
-    let slop = options
-        .linear_slop
-        .unwrap_or_else(|| default_slop(f32::INFINITY, slop_size(core, extent, radius), None, sweep));
+    let slop = options.linear_slop.unwrap_or_else(|| {
+        default_slop(f32::INFINITY, slop_size(core, extent, radius), None, sweep)
+    });
     let target = slop.max(radius - slop);
     let tolerance = 0.25 * slop;
     let t_max = options.t_max.clamp(0.0, 1.0);

@@ -184,9 +184,9 @@ impl Bounds {
 
     #[inline]
     fn add(&mut self, block: &[Vec4; 3]) {
-        for k in 0..3 {
-            self.lo[k] = self.lo[k].min(block[k]);
-            self.hi[k] = self.hi[k].max(block[k]);
+        for ((lo, hi), column) in self.lo.iter_mut().zip(&mut self.hi).zip(block) {
+            *lo = lo.min(*column);
+            *hi = hi.max(*column);
         }
     }
 
