@@ -136,17 +136,18 @@ impl Sweep {
 
     /// Finite numbers and a unit start rotation (renormalised), or `None`.
     fn checked(&self) -> Option<Sweep> {
-        let finite = self.local_center.is_finite()
-            && self.start.translation.is_finite()
-            && self.start.rotation.is_finite()
-            && self.translation.is_finite()
-            && self.rotation.is_finite();
+        const LO: f32 = (1.0 - ROTATION_LENGTH_TOLERANCE) * (1.0 - ROTATION_LENGTH_TOLERANCE);
+        const HI: f32 = (1.0 + ROTATION_LENGTH_TOLERANCE) * (1.0 + ROTATION_LENGTH_TOLERANCE);
+        // x · 0 is 0 for every finite x and NaN otherwise, so one comparison checks all
+        // twelve numbers (a sum of the numbers themselves could overflow).
+        let zeros = self.local_center * 0.0
+            + self.start.translation * 0.0
+            + self.translation * 0.0
+            + self.rotation * 0.0;
+        let finite = zeros == Vec3::ZERO;
+        // Not finite (NaN or ∞) is outside the range too.
         let length_squared = self.start.rotation.length_squared();
-        let (lo, hi) = (
-            (1.0 - ROTATION_LENGTH_TOLERANCE).powi(2),
-            (1.0 + ROTATION_LENGTH_TOLERANCE).powi(2),
-        );
-        if !finite || !(lo..=hi).contains(&length_squared) {
+        if !finite || !(LO..=HI).contains(&length_squared) {
             return None;
         }
         let mut out = *self;
@@ -289,8 +290,8 @@ pub fn time_of_impact(
             (Core::Point(p), Core::Point(q)) => {
                 let slop = options
                     .linear_slop
-                    .unwrap_or_else(|| default_slop(&ca, 0.0, ra, &sa, &cb, 0.0, rb, &sb));
-                let (pa, pb) = (sa.start.transform_point(p), sb.start.transform_point(q));
+                    .unwrap_or_else(|| default_slop(ra, rb, Some(&sa), &sb));
+                let (pa, pb) = (place(&sa.start, p), place(&sb.start, q));
                 let cast = PointCast {
                     start: pb - pa,
                     velocity: sb.translation - sa.translation,
@@ -377,9 +378,10 @@ fn advance(a: &Body, b: &Body, options: &ToiOptions) -> ToiResult {
     let t_max = options.t_max.clamp(0.0, 1.0);
     let (ca, cb) = (&a.core, &b.core);
     let (ea, eb) = (ca.extent(), cb.extent());
-    let slop = options
-        .linear_slop
-        .unwrap_or_else(|| default_slop(ca, ea, a.radius, &a.sweep, cb, eb, b.radius, &b.sweep));
+    let slop = options.linear_slop.unwrap_or_else(|| {
+        let (za, zb) = (slop_size(ca, ea, a.radius), slop_size(cb, eb, b.radius));
+        default_slop(za, zb, Some(&a.sweep), &b.sweep)
+    });
     let total_radius = a.radius + b.radius;
     let target = slop.max(total_radius - slop);
     let tolerance = 0.25 * slop;
@@ -519,31 +521,34 @@ fn plane_cast(
     options: &ToiOptions,
     flip: bool,
 ) -> ToiResult {
-    let plane = Core::Plane { normal, offset };
-    let still = Sweep::still(Pose::IDENTITY);
-    let extent = core.extent();
-    let slop = options
-        .linear_slop
-        .unwrap_or_else(|| default_slop(&plane, 0.0, 0.0, &still, core, extent, radius, sweep));
-    let target = slop.max(radius - slop);
-    let tolerance = 0.25 * slop;
-    let t_max = options.t_max.clamp(0.0, 1.0);
     let pose = sweep.start;
-    let deepest = match *core {
+    let (deepest, extent) = match *core {
+        Core::Point(p) => (place(&pose, p), 0.0),
         // Both ends at the same height: the middle, as the distance query answers.
         Core::Segment(p, q) => {
+            let extent = p.distance(q);
             let (p, q) = (pose.transform_point(p), pose.transform_point(q));
             let (hp, hq) = (normal.dot(p), normal.dot(q));
-            if hp == hq {
+            let deepest = if hp == hq {
                 0.5 * (p + q)
             } else if hp < hq {
                 p
             } else {
                 q
-            }
+            };
+            (deepest, extent)
         }
-        _ => pose.transform_point(core.support(pose.rotation.inverse() * -normal)),
+        _ => {
+            let (support, extent) = core.support_and_extent(pose.rotation.inverse() * -normal);
+            (pose.transform_point(support), extent)
+        }
     };
+    let slop = options.linear_slop.unwrap_or_else(|| {
+        default_slop(f32::INFINITY, slop_size(core, extent, radius), None, sweep)
+    });
+    let target = slop.max(radius - slop);
+    let tolerance = 0.25 * slop;
+    let t_max = options.t_max.clamp(0.0, 1.0);
     let height = normal.dot(deepest) - offset;
     let result = |state, t: f32, height: f32| {
         let core_point = deepest + sweep.translation * t;
@@ -569,6 +574,17 @@ fn plane_cast(
         return result(ToiState::Separated, t_max, height - rate * t_max);
     }
     result(ToiState::Hit, t, target)
+}
+
+/// `pose` applied to `p`; a point at the local origin (a sphere's usual centre) skips
+/// the rotation, which would add exact zeros.
+#[inline]
+fn place(pose: &Pose, p: Vec3) -> Vec3 {
+    if p == Vec3::ZERO {
+        pose.translation
+    } else {
+        pose.transform_point(p)
+    }
 }
 
 /// A point moving along a line relative to another: [`point_point`]'s input.
@@ -608,24 +624,21 @@ fn point_point(c: &PointCast) -> Option<(ToiState, f32, Vec3)> {
     Some((ToiState::Hit, t, c.start + c.velocity * t))
 }
 
-/// [`DEFAULT_SLOP_FRACTION`] of the smaller shape's bounding radius (core extent / 2 plus
-/// radius; planes excluded), at least a few f32 ulps of the coordinates involved.
-#[allow(clippy::too_many_arguments)]
-fn default_slop(
-    ca: &Core,
-    ea: f32,
-    ra: f32,
-    sa: &Sweep,
-    cb: &Core,
-    eb: f32,
-    rb: f32,
-    sb: &Sweep,
-) -> f32 {
-    let size = |c: &Core, e: f32, r: f32| match c {
+/// The size the slop rule takes of a core: half its extent plus its radius; a plane has
+/// none (infinite, so the other shape's counts).
+#[inline]
+fn slop_size(core: &Core, extent: f32, radius: f32) -> f32 {
+    match core {
         Core::Plane { .. } => f32::INFINITY,
-        _ => 0.5 * e + r,
-    };
-    let (za, zb) = (size(ca, ea, ra), size(cb, eb, rb));
+        _ => 0.5 * extent + radius,
+    }
+}
+
+/// [`DEFAULT_SLOP_FRACTION`] of the smaller of two [`slop_size`]s, at least a few f32
+/// ulps of the coordinates the sweeps reach (`sb` alone against a plane, which stays
+/// at the origin).
+#[inline]
+fn default_slop(za: f32, zb: f32, sa: Option<&Sweep>, sb: &Sweep) -> f32 {
     let smaller = za.min(zb);
     let size = if smaller > 0.0 && smaller.is_finite() {
         smaller
@@ -639,10 +652,10 @@ fn default_slop(
         }
     };
     // Bounds every coordinate the sweep reaches.
-    let reach = sa.start.translation.abs() + sa.translation.abs();
-    let magnitude = reach
-        .max(sb.start.translation.abs() + sb.translation.abs())
-        .max_element()
-        .max(size);
+    let mut reach = sb.start.translation.abs() + sb.translation.abs();
+    if let Some(sa) = sa {
+        reach = reach.max(sa.start.translation.abs() + sa.translation.abs());
+    }
+    let magnitude = reach.max_element().max(size);
     (DEFAULT_SLOP_FRACTION * size).max(32.0 * f32::EPSILON * magnitude.max(f32::MIN_POSITIVE))
 }
