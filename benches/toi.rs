@@ -1,5 +1,5 @@
 //! Time of impact, impact vs parry3d 0.31's `cast_shapes` on the same seeded linear
-//! casts (those of tests/toi_oracle.rs, first 256 per pair).
+//! casts (`impact_oracle::casts`, the first 256 per pair of the oracle test's).
 //!
 //! Groups `toi/<a>_<b>`; functions `impact` (`time_of_impact`, default options: linear
 //! slop 0.5 % of the smaller shape) and `parry3d` (`cast_shapes`, target distance 0,
@@ -9,13 +9,11 @@
 //!
 //! `cargo bench --bench toi`
 
-#[path = "../tests/toi_cases.rs"]
-mod cases;
-
-use cases::{name, random_case, to_parry, Case, PAIRS};
 use criterion::{criterion_group, criterion_main, Criterion};
 use glam::Vec3;
 use impact_narrow::toi::{time_of_impact, Sweep, ToiOptions};
+use impact_oracle::casts::{random_case, Case, PAIRS};
+use impact_oracle::shapes::to_parry;
 use impact_rng::SplitMix64;
 use parry3d::math::Pose as PPose;
 use parry3d::query::{cast_shapes, ShapeCastOptions};
@@ -50,7 +48,7 @@ fn bench_pair(c: &mut Criterion, pair_index: usize) {
         stop_at_penetration: true,
         compute_impact_geometry_on_penetration: false,
     };
-    let mut group = c.benchmark_group(format!("toi/{}_{}", name(pair.0), name(pair.1)));
+    let mut group = c.benchmark_group(format!("toi/{}_{}", pair.0.name(), pair.1.name()));
     let mut i = 0;
     group.bench_function("impact", |bench| {
         bench.iter(|| {

@@ -26,10 +26,8 @@ use impact_narrow::Pose;
 use impact_rng::SplitMix64;
 use parry3d::query::{cast_shapes, ShapeCastOptions};
 
-#[path = "toi_cases.rs"]
-mod cases;
-
-use cases::{name, radius, random_case, to_parry, PAIRS};
+use impact_oracle::casts::{radius, random_case, PAIRS};
+use impact_oracle::shapes::to_parry;
 
 const CASES: usize = 20_000;
 
@@ -343,8 +341,8 @@ fn toi_against_parry_settled_by_an_f64_reference() {
                     failures.push(format!(
                         "{}-{} case {case_index}: ours {:?} t={} parry {:?} ref min {} at {} \
                          target {target} band {band}",
-                        name(pair.0),
-                        name(pair.1),
+                        pair.0.name(),
+                        pair.1.name(),
                         ours.state,
                         ours.t,
                         parry,
@@ -360,8 +358,8 @@ fn toi_against_parry_settled_by_an_f64_reference() {
         }
         println!(
             "toi {}-{} cases={CASES} agree={} parry_wrong={} mismatches={} checked={} hits={}",
-            name(pair.0),
-            name(pair.1),
+            pair.0.name(),
+            pair.1.name(),
             tally.agree,
             tally.parry_wrong,
             tally.mismatches,

@@ -6,6 +6,7 @@
 //! rays that shares no code with either engine, the third opinion where they disagree.
 #![warn(missing_docs)]
 
+pub mod casts;
 pub mod rapier;
 pub mod reference;
 pub mod shapes;

@@ -1,27 +1,15 @@
-//! Seeded linear casts for the time-of-impact oracle test and benchmark: the shapes,
-//! their placement, and their parry3d counterparts.
-#![allow(dead_code)]
+//! Seeded linear casts for the time-of-impact oracle test and benchmark: the shapes and
+//! their placement (parry3d's twins come from [`crate::shapes::to_parry`]).
 
 use glam::Vec3;
 use impact_narrow::contact::Shape;
 use impact_narrow::polytope::ConvexPolytope;
 use impact_narrow::{Capsule, Kdop, Pose, Sphere};
 use impact_rng::SplitMix64;
-use parry3d::math::Pose as PPose;
-use parry3d::shape::{
-    Ball, Capsule as PCapsule, ConvexPolyhedron, Cuboid, HalfSpace, Shape as PShape,
-};
+pub use impact_testkit::shapes::Kind;
 use std::sync::Arc;
 
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Kind {
-    Plane,
-    Sphere,
-    Capsule,
-    Box,
-    Convex,
-}
-
+/// The pairs cast, in the order that seeds them (`0x7013_0000 + index`).
 pub const PAIRS: [(Kind, Kind); 14] = {
     use Kind::*;
     [
@@ -42,20 +30,12 @@ pub const PAIRS: [(Kind, Kind); 14] = {
     ]
 };
 
-pub fn name(k: Kind) -> &'static str {
-    match k {
-        Kind::Plane => "plane",
-        Kind::Sphere => "sphere",
-        Kind::Capsule => "capsule",
-        Kind::Box => "box",
-        Kind::Convex => "convex",
-    }
-}
-
+/// Uniform in `[lo, hi)`.
 pub fn range(rng: &mut SplitMix64, lo: f32, hi: f32) -> f32 {
     lo + (hi - lo) * rng.next_f32()
 }
 
+/// A uniform direction.
 pub fn unit(rng: &mut SplitMix64) -> Vec3 {
     rng.next_rotation() * Vec3::Z
 }
@@ -121,6 +101,7 @@ pub fn reach(shape: &Shape) -> f32 {
     }
 }
 
+/// The radius around the shape's core (spheres and capsules), 0 otherwise.
 pub fn radius(shape: &Shape) -> f32 {
     match shape {
         Shape::Sphere(s) => s.radius,
@@ -129,34 +110,21 @@ pub fn radius(shape: &Shape) -> f32 {
     }
 }
 
-pub fn to_parry(shape: &Shape, pose: &Pose) -> (Box<dyn PShape>, PPose) {
-    let pp = |p: &Pose| PPose::from_parts(p.translation, p.rotation);
-    match shape {
-        Shape::Sphere(s) => (
-            Box::new(Ball::new(s.radius)),
-            pp(&pose.mul_pose(&Pose::from_translation(s.center))),
-        ),
-        Shape::Capsule(c) => (Box::new(PCapsule::new(c.a, c.b, c.radius)), pp(pose)),
-        Shape::Box { half_extents } => (Box::new(Cuboid::new(*half_extents)), pp(pose)),
-        Shape::Plane { normal, offset } => (
-            Box::new(HalfSpace::new(*normal)),
-            PPose::from_translation(*normal * *offset),
-        ),
-        Shape::Convex(c) => (
-            Box::new(ConvexPolyhedron::from_convex_hull(c.vertices()).expect("a solid k-DOP")),
-            pp(pose),
-        ),
-    }
-}
-
 /// One cast: a still at `pose_a`, b from `pose_b` moved by `cast` over t ∈ [0, 1].
 pub struct Case {
+    /// The still shape.
     pub a: Shape,
+    /// Its pose.
     pub pose_a: Pose,
+    /// The moving shape.
     pub b: Shape,
+    /// Its pose at t = 0.
     pub pose_b: Pose,
+    /// Its translation over t ∈ [0, 1].
     pub cast: Vec3,
+    /// The linear slop `ToiOptions` takes by default for the pair.
     pub slop: f32,
+    /// The sum of both bounding radii.
     pub size: f32,
 }
 
