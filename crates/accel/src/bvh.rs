@@ -20,7 +20,7 @@ use crate::closest::{
 use crate::error::MeshError;
 use crate::mesh::{triangle_normal, TriMesh};
 use crate::triangle::{cross, intersect, Crossing, PreparedRay};
-use crate::wide::{collapse, BinaryChild, Node4, WideRay};
+use crate::wide::{collapse, stack_bound, with_stack, BinaryChild, Node4, WideRay};
 use glam::Vec3;
 use impact_narrow::{Aabb, Pose, Ray, Volume};
 
@@ -88,6 +88,8 @@ pub struct Bvh<V> {
     tris: Vec<[Vec3; 3]>,
     /// The 4-wide copy of the tree for first-hit rays, for kinds with `WIDE`.
     wide: Vec<Node4>,
+    /// Entries a traversal of `wide` may keep on its stack.
+    wide_stack: usize,
     pad: f32,
     scale: f32,
     options: BuildOptions,
@@ -134,6 +136,7 @@ impl<V: BoundingVolume> Bvh<V> {
             order: topology.order,
             tris,
             wide: Vec::new(),
+            wide_stack: 0,
             pad: 0.0,
             scale: 0.0,
             options,
@@ -201,13 +204,15 @@ impl<V: BoundingVolume> Bvh<V> {
         };
         if V::WIDE && self.root.count == 0 {
             let nodes = &self.nodes;
-            self.wide = collapse(self.root.index, &|b| {
+            let (wide, depth) = collapse(self.root.index, &|b| {
                 nodes[b as usize].children.map(|c| BinaryChild {
                     bounds: c.volume.bounds(),
                     index: c.index,
                     count: c.count,
                 })
             });
+            self.wide = wide;
+            self.wide_stack = stack_bound(depth);
         }
         Ok(())
     }
@@ -344,14 +349,26 @@ impl<V: BoundingVolume> Bvh<V> {
         max_t: f32,
         stats: &mut TraversalStats,
     ) -> Option<MeshHit> {
+        self.root.volume.ray_entry(pr, max_t)?;
+        with_stack(self.wide_stack, (0u32, 0u32, 0f32), |stack| {
+            self.ray_first_wide_in(pr, max_t, stats, stack)
+        })
+    }
+
+    /// [`ray_first_wide`](Self::ray_first_wide) on a zeroed stack of at least
+    /// `wide_stack` entries.
+    #[inline(always)]
+    fn ray_first_wide_in(
+        &self,
+        pr: &PreparedRay,
+        max_t: f32,
+        stats: &mut TraversalStats,
+        stack: &mut [(u32, u32, f32)],
+    ) -> Option<MeshHit> {
         let mut best_t = max_t;
         let mut best: Option<(usize, f32, Vec3)> = None;
         let mut best_id = u32::MAX;
-        self.root.volume.ray_entry(pr, best_t)?;
         let ray = WideRay::new(pr);
-        // Three entries per wide level at most stay behind on the stack.
-        let mut stack = [(0u32, 0u32, 0f32); 3 * STACK];
-        stack[0] = (0, 0, 0.0);
         let mut sp = 1;
         while sp > 0 {
             sp -= 1;
@@ -409,26 +426,27 @@ impl<V: BoundingVolume> Bvh<V> {
                 return;
             }
             let ray = WideRay::new(pr);
-            let mut stack = [(0u32, 0u32); 3 * STACK];
-            let mut sp = 1;
-            while sp > 0 {
-                sp -= 1;
-                let (index, count) = stack[sp];
-                if count > 0 {
-                    if leaf(index as usize, (index + count) as usize) {
-                        return;
+            with_stack(self.wide_stack, (0u32, 0u32), |stack| {
+                let mut sp = 1;
+                while sp > 0 {
+                    sp -= 1;
+                    let (index, count) = stack[sp];
+                    if count > 0 {
+                        if leaf(index as usize, (index + count) as usize) {
+                            return;
+                        }
+                        continue;
                     }
-                    continue;
+                    let node = &self.wide[index as usize];
+                    let (_, mut mask) = node.entries(&ray, max_t);
+                    while mask != 0 {
+                        let lane = mask.trailing_zeros() as usize;
+                        mask &= mask - 1;
+                        stack[sp] = (node.child[lane], node.count[lane]);
+                        sp += 1;
+                    }
                 }
-                let node = &self.wide[index as usize];
-                let (_, mut mask) = node.entries(&ray, max_t);
-                while mask != 0 {
-                    let lane = mask.trailing_zeros() as usize;
-                    mask &= mask - 1;
-                    stack[sp] = (node.child[lane], node.count[lane]);
-                    sp += 1;
-                }
-            }
+            });
             return;
         }
         let mut stack = [(0u32, 0u32); STACK];

@@ -34,11 +34,35 @@ pub(crate) struct BinaryChild {
 }
 
 /// Collapses the binary tree (children of each node via `children`) below the inner root
-/// node `root` into wide nodes; the root is wide node 0.
-pub(crate) fn collapse(root: u32, children: &dyn Fn(u32) -> [BinaryChild; 2]) -> Vec<Node4> {
+/// node `root` into wide nodes; the root is wide node 0. Also returns the number of wide
+/// levels, which bounds the traversal stacks.
+pub(crate) fn collapse(
+    root: u32,
+    children: &dyn Fn(u32) -> [BinaryChild; 2],
+) -> (Vec<Node4>, usize) {
     let mut out = vec![empty()];
-    fill(&mut out, 0, root, children);
-    out
+    let depth = fill(&mut out, 0, root, children);
+    (out, depth)
+}
+
+/// The most entries a depth-first traversal of a wide tree of `depth` levels keeps on its
+/// stack: three siblings left behind per level above, four children pushed at the bottom.
+pub(crate) fn stack_bound(depth: usize) -> usize {
+    3 * depth + 1
+}
+
+/// Runs `f` on a zeroed traversal stack of at least `need` entries. The stack lives on
+/// the call stack and is sized to the tree, because zeroing a stack sized for the
+/// deepest possible tree costs more than a whole traversal of a shallow one.
+#[inline(always)]
+pub(crate) fn with_stack<T: Copy, R>(need: usize, zero: T, f: impl FnOnce(&mut [T]) -> R) -> R {
+    if need <= 32 {
+        f(&mut [zero; 32])
+    } else if need <= 96 {
+        f(&mut [zero; 96])
+    } else {
+        f(&mut vec![zero; need])
+    }
 }
 
 fn empty() -> Node4 {
@@ -56,7 +80,7 @@ fn fill(
     slot: usize,
     binary: u32,
     children: &dyn Fn(u32) -> [BinaryChild; 2],
-) {
+) -> usize {
     let mut kids: Vec<BinaryChild> = children(binary).to_vec();
     // Open the inner child with the largest box until there are four.
     while kids.len() < 4 {
@@ -90,9 +114,11 @@ fn fill(
         }
     }
     out[slot] = node;
+    let mut below = 0;
     for (slot, binary) in pending {
-        fill(out, slot, binary, children);
+        below = below.max(fill(out, slot, binary, children));
     }
+    1 + below
 }
 
 /// The ray in lane form.
