@@ -8,7 +8,7 @@
 //! ```
 
 use glam::Vec3;
-use impact_accel::{generate, BuildOptions, Bvh};
+use impact_accel::{generate, BuildOptions, Bvh, TraversalStats};
 use impact_narrow::Aabb;
 
 fn main() {
@@ -28,12 +28,20 @@ fn main() {
         };
         let coherent = generate::camera_rays(eye, Vec3::ZERO, 0.9, 128, 128);
         let incoherent = generate::random_rays(&around, 16_384, 7);
+        let mut stats = TraversalStats::default();
         for ray in coherent.iter().chain(&incoherent) {
-            if let Some(h) = bvh.ray_first(ray, f32::INFINITY) {
+            if let Some(h) = bvh.ray_first_counted(ray, f32::INFINITY, &mut stats) {
                 sum += h.t as f64;
                 hits += 1;
             }
         }
+        let rays = (coherent.len() + incoherent.len()) as f64;
+        println!(
+            "{} triangles: {:.1} nodes, {:.1} triangles per ray",
+            mesh.triangles().len(),
+            stats.nodes as f64 / rays,
+            stats.triangles as f64 / rays
+        );
     }
     println!("{hits} hits, sum of t {sum:.3}");
 }

@@ -129,6 +129,12 @@ fn owns(ex: f32, ey: f32) -> bool {
     ey < 0.0 || (ey == 0.0 && ex > 0.0)
 }
 
+/// A vector as four lanes, for indexing by a component number without a bounds check.
+#[inline(always)]
+fn lanes(v: Vec3) -> [f32; 4] {
+    [v.x, v.y, v.z, 0.0]
+}
+
 /// The watertight test of `ray` against the triangle `(a, b, c)`, hits within
 /// `[0, max_t]`.
 #[inline(always)]
@@ -148,7 +154,9 @@ pub fn cross(ray: &PreparedRay, a: Vec3, b: Vec3, c: Vec3, max_t: f32) -> Crossi
     let [kx, ky, kz] = ray.k;
     let s = ray.shear;
     let o = ray.ray.origin;
-    let (a, b, c) = (a - o, b - o, c - o);
+    let (a, b, c) = (lanes(a - o), lanes(b - o), lanes(c - o));
+    // `k & 3` proves the index in range, so the hot loop carries no bounds checks.
+    let (kx, ky, kz) = (kx & 3, ky & 3, kz & 3);
     let (ax, ay) = (a[kx] - s.x * a[kz], a[ky] - s.y * a[kz]);
     let (bx, by) = (b[kx] - s.x * b[kz], b[ky] - s.y * b[kz]);
     let (cx, cy) = (c[kx] - s.x * c[kz], c[ky] - s.y * c[kz]);
