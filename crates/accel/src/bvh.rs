@@ -369,50 +369,62 @@ impl<V: BoundingVolume> Bvh<V> {
         let mut best: Option<(usize, f32, Vec3)> = None;
         let mut best_id = u32::MAX;
         let ray = WideRay::new(pr);
-        let mut sp = 1;
-        while sp > 0 {
-            sp -= 1;
-            let (index, count, entry) = stack[sp];
-            if entry > best_t {
-                continue;
-            }
-            if count > 0 {
-                stats.triangles += count as u64;
-                for pos in index as usize..(index + count) as usize {
-                    let [a, b, c] = self.tris[pos];
-                    if let Some(h) = intersect(pr, a, b, c, best_t) {
-                        let id = self.order[pos];
-                        if before(h.t, id, best_t, best_id) {
-                            best_t = h.t;
-                            best_id = id;
-                            best = Some((pos, h.t, h.barycentric));
+        let mut sp = 0;
+        // The entry being visited: the nearest child of the last node goes here directly
+        // instead of through the stack.
+        let mut current = stack[0];
+        loop {
+            let (index, count, entry) = current;
+            if entry <= best_t {
+                if count > 0 {
+                    stats.triangles += count as u64;
+                    let (lo, hi) = (index as usize, (index + count) as usize);
+                    for (pos, (&[a, b, c], &id)) in
+                        (lo..).zip(self.tris[lo..hi].iter().zip(&self.order[lo..hi]))
+                    {
+                        if let Some(h) = intersect(pr, a, b, c, best_t) {
+                            if before(h.t, id, best_t, best_id) {
+                                best_t = h.t;
+                                best_id = id;
+                                best = Some((pos, h.t, h.barycentric));
+                            }
                         }
                     }
+                } else {
+                    stats.nodes += 1;
+                    let node = &self.wide[index as usize];
+                    let (near, mut mask) = node.entries(&ray, best_t);
+                    // Hit lanes sorted far to near: the far ones are pushed, the nearest
+                    // is visited next.
+                    let mut hits = [(0f32, 0usize); 4];
+                    let mut n = 0;
+                    while mask != 0 {
+                        let lane = mask.trailing_zeros() as usize;
+                        mask &= mask - 1;
+                        let t = near[lane];
+                        let mut k = n;
+                        while k > 0 && hits[k - 1].0 < t {
+                            hits[k] = hits[k - 1];
+                            k -= 1;
+                        }
+                        hits[k] = (t, lane);
+                        n += 1;
+                    }
+                    if let Some((&(t, lane), far)) = hits[..n].split_last() {
+                        for &(t, lane) in far {
+                            stack[sp] = (node.child[lane], node.count[lane] as u32, t);
+                            sp += 1;
+                        }
+                        current = (node.child[lane], node.count[lane] as u32, t);
+                        continue;
+                    }
                 }
-                continue;
             }
-            stats.nodes += 1;
-            let node = &self.wide[index as usize];
-            let (near, mut mask) = node.entries(&ray, best_t);
-            // Hit lanes sorted far to near, so the nearest is popped first.
-            let mut hits = [(0f32, 0usize); 4];
-            let mut n = 0;
-            while mask != 0 {
-                let lane = mask.trailing_zeros() as usize;
-                mask &= mask - 1;
-                let t = near[lane];
-                let mut k = n;
-                while k > 0 && hits[k - 1].0 < t {
-                    hits[k] = hits[k - 1];
-                    k -= 1;
-                }
-                hits[k] = (t, lane);
-                n += 1;
+            if sp == 0 {
+                break;
             }
-            for &(t, lane) in &hits[..n] {
-                stack[sp] = (node.child[lane], node.count[lane], t);
-                sp += 1;
-            }
+            sp -= 1;
+            current = stack[sp];
         }
         best.map(|(pos, t, bary)| self.hit_at(pos, t, bary))
     }
@@ -442,7 +454,7 @@ impl<V: BoundingVolume> Bvh<V> {
                     while mask != 0 {
                         let lane = mask.trailing_zeros() as usize;
                         mask &= mask - 1;
-                        stack[sp] = (node.child[lane], node.count[lane]);
+                        stack[sp] = (node.child[lane], node.count[lane] as u32);
                         sp += 1;
                     }
                 }

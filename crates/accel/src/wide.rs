@@ -11,7 +11,7 @@ use crate::triangle::PreparedRay;
 use glam::{Vec3, Vec4};
 use impact_narrow::Aabb;
 
-/// Four children: boxes in lanes, links beside them.
+/// Four children: boxes in lanes, links beside them; 128 bytes, two cache lines.
 #[derive(Clone, Copy, Debug)]
 #[repr(C, align(64))]
 pub(crate) struct Node4 {
@@ -19,8 +19,9 @@ pub(crate) struct Node4 {
     max: [Vec4; 3],
     /// Wide-node index (`count == 0`) or first leaf position.
     pub child: [u32; 4],
-    /// Triangles of a leaf lane, 0 for an inner lane.
-    pub count: [u32; 4],
+    /// Triangles of a leaf lane (at most 16, the largest leaf the builder makes), 0 for
+    /// an inner lane.
+    pub count: [u8; 4],
     /// Lanes in use, as a bit mask.
     valid: u32,
 }
@@ -106,7 +107,8 @@ fn fill(
         node.valid |= 1 << lane;
         if k.count > 0 {
             node.child[lane] = k.index;
-            node.count[lane] = k.count;
+            // Leaves hold at most `BuildOptions::max_leaf` (≤ 16) triangles.
+            node.count[lane] = k.count.min(u8::MAX as u32) as u8;
         } else {
             node.child[lane] = out.len() as u32;
             pending.push((out.len(), k.index));
@@ -156,5 +158,15 @@ impl Node4 {
         let far = (t0x.max(t1x).min(t0y.max(t1y)).min(t0z.max(t1z)) * SLAB_FAR_SCALE)
             .min(Vec4::splat(max_t));
         (near, near.cmple(far).bitmask() & self.valid)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn node4_fills_two_cache_lines() {
+        assert_eq!(std::mem::size_of::<Node4>(), 128);
     }
 }
