@@ -158,26 +158,29 @@ impl Builder {
         if count <= 1 {
             return leaf;
         }
-        let mid = match self.options.split {
+        let median = |b: &mut Builder| {
+            let mid = b.median(lo, hi, clo, chi);
+            let (l, r) = b.prims[lo..hi].split_at(mid - lo);
+            (mid, centroid_bounds(l), centroid_bounds(r))
+        };
+        let (mid, (llo, lhi), (rlo, rhi)) = match self.options.split {
             Split::Sah { bins } if depth < MEDIAN_DEPTH => {
                 // Small nodes get as many bins as triangles: more only cost sweeps.
                 match self.sah(lo, hi, clo, chi, (bins as usize).min(count.max(4))) {
-                    Some(Some(mid)) => mid,
+                    Some(Some(split)) => split,
                     Some(None) => return leaf,
-                    None => self.median(lo, hi, clo, chi),
+                    None => median(self),
                 }
             }
             _ => {
                 if count <= self.options.max_leaf as usize {
                     return leaf;
                 }
-                self.median(lo, hi, clo, chi)
+                median(self)
             }
         };
         let index = self.nodes.len() as u32;
         self.nodes.push([leaf; 2]);
-        let (llo, lhi) = centroid_bounds(&self.prims[lo..mid]);
-        let (rlo, rhi) = centroid_bounds(&self.prims[mid..hi]);
         let left = self.split(lo, mid, depth + 1, llo, lhi);
         let right = self.split(mid, hi, depth + 1, rlo, rhi);
         self.nodes[index as usize] = [left, right];
@@ -197,8 +200,10 @@ impl Builder {
         mid
     }
 
-    /// The SAH split: `Some(Some(mid))` to split there, `Some(None)` for a leaf (cheaper
-    /// than any split and small enough), `None` when no plane separates the centroids.
+    /// The SAH split: `Some(Some((mid, left centroid box, right centroid box)))` to split
+    /// there, `Some(None)` for a leaf (cheaper than any split and small enough), `None`
+    /// when no plane separates the centroids.
+    #[allow(clippy::type_complexity)]
     fn sah(
         &mut self,
         lo: usize,
@@ -206,7 +211,7 @@ impl Builder {
         clo: Vec3A,
         chi: Vec3A,
         bins: usize,
-    ) -> Option<Option<usize>> {
+    ) -> Option<Option<(usize, (Vec3A, Vec3A), (Vec3A, Vec3A))>> {
         let count = hi - lo;
         let extent = chi - clo;
         let scale = Vec3A::select(
@@ -222,9 +227,11 @@ impl Builder {
         }
         // One pass bins every axis.
         for p in &self.prims[lo..hi] {
+            // The scaled offsets are ≥ 0, so the one-instruction signed conversion is
+            // exact where the unsigned one would go component by component.
             let k = ((p.centroid2() - clo) * scale)
-                .as_uvec3()
-                .min(glam::UVec3::splat(bins as u32 - 1));
+                .as_ivec3()
+                .clamp(glam::IVec3::ZERO, glam::IVec3::splat(bins as i32 - 1));
             for axis in 0..3 {
                 let k = k[axis] as usize;
                 b.lo[axis][k] = b.lo[axis][k].min(p.lo());
@@ -283,15 +290,25 @@ impl Builder {
             return Some(None);
         }
         let (_, axis, plane) = best;
+        // The partition also bounds both sides' centroids, saving a pass over each.
         let slice = &mut self.prims[lo..hi];
         let mut left = 0;
+        let (mut llo, mut lhi) = (Vec3A::INFINITY, Vec3A::NEG_INFINITY);
+        let (mut rlo, mut rhi) = (Vec3A::INFINITY, Vec3A::NEG_INFINITY);
+        let (origin, scale) = (clo[axis], scale[axis]);
         for j in 0..slice.len() {
-            if bin_of(slice[j].centroid2()[axis], clo[axis], scale[axis], bins) < plane {
+            let c = slice[j].centroid2();
+            if bin_of(c[axis], origin, scale, bins) < plane {
                 slice.swap(left, j);
                 left += 1;
+                llo = llo.min(c);
+                lhi = lhi.max(c);
+            } else {
+                rlo = rlo.min(c);
+                rhi = rhi.max(c);
             }
         }
-        Some(Some(lo + left))
+        Some(Some((lo + left, (llo, lhi), (rlo, rhi))))
     }
 }
 

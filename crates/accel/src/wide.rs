@@ -82,24 +82,28 @@ fn fill(
     binary: u32,
     children: &dyn Fn(u32) -> [BinaryChild; 2],
 ) -> usize {
-    let mut kids: Vec<BinaryChild> = children(binary).to_vec();
+    let [first, second] = children(binary);
+    let mut kids = [first, second, first, first];
+    let mut n = 2;
     // Open the inner child with the largest box until there are four.
-    while kids.len() < 4 {
-        let open = kids
+    while n < 4 {
+        let open = kids[..n]
             .iter()
             .enumerate()
             .filter(|(_, k)| k.count == 0)
             .max_by(|a, b| a.1.bounds.half_area().total_cmp(&b.1.bounds.half_area()))
             .map(|(i, _)| i);
         let Some(i) = open else { break };
-        let k = kids.remove(i);
-        let [a, b] = children(k.index);
-        kids.insert(i, b);
-        kids.insert(i, a);
+        let [a, b] = children(kids[i].index);
+        kids.copy_within(i + 1..n, i + 2);
+        kids[i] = a;
+        kids[i + 1] = b;
+        n += 1;
     }
     let mut node = empty();
-    let mut pending = Vec::new();
-    for (lane, k) in kids.iter().enumerate() {
+    let mut pending = [(0usize, 0u32); 4];
+    let mut inner = 0;
+    for (lane, k) in kids[..n].iter().enumerate() {
         for axis in 0..3 {
             node.min[axis][lane] = k.bounds.min[axis];
             node.max[axis][lane] = k.bounds.max[axis];
@@ -111,13 +115,14 @@ fn fill(
             node.count[lane] = k.count.min(u8::MAX as u32) as u8;
         } else {
             node.child[lane] = out.len() as u32;
-            pending.push((out.len(), k.index));
+            pending[inner] = (out.len(), k.index);
+            inner += 1;
             out.push(empty());
         }
     }
     out[slot] = node;
     let mut below = 0;
-    for (slot, binary) in pending {
+    for &(slot, binary) in &pending[..inner] {
         below = below.max(fill(out, slot, binary, children));
     }
     1 + below
