@@ -11,7 +11,7 @@ use crate::triangle::PreparedRay;
 use glam::{Vec3, Vec4};
 use impact_narrow::Aabb;
 
-/// Four children: boxes in lanes, links beside them.
+/// Four children: boxes in lanes, links beside them; 128 bytes, two cache lines.
 #[derive(Clone, Copy, Debug)]
 #[repr(C, align(64))]
 pub(crate) struct Node4 {
@@ -19,8 +19,9 @@ pub(crate) struct Node4 {
     max: [Vec4; 3],
     /// Wide-node index (`count == 0`) or first leaf position.
     pub child: [u32; 4],
-    /// Triangles of a leaf lane, 0 for an inner lane.
-    pub count: [u32; 4],
+    /// Triangles of a leaf lane (at most 16, the largest leaf the builder makes), 0 for
+    /// an inner lane.
+    pub count: [u8; 4],
     /// Lanes in use, as a bit mask.
     valid: u32,
 }
@@ -34,11 +35,35 @@ pub(crate) struct BinaryChild {
 }
 
 /// Collapses the binary tree (children of each node via `children`) below the inner root
-/// node `root` into wide nodes; the root is wide node 0.
-pub(crate) fn collapse(root: u32, children: &dyn Fn(u32) -> [BinaryChild; 2]) -> Vec<Node4> {
+/// node `root` into wide nodes; the root is wide node 0. Also returns the number of wide
+/// levels, which bounds the traversal stacks.
+pub(crate) fn collapse(
+    root: u32,
+    children: &dyn Fn(u32) -> [BinaryChild; 2],
+) -> (Vec<Node4>, usize) {
     let mut out = vec![empty()];
-    fill(&mut out, 0, root, children);
-    out
+    let depth = fill(&mut out, 0, root, children);
+    (out, depth)
+}
+
+/// The most entries a depth-first traversal of a wide tree of `depth` levels keeps on its
+/// stack: three siblings left behind per level above, four children pushed at the bottom.
+pub(crate) fn stack_bound(depth: usize) -> usize {
+    3 * depth + 1
+}
+
+/// Runs `f` on a zeroed traversal stack of at least `need` entries. The stack lives on
+/// the call stack and is sized to the tree, because zeroing a stack sized for the
+/// deepest possible tree costs more than a whole traversal of a shallow one.
+#[inline(always)]
+pub(crate) fn with_stack<T: Copy, R>(need: usize, zero: T, f: impl FnOnce(&mut [T]) -> R) -> R {
+    if need <= 32 {
+        f(&mut [zero; 32])
+    } else if need <= 96 {
+        f(&mut [zero; 96])
+    } else {
+        f(&mut vec![zero; need])
+    }
 }
 
 fn empty() -> Node4 {
@@ -56,25 +81,29 @@ fn fill(
     slot: usize,
     binary: u32,
     children: &dyn Fn(u32) -> [BinaryChild; 2],
-) {
-    let mut kids: Vec<BinaryChild> = children(binary).to_vec();
+) -> usize {
+    let [first, second] = children(binary);
+    let mut kids = [first, second, first, first];
+    let mut n = 2;
     // Open the inner child with the largest box until there are four.
-    while kids.len() < 4 {
-        let open = kids
+    while n < 4 {
+        let open = kids[..n]
             .iter()
             .enumerate()
             .filter(|(_, k)| k.count == 0)
             .max_by(|a, b| a.1.bounds.half_area().total_cmp(&b.1.bounds.half_area()))
             .map(|(i, _)| i);
         let Some(i) = open else { break };
-        let k = kids.remove(i);
-        let [a, b] = children(k.index);
-        kids.insert(i, b);
-        kids.insert(i, a);
+        let [a, b] = children(kids[i].index);
+        kids.copy_within(i + 1..n, i + 2);
+        kids[i] = a;
+        kids[i + 1] = b;
+        n += 1;
     }
     let mut node = empty();
-    let mut pending = Vec::new();
-    for (lane, k) in kids.iter().enumerate() {
+    let mut pending = [(0usize, 0u32); 4];
+    let mut inner = 0;
+    for (lane, k) in kids[..n].iter().enumerate() {
         for axis in 0..3 {
             node.min[axis][lane] = k.bounds.min[axis];
             node.max[axis][lane] = k.bounds.max[axis];
@@ -82,17 +111,21 @@ fn fill(
         node.valid |= 1 << lane;
         if k.count > 0 {
             node.child[lane] = k.index;
-            node.count[lane] = k.count;
+            // Leaves hold at most `BuildOptions::max_leaf` (≤ 16) triangles.
+            node.count[lane] = k.count.min(u8::MAX as u32) as u8;
         } else {
             node.child[lane] = out.len() as u32;
-            pending.push((out.len(), k.index));
+            pending[inner] = (out.len(), k.index);
+            inner += 1;
             out.push(empty());
         }
     }
     out[slot] = node;
-    for (slot, binary) in pending {
-        fill(out, slot, binary, children);
+    let mut below = 0;
+    for &(slot, binary) in &pending[..inner] {
+        below = below.max(fill(out, slot, binary, children));
     }
+    1 + below
 }
 
 /// The ray in lane form.
@@ -130,5 +163,15 @@ impl Node4 {
         let far = (t0x.max(t1x).min(t0y.max(t1y)).min(t0z.max(t1z)) * SLAB_FAR_SCALE)
             .min(Vec4::splat(max_t));
         (near, near.cmple(far).bitmask() & self.valid)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn node4_fills_two_cache_lines() {
+        assert_eq!(std::mem::size_of::<Node4>(), 128);
     }
 }
