@@ -214,32 +214,9 @@ fn first_below(f: &impl Fn(f64) -> f64, t_min: f64, level: f64) -> Option<f64> {
     Some(hi)
 }
 
-/// The minimiser of a convex `f` on `[0, 1]` (golden-section search; the ends are
-/// candidates too, which the search never evaluates).
+/// The minimiser of a convex `f` on `[0, 1]` (the test kit's golden-section search).
 fn argmin(f: &impl Fn(f64) -> f64) -> f64 {
-    let g = 0.5 * (5f64.sqrt() - 1.0);
-    let (mut lo, mut hi) = (0.0f64, 1.0f64);
-    let mut x1 = hi - g * (hi - lo);
-    let mut x2 = lo + g * (hi - lo);
-    let (mut f1, mut f2) = (f(x1), f(x2));
-    for _ in 0..70 {
-        if f1 <= f2 {
-            hi = x2;
-            (x2, f2) = (x1, f1);
-            x1 = hi - g * (hi - lo);
-            f1 = f(x1);
-        } else {
-            lo = x1;
-            (x1, f1) = (x2, f2);
-            x2 = lo + g * (hi - lo);
-            f2 = f(x2);
-        }
-    }
-    let mid = 0.5 * (lo + hi);
-    [0.0, mid, 1.0]
-        .into_iter()
-        .min_by(|x, y| f(*x).total_cmp(&f(*y)))
-        .unwrap()
+    impact_testkit::search::golden_section(f)
 }
 
 /// A claimed answer: `Some(t)` for contact at `t`, `None` for no contact in `[0, 1]`.
