@@ -162,3 +162,52 @@ fn mixed_heap_rests_no_deeper_than_rapier3d() {
     );
     assert!(o <= t + TOLERANCE, "impact {o} m, rapier3d {t} m");
 }
+
+/// The mass-ratio sweep: a unit cube of `ratio` kg on a 1 kg one on the ground, 1:1 to
+/// 1:10⁴, 600 steps in each engine. impact may rest no deeper than rapier3d anywhere on
+/// the sweep (or stand where rapier's stack collapses); the printed rows are the table of
+/// `docs/heavy-on-light.md`.
+#[test]
+fn mass_ratio_sweep_rests_no_deeper_than_rapier3d() {
+    println!("| mass ratio | impact mm | rapier3d mm |");
+    println!("|---|---:|---:|");
+    for ratio in [1.0f32, 10.0, 100.0, 1_000.0, 10_000.0] {
+        let text = format!(
+            r#"Scene(dt: 0.016666668, substeps: 4, iterations: 1, steps: 600,
+                broad_phase: SweepAndPrune,
+                effects: [Gravity(0.0, -9.81, 0.0), Contact(), Friction(0.5)],
+                bodies: [
+                    Body(shape: Box(half_extents: (5.0, 0.5, 5.0)), position: (0.0, -0.5, 0.0), kind: Static),
+                    Body(shape: Box(half_extents: (0.5, 0.5, 0.5)), position: (0.0, 0.5, 0.0), mass: Mass(1.0)),
+                    Body(shape: Box(half_extents: (0.5, 0.5, 0.5)), position: (0.0, 1.5, 0.0), mass: Mass({ratio:?})),
+                ])"#
+        );
+        let scene = Scene::from_ron_str(&text, "sweep").unwrap();
+        let bodies = scene.resolve().unwrap();
+        let (ours, theirs) = side_by_side(&scene, 600);
+        let stands = |end: &End| {
+            (1..bodies.len()).all(|i| {
+                let d = end.positions[i] - bodies[i].position;
+                glam::Vec2::new(d.x, d.z).length() < 0.02
+            })
+        };
+        let (o, t) = (deepest(&ours.depths), deepest(&theirs.depths));
+        let shown = |depth: f32, stands: bool| {
+            if stands {
+                format!("{:.2}", depth * 1e3)
+            } else {
+                "collapsed".to_string()
+            }
+        };
+        println!(
+            "| 1:{ratio} | {} | {} |",
+            shown(o, stands(&ours)),
+            shown(t, stands(&theirs))
+        );
+        assert!(stands(&ours), "1:{ratio}: impact's stack collapsed");
+        assert!(
+            !stands(&theirs) || o <= t + TOLERANCE,
+            "1:{ratio}: impact {o} m deeper than rapier3d {t} m"
+        );
+    }
+}
