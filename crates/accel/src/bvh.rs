@@ -461,28 +461,7 @@ impl<V: BoundingVolume> Bvh<V> {
             });
             return;
         }
-        let mut stack = [(0u32, 0u32); STACK];
-        let mut sp = 0;
-        if self.root.volume.ray_entry(pr, max_t).is_some() {
-            stack[0] = (self.root.index, self.root.count);
-            sp = 1;
-        }
-        while sp > 0 {
-            sp -= 1;
-            let (index, count) = stack[sp];
-            if count > 0 {
-                if leaf(index as usize, (index + count) as usize) {
-                    return;
-                }
-                continue;
-            }
-            for c in &self.nodes[index as usize].children {
-                if c.volume.ray_entry(pr, max_t).is_some() {
-                    stack[sp] = (c.index, c.count);
-                    sp += 1;
-                }
-            }
-        }
+        self.descend(|v| v.ray_entry(pr, max_t).is_some(), leaf);
     }
 
     /// Whether any triangle is hit within `[0, max_t]` (shadow rays: stops at the first
@@ -540,10 +519,16 @@ impl<V: BoundingVolume> Bvh<V> {
     }
 
     /// Visits every leaf whose volume overlaps `query`; `leaf` returns `true` to stop.
-    fn volume_leaves(&self, query: &Volume, mut leaf: impl FnMut(usize, usize) -> bool) {
+    fn volume_leaves(&self, query: &Volume, leaf: impl FnMut(usize, usize) -> bool) {
+        self.descend(|v| impact_narrow::overlaps(&v.to_volume(), query), leaf);
+    }
+
+    /// Depth-first descent of the binary tree into every child whose volume passes
+    /// `enter`, handing each leaf's triangle range to `leaf`, which returns `true` to stop.
+    fn descend(&self, enter: impl Fn(&V) -> bool, mut leaf: impl FnMut(usize, usize) -> bool) {
         let mut stack = [(0u32, 0u32); STACK];
         let mut sp = 0;
-        if impact_narrow::overlaps(&self.root.volume.to_volume(), query) {
+        if enter(&self.root.volume) {
             stack[0] = (self.root.index, self.root.count);
             sp = 1;
         }
@@ -557,7 +542,7 @@ impl<V: BoundingVolume> Bvh<V> {
                 continue;
             }
             for c in &self.nodes[index as usize].children {
-                if impact_narrow::overlaps(&c.volume.to_volume(), query) {
+                if enter(&c.volume) {
                     stack[sp] = (c.index, c.count);
                     sp += 1;
                 }
