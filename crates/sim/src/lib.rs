@@ -23,6 +23,7 @@
 mod adapter;
 mod body;
 mod contacts;
+pub mod filter;
 mod hash;
 pub mod pipeline;
 pub mod record;
@@ -33,6 +34,7 @@ mod world;
 
 pub use body::{Body, BodyId};
 pub use contacts::{ContactEvent, ContactEventKind};
+pub use filter::CollisionGroups;
 pub use hash::NonFiniteState;
 pub use world::{World, WorldConfig};
 
