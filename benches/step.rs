@@ -71,7 +71,7 @@ fn step(c: &mut Criterion) {
                     &mut ours,
                     &build,
                     &|w: &mut World| {
-                        w.step();
+                        w.step().unwrap();
                     },
                     reset_after,
                     iters,

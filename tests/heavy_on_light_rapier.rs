@@ -64,7 +64,7 @@ fn side_by_side(scene: &Scene, steps: usize) -> (End, End) {
     let mut ours = World::from_scene(scene).unwrap();
     let (mut theirs, handles) = rapier_world(scene);
     for _ in 0..steps {
-        ours.step();
+        ours.step().unwrap();
         theirs.step();
     }
     let shapes: Vec<&dyn PShape> = handles

@@ -127,7 +127,14 @@ fn run(
     let bar = progress(steps, &scene.name);
     let mut summary = RunSummary::new(&scene, world.body_count());
     for _ in 0..steps {
-        summary.add(world.step());
+        let report = match world.step() {
+            Ok(report) => report,
+            Err(e) => {
+                bar.finish_and_clear();
+                return Err(e.to_string());
+            }
+        };
+        summary.add(report);
         if let Some(e) = recording
             .as_mut()
             .and_then(|file| file.record(&world).err())
@@ -164,7 +171,11 @@ fn bench(paths: &[PathBuf], steps: Option<u32>, csv: Option<&PathBuf>) -> Result
         let bar = progress(steps, &scene.name);
         let mut reports = Vec::with_capacity(steps as usize);
         for _ in 0..steps {
-            reports.push(*world.step());
+            reports.push(
+                *world
+                    .step()
+                    .map_err(|e| format!("{}: {e}", path.display()))?,
+            );
             bar.inc(1);
         }
         bar.finish_and_clear();

@@ -79,7 +79,7 @@ fn describe(d: &Divergence) -> String {
             let _ = writeln!(
                 out,
                 "  body {:>6}  {:<20} recorded {:>14e} ({:08x})  replayed {:>14e} ({:08x})",
-                b.body.0,
+                b.body.index(),
                 f.field,
                 f.recorded,
                 f.recorded.to_bits(),
@@ -128,8 +128,8 @@ fn detected_frame(step: usize, world: &World) -> DetectedFrame {
     let pairs = world
         .contacts()
         .map(|(a, b, m)| DetectedPair {
-            a: a.0,
-            b: b.0,
+            a: a.index(),
+            b: b.index(),
             points: m.points.len(),
             touching_points: m.points.iter().filter(|p| p.distance <= 0.0).count(),
             min_distance: m

@@ -61,7 +61,7 @@ pub fn export_mujoco(args: &ExportArgs) -> Result<(), String> {
         let mut frames = Vec::with_capacity(count as usize);
         for f in 0..count {
             if f > 0 {
-                world.step();
+                world.step().map_err(|e| format!("{name}: {e}"))?;
             }
             frames.push(poses(&world));
             bar.inc(1);

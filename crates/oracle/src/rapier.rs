@@ -30,6 +30,7 @@ pub fn rapier_world(scene: &Scene) -> Result<(PhysicsWorld, Vec<ColliderHandle>)
         let builder = match body.kind {
             BodyKind::Dynamic => RigidBodyBuilder::dynamic().can_sleep(false),
             BodyKind::Static => RigidBodyBuilder::fixed(),
+            BodyKind::Kinematic => RigidBodyBuilder::kinematic_velocity_based(),
         }
         .translation(Vector::new(t.x, t.y, t.z))
         .rotation(Vector::new(axis_angle.x, axis_angle.y, axis_angle.z))

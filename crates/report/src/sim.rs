@@ -184,13 +184,14 @@ fn simulate(scene: &Scene, config: &ReportConfig) -> Result<Run, ReportError> {
     let mut world = World::from_scene(scene).map_err(|e| ReportError::Input(e.to_string()))?;
     let initial = positions(&world);
     let start = Instant::now();
+    let failed = |e: impact_sim::WorldError| ReportError::Input(format!("{}: {e}", scene.name));
     for _ in 0..config.settle_steps {
-        world.step();
+        world.step().map_err(failed)?;
     }
     let settled = positions(&world);
     let (mut pen, mut points, mut pairs, mut speed, mut drift) = (0.0f64, 0.0, 0.0, 0.0, 0.0f64);
     for _ in 0..config.measure_steps {
-        let r = world.step();
+        let r = world.step().map_err(failed)?;
         pen = pen.max(r.max_penetration as f64);
         points += r.contact_points as f64;
         pairs += r.touching_pairs as f64;

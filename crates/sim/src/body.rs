@@ -1,14 +1,48 @@
 //! Bodies as the world stores them.
 
-use crate::scene::{mass_of, BodyDesc, BodyError, BodyKind};
+use crate::filter::CollisionGroups;
+use crate::scene::{dynamic_mass_of, BodyDesc, BodyError, BodyKind};
 use glam::{Mat3, Mat3A, Quat, Vec3, Vec3A};
 use impact_narrow::contact::Shape;
 use impact_narrow::{Aabb, Pose};
 
-/// A handle to a body in a [`World`](crate::World): its slot index. Handles of removed
-/// bodies are reused by later additions.
+/// A handle to a body in a [`World`](crate::World): a slot index and the slot's
+/// generation. A removed body's slot is reused by a later addition with the next
+/// generation, so the old handle stays stale (every method rejects it with
+/// [`WorldError::StaleHandle`](crate::WorldError::StaleHandle)) and never names the new
+/// body. Ordered by index, then generation.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
-pub struct BodyId(pub u32);
+pub struct BodyId {
+    index: u32,
+    generation: u32,
+}
+
+impl BodyId {
+    pub(crate) const fn new(index: u32, generation: u32) -> BodyId {
+        BodyId { index, generation }
+    }
+
+    /// The slot: bodies of a world built from a scene have the indices `0..n` in scene
+    /// order (generators expanded), all in generation 0.
+    pub const fn index(self) -> u32 {
+        self.index
+    }
+
+    /// How many bodies held this slot before this one.
+    pub const fn generation(self) -> u32 {
+        self.generation
+    }
+}
+
+impl std::fmt::Display for BodyId {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        if self.generation == 0 {
+            write!(f, "{}", self.index)
+        } else {
+            write!(f, "{} (generation {})", self.index, self.generation)
+        }
+    }
+}
 
 /// A rigid body.
 #[derive(Clone, Debug)]
@@ -18,14 +52,29 @@ pub struct Body {
     pub(crate) pose: Pose,
     pub(crate) velocity: Vec3,
     pub(crate) angular_velocity: Vec3,
+    /// Mass and inertia as a dynamic body (kept for the other kinds too, so that
+    /// [`World::set_kind`](crate::World::set_kind) can make one dynamic).
     pub(crate) mass: f32,
-    pub(crate) inv_mass: f32,
     pub(crate) inertia: Vec3,
+    /// Zero unless dynamic.
+    pub(crate) inv_mass: f32,
     pub(crate) inv_inertia: Vec3,
     pub(crate) kind: BodyKind,
+    pub(crate) sensor: bool,
+    pub(crate) friction: Option<f32>,
+    pub(crate) restitution: Option<f32>,
+    pub(crate) groups: CollisionGroups,
+    pub(crate) user_data: u64,
+    /// Force and torque accumulated for the next step, world frame.
+    pub(crate) force: Vec3,
+    pub(crate) torque: Vec3,
+    /// Where a kinematic body is to be at the end of the next step.
+    pub(crate) target: Option<Pose>,
     pub(crate) sleeping: bool,
     pub(crate) sleep_time: f32,
     pub(crate) alive: bool,
+    /// The slot's generation: the handle's while alive, the next one once removed.
+    pub(crate) generation: u32,
 }
 
 impl Body {
@@ -37,29 +86,58 @@ impl Body {
                 value: desc.rotation,
                 source,
             })?;
-        let mass = mass_of(desc);
+        let mass = dynamic_mass_of(desc);
         let props = desc.shape.mass_properties(mass);
-        let dynamic = desc.kind == BodyKind::Dynamic;
-        let inv = |x: f32| if dynamic && x > 0.0 { 1.0 / x } else { 0.0 };
-        Ok(Body {
+        let mut body = Body {
             shape,
             local_half_extents: desc.shape.local_half_extents(),
             pose,
             velocity: desc.velocity,
             angular_velocity: desc.angular_velocity,
             mass,
-            inv_mass: inv(mass),
             inertia: props.inertia,
-            inv_inertia: Vec3::new(
-                inv(props.inertia.x),
-                inv(props.inertia.y),
-                inv(props.inertia.z),
-            ),
+            inv_mass: 0.0,
+            inv_inertia: Vec3::ZERO,
             kind: desc.kind,
+            sensor: desc.sensor,
+            friction: desc.friction,
+            restitution: desc.restitution,
+            groups: desc.groups,
+            user_data: desc.user_data,
+            force: Vec3::ZERO,
+            torque: Vec3::ZERO,
+            target: None,
             sleeping: false,
             sleep_time: 0.0,
             alive: true,
-        })
+            generation: 0,
+        };
+        body.set_kind(desc.kind);
+        Ok(body)
+    }
+
+    /// Switches the kind, setting the inverse mass and inertia the solver sees.
+    pub(crate) fn set_kind(&mut self, kind: BodyKind) {
+        self.kind = kind;
+        let dynamic = kind == BodyKind::Dynamic;
+        let inv = |x: f32| if dynamic && x > 0.0 { 1.0 / x } else { 0.0 };
+        self.inv_mass = inv(self.mass);
+        self.inv_inertia = Vec3::new(
+            inv(self.inertia.x),
+            inv(self.inertia.y),
+            inv(self.inertia.z),
+        );
+        if kind == BodyKind::Static {
+            self.velocity = Vec3::ZERO;
+            self.angular_velocity = Vec3::ZERO;
+        }
+        if kind != BodyKind::Kinematic {
+            self.target = None;
+        }
+        if kind != BodyKind::Dynamic {
+            self.sleeping = false;
+            self.sleep_time = 0.0;
+        }
     }
 
     /// The shape in the body frame.
@@ -82,17 +160,70 @@ impl Body {
         self.angular_velocity
     }
 
-    /// Mass in kg (0 for static bodies).
+    /// Mass in kg; 0 for static and kinematic bodies (their mass is infinite: contacts
+    /// never move them).
     pub fn mass(&self) -> f32 {
-        self.mass
+        if self.kind == BodyKind::Dynamic {
+            self.mass
+        } else {
+            0.0
+        }
     }
 
-    /// Dynamic or static.
+    /// Inverse mass, 1/kg (0 for static and kinematic bodies).
+    pub fn inverse_mass(&self) -> f32 {
+        self.inv_mass
+    }
+
+    /// Principal moments of inertia about the centre of mass, body frame, kg·m² (zero
+    /// for static and kinematic bodies).
+    pub fn inertia(&self) -> Vec3 {
+        if self.kind == BodyKind::Dynamic {
+            self.inertia
+        } else {
+            Vec3::ZERO
+        }
+    }
+
+    /// Inverse inertia tensor, world frame (zero for static and kinematic bodies).
+    pub fn inverse_inertia_world(&self) -> Mat3 {
+        self.inv_inertia_world()
+    }
+
+    /// Dynamic, static or kinematic.
     pub fn kind(&self) -> BodyKind {
         self.kind
     }
 
-    /// Whether the body is asleep (static bodies never are).
+    /// Whether the body is a sensor: it reports overlaps as contact events and takes no
+    /// part in the solver.
+    pub fn is_sensor(&self) -> bool {
+        self.sensor
+    }
+
+    /// The body's own friction coefficient, if it has one (otherwise the `Friction`
+    /// effect's applies).
+    pub fn friction(&self) -> Option<f32> {
+        self.friction
+    }
+
+    /// The body's own restitution, if it has one (otherwise the `Restitution` effect's
+    /// applies).
+    pub fn restitution(&self) -> Option<f32> {
+        self.restitution
+    }
+
+    /// The collision groups.
+    pub fn groups(&self) -> CollisionGroups {
+        self.groups
+    }
+
+    /// The user's datum.
+    pub fn user_data(&self) -> u64 {
+        self.user_data
+    }
+
+    /// Whether the body is asleep (static and kinematic bodies never are).
     pub fn is_sleeping(&self) -> bool {
         self.sleeping
     }
@@ -103,9 +234,15 @@ impl Body {
         self.alive && self.kind == BodyKind::Dynamic && !self.sleeping
     }
 
-    /// Kinetic energy, J.
+    /// Whether the body can move in the next step: awake dynamic, or kinematic.
+    #[inline]
+    pub(crate) fn is_moving(&self) -> bool {
+        self.is_awake_dynamic() || (self.alive && self.kind == BodyKind::Kinematic)
+    }
+
+    /// Kinetic energy, J (0 unless dynamic).
     pub fn kinetic_energy(&self) -> f32 {
-        if self.kind == BodyKind::Static {
+        if self.kind != BodyKind::Dynamic {
             return 0.0;
         }
         let w_local = self.pose.rotation.inverse() * self.angular_velocity;

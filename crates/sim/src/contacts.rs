@@ -79,22 +79,41 @@ pub enum ContactEventKind {
 }
 
 /// A contact that began or ended.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ContactEvent {
     /// Begin or end.
     pub kind: ContactEventKind,
-    /// The body with the smaller handle.
+    /// The body with the smaller slot index.
     pub a: BodyId,
-    /// The body with the larger handle.
+    /// The body with the larger slot index.
     pub b: BodyId,
+    /// The manifold's normal, unit, from `a` to `b` (for an End event, the last one the
+    /// pair had).
+    pub normal: Vec3,
+    /// The manifold's deepest point, world frame (for an End event, the last one).
+    pub point: Vec3,
+    /// Penetration at `point`, metres (> 0 when overlapping).
+    pub depth: f32,
+    /// The normal impulse the pair's contact carried through the step, N·s (0 for a
+    /// pair no longer in contact, for sensors, and without the contact effect): to size
+    /// a sound or damage.
+    pub normal_impulse: f32,
 }
 
 impl ContactEvent {
-    pub(crate) fn new(kind: ContactEventKind, pair: Pair) -> ContactEvent {
+    pub(crate) fn new(kind: ContactEventKind, a: BodyId, b: BodyId, m: &Manifold) -> ContactEvent {
+        let deepest = m
+            .points
+            .iter()
+            .min_by(|p, q| p.distance.total_cmp(&q.distance));
         ContactEvent {
             kind,
-            a: BodyId(pair.lo),
-            b: BodyId(pair.hi),
+            a,
+            b,
+            normal: m.normal,
+            point: deepest.map_or(Vec3::ZERO, |p| p.point),
+            depth: deepest.map_or(0.0, |p| -p.distance),
+            normal_impulse: 0.0,
         }
     }
 }

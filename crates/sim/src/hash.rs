@@ -1,7 +1,7 @@
 //! The canonical state hash used for determinism checks and replays.
 
 use crate::body::{Body, BodyId};
-use std::fmt;
+use crate::WorldError;
 
 /// FNV-1a, 64-bit: simple, stable across platforms and Rust versions (std's hashers
 /// are not promised to be).
@@ -56,7 +56,9 @@ fn floats(body: &Body) -> [f32; 13] {
 pub(crate) fn state_hash<'a>(bodies: impl Iterator<Item = (BodyId, &'a Body)>) -> u64 {
     let mut h = Fnv(0xCBF2_9CE4_8422_2325);
     for (id, body) in bodies {
-        h.word(id.0);
+        // The slot index alone: a world built from a scene has generation 0 throughout,
+        // and the golden hashes of recordings predate generations.
+        h.word(id.index());
         for x in floats(body) {
             h.float(x);
         }
@@ -65,17 +67,20 @@ pub(crate) fn state_hash<'a>(bodies: impl Iterator<Item = (BodyId, &'a Body)>) -
     h.0
 }
 
-/// The first non-finite number of any body's state, in hash order.
+/// The first non-finite number of any body's state, in hash order, as the error of a
+/// world that has taken `steps` steps.
 pub(crate) fn check_finite<'a>(
     mut bodies: impl Iterator<Item = (BodyId, &'a Body)>,
-) -> Result<(), NonFiniteState> {
+    steps: u64,
+) -> Result<(), WorldError> {
     bodies.try_for_each(|(id, body)| {
         match floats(body)
             .iter()
             .zip(FIELDS)
             .find(|(x, _)| !x.is_finite())
         {
-            Some((&value, field)) => Err(NonFiniteState {
+            Some((&value, field)) => Err(WorldError::NonFinite {
+                step: steps,
                 body: id,
                 field,
                 value,
@@ -84,28 +89,3 @@ pub(crate) fn check_finite<'a>(
         }
     })
 }
-
-/// A state that has no canonical hash: a body holds a NaN or an infinity (NaN has many
-/// bit patterns and compares unequal to itself, so two "equal" NaN states could hash
-/// differently, and such a state is a simulation failure anyway).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct NonFiniteState {
-    /// The body.
-    pub body: BodyId,
-    /// Which number: `position.x`, `rotation.w`, `velocity.y`, `angular_velocity.z`, ...
-    pub field: &'static str,
-    /// Its value (NaN or ±∞).
-    pub value: f32,
-}
-
-impl fmt::Display for NonFiniteState {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(
-            f,
-            "body {}: {} is {} (a state with NaN or infinity has no canonical hash)",
-            self.body.0, self.field, self.value
-        )
-    }
-}
-
-impl std::error::Error for NonFiniteState {}

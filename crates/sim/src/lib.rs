@@ -12,7 +12,7 @@
 //!     bodies: [Body(shape: Sphere(radius: 0.5), position: (0.0, 10.0, 0.0))],
 //! )"#, "inline").unwrap();
 //! let mut world = World::from_scene(&scene).unwrap();
-//! let report = *world.step();
+//! let report = *world.step().unwrap();
 //! assert!(report.ran(Stage::IntegrateVelocities));
 //! assert!(!report.ran(Stage::SolveContacts)); // no Contact effect, no solver
 //! let (_, ball) = world.bodies().next().unwrap();
@@ -23,6 +23,7 @@
 mod adapter;
 mod body;
 mod contacts;
+mod error;
 pub mod filter;
 mod hash;
 pub mod pipeline;
@@ -34,9 +35,9 @@ mod world;
 
 pub use body::{Body, BodyId};
 pub use contacts::{ContactEvent, ContactEventKind};
+pub use error::WorldError;
 pub use filter::CollisionGroups;
-pub use hash::NonFiniteState;
-pub use world::{World, WorldConfig};
+pub use world::{World, WorldConfig, MAX_DT, MAX_GRAVITY, MAX_ITERATIONS, MAX_SUBSTEPS};
 
 /// The README's examples, compiled and run as doctests so they cannot rot.
 #[doc = include_str!("../../../README.md")]

@@ -31,7 +31,7 @@
 //! let mut world = World::from_scene(&scene).unwrap();
 //! let mut recorder = Recorder::new(Vec::new(), &scene, &world).unwrap();
 //! for _ in 0..10 {
-//!     world.step();
+//!     world.step().unwrap();
 //!     recorder.record(&world).unwrap();
 //! }
 //! let bytes = recorder.finish().unwrap();
@@ -49,12 +49,12 @@
 //! let Verdict::Diverged(d) = Recording::from_bytes(&tampered).unwrap().replay(|_| {}).unwrap() else {
 //!     panic!("a tampered recording must not replay")
 //! };
-//! assert_eq!((d.step, d.bodies[0].body.0, d.bodies[0].fields[0].field), (4, 1, "position.y"));
+//! assert_eq!((d.step, d.bodies[0].body.index(), d.bodies[0].fields[0].field), (4, 1, "position.y"));
 //! ```
 
 use crate::body::BodyId;
 use crate::scene::{Scene, SceneError};
-use crate::{NonFiniteState, World};
+use crate::{World, WorldError};
 use glam::{Quat, Vec3};
 use impact_narrow::Pose;
 use std::fmt;
@@ -81,13 +81,10 @@ const VELOCITY_FIELDS: &[&str] = crate::hash::FIELDS.split_at(7).1;
 pub enum RecordError {
     /// Reading or writing failed.
     Io(std::io::Error),
-    /// The state to record holds a NaN or an infinity (it is never written).
-    NonFinite {
-        /// Steps taken when the state was reached (0: the initial state).
-        step: u64,
-        /// The body and field.
-        state: NonFiniteState,
-    },
+    /// The state to record holds a NaN or an infinity (it is never written): the
+    /// world's [`WorldError::NonFinite`], naming the steps taken, the body and the
+    /// number.
+    NonFinite(WorldError),
     /// [`Recorder::new`] was given a world that has already stepped: a replay starts
     /// from the scene, so the recording must too.
     NotFresh {
@@ -102,6 +99,9 @@ pub enum RecordError {
         /// What was wrong.
         message: String,
     },
+    /// A replayed step stopped on a non-finite state (the recording's own steps never
+    /// did: a recorder refuses such a state).
+    Step(WorldError),
     /// The file is not a (complete, uncorrupted) recording of this version.
     Format(String),
     /// The recorded scene does not load (or builds a different number of bodies).
@@ -112,9 +112,8 @@ impl fmt::Display for RecordError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             RecordError::Io(e) => write!(f, "{e}"),
-            RecordError::NonFinite { step, state } => {
-                write!(f, "step {step}: {state}; not recorded")
-            }
+            RecordError::NonFinite(e) => write!(f, "{e}; not recorded"),
+            RecordError::Step(e) => write!(f, "replay: {e}"),
             RecordError::NotFresh { steps } => write!(
                 f,
                 "a recording starts from the scene's initial state, but the world has taken {steps} steps"
@@ -169,9 +168,7 @@ impl<W: Write> Recorder<W> {
                 steps: world.steps(),
             });
         }
-        let hash = world
-            .checked_state_hash()
-            .map_err(|state| RecordError::NonFinite { step: 0, state })?;
+        let hash = world.checked_state_hash().map_err(RecordError::NonFinite)?;
         let ron = scene.to_ron_string();
         let n = world.body_count();
         let too_big = |what: &str| RecordError::Format(format!("{what} does not fit in 32 bits"));
@@ -184,7 +181,7 @@ impl<W: Write> Recorder<W> {
         }
         buf.extend_from_slice(ron.as_bytes());
         for (id, body) in world.bodies() {
-            buf.extend_from_slice(&id.0.to_le_bytes());
+            buf.extend_from_slice(&id.index().to_le_bytes());
             put_f32s(&mut buf, &pose_floats(&body.pose()));
             put_f32s(&mut buf, &body.velocity().to_array());
             put_f32s(&mut buf, &body.angular_velocity().to_array());
@@ -227,16 +224,14 @@ impl<W: Write> Recorder<W> {
                 ),
             });
         }
-        let hash = world
-            .checked_state_hash()
-            .map_err(|state| RecordError::NonFinite { step, state })?;
+        let hash = world.checked_state_hash().map_err(RecordError::NonFinite)?;
         self.buf.clear();
         self.buf.extend_from_slice(&hash.to_le_bytes());
         for (i, (id, body)) in world.bodies().enumerate() {
-            if id.0 as usize != i {
+            if id.index() as usize != i || id.generation() != 0 {
                 return Err(RecordError::WorldChanged {
                     step,
-                    message: format!("body {} replaced body {i}", id.0),
+                    message: format!("body {id} replaced body {i}"),
                 });
             }
             put_f32s(&mut self.buf, &pose_floats(&body.pose()));
@@ -399,7 +394,8 @@ impl Recording {
         };
         let mut initial = Vec::with_capacity(n);
         for i in 0..n {
-            let id = BodyId(init.u32("")?);
+            // Recorded worlds are built from their scene: every body in generation 0.
+            let id = BodyId::new(init.u32("")?, 0);
             let pose = init.f32s::<7>("")?;
             let velocity = init.f32s::<3>("")?;
             let angular_velocity = init.f32s::<3>("")?;
@@ -557,8 +553,8 @@ impl Recording {
             if id != rec.id {
                 fields.push(FieldDiff {
                     field: "id",
-                    recorded: rec.id.0 as f32,
-                    replayed: id.0 as f32,
+                    recorded: rec.id.index() as f32,
+                    replayed: id.index() as f32,
                 });
             }
             let v = body.velocity().to_array();
@@ -591,7 +587,9 @@ impl Recording {
             return Ok(Verdict::Diverged(d));
         }
         for step in 1..=self.steps() {
-            world.step();
+            if let Err(e) = world.step() {
+                return Err(RecordError::Step(e));
+            }
             let mut bodies = Vec::new();
             for ((id, body), recorded) in world.bodies().zip(self.frame(step)) {
                 let mut fields = Vec::new();
@@ -634,7 +632,10 @@ impl Recording {
         let mut world = self.world()?;
         for frame in 0..=self.steps() {
             for body in 0..self.body_count() {
-                world.set_pose(BodyId(body as u32), self.pose(frame, body)?);
+                let pose = self.pose(frame, body)?;
+                world
+                    .set_pose(BodyId::new(body as u32, 0), pose)
+                    .map_err(|e| RecordError::Format(format!("frame {frame}: {e}")))?;
             }
             world.detect();
             each(frame, &world);

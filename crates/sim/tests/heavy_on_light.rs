@@ -40,8 +40,8 @@ fn penetrations(world: &World) -> Vec<Depth> {
             )?;
             let depth = m.points.iter().map(|p| -p.distance).fold(0.0f32, f32::max);
             Some(Depth {
-                a: a.0,
-                b: b.0,
+                a: a.index(),
+                b: b.index(),
                 depth,
             })
         })
@@ -61,7 +61,7 @@ fn case_of(scene: &Scene, body: u32) -> Option<String> {
 fn settled(scene: &Scene, steps: usize) -> World {
     let mut world = World::from_scene(scene).unwrap();
     for _ in 0..steps {
-        world.step();
+        world.step().unwrap();
     }
     world
 }
@@ -88,8 +88,12 @@ fn named_case(case: &str) -> (f32, f32) {
         .fold(0.0, f32::max);
     let moved = world
         .bodies()
-        .filter(|(id, _)| case_of(&scene, id.0).as_deref() == Some(case))
-        .map(|(id, b)| b.pose().translation.distance(start[id.0 as usize].position))
+        .filter(|(id, _)| case_of(&scene, id.index()).as_deref() == Some(case))
+        .map(|(id, b)| {
+            b.pose()
+                .translation
+                .distance(start[id.index() as usize].position)
+        })
         .fold(0.0, f32::max);
     assert!(moved > 0.0, "{case}: no body of the case moved at all");
     (deepest, moved)

@@ -47,13 +47,13 @@ fn check(sleeping: &str) {
     let mut world = World::from_scene(&scene).unwrap();
     // Let the pile settle so the contact count (and so every buffer) stops growing.
     for _ in 0..600 {
-        world.step();
+        world.step().unwrap();
     }
     let touching = world.report().touching_pairs;
     assert!(touching > 20, "the scene has resting contacts ({touching})");
     let before = ALLOCATIONS.load(Ordering::Relaxed);
     for _ in 0..300 {
-        world.step();
+        world.step().unwrap();
     }
     let during = ALLOCATIONS.load(Ordering::Relaxed) - before;
     assert_eq!(
@@ -66,7 +66,7 @@ fn check(sleeping: &str) {
     let mut world = World::from_scene(&scene).unwrap();
     let mut recorder = Recorder::new(std::io::sink(), &scene, &world).unwrap();
     let mut step = |world: &mut World| {
-        world.step();
+        world.step().unwrap();
         recorder.record(world).unwrap();
     };
     for _ in 0..600 {

@@ -5,7 +5,7 @@ use glam::Vec3;
 use impact_narrow::Pose;
 use impact_sim::record::{Divergence, RecordError, Recorder, Recording, Verdict, END_MAGIC, MAGIC};
 use impact_sim::scene::Scene;
-use impact_sim::{BodyId, World};
+use impact_sim::{World, WorldError};
 use std::path::PathBuf;
 
 fn fixture(name: &str) -> PathBuf {
@@ -28,7 +28,7 @@ fn hash_sequence(scene: &Scene, steps: usize) -> Vec<u64> {
     let mut world = World::from_scene(scene).unwrap();
     let mut hashes = vec![world.checked_state_hash().unwrap()];
     for _ in 0..steps {
-        world.step();
+        world.step().unwrap();
         hashes.push(world.checked_state_hash().unwrap());
     }
     hashes
@@ -99,7 +99,7 @@ fn record(text: &str, steps: usize) -> (Vec<u8>, World) {
     let mut world = World::from_scene(&scene).unwrap();
     let mut recorder = Recorder::new(Vec::new(), &scene, &world).unwrap();
     for _ in 0..steps {
-        world.step();
+        world.step().unwrap();
         recorder.record(&world).unwrap();
     }
     (recorder.finish().unwrap(), world)
@@ -138,7 +138,7 @@ fn a_flipped_pose_bit_is_reported_with_its_step_and_body() {
     assert_eq!(d.step, 12);
     assert_eq!(d.recorded_hash, d.replayed_hash, "the hash was not touched");
     assert_eq!(d.bodies.len(), 1);
-    assert_eq!(d.bodies[0].body, BodyId(17));
+    assert_eq!(d.bodies[0].body.index(), 17);
     let f = d.bodies[0].fields[..].to_vec();
     assert_eq!(f.len(), 1);
     assert_eq!(f[0].field, "rotation.z");
@@ -229,42 +229,65 @@ fn truncated_and_corrupt_files_are_clear_errors() {
 }
 
 #[test]
-fn a_nan_state_is_refused_naming_the_body_and_field() {
+fn a_step_that_overflows_stops_naming_the_body_and_records_nothing() {
     let scene = Scene::from_ron_str(SCENE, "inline").unwrap();
     let mut world = World::from_scene(&scene).unwrap();
     let mut recorder = Recorder::new(Vec::new(), &scene, &world).unwrap();
-    world.step();
+    world.step().unwrap();
     recorder.record(&world).unwrap();
-    let bad = Pose {
+    let id = world.handle(5).unwrap();
+    // A NaN never enters through the API...
+    let nan = Pose {
         translation: Vec3::new(0.0, f32::NAN, 0.0),
         rotation: glam::Quat::IDENTITY,
     };
-    world.set_pose(BodyId(5), bad);
-    world.step();
-    let err = recorder.record(&world).unwrap_err();
-    let RecordError::NonFinite { step, state } = &err else {
-        panic!("{err:?}");
-    };
+    assert!(matches!(
+        world.set_pose(id, nan),
+        Err(WorldError::NonFiniteInput {
+            field: "position",
+            ..
+        })
+    ));
+    // ...but finite inputs can overflow in a step: the largest speed, pushed further.
+    world
+        .set_pose(id, Pose::from_translation(Vec3::new(0.0, 1000.0, 0.0)))
+        .unwrap();
+    world
+        .set_velocity(id, Vec3::new(f32::MAX, 0.0, 0.0), Vec3::ZERO)
+        .unwrap();
+    world
+        .apply_force(id, Vec3::new(f32::MAX, 0.0, 0.0))
+        .unwrap();
+    let before = world.state_hash();
+    let err = world.step().unwrap_err();
     assert_eq!(
-        (*step, state.body, state.field),
-        (2, BodyId(5), "position.y")
+        err,
+        WorldError::NonFinite {
+            step: 2,
+            body: id,
+            field: "linear velocity",
+            value: f32::INFINITY
+        }
     );
-    assert!(
-        err.to_string().contains("body 5: position.y is NaN"),
-        "{err}"
-    );
-    // Nothing of the NaN state was written: the recording holds the step before it.
+    assert_eq!(err.to_string(), "step 2: body 5: linear velocity is inf");
+    // Nothing of the failed step was written, and nothing non-finite is held.
+    assert_eq!(world.steps(), 1);
+    assert_eq!(world.state_hash(), before);
+    assert!(world.checked_state_hash().is_ok());
+    assert!(matches!(
+        recorder.record(&world),
+        Err(RecordError::WorldChanged { step: 2, .. })
+    ));
     assert_eq!(recorder.steps(), 1);
     let rec = Recording::from_bytes(&recorder.finish().unwrap()).unwrap();
     assert_eq!(rec.steps(), 1);
-    assert!(world.checked_state_hash().is_err());
 }
 
 #[test]
 fn a_stepped_world_cannot_start_a_recording() {
     let scene = Scene::from_ron_str(SCENE, "inline").unwrap();
     let mut world = World::from_scene(&scene).unwrap();
-    world.step();
+    world.step().unwrap();
     assert!(matches!(
         Recorder::new(Vec::new(), &scene, &world),
         Err(RecordError::NotFresh { steps: 1 })
@@ -281,7 +304,7 @@ fn detect_only_replay_finds_the_contacts_the_simulation_found() {
     let mut recorder = Recorder::new(Vec::new(), &scene, &world).unwrap();
     let mut simulated = Vec::new();
     for _ in 0..60 {
-        world.step();
+        world.step().unwrap();
         recorder.record(&world).unwrap();
         simulated.push(contact_summary(&world));
     }
@@ -313,7 +336,7 @@ fn contact_summary(world: &World) -> Vec<(u32, u32, Vec<[u32; 4]>)> {
                     [p.distance, q.x, q.y, q.z].map(f32::to_bits)
                 })
                 .collect();
-            (a.0, b.0, points)
+            (a.index(), b.index(), points)
         })
         .collect()
 }

@@ -1,7 +1,8 @@
 //! Scene loading: every fixture parses, generators make the counts the issue names, and
 //! bad input is a located, named error rather than a panic.
 
-use impact_sim::scene::{BodyKind, Scene, SceneError};
+use impact_sim::scene::{BodyError, BodyKind, Scene, SceneError};
+use impact_sim::WorldError;
 use std::path::PathBuf;
 
 fn fixture(name: &str) -> PathBuf {
@@ -272,10 +273,123 @@ fn invalid_scene_parameters_are_rejected() {
         param("dt: 0.01, steps: 1, broad_phase: BruteForce, effects: [Friction(0.5)]")
             .contains("needs the Contact effect")
     );
-    assert!(param(
-        "dt: 0.01, steps: 1, broad_phase: BruteForce, effects: [Contact(), Restitution(1.5)]"
-    )
-    .contains("out-of-range"));
+    assert_eq!(
+        param(
+            "dt: 0.01, steps: 1, broad_phase: BruteForce, effects: [Contact(), Restitution(1.5)]"
+        ),
+        "scene: Restitution must be in [0, 1] (got 1.5)"
+    );
+    for (text, field) in [
+        ("dt: NaN, steps: 1, broad_phase: BruteForce", "dt"),
+        ("dt: -0.01, steps: 1, broad_phase: BruteForce", "dt"),
+        (
+            "dt: 0.01, steps: 1, broad_phase: BruteForce, margin: -0.1",
+            "margin",
+        ),
+        (
+            "dt: 0.01, steps: 1, iterations: 1001, broad_phase: BruteForce",
+            "iterations",
+        ),
+        (
+            "dt: 0.01, steps: 1, broad_phase: BruteForce, effects: [Contact(), Friction(-1.0)]",
+            "Friction",
+        ),
+        (
+            "dt: 0.01, steps: 1, broad_phase: BruteForce, effects: [Contact(hertz: 0.0)]",
+            "Contact.hertz",
+        ),
+    ] {
+        let err = scene_error(text);
+        assert!(
+            matches!(err, SceneError::Config(WorldError::Config { field: f, .. }) if f == field),
+            "{text}: {err}"
+        );
+    }
+}
+
+fn scene_error(fields: &str) -> SceneError {
+    Scene::from_ron_str(&format!("Scene({fields})"), "p")
+        .unwrap()
+        .resolve()
+        .unwrap_err()
+}
+
+#[test]
+fn substeps_99999999_is_rejected() {
+    let err = scene_error("dt: 0.01, substeps: 99999999, steps: 1, broad_phase: BruteForce");
+    assert_eq!(
+        err,
+        SceneError::Config(WorldError::Config {
+            field: "substeps",
+            expected: "in 1..=1000",
+            value: 99999999.0
+        })
+    );
+    assert_eq!(
+        err.to_string(),
+        "scene: substeps must be in 1..=1000 (got 99999999)"
+    );
+    // The largest stated count is accepted.
+    let ok = "Scene(dt: 0.01, substeps: 1000, iterations: 1000, steps: 1, broad_phase: BruteForce)";
+    assert!(Scene::from_ron_str(ok, "p").unwrap().resolve().is_ok());
+}
+
+#[test]
+fn gravity_1e20_is_rejected_at_load() {
+    for (gravity, worst) in [
+        ("1e20, -9.81, 0.0", 1e20f32),
+        ("0.0, -9.81, 3.4028235e38", f32::MAX),
+    ] {
+        let err = scene_error(&format!(
+            "dt: 0.01, steps: 1, broad_phase: BruteForce, effects: [Gravity({gravity})]"
+        ));
+        let SceneError::Config(WorldError::Config { field, value, .. }) = err else {
+            panic!("{gravity}: {err}");
+        };
+        assert_eq!((field, value), ("Gravity", worst as f64), "{gravity}");
+    }
+    // Strong but bounded gravity loads.
+    let ok =
+        "Scene(dt: 0.01, steps: 1, broad_phase: BruteForce, effects: [Gravity(0.0, -1e6, 0.0)])";
+    assert!(Scene::from_ron_str(ok, "p").unwrap().resolve().is_ok());
+}
+
+#[test]
+fn box_half_extent_1e20_is_rejected_at_load() {
+    for kind in ["Dynamic", "Static"] {
+        let err = scene_error(&format!(
+            "dt: 0.01, steps: 1, broad_phase: BruteForce, bodies: [Body(shape: Box(half_extents: (1.0, 1e20, 1.0)), kind: {kind})]"
+        ));
+        let SceneError::Body { error, .. } = &err else {
+            panic!("{err}");
+        };
+        assert_eq!(
+            *error,
+            BodyError::TooLarge {
+                field: "box half extent y",
+                value: 1e20,
+                max: impact_sim::scene::MAX_SIZE
+            },
+            "{kind}"
+        );
+    }
+}
+
+#[test]
+fn body_materials_out_of_range_are_rejected_at_load() {
+    for (field, text) in [
+        ("friction", "friction: -1.0"),
+        ("restitution", "restitution: 5.0"),
+        ("restitution", "restitution: NaN"),
+    ] {
+        let err = scene_error(&format!(
+            "dt: 0.01, steps: 1, broad_phase: BruteForce, bodies: [Body(shape: Sphere(radius: 1.0), {text})]"
+        ));
+        assert!(
+            matches!(&err, SceneError::Body { error: BodyError::Material { field: f, .. }, .. } if *f == field),
+            "{text}: {err}"
+        );
+    }
 }
 
 #[test]

@@ -36,12 +36,12 @@ fn dynamic_positions(world: &World) -> Vec<Vec3> {
 /// the next 10 s and the positions before and after.
 fn drift_over_ten_seconds(world: &mut World, settle: usize) -> (f32, Vec<Vec3>, Vec<Vec3>) {
     for _ in 0..settle {
-        world.step();
+        world.step().unwrap();
     }
     let before = dynamic_positions(world);
     let steps = (10.0 / world.config().dt).round() as usize;
     for _ in 0..steps {
-        world.step();
+        world.step().unwrap();
     }
     let after = dynamic_positions(world);
     let drift = before
@@ -95,7 +95,7 @@ fn mixed_scene_stays_bounded_without_energy_gain() {
     let e0 = total_energy(&world, g);
     let mut worst_gain = f64::MIN;
     for _ in 0..600 {
-        world.step();
+        world.step().unwrap();
         worst_gain = worst_gain.max(total_energy(&world, g) - e0);
         for (_, b) in world
             .bodies()
@@ -122,7 +122,7 @@ fn mixed_scene_lands_and_dissipates_what_it_fell() {
     let potential = |w: &World| total_energy(w, g) - w.kinetic_energy();
     let start = potential(&world);
     for _ in 0..900 {
-        world.step();
+        world.step().unwrap();
     }
     // 15 s in: everything has landed (the rain starts up to 12 m high)...
     for (_, b) in world
@@ -168,7 +168,7 @@ fn column_of_60_cubes_stands_rapier_anchor_freezing() {
     let start = dynamic_positions(&world);
     let mut worst = 0.0f32;
     for _ in 0..1500 {
-        world.step();
+        world.step().unwrap();
         worst = worst.max(worst_lateral(&world, &start));
     }
     assert!(worst < 0.1, "a cube moved {worst} m sideways");
@@ -177,7 +177,7 @@ fn column_of_60_cubes_stands_rapier_anchor_freezing() {
     scene.recycle_distance = 0.0;
     let mut world = World::from_scene(&scene).unwrap();
     let fell = (0..1500).any(|_| {
-        world.step();
+        world.step().unwrap();
         worst_lateral(&world, &start) > 1.0
     });
     assert!(
@@ -194,7 +194,7 @@ fn large_pyramid_of_5050_cubes_stands_500_steps_box3d_benchmark() {
     let start = dynamic_positions(&world);
     let top_y = start.iter().map(|p| p.y).fold(f32::MIN, f32::max);
     for _ in 0..500 {
-        world.step();
+        world.step().unwrap();
     }
     let worst = worst_lateral(&world, &start);
     assert!(worst < 0.25, "a cube moved {worst} m sideways");

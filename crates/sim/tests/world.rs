@@ -6,7 +6,7 @@ use glam::{Quat, Vec3};
 use impact_narrow::Pose;
 use impact_sim::pipeline::Stage;
 use impact_sim::scene::{BodyDesc, BodyError, BodyKind, MassDesc, Scene, ShapeDesc};
-use impact_sim::{BodyId, ContactEventKind, World};
+use impact_sim::{ContactEventKind, World, WorldError};
 
 fn world(text: &str) -> World {
     World::from_scene(&Scene::from_ron_str(text, "test").unwrap()).unwrap()
@@ -14,7 +14,7 @@ fn world(text: &str) -> World {
 
 fn run(world: &mut World, steps: usize) {
     for _ in 0..steps {
-        world.step();
+        world.step().unwrap();
     }
 }
 
@@ -37,7 +37,7 @@ fn free_fall_matches_the_closed_form_for_several_dt() {
         run(&mut w, steps);
         let t = steps as f64 * dt as f64;
         let h = dt as f64 / substeps as f64;
-        let body = w.body(BodyId(0)).unwrap();
+        let body = w.body(w.handle(0).unwrap()).unwrap();
         let (p, v) = (body.pose().translation, body.velocity());
         let closed_y = 100.0 + 2.0 * t + 0.5 * g as f64 * t * t;
         let closed_vy = 2.0 + g as f64 * t;
@@ -69,7 +69,7 @@ fn detection_only_scene_runs_no_solver_and_no_gravity_stage() {
     let mut w = world(&format!(
         "Scene(dt: 0.016666668, steps: 1, broad_phase: BruteForce, {SPHERES_ON_PLANE})"
     ));
-    let report = *w.step();
+    let report = *w.step().unwrap();
     assert!(report.ran(Stage::BroadPhase) && report.ran(Stage::NarrowPhase));
     assert!(
         report.ran(Stage::IntegratePositions),
@@ -99,7 +99,7 @@ fn static_detection_scene_runs_only_the_broad_and_narrow_phases() {
     ))
     .unwrap();
     let mut w = World::from_scene(&scene).unwrap();
-    let report = *w.step();
+    let report = *w.step().unwrap();
     let ran: Vec<Stage> = Stage::ALL.into_iter().filter(|&s| report.ran(s)).collect();
     assert_eq!(ran, vec![Stage::BroadPhase, Stage::NarrowPhase]);
     assert_eq!(report.bodies, 8000);
@@ -110,7 +110,7 @@ fn contact_without_gravity_has_a_solver_but_no_velocity_stage() {
     let mut w = world(&format!(
         "Scene(dt: 0.016666668, steps: 1, broad_phase: BruteForce, effects: [Contact()], {SPHERES_ON_PLANE})"
     ));
-    let report = *w.step();
+    let report = *w.step().unwrap();
     assert!(report.ran(Stage::SolveContacts));
     assert!(!report.ran(Stage::IntegrateVelocities));
 }
@@ -164,7 +164,7 @@ fn two_runs_give_bit_identical_state_hashes() {
         ));
         (0..200)
             .map(|_| {
-                w.step();
+                w.step().unwrap();
                 w.state_hash()
             })
             .collect::<Vec<_>>()
@@ -182,26 +182,20 @@ fn quaternion_stays_unit_over_long_spins() {
     );
     let mut worst = 0.0f32;
     for _ in 0..20_000 {
-        w.step();
-        let q = w.body(BodyId(0)).unwrap().pose().rotation;
+        w.step().unwrap();
+        let q = w.body(w.handle(0).unwrap()).unwrap().pose().rotation;
         worst = worst.max((q.length() - 1.0).abs());
     }
     assert!(worst <= 1e-6, "norm drift {worst}");
     // It did spin: the orientation is far from where it started.
-    let q = w.body(BodyId(0)).unwrap().pose().rotation;
+    let q = w.body(w.handle(0).unwrap()).unwrap().pose().rotation;
     assert!(q.angle_between(Quat::from_xyzw(0.1, 0.2, 0.3, 0.9273618).normalize()) > 0.1);
 }
 
 fn ball(position: Vec3) -> BodyDesc {
     BodyDesc {
-        name: None,
-        shape: ShapeDesc::Sphere { radius: 0.5 },
-        position,
-        rotation: Quat::IDENTITY,
-        velocity: Vec3::ZERO,
-        angular_velocity: Vec3::ZERO,
-        kind: BodyKind::Dynamic,
         mass: MassDesc::Mass(1.0),
+        ..BodyDesc::new(ShapeDesc::Sphere { radius: 0.5 }, position)
     }
 }
 
@@ -211,9 +205,9 @@ fn bodies_can_be_added_removed_and_moved_with_begin_and_end_events() {
         "Scene(dt: 0.016666668, steps: 1, broad_phase: BruteForce, effects: [Contact()],
            bodies: [Body(shape: Sphere(radius: 0.5), position: (0.0, 0.0, 0.0))])",
     );
-    let first = BodyId(0);
+    let first = w.handle(0).unwrap();
     let second = w.add_body(&ball(Vec3::new(0.9, 0.0, 0.0))).unwrap();
-    w.step();
+    w.step().unwrap();
     let begins: Vec<_> = w
         .events()
         .iter()
@@ -231,25 +225,29 @@ fn bodies_can_be_added_removed_and_moved_with_begin_and_end_events() {
     run(&mut w, 30);
     assert!(gap(&w) > before);
     // Teleport away: the contact ends.
-    assert!(w.set_pose(second, Pose::from_translation(Vec3::new(10.0, 0.0, 0.0))));
-    w.step();
+    w.set_pose(second, Pose::from_translation(Vec3::new(10.0, 0.0, 0.0)))
+        .unwrap();
+    w.step().unwrap();
     assert!(w.events().iter().any(|e| e.kind == ContactEventKind::End));
     assert_eq!(w.report().touching_pairs, 0);
     // Bring it back, then remove it: the end event arrives with the next step.
-    w.set_pose(second, Pose::from_translation(Vec3::new(0.5, 0.0, 0.0)));
-    w.step();
+    w.set_pose(second, Pose::from_translation(Vec3::new(0.5, 0.0, 0.0)))
+        .unwrap();
+    w.step().unwrap();
     assert_eq!(w.report().touching_pairs, 1);
-    assert!(w.remove_body(second));
-    assert!(!w.remove_body(second));
+    w.remove_body(second).unwrap();
+    assert_eq!(w.remove_body(second), Err(WorldError::StaleHandle(second)));
     assert_eq!(w.body_count(), 1);
-    w.step();
+    w.step().unwrap();
     assert!(w
         .events()
         .iter()
         .any(|e| e.kind == ContactEventKind::End && e.b == second));
     assert_eq!(w.report().candidate_pairs, 0);
-    // The freed handle is reused.
-    assert_eq!(w.add_body(&ball(Vec3::new(0.0, 5.0, 0.0))).unwrap(), second);
+    // The freed slot is reused, in its next generation.
+    let third = w.add_body(&ball(Vec3::new(0.0, 5.0, 0.0))).unwrap();
+    assert_eq!(third.index(), second.index());
+    assert_eq!(third.generation(), second.generation() + 1);
     // Invalid bodies are refused, not panicked on.
     let mut bad = ball(Vec3::ZERO);
     bad.mass = MassDesc::Mass(0.0);
@@ -273,8 +271,8 @@ fn a_ball_on_the_ground_rests_and_a_bouncing_ball_loses_height() {
         let mut peak_after_bounce = 0.0f32;
         let mut bounced = false;
         for _ in 0..600 {
-            w.step();
-            let b = w.body(BodyId(1)).unwrap();
+            w.step().unwrap();
+            let b = w.body(w.handle(1).unwrap()).unwrap();
             if b.pose().translation.y < 0.6 {
                 bounced = true;
             }
@@ -283,7 +281,7 @@ fn a_ball_on_the_ground_rests_and_a_bouncing_ball_loses_height() {
             }
         }
         (
-            w.body(BodyId(1)).unwrap().pose().translation.y,
+            w.body(w.handle(1).unwrap()).unwrap().pose().translation.y,
             peak_after_bounce,
         )
     };
@@ -327,7 +325,7 @@ fn resting_islands_fall_asleep_and_a_falling_body_wakes_them() {
     );
     let mut slept_at = None;
     for step in 0..300 {
-        w.step();
+        w.step().unwrap();
         if w.bodies().skip(1).all(|(_, b)| b.is_sleeping()) {
             slept_at = Some(step);
             break;
@@ -338,17 +336,17 @@ fn resting_islands_fall_asleep_and_a_falling_body_wakes_them() {
         slept_at + 1 >= 30,
         "not before resting for 0.5 s (step {slept_at})"
     );
-    w.step();
+    w.step().unwrap();
     assert_eq!(w.report().awake_bodies, 0);
     assert!(!w.report().ran(Stage::IntegrateVelocities) || w.report().awake_bodies == 0);
     let hash = w.state_hash();
-    w.step();
+    w.step().unwrap();
     assert_eq!(w.state_hash(), hash, "a sleeping world does not change");
     // A ball dropped on top wakes the whole island once it lands.
     let ball = w.add_body(&ball(Vec3::new(0.0, 4.0, 0.0))).unwrap();
     let mut woke = false;
     for _ in 0..120 {
-        w.step();
+        w.step().unwrap();
         if w.bodies()
             .skip(1)
             .filter(|(id, _)| *id != ball)

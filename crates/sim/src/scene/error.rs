@@ -1,4 +1,5 @@
 use super::MassDesc;
+use crate::WorldError;
 use glam::{Quat, Vec3};
 use impact_narrow::ShapeError;
 
@@ -25,12 +26,10 @@ pub enum SceneError {
         /// What was expected there.
         message: String,
     },
-    /// A scene-wide value is out of range.
-    #[error("scene: {message}")]
-    Parameter {
-        /// What is wrong.
-        message: String,
-    },
+    /// A scene-wide value (time step, counts, margin, an effect's parameter) is out of
+    /// range: the world's configuration error, naming the field.
+    #[error("scene: {0}")]
+    Config(#[source] WorldError),
     /// A body (listed, or made by a generator) has an invalid value.
     #[error("{body}: {error}")]
     Body {
@@ -145,9 +144,31 @@ pub enum BodyError {
         /// Its angular velocity.
         angular_velocity: Vec3,
     },
-    /// A plane was given a dynamic body.
+    /// A plane was made dynamic or kinematic.
     #[error("a plane must be static")]
     DynamicPlane,
+    /// A size is beyond [`MAX_SIZE`](super::MAX_SIZE): its products (volume, inertia,
+    /// bounds) would overflow `f32` in the first step.
+    #[error("{field} must be at most {max} (got {value})")]
+    TooLarge {
+        /// The field (e.g. `"box half extent x"`).
+        field: &'static str,
+        /// Its value.
+        value: f32,
+        /// The largest allowed.
+        max: f32,
+    },
+    /// A friction coefficient is negative or not finite, or a restitution is outside
+    /// [0, 1].
+    #[error("{field} must be {expected} (got {value})")]
+    Material {
+        /// `"friction"` or `"restitution"`.
+        field: &'static str,
+        /// The range, in words.
+        expected: &'static str,
+        /// Its value.
+        value: f32,
+    },
     /// A dynamic body's mass (given, or density times volume) is not positive and finite.
     #[error("a dynamic body needs a positive finite mass (got {mass} from {desc:?})")]
     Mass {

@@ -1,6 +1,6 @@
 //! Expansion of generators into bodies.
 
-use super::{BodyDesc, BodyKind, Generator, GeneratorError, MassDesc, ShapeDesc, Template};
+use super::{BodyDesc, Generator, GeneratorError, MassDesc, ShapeDesc, Template};
 use glam::{Quat, Vec3};
 
 /// Hard cap on what one generator may produce, so a typo (a count of 10^9) is an error
@@ -19,14 +19,11 @@ pub(super) fn kind_name(g: &Generator) -> &'static str {
 
 fn body_at(t: &Template, position: Vec3, rotation: Quat) -> BodyDesc {
     BodyDesc {
-        name: None,
-        shape: t.shape.clone(),
-        position,
         rotation,
         velocity: t.velocity,
-        angular_velocity: Vec3::ZERO,
         kind: t.kind,
         mass: t.mass,
+        ..BodyDesc::new(t.shape.clone(), position)
     }
 }
 
@@ -208,14 +205,9 @@ fn heap(
         let rho = density.0 + (density.1 - density.0) * rng.next_f32();
         let position = corner + Vec3::new(x as f32, y as f32 + 0.5, z as f32) * cell;
         out.push(BodyDesc {
-            name: None,
-            shape,
-            position,
             rotation: rng.next_rotation(),
-            velocity: Vec3::ZERO,
-            angular_velocity: Vec3::ZERO,
-            kind: BodyKind::Dynamic,
             mass: MassDesc::Density(rho),
+            ..BodyDesc::new(shape, position)
         });
     }
     Ok(())

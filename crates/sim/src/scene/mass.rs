@@ -121,11 +121,54 @@ impl ShapeDesc {
     }
 }
 
+/// The largest size (radius, half extent, half height, k-DOP slab bound) a body may
+/// have, metres. A box of half extent 1e6 m still has a finite volume, inertia and
+/// kinetic energy in `f32` at any density a scene may give; 1e20 overflows all three.
+pub const MAX_SIZE: f32 = 1.0e6;
+
 fn positive(value: f32, field: &'static str) -> Result<(), BodyError> {
-    if value.is_finite() && value > 0.0 {
+    if !(value.is_finite() && value > 0.0) {
+        Err(BodyError::NotPositive { field, value })
+    } else {
+        at_most_max_size(value, field)
+    }
+}
+
+fn at_most_max_size(value: f32, field: &'static str) -> Result<(), BodyError> {
+    if value.abs() <= MAX_SIZE {
         Ok(())
     } else {
-        Err(BodyError::NotPositive { field, value })
+        Err(BodyError::TooLarge {
+            field,
+            value,
+            max: MAX_SIZE,
+        })
+    }
+}
+
+/// A friction coefficient: finite and >= 0.
+pub(crate) fn check_friction(value: f32) -> Result<(), BodyError> {
+    if value.is_finite() && value >= 0.0 {
+        Ok(())
+    } else {
+        Err(BodyError::Material {
+            field: "friction",
+            expected: "finite and >= 0",
+            value,
+        })
+    }
+}
+
+/// A coefficient of restitution: in [0, 1].
+pub(crate) fn check_restitution(value: f32) -> Result<(), BodyError> {
+    if (0.0..=1.0).contains(&value) {
+        Ok(())
+    } else {
+        Err(BodyError::Material {
+            field: "restitution",
+            expected: "in [0, 1]",
+            value,
+        })
     }
 }
 
@@ -146,7 +189,7 @@ fn check_shape(shape: &ShapeDesc) -> Result<(), BodyError> {
         } => {
             positive(*radius, "capsule radius")?;
             if half_height.is_finite() && *half_height >= 0.0 {
-                Ok(())
+                at_most_max_size(*half_height, "capsule half_height")
             } else {
                 Err(BodyError::Negative {
                     field: "capsule half_height",
@@ -174,6 +217,8 @@ fn check_shape(shape: &ShapeDesc) -> Result<(), BodyError> {
                 if !(min.is_finite() && max.is_finite() && min < max) {
                     return Err(BodyError::KdopSlab { slab, min, max });
                 }
+                at_most_max_size(min, "k-DOP slab bound")?;
+                at_most_max_size(max, "k-DOP slab bound")?;
             }
             for axis in 0..3 {
                 let (min, max) = (slabs[2 * axis], slabs[2 * axis + 1]);
@@ -198,8 +243,15 @@ fn check_shape(shape: &ShapeDesc) -> Result<(), BodyError> {
 }
 
 /// Checks one body: shape sizes, finite pose and velocities, a unit quaternion, a
-/// positive mass for dynamic bodies, no motion for static ones.
+/// positive mass for dynamic bodies, no motion for static ones, planes only static,
+/// materials in range.
 pub(crate) fn check_body(body: &BodyDesc) -> Result<(), BodyError> {
+    if let Some(mu) = body.friction {
+        check_friction(mu)?;
+    }
+    if let Some(e) = body.restitution {
+        check_restitution(e)?;
+    }
     check_shape(&body.shape)?;
     finite(body.position, "position")?;
     finite(body.velocity, "velocity")?;
@@ -217,29 +269,41 @@ pub(crate) fn check_body(body: &BodyDesc) -> Result<(), BodyError> {
                 });
             }
         }
+        BodyKind::Kinematic => {
+            if matches!(body.shape, ShapeDesc::Plane { .. }) {
+                return Err(BodyError::DynamicPlane);
+            }
+        }
         BodyKind::Dynamic => {
             if matches!(body.shape, ShapeDesc::Plane { .. }) {
                 return Err(BodyError::DynamicPlane);
             }
-            let mass = body_mass(body);
-            if !(mass.is_finite() && mass > 0.0) {
-                return Err(BodyError::Mass {
-                    mass,
-                    desc: body.mass,
-                });
-            }
+            check_dynamic_mass(&body.shape, body.mass)?;
         }
     }
     Ok(())
 }
 
-/// The body's mass in kg (0 for static bodies).
-pub(crate) fn body_mass(body: &BodyDesc) -> f32 {
-    match body.kind {
-        BodyKind::Static => 0.0,
-        BodyKind::Dynamic => match body.mass {
-            MassDesc::Mass(m) => m,
-            MassDesc::Density(rho) => rho * body.shape.volume(),
-        },
+/// A positive finite mass with a finite inertia, as a body of this shape must have to be
+/// dynamic.
+pub(crate) fn check_dynamic_mass(shape: &ShapeDesc, desc: MassDesc) -> Result<(), BodyError> {
+    let mass = mass_from(shape, desc);
+    let inertia = shape.mass_properties(mass).inertia;
+    if mass.is_finite() && mass > 0.0 && inertia.is_finite() {
+        Ok(())
+    } else {
+        Err(BodyError::Mass { mass, desc })
     }
+}
+
+fn mass_from(shape: &ShapeDesc, desc: MassDesc) -> f32 {
+    match desc {
+        MassDesc::Mass(m) => m,
+        MassDesc::Density(rho) => rho * shape.volume(),
+    }
+}
+
+/// The body's mass in kg as a dynamic body, whatever its kind (infinite for a plane).
+pub(crate) fn dynamic_mass(body: &BodyDesc) -> f32 {
+    mass_from(&body.shape, body.mass)
 }

@@ -12,8 +12,14 @@ mod mass;
 
 pub use error::{BodyError, GeneratorError, SceneError};
 pub use mass::MassProperties;
-pub(crate) use mass::{body_mass as mass_of, check_body};
+pub use mass::MAX_SIZE;
+pub(crate) use mass::{
+    check_body, check_friction, check_restitution, dynamic_mass as dynamic_mass_of,
+};
 
+use crate::filter::CollisionGroups;
+use crate::pipeline::Effects;
+use crate::WorldConfig;
 use glam::{Quat, Vec3};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -214,6 +220,9 @@ pub enum BodyKind {
     Dynamic,
     /// Never moves; infinite mass.
     Static,
+    /// Moves by its velocity (or towards a target pose set each step), whatever touches
+    /// it; infinite mass, no gravity or damping. What rests on it is carried.
+    Kinematic,
 }
 
 /// How a dynamic body's mass is given.
@@ -252,12 +261,41 @@ pub struct BodyDesc {
     /// Angular velocity in world space, rad/s.
     #[serde(default)]
     pub angular_velocity: Vec3,
-    /// Dynamic (default) or static.
+    /// Dynamic (default), static or kinematic.
     #[serde(default)]
     pub kind: BodyKind,
-    /// Mass or density (ignored for static bodies).
+    /// Mass or density (used while the body is dynamic).
     #[serde(default)]
     pub mass: MassDesc,
+    /// A sensor reports overlaps as contact events and takes no part in the solver.
+    #[serde(default, skip_serializing_if = "is_false")]
+    pub sensor: bool,
+    /// Friction coefficient (finite, >= 0) in place of the `Friction` effect's; combined
+    /// with the other body's as `sqrt(a b)`. Friction acts only with that effect on.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub friction: Option<f32>,
+    /// Restitution in [0, 1] in place of the `Restitution` effect's; a pair bounces with
+    /// the larger of its two. Bounce happens only with that effect on.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub restitution: Option<f32>,
+    /// Which bodies this one may touch (default: every body).
+    #[serde(default, skip_serializing_if = "is_all")]
+    pub groups: CollisionGroups,
+    /// The user's datum (an entity id, an index), never read by the engine.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub user_data: u64,
+}
+
+fn is_false(b: &bool) -> bool {
+    !*b
+}
+
+fn is_all(g: &CollisionGroups) -> bool {
+    *g == CollisionGroups::ALL
+}
+
+fn is_zero(x: &u64) -> bool {
+    *x == 0
 }
 
 impl BodyDesc {
@@ -279,6 +317,11 @@ impl BodyDesc {
             angular_velocity: Vec3::ZERO,
             kind: BodyKind::Dynamic,
             mass: MassDesc::default(),
+            sensor: false,
+            friction: None,
+            restitution: None,
+            groups: CollisionGroups::ALL,
+            user_data: 0,
         }
     }
 }
@@ -405,9 +448,11 @@ impl Scene {
     /// ```
     pub fn from_ron_str(text: &str, file: &str) -> Result<Scene, SceneError> {
         // Newtype variants take their struct's fields directly: `Contact(hertz: 60.0)`,
-        // and `Contact()` for all defaults.
+        // and `Contact()` for all defaults; optional values are written bare
+        // (`friction: 0.5`, `Some(0.5)` also reads).
         let options = ron::Options::default()
-            .with_default_extension(ron::extensions::Extensions::UNWRAP_VARIANT_NEWTYPES);
+            .with_default_extension(ron::extensions::Extensions::UNWRAP_VARIANT_NEWTYPES)
+            .with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME);
         options.from_str(text).map_err(|e| SceneError::Parse {
             file: file.to_owned(),
             line: e.position.line,
@@ -469,65 +514,33 @@ impl Scene {
         Ok(out)
     }
 
-    fn check_parameters(&self) -> Result<(), SceneError> {
-        let bad = |message: String| Err(SceneError::Parameter { message });
-        if !(self.dt.is_finite() && self.dt > 0.0) {
-            return bad(format!("dt must be positive and finite (got {})", self.dt));
-        }
-        if self.substeps == 0 || self.iterations == 0 {
-            return bad("substeps and iterations must be at least 1".into());
-        }
-        if !(self.recycle_distance.is_finite() && self.recycle_distance >= 0.0) {
-            return bad(format!(
-                "recycle_distance must be finite and >= 0 (got {})",
+    /// The world configuration the scene describes (not yet validated; see
+    /// [`WorldConfig::validate`]).
+    pub fn config(&self) -> WorldConfig {
+        let effects = Effects::from_list(&self.effects);
+        WorldConfig {
+            dt: self.dt,
+            substeps: self.substeps,
+            iterations: self.iterations,
+            margin: self.margin,
+            // Detection alone reports exact manifolds; recycling is for the solver.
+            recycle_distance: if effects.contact.is_some() {
                 self.recycle_distance
-            ));
+            } else {
+                0.0
+            },
+            broad_phase: self.broad_phase,
+            effects,
+            reduce_contacts: self.reduce_contacts,
         }
-        if !(self.margin.is_finite() && self.margin >= 0.0) {
-            return bad(format!(
-                "margin must be finite and >= 0 (got {})",
-                self.margin
-            ));
-        }
-        if let BroadPhaseKind::UniformGrid(cell) = self.broad_phase {
-            if !(cell.is_finite() && cell > 0.0) {
-                return bad(format!(
-                    "UniformGrid cell size must be positive (got {cell})"
-                ));
-            }
-        }
-        let has_contact = self.effects.iter().any(|e| matches!(e, Effect::Contact(_)));
-        for effect in &self.effects {
-            let finite_non_negative = |x: f32| x.is_finite() && x >= 0.0;
-            let ok = match effect {
-                Effect::Gravity(g) => g.is_finite(),
-                Effect::Contact(c) => {
-                    finite_non_negative(c.hertz)
-                        && c.hertz > 0.0
-                        && finite_non_negative(c.damping_ratio)
-                        && finite_non_negative(c.push_out)
-                        && finite_non_negative(c.slop)
-                }
-                Effect::Friction(mu) => finite_non_negative(*mu),
-                Effect::Restitution(e) => finite_non_negative(*e) && *e <= 1.0,
-                Effect::Sleeping(s) => {
-                    finite_non_negative(s.linear)
-                        && finite_non_negative(s.angular)
-                        && finite_non_negative(s.time)
-                }
-                Effect::Damping(d) => {
-                    finite_non_negative(d.linear) && finite_non_negative(d.angular)
-                }
-            };
-            if !ok {
-                return bad(format!("effect {effect:?} has an out-of-range parameter"));
-            }
-            if matches!(effect, Effect::Friction(_) | Effect::Restitution(_)) && !has_contact {
-                return bad(format!(
-                    "effect {effect:?} needs the Contact effect (nothing is implied)"
-                ));
-            }
-        }
-        Ok(())
+    }
+
+    fn check_parameters(&self) -> Result<(), SceneError> {
+        // The recycle distance is checked as given, even where detection alone ignores it.
+        let config = WorldConfig {
+            recycle_distance: self.recycle_distance,
+            ..self.config()
+        };
+        config.validate().map_err(SceneError::Config)
     }
 }

@@ -98,6 +98,9 @@ struct Constraint {
     count: u8,
     points: [Point; 4],
     friction: Friction,
+    /// The pair's friction coefficient and restitution (see [`Materials`]).
+    mu: f32,
+    restitution: f32,
 }
 
 impl Constraint {
@@ -159,6 +162,47 @@ impl MassClamp {
     }
 }
 
+/// The effects' friction and restitution, and how a pair's coefficients come from its
+/// bodies: a body's own value replaces the effect's, then friction is the geometric mean
+/// `sqrt(a b)` (a frictionless body slides on anything, as Box2D and rapier's default
+/// do) and restitution the larger of the two (a bouncy ball bounces on a dead floor).
+/// Without the effect there is no friction (or bounce) at all, whatever the bodies say.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct Materials {
+    pub friction: Option<f32>,
+    pub restitution: Option<f32>,
+}
+
+impl Materials {
+    /// The pair's friction coefficient and restitution (0 where the effect is off).
+    #[inline]
+    pub(crate) fn pair(self, a: &Body, b: &Body) -> (f32, f32) {
+        let friction = self.friction.map_or(0.0, |mu| {
+            let (fa, fb) = (a.friction.unwrap_or(mu), b.friction.unwrap_or(mu));
+            // Equal coefficients combine to themselves bit for bit.
+            if fa == fb {
+                fa
+            } else {
+                (fa * fb).sqrt()
+            }
+        });
+        let restitution = self.restitution.map_or(0.0, |e| {
+            a.restitution.unwrap_or(e).max(b.restitution.unwrap_or(e))
+        });
+        (friction, restitution)
+    }
+
+    /// Whether any pair can bounce.
+    fn bouncy(self, bodies: &[Body]) -> bool {
+        self.restitution.is_some_and(|e| {
+            e > 0.0
+                || bodies
+                    .iter()
+                    .any(|b| b.alive && b.restitution.is_some_and(|r| r > 0.0))
+        })
+    }
+}
+
 /// Soft constraint coefficients (Box2D's `b2Softness`).
 #[derive(Clone, Copy, Debug, Default)]
 struct Softness {
@@ -211,8 +255,9 @@ pub(crate) struct Solver {
     inv_h: f32,
     push_out: f32,
     slop: f32,
-    friction: Option<f32>,
-    restitution: Option<f32>,
+    materials: Materials,
+    /// Whether some pair has a restitution above zero (then every chunk has a bounce).
+    bouncy: bool,
 }
 
 /// The velocities of a constraint's two bodies while it is being solved, loaded once
@@ -347,15 +392,19 @@ impl Solver {
         self.inv_h = 1.0 / h;
         self.push_out = params.push_out;
         self.slop = params.slop;
-        self.friction = effects.friction;
-        self.restitution = effects.restitution;
+        self.materials = Materials {
+            friction: effects.friction,
+            restitution: effects.restitution,
+        };
+        self.bouncy = self.materials.bouncy(bodies);
         self.active.clear();
         self.active.extend((0..contacts.len() as u32).filter(|&i| {
             let pair = contacts[i as usize].pair;
-            bodies[pair.lo as usize].is_awake_dynamic()
-                || bodies[pair.hi as usize].is_awake_dynamic()
+            let (a, b) = (&bodies[pair.lo as usize], &bodies[pair.hi as usize]);
+            // Sensors only report overlaps.
+            (a.is_awake_dynamic() || b.is_awake_dynamic()) && !(a.sensor || b.sensor)
         }));
-        self.build_chunks(contacts, states);
+        self.build_chunks(contacts, states, bodies);
     }
 
     /// The scalar constraint of contact `index` (one that found no colour).
@@ -364,6 +413,7 @@ impl Solver {
         index: usize,
         c: &ContactPair,
         states: &[BodyState],
+        (mu, restitution): (f32, f32),
         friction: bool,
     ) -> Constraint {
         let (ia, ib) = (c.pair.lo as usize, c.pair.hi as usize);
@@ -386,6 +436,8 @@ impl Solver {
             count: count as u8,
             points: [Point::default(); 4],
             friction: Friction::default(),
+            mu,
+            restitution,
         };
         // The lever arms are the ones frozen when the manifold was computed (see
         // `stages::narrow_phase::recyclable`), not re-derived from today's points.
@@ -433,7 +485,7 @@ impl Solver {
     /// Applies last step's impulses (normal ones matched by feature id) as a starting
     /// guess.
     pub(crate) fn warm_start(&mut self, states: &mut [BodyState]) {
-        let friction = self.friction.is_some();
+        let friction = self.materials.friction.is_some();
         for chunk in &self.chunks {
             chunk.warm_start(states, friction);
         }
@@ -468,7 +520,7 @@ impl Solver {
         // leaving it out makes the biased pass a third cheaper. The 5,050-cube
         // pyramid's kinetic energy after 1,000 steps: 6 J this way, 4,000 J with
         // friction in both passes.
-        let friction = if use_bias { None } else { self.friction };
+        let friction = !use_bias && self.materials.friction.is_some();
         let (softness, static_softness) = (self.softness, self.static_softness);
         let solve_one = |c: &mut Constraint, states: &mut [BodyState]| {
             let soft = match (use_bias, c.fixed) {
@@ -513,7 +565,8 @@ impl Solver {
                     m.apply(c.inv_mass, n, ang_a, ang_b, impulse);
                 }
             }
-            if let Some(mu) = friction {
+            if friction {
+                let mu = c.mu;
                 let f = &mut c.friction;
                 let limit = mu * total;
                 if limit > 0.0 || f.tangent_impulse != [0.0, 0.0] || f.twist_impulse != 0.0 {
@@ -566,7 +619,7 @@ impl Solver {
     }
 
     /// Colours the active contacts and prepares each colour in chunks of four.
-    fn build_chunks(&mut self, contacts: &[ContactPair], states: &[BodyState]) {
+    fn build_chunks(&mut self, contacts: &[ContactPair], states: &[BodyState], bodies: &[Body]) {
         wide::color(
             self.active.iter().map(|&i| {
                 let pair = contacts[i as usize].pair;
@@ -588,20 +641,22 @@ impl Solver {
         let mut fill = starts;
         self.by_color.clear();
         self.by_color.resize(starts[wide::COLORS], 0);
-        let friction = self.friction.is_some();
+        let friction = self.materials.friction.is_some();
         for (&i, c) in self.active.iter().zip(&self.colors) {
             match c {
                 Some(c) => {
                     self.by_color[fill[*c as usize]] = i;
                     fill[*c as usize] += 1;
                 }
-                None => self.constraints.push(Self::constraint(
-                    self.clamp,
-                    i as usize,
-                    &contacts[i as usize],
-                    states,
-                    friction,
-                )),
+                None => {
+                    let c = &contacts[i as usize];
+                    let material = self
+                        .materials
+                        .pair(&bodies[c.pair.lo as usize], &bodies[c.pair.hi as usize]);
+                    self.constraints.push(Self::constraint(
+                        self.clamp, i as usize, c, states, material, friction,
+                    ))
+                }
             }
         }
         let count: usize = (0..wide::COLORS)
@@ -609,7 +664,7 @@ impl Solver {
             .sum();
         // Kept from step to step: chunks are prepared in place.
         self.chunks.resize(count, wide::Chunk::default());
-        let bouncy = self.restitution.is_some_and(|e| e > 0.0);
+        let bouncy = self.bouncy;
         self.bounces
             .resize(if bouncy { count } else { 0 }, wide::Bounce::default());
         let mut chunks = self.chunks.iter_mut();
@@ -627,18 +682,27 @@ impl Solver {
                     prefetch(&contacts[i as usize]);
                 }
                 let chunk = chunks.next().expect("counted above");
-                chunk.prepare(group, contacts, states, self.clamp, bounces.next());
+                chunk.prepare(
+                    group,
+                    contacts,
+                    states,
+                    bodies,
+                    self.materials,
+                    self.clamp,
+                    bounces.next(),
+                );
             }
         }
     }
 
     /// Restitution (when on and non-zero) and storing the impulses for warm starting.
     pub(crate) fn finish(&mut self, states: &mut [BodyState], contacts: &mut [ContactPair]) {
-        if let Some(e) = self.restitution.filter(|&e| e > 0.0) {
+        if self.bouncy {
             for (chunk, bounce) in self.chunks.iter_mut().zip(&self.bounces) {
-                chunk.restitution(bounce, states, e, RESTITUTION_THRESHOLD);
+                chunk.restitution(bounce, states, RESTITUTION_THRESHOLD);
             }
-            for c in &mut self.constraints {
+            for c in self.constraints.iter_mut().filter(|c| c.restitution > 0.0) {
+                let e = c.restitution;
                 let mut m = Motion::load(states, c);
                 let (ia, ib) = c.inertia(states);
                 for p in &mut c.points[..c.count as usize] {

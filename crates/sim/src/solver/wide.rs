@@ -10,8 +10,8 @@
 //! Order is deterministic: colours are assigned greedily in constraint order (which is
 //! pair order), chunks follow constraint order within a colour.
 
-use super::{MassClamp, Softness};
-use crate::body::BodyState;
+use super::{MassClamp, Materials, Softness};
+use crate::body::{Body, BodyState};
 use crate::contacts::{CachedFriction, CachedImpulse, ContactPair};
 use glam::{BVec4A, Mat3A, Mat4, Quat, Vec3, Vec3A, Vec4};
 
@@ -158,6 +158,8 @@ pub(super) struct Bounce {
     /// Largest normal impulse of the step: restitution applies only where the contact
     /// actually pushed.
     max_normal_impulse: [Vec4; 4],
+    /// Each lane's coefficient of restitution.
+    restitution: Vec4,
 }
 
 /// Four constraints of one colour.
@@ -191,6 +193,8 @@ pub(super) struct Chunk {
     twist_ang_b: V4,
     twist_mass: Vec4,
     twist_impulse: Vec4,
+    /// Each lane's friction coefficient.
+    friction: Vec4,
 }
 
 /// The velocities and step motion of a chunk's bodies, gathered into lanes.
@@ -211,11 +215,14 @@ impl Chunk {
     ///
     /// Why not build scalar constraints and transpose them: preparing every constraint
     /// twice (once per row, once per lane) cost as much as two solver passes.
+    #[allow(clippy::too_many_arguments)]
     pub(super) fn prepare(
         &mut self,
         indices: &[u32],
         contacts: &[ContactPair],
         states: &[BodyState],
+        bodies: &[Body],
+        materials: Materials,
         clamp: MassClamp,
         mut bounce: Option<&mut Bounce>,
     ) {
@@ -309,6 +316,12 @@ impl Chunk {
         let cached_tangent = transpose(cs.map(|c| Vec3A::from(c.friction.tangent)));
         let cached_twist = Vec4::from_array(cs.map(|c| c.friction.twist));
         let fixed = inv_mass_a.cmpeq(zero) | inv_mass_b.cmpeq(zero);
+        let pair_materials: [(f32, f32); 4] =
+            std::array::from_fn(|i| materials.pair(&bodies[a[i] as usize], &bodies[b[i] as usize]));
+        self.friction = Vec4::from_array(pair_materials.map(|m| m.0));
+        if let Some(bounce) = bounce {
+            bounce.restitution = Vec4::from_array(pair_materials.map(|m| m.1));
+        }
         self.contacts = std::array::from_fn(index);
         self.a = a;
         self.b = b;
@@ -343,7 +356,6 @@ impl Chunk {
         &mut self,
         bounce: &Bounce,
         states: &mut [BodyState],
-        e: f32,
         threshold: f32,
     ) {
         let mut g = self.gather(states, false);
@@ -351,13 +363,15 @@ impl Chunk {
         for k in 0..4 {
             let p = self.points[k];
             let approach = bounce.relative_velocity[k];
-            let bounce =
-                approach.cmplt(Vec4::splat(-threshold)) & bounce.max_normal_impulse[k].cmpne(zero);
+            let e = bounce.restitution;
+            let bounce = approach.cmplt(Vec4::splat(-threshold))
+                & bounce.max_normal_impulse[k].cmpne(zero)
+                & e.cmpgt(zero);
             if !bounce.any() {
                 continue;
             }
             let vn = Self::speed(&g, p.ra, p.rb, self.normal);
-            let impulse = -p.normal_mass * (vn + Vec4::splat(e) * approach);
+            let impulse = -p.normal_mass * (vn + e * approach);
             let total = (p.normal_impulse + impulse).max(zero);
             let impulse = Vec4::select(bounce, total - p.normal_impulse, zero);
             self.points[k].normal_impulse += impulse;
@@ -481,7 +495,7 @@ impl Chunk {
         inv_h: f32,
         push_out: f32,
         slop: f32,
-        friction: Option<f32>,
+        friction: bool,
         use_bias: bool,
         mut bounce: Option<&mut Bounce>,
     ) {
@@ -532,8 +546,8 @@ impl Chunk {
             twist_limit += accumulated * p.twist_arm;
             self.apply(&mut g, n, p.ang_a, p.ang_b, impulse);
         }
-        if let Some(mu) = friction {
-            let mu = Vec4::splat(mu);
+        if friction {
+            let mu = self.friction;
             let limit = mu * total;
             let twist_limit = mu * twist_limit;
             let spin = n.dot(g.wb.sub(g.wa));

@@ -7,6 +7,7 @@ pub(crate) mod sleep;
 
 pub(crate) use broad_phase::broad_phase;
 pub(crate) use integrate::{
-    gather_states, integrate_positions, integrate_velocities, scatter_states,
+    first_non_finite, gather_states, integrate_positions, integrate_velocities, scatter_kinematic,
+    scatter_states,
 };
 pub(crate) use narrow_phase::narrow_phase;

@@ -1,4 +1,4 @@
-use crate::body::Body;
+use crate::body::{Body, BodyId};
 use crate::contacts::{
     Anchor, CachedFriction, CachedImpulse, ContactEvent, ContactEventKind, ContactPair, Frozen,
 };
@@ -31,7 +31,7 @@ pub(crate) fn narrow_phase(
         // Pairs that were in contact but are no longer candidates have ended.
         while let Some(p) = old.next_if(|p| p.pair < pair) {
             if p.touching {
-                events.push(ContactEvent::new(ContactEventKind::End, p.pair));
+                events.push(event(ContactEventKind::End, p, bodies));
             }
         }
         let before = old.next_if(|p| p.pair == pair);
@@ -44,7 +44,7 @@ pub(crate) fn narrow_phase(
             contacts.push(before.clone());
             refresh(contacts.last_mut().unwrap(), a, b);
             true
-        } else if a.is_awake_dynamic() || b.is_awake_dynamic() {
+        } else if a.is_moving() || b.is_moving() {
             match crate::adapter::manifold(&a.shape, &a.pose, &b.shape, &b.pose, cfg) {
                 Some(manifold) if !manifold.points.is_empty() => {
                     contacts.push(fresh(pair, manifold, before, a, b));
@@ -63,9 +63,9 @@ pub(crate) fn narrow_phase(
         let was = before.is_some_and(|p| p.touching);
         let is = contact.is_some_and(|c| c.touching);
         if is && !was {
-            events.push(ContactEvent::new(ContactEventKind::Begin, pair));
+            events.push(event(ContactEventKind::Begin, contact.expect("is"), bodies));
         } else if was && !is {
-            events.push(ContactEvent::new(ContactEventKind::End, pair));
+            events.push(event(ContactEventKind::End, before.expect("was"), bodies));
         }
         if let Some(c) = contact {
             if c.touching {
@@ -81,9 +81,15 @@ pub(crate) fn narrow_phase(
     }
     for p in old {
         if p.touching {
-            events.push(ContactEvent::new(ContactEventKind::End, p.pair));
+            events.push(event(ContactEventKind::End, p, bodies));
         }
     }
+}
+
+/// The event of a pair of live bodies (a removed body's pairs end in `remove_body`).
+fn event(kind: ContactEventKind, c: &ContactPair, bodies: &[Body]) -> ContactEvent {
+    let handle = |i: u32| BodyId::new(i, bodies[i as usize].generation);
+    ContactEvent::new(kind, handle(c.pair.lo), handle(c.pair.hi), &c.manifold)
 }
 
 /// Whether `before`'s manifold still describes the pair: no point of either body moved

@@ -20,6 +20,72 @@ fn find(parent: &mut [u32], mut i: u32) -> u32 {
     i
 }
 
+fn dynamic(b: &Body) -> bool {
+    b.alive && b.kind == BodyKind::Dynamic
+}
+
+/// A kinematic body that moves in this step, touching as a solid.
+fn pushes(b: &Body) -> bool {
+    b.alive
+        && b.kind == BodyKind::Kinematic
+        && !b.sensor
+        && (b.velocity != glam::Vec3::ZERO || b.angular_velocity != glam::Vec3::ZERO)
+}
+
+/// Joins the dynamic bodies in touching, non-sensor contact into islands (union-find in
+/// `parent`, each root its island's smallest index).
+fn islands(bodies: &[Body], contacts: &[ContactPair], parent: &mut Vec<u32>) {
+    parent.clear();
+    parent.extend(0..bodies.len() as u32);
+    let joins = |b: &Body| dynamic(b) && !b.sensor;
+    for c in contacts.iter().filter(|c| c.touching) {
+        if joins(&bodies[c.pair.lo as usize]) && joins(&bodies[c.pair.hi as usize]) {
+            let (ra, rb) = (find(parent, c.pair.lo), find(parent, c.pair.hi));
+            if ra != rb {
+                // The smaller index becomes the root: deterministic whatever the order.
+                let (lo, hi) = (ra.min(rb), ra.max(rb));
+                parent[hi as usize] = lo;
+            }
+        }
+    }
+}
+
+/// Wakes the body `index` and every body it has a contact with (touching or not),
+/// each with its whole island: after an edit of `index` (a teleport, a removal, a new
+/// kind) nothing that rested on it may stay asleep where it was. Runs on edits, not in
+/// steps: O(bodies + contacts).
+pub(crate) fn wake_touching(
+    bodies: &mut [Body],
+    contacts: &[ContactPair],
+    index: u32,
+    scratch: &mut Scratch,
+) {
+    islands(bodies, contacts, &mut scratch.parent);
+    let parent = &mut scratch.parent;
+    // `island_rest` doubles as the set of islands to wake (0: wake).
+    let wake = &mut scratch.island_rest;
+    wake.clear();
+    wake.resize(bodies.len(), 1.0);
+    let mut mark = |i: u32, parent: &mut [u32]| {
+        let r = find(parent, i) as usize;
+        wake[r] = 0.0;
+    };
+    mark(index, parent);
+    for c in contacts {
+        if c.pair.lo == index {
+            mark(c.pair.hi, parent);
+        } else if c.pair.hi == index {
+            mark(c.pair.lo, parent);
+        }
+    }
+    for (i, body) in bodies.iter_mut().enumerate() {
+        if body.sleeping && wake[find(parent, i as u32) as usize] == 0.0 {
+            body.sleeping = false;
+            body.sleep_time = 0.0;
+        }
+    }
+}
+
 /// Islands are the dynamic bodies joined by touching contacts (static bodies do not
 /// join islands). An island falls asleep when every awake body in it has rested for
 /// `params.time`; a sleeping body in an island with a body that has not rested that long
@@ -41,20 +107,8 @@ pub(crate) fn sleep(
             && body.angular_velocity.length_squared() <= ang2;
         body.sleep_time = if resting { body.sleep_time + dt } else { 0.0 };
     }
+    islands(bodies, contacts, &mut scratch.parent);
     let parent = &mut scratch.parent;
-    parent.clear();
-    parent.extend(0..n as u32);
-    let dynamic = |b: &Body| b.alive && b.kind == BodyKind::Dynamic;
-    for c in contacts.iter().filter(|c| c.touching) {
-        if dynamic(&bodies[c.pair.lo as usize]) && dynamic(&bodies[c.pair.hi as usize]) {
-            let (ra, rb) = (find(parent, c.pair.lo), find(parent, c.pair.hi));
-            if ra != rb {
-                // The smaller index becomes the root: deterministic whatever the order.
-                let (lo, hi) = (ra.min(rb), ra.max(rb));
-                parent[hi as usize] = lo;
-            }
-        }
-    }
     let rest = &mut scratch.island_rest;
     rest.clear();
     rest.resize(n, f32::INFINITY);
@@ -62,6 +116,17 @@ pub(crate) fn sleep(
         if body.is_awake_dynamic() {
             let r = find(parent, i as u32) as usize;
             rest[r] = rest[r].min(body.sleep_time);
+        }
+    }
+    // A moving kinematic body keeps what it touches awake: a platform does not leave
+    // its load asleep in the air.
+    for c in contacts.iter().filter(|c| c.touching) {
+        let (a, b) = (&bodies[c.pair.lo as usize], &bodies[c.pair.hi as usize]);
+        for (k, other, i) in [(a, b, c.pair.hi), (b, a, c.pair.lo)] {
+            if pushes(k) && dynamic(other) && !other.sensor {
+                let r = find(parent, i) as usize;
+                rest[r] = 0.0;
+            }
         }
     }
     for (i, body) in bodies.iter_mut().enumerate() {
