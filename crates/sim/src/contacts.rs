@@ -67,6 +67,16 @@ pub(crate) struct ContactPair {
     pub frozen: Frozen,
     /// Whether a point is at or below zero distance.
     pub touching: bool,
+    /// Whether the pair counts as in contact for events: touching, pushed by the solver
+    /// this step, or asleep unchanged in contact (see `stages::contact_events`).
+    pub in_contact: bool,
+    /// `in_contact` of the step before.
+    pub was_in_contact: bool,
+    /// Whether the manifold was kept unchanged (no body of the pair moved).
+    pub kept: bool,
+    /// The normal impulse the solver applied to the pair over the step, N·s: the sum over
+    /// substeps of the points' accumulated impulses, plus restitution's.
+    pub step_impulse: f32,
 }
 
 /// Whether a contact began or ended.

@@ -290,7 +290,7 @@ impl World {
         let index = id.index();
         self.contacts.retain(|c| {
             let involved = c.pair.lo == index || c.pair.hi == index;
-            if involved && c.touching {
+            if involved && c.in_contact {
                 let handle = |i: u32| {
                     if i == index {
                         id
@@ -749,6 +749,7 @@ impl World {
             self.solver.finish(&mut self.states, &mut self.contacts);
             stamp(&mut report, Stage::SolveContacts, t);
         }
+        stages::contact_events(&mut self.contacts, &self.bodies, &mut self.events);
         if pipeline.has(Stage::IntegratePositions) {
             let t = Instant::now();
             let step = self.steps + 1;
@@ -786,29 +787,9 @@ impl World {
             );
             stamp(&mut report, Stage::Sleep, t);
         }
-        self.fill_event_impulses(cfg.substeps);
         self.steps += 1;
         self.report = report;
         Ok(&self.report)
-    }
-
-    /// Each event of a pair still in contact gets the normal impulse the pair's points
-    /// carried through the step: the accumulated impulse, which every substep applies,
-    /// times the substeps.
-    fn fill_event_impulses(&mut self, substeps: u32) {
-        for event in &mut self.events {
-            let pair = Pair::new(event.a.index(), event.b.index());
-            let found = self.contacts.binary_search_by(|c| c.pair.cmp(&pair));
-            // A removed body's slot may hold a new body in contact with the same partner:
-            // that pair is not this event's.
-            let live = |id: BodyId| self.bodies[id.index() as usize].generation == id.generation();
-            if let (Ok(k), true) = (found, live(event.a) && live(event.b)) {
-                let c = &self.contacts[k];
-                let count = c.manifold.points.len().min(c.impulses.len());
-                let total: f32 = c.impulses[..count].iter().map(|i| i.normal).sum();
-                event.normal_impulse = total * substeps as f32;
-            }
-        }
     }
 }
 
@@ -836,6 +817,7 @@ impl World {
     /// ```
     pub fn detect(&mut self) -> &StepReport {
         self.report = self.detection();
+        stages::contact_events(&mut self.contacts, &self.bodies, &mut self.events);
         &self.report
     }
 

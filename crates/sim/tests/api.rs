@@ -407,7 +407,17 @@ fn contact_events_carry_normal_point_and_impulse() {
     assert_eq!((e.a, e.b), (ground, id));
     assert!((e.normal - Vec3::Y).length() < 1e-5, "{}", e.normal);
     assert!(e.point.y.abs() < 0.05, "{}", e.point);
-    assert!(e.normal_impulse > 0.0, "{}", e.normal_impulse);
+    // Stopping the 2 kg box, launched down at 5 m/s from 0.5 m up, takes its momentum
+    // at impact, m sqrt(v0² + 2 g h) = 11.8 N·s (plus up to a step of its weight).
+    let p = mass * (25.0f32 + 2.0 * 9.81 * 0.5).sqrt();
+    assert!(
+        e.normal_impulse > 0.95 * p && e.normal_impulse < 1.1 * p,
+        "{}",
+        e.normal_impulse
+    );
+    // At rest the pair carries the weight: m g dt per step, and no more events.
+    run(&mut w, 60);
+    assert!(w.events().is_empty(), "{:?}", w.events());
 }
 
 #[test]

@@ -2,6 +2,7 @@
 //! allocation over many steps once the buffers have grown; neither does recording them.
 //! (Its own test binary with one test, so the counter sees only this test.)
 
+use impact_narrow::Pose;
 use impact_sim::record::Recorder;
 use impact_sim::{scene::Scene, World};
 use std::alloc::{GlobalAlloc, Layout, System};
@@ -40,7 +41,10 @@ fn check(sleeping: &str) {
     let text = format!(
         "Scene(dt: 0.016666668, substeps: 4, steps: 1, broad_phase: SweepAndPrune,
            effects: [Gravity(0.0, -9.81, 0.0), Contact(), Friction(0.5), Restitution(0.3), {sleeping} Damping(linear: 0.1, angular: 0.1)],
-           bodies: [Body(shape: Plane(normal: (0.0, 1.0, 0.0), offset: 0.0), kind: Static)],
+           bodies: [Body(shape: Plane(normal: (0.0, 1.0, 0.0), offset: 0.0), kind: Static),
+                    Body(shape: Box(half_extents: (1.0, 0.1, 1.0)), position: (3.0, 0.1, 0.0), kind: Kinematic),
+                    Body(shape: Box(half_extents: (0.2, 0.2, 0.2)), position: (3.0, 0.4, 0.0)),
+                    Body(shape: Box(half_extents: (1.0, 1.0, 1.0)), position: (0.0, 1.0, 0.0), kind: Static, sensor: true)],
            generators: [Grid(body: Body(shape: Sphere(radius: 0.25)), origin: (-1.0, 0.25, -1.0), counts: (5, 4, 5), spacing: (0.5, 0.5, 0.5))])"
     );
     let scene = Scene::from_ron_str(&text, "alloc").unwrap();
@@ -51,14 +55,47 @@ fn check(sleeping: &str) {
     }
     let touching = world.report().touching_pairs;
     assert!(touching > 20, "the scene has resting contacts ({touching})");
-    let before = ALLOCATIONS.load(Ordering::Relaxed);
-    for _ in 0..300 {
+    // The game loop's calls each step: a platform driven to a target (carrying its
+    // box), a push on the box, and events read.
+    let platform = world.handle(1).unwrap();
+    let load = world.handle(2).unwrap();
+    let start = world.body(platform).unwrap().pose();
+    let drive = |world: &mut World, k: usize| {
+        let offset = glam::Vec3::new(0.0, 0.0, 0.5 * (k as f32 * 0.02).sin());
+        let target = Pose::from_translation(start.translation + offset);
+        world.set_kinematic_target(platform, target).unwrap();
+        world
+            .apply_force(load, glam::Vec3::new(0.1, 0.0, 0.0))
+            .unwrap();
         world.step().unwrap();
+        world.events().len()
+    };
+    for k in 0..60 {
+        drive(&mut world, k);
+    }
+    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    let mut events = 0;
+    for k in 60..360 {
+        events += drive(&mut world, k);
     }
     let during = ALLOCATIONS.load(Ordering::Relaxed) - before;
     assert_eq!(
         during, 0,
         "{during} allocations in 300 steady-state steps ({sleeping:?})"
+    );
+    let sensed = world
+        .contacts()
+        .filter(|(a, b, _)| {
+            world.body(*a).unwrap().is_sensor() || world.body(*b).unwrap().is_sensor()
+        })
+        .count();
+    assert!(
+        sensed > 10,
+        "the sensor overlaps the pile ({sensed} pairs, {events} events)"
+    );
+    assert!(
+        world.body(load).unwrap().pose().translation.y > 0.2,
+        "the box rides the platform"
     );
 
     // The same steps recorded (a recording starts from the scene, so the world is rebuilt

@@ -101,6 +101,8 @@ struct Constraint {
     /// The pair's friction coefficient and restitution (see [`Materials`]).
     mu: f32,
     restitution: f32,
+    /// The normal impulse applied over the step so far (see `ContactPair::step_impulse`).
+    step_impulse: f32,
 }
 
 impl Constraint {
@@ -438,6 +440,7 @@ impl Solver {
             friction: Friction::default(),
             mu,
             restitution,
+            step_impulse: 0.0,
         };
         // The lever arms are the ones frozen when the manifold was computed (see
         // `stages::narrow_phase::recyclable`), not re-derived from today's points.
@@ -564,6 +567,10 @@ impl Solver {
                     let [ang_a, ang_b] = normal_angular(&ia, &ib, p, n);
                     m.apply(c.inv_mass, n, ang_a, ang_b, impulse);
                 }
+            }
+            if !use_bias {
+                // Each substep applies the accumulated impulse as it ends the relaxation.
+                c.step_impulse += total;
             }
             if friction {
                 let mu = c.mu;
@@ -714,6 +721,7 @@ impl Solver {
                     let total = (p.normal_impulse + impulse).max(0.0);
                     let impulse = total - p.normal_impulse;
                     p.normal_impulse = total;
+                    c.step_impulse += impulse;
                     let [ang_a, ang_b] = normal_angular(&ia, &ib, p, c.normal);
                     m.apply(c.inv_mass, c.normal, ang_a, ang_b, impulse);
                 }
@@ -725,6 +733,7 @@ impl Solver {
         }
         for c in &self.constraints {
             let contact = &mut contacts[c.contact as usize];
+            contact.step_impulse = c.step_impulse;
             for (slot, p) in contact
                 .impulses
                 .iter_mut()

@@ -195,6 +195,8 @@ pub(super) struct Chunk {
     twist_impulse: Vec4,
     /// Each lane's friction coefficient.
     friction: Vec4,
+    /// Each lane's normal impulse over the step so far.
+    step_impulse: Vec4,
 }
 
 /// The velocities and step motion of a chunk's bodies, gathered into lanes.
@@ -319,6 +321,7 @@ impl Chunk {
         let pair_materials: [(f32, f32); 4] =
             std::array::from_fn(|i| materials.pair(&bodies[a[i] as usize], &bodies[b[i] as usize]));
         self.friction = Vec4::from_array(pair_materials.map(|m| m.0));
+        self.step_impulse = Vec4::ZERO;
         if let Some(bounce) = bounce {
             bounce.restitution = Vec4::from_array(pair_materials.map(|m| m.1));
         }
@@ -375,6 +378,7 @@ impl Chunk {
             let total = (p.normal_impulse + impulse).max(zero);
             let impulse = Vec4::select(bounce, total - p.normal_impulse, zero);
             self.points[k].normal_impulse += impulse;
+            self.step_impulse += impulse;
             self.apply(&mut g, self.normal, p.ang_a, p.ang_b, impulse);
         }
         self.scatter(states, &g);
@@ -385,6 +389,7 @@ impl Chunk {
         let (t1, t2) = (untranspose(self.t1), untranspose(self.t2));
         for i in 0..self.lanes as usize {
             let contact = &mut contacts[self.contacts[i] as usize];
+            contact.step_impulse = self.step_impulse[i];
             let count = self.counts[i] as usize;
             for (slot, wp) in contact.impulses[..count].iter_mut().zip(&self.points) {
                 *slot = CachedImpulse {
@@ -545,6 +550,10 @@ impl Chunk {
             total += accumulated;
             twist_limit += accumulated * p.twist_arm;
             self.apply(&mut g, n, p.ang_a, p.ang_b, impulse);
+        }
+        if !use_bias {
+            // Each substep applies the accumulated impulse as it ends the relaxation.
+            self.step_impulse += total;
         }
         if friction {
             let mu = self.friction;

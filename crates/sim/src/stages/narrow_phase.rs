@@ -30,7 +30,7 @@ pub(crate) fn narrow_phase(
     for &pair in pairs {
         // Pairs that were in contact but are no longer candidates have ended.
         while let Some(p) = old.next_if(|p| p.pair < pair) {
-            if p.touching {
+            if p.in_contact {
                 events.push(event(ContactEventKind::End, p, bodies));
             }
         }
@@ -38,6 +38,7 @@ pub(crate) fn narrow_phase(
         let (a, b) = (&bodies[pair.lo as usize], &bodies[pair.hi as usize]);
         // Every branch pushes its result straight into `contacts`: a pair is a few
         // hundred bytes, and a pyramid has 13,000 of them to carry over each step.
+        let mut kept = false;
         let pushed = if let Some(before) =
             before.filter(|before| recyclable(before, a, b, cfg.recycle_distance))
         {
@@ -55,19 +56,24 @@ pub(crate) fn narrow_phase(
         } else if let Some(before) = before {
             // Nothing here moved since the manifold was made: keep it as it was.
             contacts.push(before.clone());
+            kept = true;
             true
         } else {
             false
         };
-        let contact = if pushed { contacts.last() } else { None };
-        let was = before.is_some_and(|p| p.touching);
-        let is = contact.is_some_and(|c| c.touching);
-        if is && !was {
-            events.push(event(ContactEventKind::Begin, contact.expect("is"), bodies));
-        } else if was && !is {
-            events.push(event(ContactEventKind::End, before.expect("was"), bodies));
+        let was = before.is_some_and(|p| p.in_contact);
+        if !pushed {
+            if was {
+                events.push(event(ContactEventKind::End, before.expect("was"), bodies));
+            }
+            continue;
         }
-        if let Some(c) = contact {
+        let c = contacts.last_mut().expect("pushed");
+        c.step_impulse = 0.0;
+        c.was_in_contact = was;
+        c.kept = kept;
+        c.in_contact = c.touching || (kept && was);
+        {
             if c.touching {
                 report.touching_pairs += 1;
             }
@@ -80,9 +86,32 @@ pub(crate) fn narrow_phase(
         }
     }
     for p in old {
-        if p.touching {
+        if p.in_contact {
             events.push(event(ContactEventKind::End, p, bodies));
         }
+    }
+}
+
+/// The Begin and End events of the pairs that still have a manifold, once the step's
+/// impulses are known: a pair is in contact when it touches, when the solver pushed it
+/// this step (a speculative contact that stopped a fast body before it touched: the
+/// impact's impulse is in this step's event), or when it rests unchanged asleep.
+pub(crate) fn contact_events(
+    contacts: &mut [ContactPair],
+    bodies: &[Body],
+    events: &mut Vec<ContactEvent>,
+) {
+    for c in contacts {
+        let is = c.touching || c.step_impulse > 0.0 || (c.kept && c.was_in_contact);
+        c.in_contact = is;
+        let kind = match (c.was_in_contact, is) {
+            (false, true) => ContactEventKind::Begin,
+            (true, false) => ContactEventKind::End,
+            _ => continue,
+        };
+        let mut e = event(kind, c, bodies);
+        e.normal_impulse = c.step_impulse;
+        events.push(e);
     }
 }
 
@@ -173,6 +202,10 @@ fn fresh(
             rotation_b: b.pose.rotation,
         },
         touching,
+        in_contact: touching,
+        was_in_contact: false,
+        kept: false,
+        step_impulse: 0.0,
     }
 }
 
