@@ -60,6 +60,14 @@ pub(crate) fn wake_touching(
     index: u32,
     scratch: &mut Scratch,
 ) {
+    let involved = |c: &ContactPair| c.pair.lo == index || c.pair.hi == index;
+    if !contacts.iter().any(involved) {
+        // Alone: only its own island, which is itself.
+        let body = &mut bodies[index as usize];
+        body.sleeping = false;
+        body.sleep_time = 0.0;
+        return;
+    }
     islands(bodies, contacts, &mut scratch.parent);
     let parent = &mut scratch.parent;
     // `island_rest` doubles as the set of islands to wake (0: wake).
