@@ -148,6 +148,23 @@ fn bad_scenes_fail_with_a_located_message() {
     assert!(!ok && err.contains("/nonexistent/scene.ron"), "{err}");
 }
 
+#[test]
+fn a_step_that_overflows_fails_naming_the_step_body_and_field() {
+    // Finite, valid values whose first step overflows: the largest position, moving on.
+    let path = temp("overflow.ron");
+    std::fs::write(
+        &path,
+        "Scene(dt: 0.5, steps: 5, broad_phase: BruteForce, bodies: [
+            Body(shape: Sphere(radius: 1.0)),
+            Body(shape: Sphere(radius: 1.0), position: (3.0e38, 0.0, 0.0), velocity: (3.0e38, 0.0, 0.0))])",
+    )
+    .unwrap();
+    let (ok, _, err) = impact(&["run", &arg(&path)]);
+    let _ = std::fs::remove_file(&path);
+    assert!(!ok);
+    assert_eq!(err.trim_end(), "impact: step 1: body 1: position is inf");
+}
+
 /// A scratch file name unique to this test process and `tag`.
 fn temp(tag: &str) -> PathBuf {
     std::env::temp_dir().join(format!("impact-cli-{}-{tag}", std::process::id()))
