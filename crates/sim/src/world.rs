@@ -205,6 +205,10 @@ pub struct World {
     sleep_scratch: stages::sleep::Scratch,
     report: StepReport,
     steps: u64,
+    /// Whether some body has ever had its own friction or restitution, or groups other
+    /// than all: until then the solver and the broad phase read no body for them.
+    custom_materials: bool,
+    custom_groups: bool,
 }
 
 impl World {
@@ -230,6 +234,8 @@ impl World {
             sleep_scratch: Default::default(),
             report: StepReport::default(),
             steps: 0,
+            custom_materials: false,
+            custom_groups: false,
         })
     }
 
@@ -253,6 +259,8 @@ impl World {
     pub fn add_body(&mut self, desc: &BodyDesc) -> Result<BodyId, BodyError> {
         crate::scene::check_body(desc)?;
         let mut body = Body::from_desc(desc)?;
+        self.custom_materials |= desc.friction.is_some() || desc.restitution.is_some();
+        self.custom_groups |= desc.groups != CollisionGroups::ALL;
         let aabb = body.aabb(self.config.margin);
         let index = match self.free.pop() {
             Some(index) => {
@@ -504,6 +512,7 @@ impl World {
                 value: mu,
             })?;
         }
+        self.custom_materials |= friction.is_some();
         self.body_mut(id)?.friction = friction;
         Ok(())
     }
@@ -523,6 +532,7 @@ impl World {
                 value: e,
             })?;
         }
+        self.custom_materials |= restitution.is_some();
         self.body_mut(id)?.restitution = restitution;
         Ok(())
     }
@@ -532,6 +542,7 @@ impl World {
     pub fn set_groups(&mut self, id: BodyId, groups: CollisionGroups) -> Result<(), WorldError> {
         self.check(id)?;
         self.wake_touching(id.index());
+        self.custom_groups |= groups != CollisionGroups::ALL;
         let body = self.body_mut(id)?;
         body.groups = groups;
         wake(body);
@@ -714,8 +725,14 @@ impl World {
         let solve = pipeline.has(Stage::SolveContacts);
         if solve {
             let t = Instant::now();
-            self.solver
-                .prepare(&self.bodies, &self.states, &self.contacts, &cfg.effects, h);
+            self.solver.prepare(
+                &self.bodies,
+                &self.states,
+                &self.contacts,
+                &cfg.effects,
+                self.custom_materials,
+                h,
+            );
             stamp(&mut report, Stage::SolveContacts, t);
         }
         for _ in 0..cfg.substeps {
@@ -781,6 +798,7 @@ impl World {
             stages::sleep::sleep(
                 &mut self.bodies,
                 &self.contacts,
+                !self.kinematic.is_empty(),
                 &params,
                 cfg.dt,
                 &mut self.sleep_scratch,
@@ -846,6 +864,7 @@ impl World {
             [&self.awake, &self.kinematic],
             self.broad.as_mut(),
             cfg.margin,
+            self.custom_groups,
             &mut self.pairs,
         );
         stamp(&mut report, Stage::BroadPhase, t);

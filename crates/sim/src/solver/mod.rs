@@ -173,12 +173,21 @@ impl MassClamp {
 pub(crate) struct Materials {
     pub friction: Option<f32>,
     pub restitution: Option<f32>,
+    /// Whether any body has ever had its own coefficient: if not, a pair's are the
+    /// effects' and no body is read (a cache miss per lane in a large world).
+    pub per_body: bool,
 }
 
 impl Materials {
     /// The pair's friction coefficient and restitution (0 where the effect is off).
     #[inline]
     pub(crate) fn pair(self, a: &Body, b: &Body) -> (f32, f32) {
+        if !self.per_body {
+            return (
+                self.friction.unwrap_or(0.0),
+                self.restitution.unwrap_or(0.0),
+            );
+        }
         let friction = self.friction.map_or(0.0, |mu| {
             let (fa, fb) = (a.friction.unwrap_or(mu), b.friction.unwrap_or(mu));
             // Equal coefficients combine to themselves bit for bit.
@@ -198,9 +207,10 @@ impl Materials {
     fn bouncy(self, bodies: &[Body]) -> bool {
         self.restitution.is_some_and(|e| {
             e > 0.0
-                || bodies
-                    .iter()
-                    .any(|b| b.alive && b.restitution.is_some_and(|r| r > 0.0))
+                || (self.per_body
+                    && bodies
+                        .iter()
+                        .any(|b| b.alive && b.restitution.is_some_and(|r| r > 0.0)))
         })
     }
 }
@@ -377,6 +387,7 @@ impl Solver {
         states: &[BodyState],
         contacts: &[ContactPair],
         effects: &Effects,
+        per_body_materials: bool,
         h: f32,
     ) {
         let params = effects.contact.unwrap_or_default();
@@ -397,6 +408,7 @@ impl Solver {
         self.materials = Materials {
             friction: effects.friction,
             restitution: effects.restitution,
+            per_body: per_body_materials,
         };
         self.bouncy = self.materials.bouncy(bodies);
         self.active.clear();

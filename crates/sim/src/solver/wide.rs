@@ -318,8 +318,11 @@ impl Chunk {
         let cached_tangent = transpose(cs.map(|c| Vec3A::from(c.friction.tangent)));
         let cached_twist = Vec4::from_array(cs.map(|c| c.friction.twist));
         let fixed = inv_mass_a.cmpeq(zero) | inv_mass_b.cmpeq(zero);
-        let pair_materials: [(f32, f32); 4] =
-            std::array::from_fn(|i| materials.pair(&bodies[a[i] as usize], &bodies[b[i] as usize]));
+        let pair_materials: [(f32, f32); 4] = if materials.per_body {
+            std::array::from_fn(|i| materials.pair(&bodies[a[i] as usize], &bodies[b[i] as usize]))
+        } else {
+            [materials.pair(&bodies[a[0] as usize], &bodies[b[0] as usize]); 4]
+        };
         self.friction = Vec4::from_array(pair_materials.map(|m| m.0));
         self.step_impulse = Vec4::ZERO;
         if let Some(bounce) = bounce {

@@ -101,6 +101,7 @@ pub(crate) fn wake_touching(
 pub(crate) fn sleep(
     bodies: &mut [Body],
     contacts: &[ContactPair],
+    kinematic: bool,
     params: &SleepParams,
     dt: f32,
     scratch: &mut Scratch,
@@ -128,7 +129,7 @@ pub(crate) fn sleep(
     }
     // A moving kinematic body keeps what it touches awake: a platform does not leave
     // its load asleep in the air.
-    for c in contacts.iter().filter(|c| c.touching) {
+    for c in contacts.iter().filter(|c| kinematic && c.touching) {
         let (a, b) = (&bodies[c.pair.lo as usize], &bodies[c.pair.hi as usize]);
         for (k, other, i) in [(a, b, c.pair.hi), (b, a, c.pair.lo)] {
             if pushes(k) && dynamic(other) && !other.sensor {
