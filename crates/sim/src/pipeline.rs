@@ -90,14 +90,15 @@ impl Effects {
 
 /// The stages a world runs: exactly those some effect needs. Broad and narrow phases
 /// always run (detection is what the engine is for); integrating positions runs when
-/// the world has dynamic bodies, since a dynamic body's velocity moves it.
+/// the world has bodies that move (dynamic or kinematic: their velocities move them).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Pipeline {
     enabled: [bool; 6],
 }
 
 impl Pipeline {
-    /// The pipeline for these effects in a world with (or without) dynamic bodies.
+    /// The pipeline for these effects in a world with (or without) moving bodies
+    /// (dynamic or kinematic).
     ///
     /// ```
     /// use impact_sim::pipeline::{Effects, Pipeline, Stage};

@@ -624,3 +624,38 @@ fn user_data_round_trips_and_scene_fields_default() {
     let again = Scene::from_ron_str(&scene.to_ron_string(), "again").unwrap();
     assert_eq!(again, scene);
 }
+
+#[test]
+fn moving_platform_wakes_its_sleeping_load() {
+    let mut w = world(&scene_with("Friction(0.8), Sleeping()", ""));
+    let mut platform = cube(0.5, Vec3::ZERO);
+    platform.shape = ShapeDesc::Box {
+        half_extents: Vec3::new(2.0, 0.25, 2.0),
+    };
+    platform.kind = BodyKind::Kinematic;
+    let platform = w.add_body(&platform).unwrap();
+    let load = w.add_body(&cube(0.25, Vec3::new(0.0, 0.5, 0.0))).unwrap();
+    let mut slept = false;
+    for _ in 0..200 {
+        w.step().unwrap();
+        if w.body(load).unwrap().is_sleeping() {
+            slept = true;
+            break;
+        }
+    }
+    assert!(slept, "the load falls asleep on the stopped platform");
+    assert!(
+        !w.body(platform).unwrap().is_sleeping(),
+        "kinematic bodies never sleep"
+    );
+    w.set_velocity(platform, Vec3::new(0.0, 1.0, 0.0), Vec3::ZERO)
+        .unwrap();
+    let before = y(&w, load);
+    run(&mut w, 30);
+    assert!(!w.body(load).unwrap().is_sleeping());
+    assert!(
+        y(&w, load) > before + 0.3,
+        "lifted: {before} -> {}",
+        y(&w, load)
+    );
+}

@@ -129,12 +129,14 @@ pub(crate) fn sleep(
     }
     // A moving kinematic body keeps what it touches awake: a platform does not leave
     // its load asleep in the air.
-    for c in contacts.iter().filter(|c| kinematic && c.touching) {
-        let (a, b) = (&bodies[c.pair.lo as usize], &bodies[c.pair.hi as usize]);
-        for (k, other, i) in [(a, b, c.pair.hi), (b, a, c.pair.lo)] {
-            if pushes(k) && dynamic(other) && !other.sensor {
-                let r = find(parent, i) as usize;
-                rest[r] = 0.0;
+    if kinematic {
+        for c in contacts.iter().filter(|c| c.touching) {
+            let (a, b) = (&bodies[c.pair.lo as usize], &bodies[c.pair.hi as usize]);
+            for (k, other, i) in [(a, b, c.pair.hi), (b, a, c.pair.lo)] {
+                if pushes(k) && dynamic(other) && !other.sensor {
+                    let r = find(parent, i) as usize;
+                    rest[r] = 0.0;
+                }
             }
         }
     }
