@@ -30,6 +30,19 @@ fn y(world: &World, id: BodyId) -> f32 {
     world.body(id).unwrap().pose().translation.y
 }
 
+/// A 4 × 0.5 × 4 m kinematic slab at the origin.
+fn platform() -> BodyDesc {
+    BodyDesc {
+        kind: BodyKind::Kinematic,
+        ..BodyDesc::new(
+            ShapeDesc::Box {
+                half_extents: Vec3::new(2.0, 0.25, 2.0),
+            },
+            Vec3::ZERO,
+        )
+    }
+}
+
 const GROUND: &str = "Body(shape: Plane(normal: (0.0, 1.0, 0.0), offset: 0.0), kind: Static)";
 
 fn scene_with(effects: &str, bodies: &str) -> String {
@@ -294,12 +307,7 @@ fn removed_support_and_changed_kind_wake_the_stack() {
 #[test]
 fn kinematic_platform_carries_box() {
     let mut w = world(&scene_with("Friction(0.8)", ""));
-    let mut platform = cube(0.5, Vec3::ZERO);
-    platform.shape = ShapeDesc::Box {
-        half_extents: Vec3::new(2.0, 0.25, 2.0),
-    };
-    platform.kind = BodyKind::Kinematic;
-    let platform = w.add_body(&platform).unwrap();
+    let platform = w.add_body(&platform()).unwrap();
     let crate_ = w.add_body(&cube(0.25, Vec3::new(0.0, 0.5, 0.0))).unwrap();
     run(&mut w, 30);
     let rest = y(&w, crate_);
@@ -628,12 +636,7 @@ fn user_data_round_trips_and_scene_fields_default() {
 #[test]
 fn moving_platform_wakes_its_sleeping_load() {
     let mut w = world(&scene_with("Friction(0.8), Sleeping()", ""));
-    let mut platform = cube(0.5, Vec3::ZERO);
-    platform.shape = ShapeDesc::Box {
-        half_extents: Vec3::new(2.0, 0.25, 2.0),
-    };
-    platform.kind = BodyKind::Kinematic;
-    let platform = w.add_body(&platform).unwrap();
+    let platform = w.add_body(&platform()).unwrap();
     let load = w.add_body(&cube(0.25, Vec3::new(0.0, 0.5, 0.0))).unwrap();
     let mut slept = false;
     for _ in 0..200 {
