@@ -1,6 +1,6 @@
-//! `impact replay FILE [--detect-only [--pairs] [--json]]`.
+//! `impact replay FILE [--partial] [--detect-only [--pairs] [--json]]`.
 
-use impact_sim::record::{Divergence, Recording, Verdict};
+use impact_sim::record::{Divergence, RecordError, Recording, Verdict};
 use impact_sim::World;
 use serde::Serialize;
 use std::fmt::Write;
@@ -21,6 +21,10 @@ pub struct Args {
     /// With --detect-only: print every step's pairs as one JSON object.
     #[arg(long, requires = "detect_only")]
     json: bool,
+    /// Accept a recording without its end marker (its process was killed): replay it up
+    /// to its last complete step.
+    #[arg(long)]
+    partial: bool,
 }
 
 /// Bodies listed in a divergence report before the rest are counted.
@@ -29,7 +33,23 @@ const SHOWN_BODIES: usize = 20;
 /// Runs `impact replay`.
 pub fn replay(args: &Args) -> Result<(), String> {
     let name = args.file.display().to_string();
-    let recording = Recording::load(&args.file).map_err(|e| format!("{name}: {e}"))?;
+    let loaded = if args.partial {
+        Recording::load_partial(&args.file)
+    } else {
+        Recording::load(&args.file)
+    };
+    let recording = loaded.map_err(|e| match e {
+        RecordError::Unfinished { .. } => {
+            format!("{name}: {e}; `impact replay --partial {name}` replays them")
+        }
+        e => format!("{name}: {e}"),
+    })?;
+    if !recording.is_finished() {
+        eprintln!(
+            "{name}: no end marker (the recorder did not finish): {} complete steps",
+            recording.steps()
+        );
+    }
     if args.detect_only {
         return detect_only(&recording, args, &name);
     }

@@ -17,6 +17,14 @@
 //! | 8 + 8 | end marker [`END_MAGIC`] (`IMPACTND`), then the step count, u64 |
 //!
 //! Floats are stored as their bits (`f32::to_bits`), so a replay compares bit for bit.
+//!
+//! # Crash safety
+//!
+//! Step records have a fixed size, so every prefix of a file holds whole steps followed by
+//! at most one torn one. The recorder flushes its writer after the header and after every
+//! step ([`Recorder::set_flush_interval`] makes that every `k` steps), so a process killed
+//! at any moment leaves every flushed step on disk: [`Recording::from_bytes_partial`]
+//! reads such a file, without its end marker, up to its last complete step.
 //! Velocities are stored only for the initial state: the hash covers them at every step,
 //! and storing them would nearly double the file (52 instead of 28 bytes per body and
 //! step) for a diagnosis the next step's poses give anyway.
@@ -102,6 +110,15 @@ pub enum RecordError {
         /// What was wrong.
         message: String,
     },
+    /// The file is a recording whose recorder never finished (no end marker: the process
+    /// was killed, or the disk filled). Its complete steps are readable with
+    /// [`Recording::from_bytes_partial`].
+    Unfinished {
+        /// Complete steps in the file.
+        steps: usize,
+        /// Bodies per step.
+        bodies: usize,
+    },
     /// The file is not a (complete, uncorrupted) recording of this version.
     Format(String),
     /// The recorded scene does not load (or builds a different number of bodies).
@@ -120,6 +137,10 @@ impl fmt::Display for RecordError {
                 "a recording starts from the scene's initial state, but the world has taken {steps} steps"
             ),
             RecordError::WorldChanged { step, message } => write!(f, "step {step}: {message}"),
+            RecordError::Unfinished { steps, bodies } => write!(
+                f,
+                "truncated recording: no end marker (the recorder did not finish); {steps} complete steps of {bodies} bodies follow the header"
+            ),
             RecordError::Format(message) => write!(f, "{message}"),
             RecordError::Scene(e) => write!(f, "recorded scene: {e}"),
         }
@@ -149,11 +170,14 @@ fn put_f32s(buf: &mut Vec<u8>, xs: &[f32]) {
 /// call [`Recorder::record`] after every [`World::step`], then [`Recorder::finish`].
 ///
 /// Give it a buffered writer (`BufWriter<File>`): it writes one step at a time from a
-/// buffer it reuses, so recording allocates nothing per step.
+/// buffer it reuses, so recording allocates nothing per step. It flushes the writer after
+/// the header and after every step (see [`Recorder::set_flush_interval`]), so a killed
+/// process loses no recorded step.
 pub struct Recorder<W: Write> {
     out: W,
     bodies: usize,
     steps: u64,
+    flush_every: u64,
     buf: Vec<u8>,
 }
 
@@ -192,14 +216,23 @@ impl<W: Write> Recorder<W> {
         }
         buf.extend_from_slice(&hash.to_le_bytes());
         out.write_all(&buf)?;
+        out.flush()?;
         buf.clear();
         buf.reserve(8 + n * POSE_BYTES);
         Ok(Recorder {
             out,
             bodies: n,
             steps: 0,
+            flush_every: 1,
             buf,
         })
+    }
+
+    /// Flushes the writer after every `k` recorded steps (default 1; 0: only in
+    /// [`Recorder::finish`]). A process killed between flushes loses at most the steps
+    /// since the last one; every step flushed stays readable.
+    pub fn set_flush_interval(&mut self, k: u64) {
+        self.flush_every = k;
     }
 
     /// Appends the world's state after one more step: its hash and every body's pose.
@@ -243,6 +276,9 @@ impl<W: Write> Recorder<W> {
         }
         self.out.write_all(&self.buf)?;
         self.steps = step;
+        if self.flush_every != 0 && step.is_multiple_of(self.flush_every) {
+            self.out.flush()?;
+        }
         Ok(())
     }
 
@@ -252,7 +288,8 @@ impl<W: Write> Recorder<W> {
     }
 
     /// Writes the end marker and flushes; returns the writer. A recording without the
-    /// marker is rejected as truncated when read.
+    /// marker is [`RecordError::Unfinished`] to [`Recording::from_bytes`] and reads up to
+    /// its last complete step with [`Recording::from_bytes_partial`].
     pub fn finish(mut self) -> Result<W, RecordError> {
         self.out.write_all(&END_MAGIC)?;
         self.out.write_all(&self.steps.to_le_bytes())?;
@@ -289,6 +326,8 @@ pub struct Recording {
     poses: Vec<[f32; 7]>,
     /// Byte offset of step 1's record in the file.
     steps_offset: usize,
+    /// Whether the file ended with its end marker.
+    finished: bool,
 }
 
 /// Reads a file front to back, naming what is missing when it ends too soon.
@@ -362,13 +401,32 @@ impl Recording {
         20 + scene_ron.len() + bodies * INITIAL_BYTES + 8 + steps * (8 + bodies * POSE_BYTES) + 16
     }
 
-    /// Parses a recording. The scene text is parsed here; it is built into a world (and
-    /// its body count checked) by [`Recording::world`].
+    /// Parses a finished recording. The scene text is parsed here; it is built into a
+    /// world (and its body count checked) by [`Recording::world`].
     ///
     /// Errors, each a message saying what and where: wrong magic or version, a file that
-    /// ends early or has no end marker (truncated), sizes that do not add up, a pose or
-    /// velocity that is not finite (corrupt), a scene that does not parse.
+    /// ends early (truncated), a file without its end marker ([`RecordError::Unfinished`],
+    /// with its complete steps counted), sizes that do not add up, a pose or velocity that
+    /// is not finite (corrupt), a scene that does not parse.
     pub fn from_bytes(bytes: &[u8]) -> Result<Recording, RecordError> {
+        Recording::parse(bytes, false)
+    }
+
+    /// Parses a recording that may lack its end marker (its recorder was killed): every
+    /// complete step is read and a torn last step ignored; [`Recording::is_finished`]
+    /// tells which it was. A finished file reads exactly as with
+    /// [`Recording::from_bytes`]. Errors as there, except [`RecordError::Unfinished`]; a
+    /// file cut inside its header or initial state is still truncated.
+    pub fn from_bytes_partial(bytes: &[u8]) -> Result<Recording, RecordError> {
+        Recording::parse(bytes, true)
+    }
+
+    /// Reads a file with [`Recording::from_bytes_partial`].
+    pub fn load_partial(path: impl AsRef<Path>) -> Result<Recording, RecordError> {
+        Recording::from_bytes_partial(&std::fs::read(path)?)
+    }
+
+    fn parse(bytes: &[u8], partial: bool) -> Result<Recording, RecordError> {
         if !Recording::is_recording(bytes) {
             let shown = &bytes[..bytes.len().min(8)];
             return Err(RecordError::Format(format!(
@@ -421,21 +479,25 @@ impl Recording {
         let rest = &bytes[steps_offset..];
         let record = 8 + n * POSE_BYTES;
         let has_end = rest.len() >= 16 && rest[rest.len() - 16..rest.len() - 8] == END_MAGIC;
-        if !has_end {
-            return Err(RecordError::Format(format!(
-                "truncated recording: no end marker (the recorder did not finish); {} complete steps of {n} bodies follow the header",
-                rest.len() / record
-            )));
-        }
-        let steps = u64_at(&rest[rest.len() - 8..]);
-        let body = rest.len() - 16;
-        if steps.checked_mul(record as u64) != Some(body as u64) {
-            return Err(RecordError::Format(format!(
-                "corrupt recording: the end marker says {steps} steps, but {body} bytes of steps hold {:.2} steps of {n} bodies",
-                body as f64 / record as f64
-            )));
-        }
-        let steps = steps as usize;
+        let (steps, finished) = if has_end {
+            let steps = u64_at(&rest[rest.len() - 8..]);
+            let body = rest.len() - 16;
+            if steps.checked_mul(record as u64) != Some(body as u64) {
+                return Err(RecordError::Format(format!(
+                    "corrupt recording: the end marker says {steps} steps, but {body} bytes of steps hold {:.2} steps of {n} bodies",
+                    body as f64 / record as f64
+                )));
+            }
+            (steps as usize, true)
+        } else if partial {
+            (rest.len() / record, false)
+        } else {
+            return Err(RecordError::Unfinished {
+                steps: rest.len() / record,
+                bodies: n,
+            });
+        };
+        let body = steps * record;
         let mut hashes = Vec::with_capacity(steps + 1);
         hashes.push(hash0);
         let mut poses = Vec::with_capacity((steps + 1) * n);
@@ -459,7 +521,14 @@ impl Recording {
             hashes,
             poses,
             steps_offset,
+            finished,
         })
+    }
+
+    /// Whether the file had its end marker (false only from
+    /// [`Recording::from_bytes_partial`] on a recording whose recorder never finished).
+    pub fn is_finished(&self) -> bool {
+        self.finished
     }
 
     /// The recorded scene.

@@ -197,10 +197,20 @@ fn truncated_and_corrupt_files_are_clear_errors() {
     let mut version = bytes.clone();
     version[8] = 9;
     assert!(format_error(&version).contains("version 9"));
-    // Cut anywhere: inside the header, the scene, the initial state, a step, the marker.
-    for cut in [10, 30, 900, bytes.len() - 100, bytes.len() - 3] {
+    // Cut inside the header, the scene or the initial state: truncated, partial or not.
+    for cut in [10, 30, 900] {
         let m = format_error(&bytes[..cut]);
         assert!(m.starts_with("truncated recording"), "cut at {cut}: {m}");
+        assert!(Recording::from_bytes_partial(&bytes[..cut]).is_err());
+    }
+    // Cut inside a step or the marker: unfinished, with the complete steps counted.
+    for (cut, complete) in [(bytes.len() - 100, 4), (bytes.len() - 3, 5)] {
+        let err = Recording::from_bytes(&bytes[..cut]).unwrap_err();
+        assert!(
+            matches!(err, RecordError::Unfinished { steps, bodies: 41 } if steps == complete),
+            "cut at {cut}: {err:?}"
+        );
+        assert!(err.to_string().starts_with("truncated recording"), "{err}");
     }
     // A step count that does not match the steps present.
     let mut count = bytes.clone();
@@ -226,6 +236,71 @@ fn truncated_and_corrupt_files_are_clear_errors() {
         Err(RecordError::Scene(_))
     ));
     assert!(bytes.starts_with(&MAGIC));
+}
+
+/// Every prefix of a recording, as a killed recorder leaves it, reads up to its last
+/// complete step, and those steps are the finished recording's, bit for bit.
+#[test]
+fn every_prefix_of_a_recording_reads_up_to_its_last_complete_step() {
+    let (bytes, _) = record(SCENE, 6);
+    let full = Recording::from_bytes(&bytes).unwrap();
+    assert!(full.is_finished());
+    let header = full.pose_offset(1, 0) - 8;
+    let record = full.pose_offset(2, 0) - full.pose_offset(1, 0);
+    for cut in header..bytes.len() {
+        let rec = Recording::from_bytes_partial(&bytes[..cut]).unwrap();
+        let complete = ((cut - header) / record).min(6);
+        assert_eq!(rec.steps(), complete, "cut at {cut}");
+        assert!(!rec.is_finished());
+        for frame in 0..=complete {
+            assert_eq!(rec.hash(frame), full.hash(frame));
+            assert_eq!(rec.frame(frame), full.frame(frame));
+        }
+    }
+    for cut in [header, header + 3 * record + 17] {
+        let rec = Recording::from_bytes_partial(&bytes[..cut]).unwrap();
+        assert_eq!(
+            rec.replay(|_| {}).unwrap(),
+            Verdict::Match { steps: rec.steps() }
+        );
+    }
+    let finished = Recording::from_bytes_partial(&bytes).unwrap();
+    assert!(finished.is_finished() && finished.steps() == 6);
+}
+
+/// The recorder hands every step to the file as it is recorded, so a killed process
+/// loses none: the writer sees a flush per step (or per `k` steps when asked).
+#[test]
+fn the_recorder_flushes_every_step_unless_told_otherwise() {
+    struct Flushes(Vec<usize>, usize);
+    impl std::io::Write for Flushes {
+        fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+            self.1 += buf.len();
+            Ok(buf.len())
+        }
+        fn flush(&mut self) -> std::io::Result<()> {
+            self.0.push(self.1);
+            Ok(())
+        }
+    }
+    let scene = Scene::from_ron_str(SCENE, "inline").unwrap();
+    for (k, expected) in [(1, 1 + 6 + 1), (3, 1 + 2 + 1), (0, 1 + 1)] {
+        let mut world = World::from_scene(&scene).unwrap();
+        let mut recorder = Recorder::new(Flushes(Vec::new(), 0), &scene, &world).unwrap();
+        recorder.set_flush_interval(k);
+        for _ in 0..6 {
+            world.step();
+            recorder.record(&world).unwrap();
+        }
+        let out = recorder.finish().unwrap();
+        assert_eq!(out.0.len(), expected, "k = {k}: flushed at {:?}", out.0);
+        // Each flush leaves whole steps: the header, then a multiple of the step record.
+        let steps = out.0[0]..out.1 - 16;
+        assert_eq!(steps.len() % (8 + 41 * 28), 0);
+        for at in &out.0[1..out.0.len() - 1] {
+            assert_eq!((at - out.0[0]) % (8 + 41 * 28), 0, "k = {k}");
+        }
+    }
 }
 
 #[test]
