@@ -126,8 +126,21 @@ fn run(
         .transpose()?;
     let bar = progress(steps, &scene.name);
     let mut summary = RunSummary::new(&scene, world.body_count());
-    for _ in 0..steps {
-        summary.add(world.step());
+    let mut warned = false;
+    for step in 1..=steps {
+        let report = world.step();
+        if report.pairs_over_limit > 0 && !warned {
+            warned = true;
+            bar.suspend(|| {
+                eprintln!(
+                    "impact: step {step}: {} of {} candidate pairs are past the limit of {} and got no contact (bodies spawned inside each other?)",
+                    report.pairs_over_limit,
+                    report.candidate_pairs,
+                    impact_sim::pipeline::pair_limit(report.bodies)
+                )
+            });
+        }
+        summary.add(report);
         if let Some(e) = recording
             .as_mut()
             .and_then(|file| file.record(&world).err())

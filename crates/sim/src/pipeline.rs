@@ -158,6 +158,20 @@ pub struct StepReport {
     pub contact_points: usize,
     /// Deepest penetration over all contact points, metres (>= 0).
     pub max_penetration: f32,
+    /// Candidate pairs past [`pair_limit`] (the last in pair order), which got no
+    /// manifold this step: bodies piled far denser than any resting contact allows (all
+    /// spawned at one point), whose pairs would otherwise need memory quadratic in the
+    /// body count. The pairs kept push their bodies apart, so the count falls as the
+    /// pile separates. 0 in every physically plausible scene.
+    pub pairs_over_limit: usize,
+}
+
+/// The most candidate pairs the narrow phase computes manifolds for in one step, for a
+/// world of `bodies` bodies: 64 per body (a resting pile has about 6 to 13), at least
+/// 65,536. A manifold with its cached impulses takes a few hundred bytes, so this bounds
+/// the contact memory at some 20 kB per body.
+pub fn pair_limit(bodies: usize) -> usize {
+    bodies.saturating_mul(64).max(1 << 16)
 }
 
 impl StepReport {

@@ -57,7 +57,9 @@ pub(super) fn expand(g: &Generator, out: &mut Vec<BodyDesc>) -> Result<(), Gener
             counts,
             spacing,
         } => {
-            let n = check_count(counts.iter().map(|&c| c as u64).product())?;
+            // Saturating: three u32 counts can multiply past u64 and wrap to a small number.
+            let product = counts.iter().fold(1u64, |n, &c| n.saturating_mul(c as u64));
+            let n = check_count(product)?;
             if !(origin.is_finite() && spacing.is_finite()) {
                 return Err(GeneratorError::Grid {
                     origin: *origin,

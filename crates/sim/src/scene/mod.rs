@@ -18,6 +18,9 @@ use glam::{Quat, Vec3};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
+/// The largest scene file [`Scene::load`] reads: 64 MiB, some 400,000 listed bodies.
+pub const MAX_SCENE_BYTES: u64 = 64 * 1024 * 1024;
+
 /// A whole simulation scene.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -416,14 +419,26 @@ impl Scene {
         })
     }
 
-    /// Reads and parses a scene file.
+    /// Reads and parses a scene file. Files larger than [`MAX_SCENE_BYTES`] are refused
+    /// (an [`SceneError::Io`] saying so) without being read past that size.
     pub fn load(path: impl AsRef<Path>) -> Result<Scene, SceneError> {
+        use std::io::Read;
         let path = path.as_ref();
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| SceneError::Io {
+        let io = |message: String| SceneError::Io {
             file: file.clone(),
-            message: e.to_string(),
-        })?;
+            message,
+        };
+        let mut text = String::new();
+        // `take` bounds what is read even where the length is unknown (a pipe, /dev/zero).
+        std::fs::File::open(path)
+            .and_then(|f| f.take(MAX_SCENE_BYTES + 1).read_to_string(&mut text))
+            .map_err(|e| io(e.to_string()))?;
+        if text.len() as u64 > MAX_SCENE_BYTES {
+            return Err(io(format!(
+                "the file is larger than {MAX_SCENE_BYTES} bytes, the most a scene may have (list bodies in bulk with generators)"
+            )));
+        }
         Scene::from_ron_str(&text, &file)
     }
 

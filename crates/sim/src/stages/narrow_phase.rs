@@ -26,8 +26,10 @@ pub(crate) fn narrow_phase(
 ) {
     contacts.clear();
     report.candidate_pairs = pairs.len();
+    let kept = pairs.len().min(crate::pipeline::pair_limit(bodies.len()));
+    report.pairs_over_limit = pairs.len() - kept;
     let mut old = previous.iter().peekable();
-    for &pair in pairs {
+    for &pair in &pairs[..kept] {
         // Pairs that were in contact but are no longer candidates have ended.
         while let Some(p) = old.next_if(|p| p.pair < pair) {
             if p.touching {
