@@ -4,8 +4,7 @@
 use impact_accel::{
     build_structure, load_obj, Degenerate, MeshQuery, ObjObjects, TriMesh, STRUCTURES,
 };
-use impact_narrow::Ray;
-use serde::Deserialize;
+use impact_cli::query_files::{parse_points, parse_rays};
 use std::path::{Path, PathBuf};
 
 /// Arguments of `impact rays`.
@@ -39,38 +38,11 @@ pub struct InsideArgs {
     structure: String,
 }
 
-/// One entry of impact-rays/1: origin, direction, `max_t` (`null` for ∞).
-type RayEntry = (f32, f32, f32, f32, f32, f32, Option<f32>);
-
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct RaysFile {
-    format: String,
-    rays: Vec<RayEntry>,
-}
-
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct PointsFile {
-    format: String,
-    points: Vec<[f32; 3]>,
-}
-
-/// Reads and parses a JSON file; errors name the file and the line and column.
-fn read_json<T: for<'de> Deserialize<'de>>(path: &Path) -> Result<T, String> {
+/// Reads a query file with one of the [`impact_cli::query_files`] readers; errors name
+/// the file.
+fn read_queries<T>(path: &Path, parse: fn(&str) -> Result<T, String>) -> Result<T, String> {
     let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))
-}
-
-fn check_format(path: &Path, found: &str, expected: &str) -> Result<(), String> {
-    if found == expected {
-        Ok(())
-    } else {
-        Err(format!(
-            "{}: format is {found:?}, expected {expected:?}",
-            path.display()
-        ))
-    }
+    parse(&text).map_err(|e| format!("{}: {e}", path.display()))
 }
 
 fn structure<'a>(name: &str, mesh: &'a TriMesh) -> Result<Box<dyn MeshQuery + 'a>, String> {
@@ -98,20 +70,7 @@ fn write_json(path: &Path, value: &serde_json::Value) -> Result<(), String> {
 
 /// `impact rays`: the first hit of every ray.
 pub fn rays(args: &RaysArgs) -> Result<(), String> {
-    let file: RaysFile = read_json(&args.rays)?;
-    check_format(&args.rays, &file.format, "impact-rays/1")?;
-    let mut rays = Vec::with_capacity(file.rays.len());
-    for (i, &(ox, oy, oz, dx, dy, dz, max_t)) in file.rays.iter().enumerate() {
-        let ray = Ray::new(glam::Vec3::new(ox, oy, oz), glam::Vec3::new(dx, dy, dz));
-        let max_t = max_t.unwrap_or(f32::INFINITY);
-        if !ray.is_finite() || max_t.is_nan() || max_t < 0.0 {
-            return Err(format!(
-                "{}: rays[{i}]: origin and direction must be finite f32 and max_t >= 0 or null",
-                args.rays.display()
-            ));
-        }
-        rays.push((ray, max_t));
-    }
+    let rays = read_queries(&args.rays, parse_rays)?;
     let mesh = load_mesh(&args.mesh)?;
     let query = structure(&args.structure, &mesh)?;
     let hits: Vec<serde_json::Value> = rays
@@ -129,25 +88,10 @@ pub fn rays(args: &RaysArgs) -> Result<(), String> {
 
 /// `impact inside`: membership of every point.
 pub fn inside(args: &InsideArgs) -> Result<(), String> {
-    let file: PointsFile = read_json(&args.points)?;
-    check_format(&args.points, &file.format, "impact-points/1")?;
-    if let Some(i) = file
-        .points
-        .iter()
-        .position(|p| p.iter().any(|c| !c.is_finite()))
-    {
-        return Err(format!(
-            "{}: points[{i}]: coordinates must be finite f32",
-            args.points.display()
-        ));
-    }
+    let points = read_queries(&args.points, parse_points)?;
     let mesh = load_mesh(&args.mesh)?;
     let query = structure(&args.structure, &mesh)?;
-    let inside: Vec<bool> = file
-        .points
-        .iter()
-        .map(|&p| query.contains_point(glam::Vec3::from_array(p)))
-        .collect();
+    let inside: Vec<bool> = points.iter().map(|&p| query.contains_point(p)).collect();
     write_json(
         &args.output,
         &serde_json::json!({"format": "impact-inside/1", "inside": inside}),
