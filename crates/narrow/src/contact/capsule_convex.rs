@@ -4,7 +4,7 @@
 //! when the capsule lies along a face or an edge.
 
 use super::convex::closest_point;
-use super::feature::{capsule_at, edge, face, pair};
+use super::feature::{capsule_at, edge, face, pair, vertex};
 use super::sat::EDGE_AXIS_MIN_SIN;
 use super::{Manifold, PARALLEL_SIN};
 use crate::distance::closest_points_segments;
@@ -69,7 +69,7 @@ pub(super) fn capsule_convex(a: &Capsule, b: &ConvexPolytope, margin: f32) -> Op
         (n, len - r, best.2, best.3)
     } else {
         let mut best = (Vec3::X, f32::INFINITY, 0u16);
-        let mut consider = |u: Vec3, feature: u16| {
+        let consider = |best: &mut (Vec3, f32, u16), u: Vec3, feature: u16| {
             let (lo, hi) = b.extent(u);
             let (sp, sq) = (p.dot(u), q.dot(u));
             // Pushing the capsule out along +u or -u.
@@ -77,19 +77,30 @@ pub(super) fn capsule_convex(a: &Capsule, b: &ConvexPolytope, margin: f32) -> Op
             let down = sp.max(sq) - lo;
             let (n, depth) = if up <= down { (u, up) } else { (-u, down) };
             if depth < best.1 {
-                best = (n, depth, feature);
+                *best = (n, depth, feature);
             }
         };
         for (i, f) in b.faces().enumerate() {
-            consider(f.normal, face(i as u16));
+            consider(&mut best, f.normal, face(i as u16));
         }
         let len = d.length();
         for &e in b.edge_directions() {
             let c = d.cross(e);
             let cl = c.length();
             if cl > EDGE_AXIS_MIN_SIN * len {
-                consider(c / cl, edge(0));
+                consider(&mut best, c / cl, edge(0));
             }
+        }
+        if !best.1.is_finite() {
+            // No face and no edge (a point or a sliver: a k-DOP of zero size) gave an
+            // axis; push out across the segment instead of leaving an infinite depth.
+            let (u, v) = if len > 0.0 {
+                (d / len).any_orthonormal_pair()
+            } else {
+                (Vec3::X, Vec3::Y)
+            };
+            consider(&mut best, u, vertex(0));
+            consider(&mut best, v, vertex(0));
         }
         let (n, depth, feature) = best;
         let s = if d.dot(n) >= 0.0 { 0.0 } else { 1.0 };

@@ -5,7 +5,10 @@ use crate::Capsule;
 impl Overlaps<Capsule> for Capsule {
     #[inline]
     fn overlaps(&self, other: &Capsule) -> bool {
-        let r = self.radius + other.radius;
-        segment_segment_distance_squared(self.a, self.b, other.a, other.b) <= r * r
+        let (p, q) = super::canonical(self, other, |c| {
+            [c.a.x, c.a.y, c.a.z, c.b.x, c.b.y, c.b.z, c.radius]
+        });
+        let r = p.radius + q.radius;
+        segment_segment_distance_squared(p.a, p.b, q.a, q.b) <= r * r
     }
 }

@@ -26,6 +26,24 @@ pub trait Overlaps<Rhs: ?Sized> {
     fn overlaps(&self, other: &Rhs) -> bool;
 }
 
+/// The two volumes of a same-kind pair in one fixed order (by the bits of their
+/// numbers), for tests that round differently with their arguments swapped: evaluated
+/// in this order, the verdict is the same for both orders (a fuzzer found capsule pairs
+/// at 10¹² m whose segment distance straddled the radius sum).
+#[inline]
+pub(crate) fn canonical<'a, T, const N: usize>(
+    a: &'a T,
+    b: &'a T,
+    numbers: impl Fn(&T) -> [f32; N],
+) -> (&'a T, &'a T) {
+    let (ka, kb) = (numbers(a).map(f32::to_bits), numbers(b).map(f32::to_bits));
+    if ka <= kb {
+        (a, b)
+    } else {
+        (b, a)
+    }
+}
+
 /// Implements `Overlaps<A> for B` from an existing `Overlaps<B> for A`.
 macro_rules! symmetric {
     ($a:ty, $b:ty) => {

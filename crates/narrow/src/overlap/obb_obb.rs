@@ -65,12 +65,20 @@ pub(crate) fn boxes_overlap_in_a_frame(ha: Vec3A, hb: Vec3A, r: Mat3A, t: Vec3A)
 impl Overlaps<Obb> for Obb {
     #[inline]
     fn overlaps(&self, other: &Obb) -> bool {
-        let at = Mat3A::from(self.axes).transpose();
+        // B in A's frame rounds differently from A in B's: one order for both.
+        let (a, b) = super::canonical(self, other, |o| {
+            let mut n = [0.0; 15];
+            n[..3].copy_from_slice(&o.center.to_array());
+            n[3..6].copy_from_slice(&o.half_extents.to_array());
+            n[6..].copy_from_slice(&o.axes.to_cols_array());
+            n
+        });
+        let at = Mat3A::from(a.axes).transpose();
         boxes_overlap_in_a_frame(
-            self.half_extents.into(),
-            other.half_extents.into(),
-            at * Mat3A::from(other.axes),
-            at * Vec3A::from(other.center - self.center),
+            a.half_extents.into(),
+            b.half_extents.into(),
+            at * Mat3A::from(b.axes),
+            at * Vec3A::from(b.center - a.center),
         )
     }
 }
