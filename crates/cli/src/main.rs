@@ -12,12 +12,14 @@
 //! impact report accuracy -o benches/report
 //! impact rays mesh.obj rays.json -o hits.json --structure bvh-aabb
 //! impact inside mesh.obj points.json -o inside.json
+//! impact soak fixtures/scenes/pyramid.ron --steps 100000
 //! ```
 
 mod mesh;
 mod record;
 mod replay;
 mod report;
+mod soak;
 mod summary;
 mod xcheck;
 
@@ -87,7 +89,13 @@ enum Command {
     /// Whether each point of an impact-points/1 file is inside a closed OBJ mesh
     /// (impact-inside/1; the surface counts as inside).
     Inside(mesh::InsideArgs),
+    /// A long run checked every step (finite, nothing through the ground or lost, energy
+    /// bounded), reporting energy, peak memory and allocations after the warm-up.
+    Soak(soak::Args),
 }
+
+#[global_allocator]
+static ALLOCATOR: soak::Counting = soak::Counting;
 
 /// Runs longer than this many steps show a progress bar (on a terminal).
 const PROGRESS_THRESHOLD: u32 = 100;
@@ -206,6 +214,7 @@ fn main() -> ExitCode {
         Command::Report { which } => report::report(which),
         Command::Rays(args) => mesh::rays(args),
         Command::Inside(args) => mesh::inside(args),
+        Command::Soak(args) => soak::soak(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
