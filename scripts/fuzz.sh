@@ -8,16 +8,16 @@
 # grows a working corpus in target/fuzz/corpus/<target>/. Crashes, leaks, timeouts and
 # out-of-memory inputs land in target/fuzz/artifacts/<target>/; once fixed, each is
 # copied into fixtures/fuzz/<target>/ under a name saying what it was, where the test
-# command replays it. A summary (executions and crashes per target) is written to
-# target/fuzz/summary.tsv; the script exits non-zero if any target crashed.
+# command replays it. Each target's figures (seconds, executions, crash files) are
+# written to target/fuzz/summary/<target>.tsv and all of them printed at the end; two
+# runs on disjoint target lists may go side by side. Exits non-zero if a target crashed.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 seconds="${1:-60}"
 shift || true
 all=(scene_ron recording xcheck_scene xcheck_result obj_mesh rays_file points_file volumes contact toi)
-targets=("${@:-${all[@]}}")
-if [ "$#" -eq 0 ]; then targets=("${all[@]}"); fi
+if [ "$#" -eq 0 ]; then targets=("${all[@]}"); else targets=("$@"); fi
 
 host="$(rustc -vV | sed -n 's/^host: //p')"
 export CARGO_TARGET_DIR="$PWD/target/fuzz/build"
@@ -27,8 +27,7 @@ export RUSTFLAGS="-Cpasses=sancov-module -Cllvm-args=-sanitizer-coverage-level=4
 -Cllvm-args=-sanitizer-coverage-trace-compares --cfg fuzzing -Cdebug-assertions -Coverflow-checks"
 cargo build --release -p impact-fuzz --features libfuzzer --bins --target "$host"
 
-summary=target/fuzz/summary.tsv
-printf 'target\tseconds\texecutions\tcrashes\n' > "$summary"
+mkdir -p target/fuzz/summary
 failed=0
 for t in "${targets[@]}"; do
   corpus="target/fuzz/corpus/$t"
@@ -43,9 +42,9 @@ for t in "${targets[@]}"; do
   set -e
   execs="$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)"
   crashes="$(find "$artifacts" -type f | wc -l)"
-  printf '%s\t%s\t%s\t%s\n' "$t" "$seconds" "${execs:-?}" "$crashes" >> "$summary"
+  printf '%s\t%s\t%s\t%s\n' "$t" "$seconds" "${execs:-?}" "$crashes" > "target/fuzz/summary/$t.tsv"
   printf '%-14s %10s executions  %s crash files  (exit %s, log %s)\n' "$t" "${execs:-?}" "$crashes" "$rc" "$log"
   if [ "$rc" -ne 0 ] || [ "$crashes" -ne 0 ]; then failed=1; fi
 done
-column -t "$summary"
+{ printf 'target\tseconds\texecutions\tcrash_files\n'; cat target/fuzz/summary/*.tsv; } | column -t
 exit "$failed"

@@ -1,12 +1,14 @@
 //! `impact soak SCENE --steps N`: a long run that checks, every step, that nothing is
 //! lost, and reports the figures that show it stays healthy: energy, memory, allocations.
 //!
-//! Checked every step (the run fails on the first violation, naming step and body):
-//! the state is finite; no dynamic body's centre passes below the ground's top (the
-//! highest top of the static boxes and upward planes); none leaves a sphere 10 times the
-//! size of the scene's initial extent (at least 100 m) around its initial centre; the
-//! kinetic energy never exceeds the mechanical energy the scene started with (kinetic
-//! plus potential above the ground, 1% slack). Reported: peak and final resident memory
+//! Checked every step: the state is finite (else the run stops there); no dynamic
+//! body's centre passes below the ground's top (the highest top of the static boxes and
+//! upward planes) while over the ground, nor leaves the ground's footprint; none goes
+//! farther than 10 times the scene's initial extent (at least 100 m, at least the
+//! ground's size) from where it started; the kinetic energy never exceeds the
+//! mechanical energy the scene started with (kinetic plus potential above the ground,
+//! 1% slack). Each violation is reported once per body and kind, with its step, and the
+//! run goes on so that the figures cover all of it; the exit code is non-zero if any. Reported: peak and final resident memory
 //! (VmHWM, VmRSS), and the allocations made by `World::step` after the warm-up (the
 //! first tenth of the run, at most 1,000 steps), counted by the binary's allocator.
 
@@ -68,6 +70,7 @@ struct Soak {
     farthest_from_start: f32,
     warm_up_steps: u64,
     allocations_after_warm_up: u64,
+    problems: Vec<String>,
     rss_after_warm_up_kb: Option<u64>,
     final_rss_kb: Option<u64>,
     peak_rss_kb: Option<u64>,
@@ -81,18 +84,57 @@ fn proc_status_kb(field: &str) -> Option<u64> {
     line.split_whitespace().nth(1)?.parse().ok()
 }
 
-/// The top of the ground: the highest top face of the static boxes and the highest
-/// upward-facing static plane; `None` without either.
-fn ground_top(world: &World) -> Option<f32> {
+/// The ground: the highest top face of the static boxes or upward-facing static planes,
+/// with its footprint on x and z (min, max; unbounded for a plane).
+#[derive(Clone, Copy)]
+struct Ground {
+    top: f32,
+    min: [f32; 2],
+    max: [f32; 2],
+}
+
+impl Ground {
+    fn under(&self, p: Vec3) -> bool {
+        (self.min[0]..=self.max[0]).contains(&p.x) && (self.min[1]..=self.max[1]).contains(&p.z)
+    }
+}
+
+fn ground(world: &World) -> Option<Ground> {
     world
         .bodies()
         .filter(|(_, b)| b.kind() == BodyKind::Static)
-        .filter_map(|(_, b)| match b.shape() {
-            Shape::Box { half_extents } => Some(b.pose().translation.y + half_extents.y),
-            Shape::Plane { normal, offset } if normal.y > 0.99 => Some(offset / normal.y),
-            _ => None,
+        .filter_map(|(_, b)| {
+            let c = b.pose().translation;
+            match b.shape() {
+                Shape::Box { half_extents: h } => Some(Ground {
+                    top: c.y + h.y,
+                    min: [c.x - h.x, c.z - h.z],
+                    max: [c.x + h.x, c.z + h.z],
+                }),
+                Shape::Plane { normal, offset } if normal.y > 0.99 => Some(Ground {
+                    top: offset / normal.y,
+                    min: [f32::NEG_INFINITY; 2],
+                    max: [f32::INFINITY; 2],
+                }),
+                _ => None,
+            }
         })
-        .max_by(f32::total_cmp)
+        .max_by(|a, b| a.top.total_cmp(&b.top))
+}
+
+/// Violations, each reported once per body and kind.
+#[derive(Default)]
+struct Problems {
+    seen: std::collections::BTreeSet<(u32, &'static str)>,
+    lines: Vec<String>,
+}
+
+impl Problems {
+    fn report(&mut self, body: u32, kind: &'static str, line: impl FnOnce() -> String) {
+        if self.seen.insert((body, kind)) {
+            self.lines.push(line());
+        }
+    }
 }
 
 fn gravity(scene: &Scene) -> f32 {
@@ -117,17 +159,26 @@ fn dynamic(world: &World) -> impl Iterator<Item = (u32, &impact_sim::Body)> {
 /// Runs `impact soak`.
 pub fn soak(args: &Args) -> Result<(), String> {
     let (scene, mut world) = crate::load(&args.scene)?;
-    let ground = ground_top(&world);
+    let ground = ground(&world);
+    let ground_top = ground.map(|g| g.top);
     let g = gravity(&scene) as f64;
     let starts: Vec<Vec3> = world.bodies().map(|(_, b)| b.pose().translation).collect();
     let (lo, hi) = starts.iter().filter(|p| p.is_finite()).fold(
         (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
         |(lo, hi), &p| (lo.min(p), hi.max(p)),
     );
-    let reach = (10.0 * (hi - lo).length()).max(100.0);
+    let ground_size = ground.map_or(0.0, |g| {
+        let size = Vec3::new(g.max[0] - g.min[0], 0.0, g.max[1] - g.min[1]).length();
+        if size.is_finite() {
+            size
+        } else {
+            0.0
+        }
+    });
+    let reach = (10.0 * (hi - lo).length()).max(100.0).max(ground_size);
     let potential: f64 = dynamic(&world)
         .map(|(_, b)| {
-            let height = b.pose().translation.y - ground.unwrap_or(0.0);
+            let height = b.pose().translation.y - ground_top.unwrap_or(0.0);
             b.mass() as f64 * g * height.max(0.0) as f64
         })
         .sum();
@@ -148,6 +199,7 @@ pub fn soak(args: &Args) -> Result<(), String> {
         farthest_from_start: 0.0,
         warm_up_steps: warm_up,
         allocations_after_warm_up: 0,
+        problems: Vec::new(),
         rss_after_warm_up_kb: None,
         final_rss_kb: None,
         peak_rss_kb: None,
@@ -155,6 +207,7 @@ pub fn soak(args: &Args) -> Result<(), String> {
     };
     let start = Instant::now();
     let mut counted_from = 0;
+    let mut problems = Problems::default();
     for step in 1..=args.steps {
         let before = ALLOCATIONS.load(Ordering::Relaxed);
         world.step();
@@ -175,30 +228,33 @@ pub fn soak(args: &Args) -> Result<(), String> {
             soak.max_kinetic_energy_step = step;
         }
         if energy > bound {
-            bar.finish_and_clear();
-            return Err(format!(
-                "step {step}: kinetic energy {energy:.3} J exceeds the {initial:.3} J the scene started with"
-            ));
+            problems.report(u32::MAX, "energy", || {
+                format!("step {step}: kinetic energy {energy:.3} J exceeds the {initial:.3} J the scene started with")
+            });
         }
         for (id, body) in dynamic(&world) {
             let p = body.pose().translation;
-            if let Some(top) = ground {
-                let above = p.y - top;
-                soak.lowest_centre_above_ground = soak.lowest_centre_above_ground.min(above);
-                if above < 0.0 {
-                    bar.finish_and_clear();
-                    return Err(format!(
-                        "step {step}: body {id} went through the ground (centre {above} m below its top)"
-                    ));
+            if let Some(g) = ground {
+                if !g.under(p) {
+                    problems.report(id, "edge", || {
+                        format!("step {step}: body {id} left the ground's footprint at ({:.2}, {:.2}, {:.2}), moving at {:.2} m/s", p.x, p.y, p.z, body.velocity().length())
+                    });
+                } else {
+                    let above = p.y - g.top;
+                    soak.lowest_centre_above_ground = soak.lowest_centre_above_ground.min(above);
+                    if above < 0.0 {
+                        problems.report(id, "ground", || {
+                            format!("step {step}: body {id} went through the ground (centre {:.4} m below its top)", -above)
+                        });
+                    }
                 }
             }
             let moved = (p - starts[id as usize]).length();
             soak.farthest_from_start = soak.farthest_from_start.max(moved);
             if moved > reach {
-                bar.finish_and_clear();
-                return Err(format!(
-                    "step {step}: body {id} is lost ({moved} m from where it started)"
-                ));
+                problems.report(id, "lost", || {
+                    format!("step {step}: body {id} is lost ({moved:.1} m from where it started, more than {reach:.1} m)")
+                });
             }
         }
         bar.inc(1);
@@ -209,13 +265,26 @@ pub fn soak(args: &Args) -> Result<(), String> {
     soak.final_rss_kb = proc_status_kb("VmRSS:");
     soak.peak_rss_kb = proc_status_kb("VmHWM:");
     soak.state_hash = format!("{:016x}", world.state_hash());
+    soak.problems = problems.lines.clone();
     if args.json {
         let text = serde_json::to_string_pretty(&soak).map_err(|e| e.to_string())?;
         println!("{text}");
     } else {
         print!("{}", table(&soak, counted_from));
+        for line in &problems.lines {
+            println!("PROBLEM {line}");
+        }
     }
-    Ok(())
+    if problems.lines.is_empty() {
+        Ok(())
+    } else {
+        Err(format!(
+            "{}: {} problems over {} steps",
+            soak.scene,
+            problems.lines.len(),
+            soak.steps
+        ))
+    }
 }
 
 fn kb(v: Option<u64>) -> String {
