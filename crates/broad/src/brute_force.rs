@@ -1,6 +1,6 @@
 //! The O(n²) oracle: every pair tested, in id order.
 
-use crate::{boxes_overlap, ray_enters, BroadPhase, BroadQuery, Pair, RayCandidate};
+use crate::{boxes_overlap, BroadPhase, FastRay, Pair};
 use impact_narrow::{Aabb, Ray};
 
 /// Tests every pair of bodies. The reference every other phase must match exactly; also
@@ -77,30 +77,21 @@ impl BroadPhase for BruteForce {
             }
         }
     }
-}
 
-impl BroadQuery for BruteForce {
-    fn query_aabb(&self, aabb: &Aabb, out: &mut Vec<u32>) {
-        out.clear();
+    fn ray_traverse(&self, ray: &Ray, mut max_t: f32, visit: &mut dyn FnMut(u32, f32) -> f32) {
+        let fast = FastRay::new(ray);
+        for (id, b) in self.boxes.iter().enumerate() {
+            if let Some(t) = b.as_ref().and_then(|b| fast.enters(b, max_t)) {
+                max_t = visit(id as u32, t).min(max_t);
+            }
+        }
+    }
+
+    fn aabb_traverse(&self, aabb: &Aabb, visit: &mut dyn FnMut(u32)) {
         for (id, b) in self.boxes.iter().enumerate() {
             if matches!(b, Some(b) if boxes_overlap(b, aabb)) {
-                out.push(id as u32);
+                visit(id as u32);
             }
         }
     }
-
-    fn ray_cast(&self, ray: &Ray, max_t: f32, out: &mut Vec<RayCandidate>) {
-        out.clear();
-        for (id, b) in self.boxes.iter().enumerate() {
-            if let Some(t) = b.as_ref().and_then(|b| ray_enters(ray, b, max_t)) {
-                out.push(RayCandidate { id: id as u32, t });
-            }
-        }
-        sort_ray_candidates(out);
-    }
-}
-
-/// `(t, id)` order, shared by every phase that answers ray casts.
-pub(crate) fn sort_ray_candidates(out: &mut [RayCandidate]) {
-    out.sort_unstable_by(|a, b| a.t.total_cmp(&b.t).then(a.id.cmp(&b.id)));
 }

@@ -6,9 +6,9 @@
 //! when they re-choose it, and in how they test the bodies of one cell.
 
 use crate::pair_sort::PairSorter;
-use crate::{boxes_overlap, Pair};
+use crate::{boxes_overlap, FastRay, Pair};
 use glam::{IVec4, Vec4};
-use impact_narrow::Aabb;
+use impact_narrow::{Aabb, Ray};
 
 /// Above this fraction of the entries going stale in one frame, re-emitting all of them
 /// and radix-sorting beats dropping and merging them one by one.
@@ -147,6 +147,30 @@ impl Bodies {
             .zip(&self.alive)
             .filter(|(_, a)| **a)
             .map(|(b, _)| b)
+    }
+
+    /// Visits the live bodies whose box the ray meets, in id order (see
+    /// [`BroadPhase::ray_traverse`](crate::BroadPhase::ray_traverse)). A scan: the cell
+    /// entries are current only after a pair pass, the boxes always, and a query must
+    /// see the boxes as last set.
+    pub fn ray_traverse(&self, ray: &Ray, mut max_t: f32, visit: &mut dyn FnMut(u32, f32) -> f32) {
+        let fast = FastRay::new(ray);
+        for (id, (b, alive)) in self.boxes.iter().zip(&self.alive).enumerate() {
+            if *alive {
+                if let Some(t) = fast.enters(b, max_t) {
+                    max_t = visit(id as u32, t).min(max_t);
+                }
+            }
+        }
+    }
+
+    /// Visits the live bodies whose box overlaps `aabb`, in id order (a scan, as for rays).
+    pub fn aabb_traverse(&self, aabb: &Aabb, visit: &mut dyn FnMut(u32)) {
+        for (id, (b, alive)) in self.boxes.iter().zip(&self.alive).enumerate() {
+            if *alive && boxes_overlap(b, aabb) {
+                visit(id as u32);
+            }
+        }
     }
 
     /// The lowest and highest corners over the live boxes' finite corners (zero when

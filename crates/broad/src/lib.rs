@@ -95,6 +95,16 @@ pub trait BroadPhase {
     /// Clears `out` and fills it with every pair whose AABBs overlap (closed), each once,
     /// sorted by `(lo, hi)`.
     fn pairs(&mut self, out: &mut Vec<Pair>);
+    /// Calls `visit(id, t)` once for each body whose box the ray meets at some
+    /// `0 <= t <= max_t`, `t` the entry parameter (0 when the origin is inside the box), in
+    /// an order of the phase's choosing. `visit` answers the `max_t` for the rest of the
+    /// traversal: its argument's `max_t` to see every box, a smaller one to prune what
+    /// lies beyond a hit already found (a closest-hit search). Sees the boxes as last
+    /// inserted or updated, whether or not [`pairs`](Self::pairs) ran since.
+    fn ray_traverse(&self, ray: &Ray, max_t: f32, visit: &mut dyn FnMut(u32, f32) -> f32);
+    /// Calls `visit(id)` once for each body whose box overlaps `aabb` (closed), in an
+    /// order of the phase's choosing. Sees the boxes as last inserted or updated.
+    fn aabb_traverse(&self, aabb: &Aabb, visit: &mut dyn FnMut(u32));
 }
 
 /// A body a ray reaches: its id and the ray parameter where the ray enters its box.
@@ -107,13 +117,75 @@ pub struct RayCandidate {
     pub t: f32,
 }
 
-/// Spatial queries, for the phases whose structure answers them faster than a scan.
+/// Sorted spatial queries, for every broad phase (on top of its traversals).
 pub trait BroadQuery {
     /// Clears `out` and fills it with the ids whose boxes overlap `aabb` (closed), sorted.
     fn query_aabb(&self, aabb: &Aabb, out: &mut Vec<u32>);
     /// Clears `out` and fills it with the bodies whose boxes the ray meets for
     /// `0 <= t <= max_t`, sorted by `(t, id)`.
     fn ray_cast(&self, ray: &Ray, max_t: f32, out: &mut Vec<RayCandidate>);
+}
+
+impl<B: BroadPhase + ?Sized> BroadQuery for B {
+    fn query_aabb(&self, aabb: &Aabb, out: &mut Vec<u32>) {
+        out.clear();
+        self.aabb_traverse(aabb, &mut |id| out.push(id));
+        out.sort_unstable();
+    }
+
+    fn ray_cast(&self, ray: &Ray, max_t: f32, out: &mut Vec<RayCandidate>) {
+        out.clear();
+        self.ray_traverse(ray, max_t, &mut |id, t| {
+            out.push(RayCandidate { id, t });
+            max_t
+        });
+        out.sort_unstable_by(|a, b| a.t.total_cmp(&b.t).then(a.id.cmp(&b.id)));
+    }
+}
+
+/// A ray prepared for many box tests: the reciprocal direction computed once, which is
+/// what a slab test spends most on. An axis the ray does not move along is a containment
+/// test on that axis, so `dir = 0` never makes `0 · ∞ = NaN`.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct FastRay {
+    origin: Vec3,
+    inv: Vec3,
+    parallel: [bool; 3],
+}
+
+impl FastRay {
+    pub(crate) fn new(ray: &Ray) -> FastRay {
+        let d = ray.dir;
+        FastRay {
+            origin: ray.origin,
+            inv: Vec3::ONE / d,
+            parallel: [d.x == 0.0, d.y == 0.0, d.z == 0.0],
+        }
+    }
+
+    /// The parameter where the ray enters `aabb` within `[0, max_t]`, by slabs.
+    #[inline(always)]
+    pub(crate) fn enters(&self, aabb: &Aabb, max_t: f32) -> Option<f32> {
+        let mut t_in = 0.0f32;
+        let mut t_out = max_t;
+        for axis in 0..3 {
+            let o = self.origin[axis];
+            let (lo, hi) = (aabb.min[axis], aabb.max[axis]);
+            if self.parallel[axis] {
+                if !(lo <= o && o <= hi) {
+                    return None;
+                }
+                continue;
+            }
+            let inv = self.inv[axis];
+            let (t0, t1) = ((lo - o) * inv, (hi - o) * inv);
+            let (t0, t1) = if t0 > t1 { (t1, t0) } else { (t0, t1) };
+            // NaN-safe: `max`/`min` keep the finite side, and the final test rejects NaN.
+            t_in = t_in.max(t0);
+            t_out = t_out.min(t1);
+        }
+        (t_in <= t_out).then_some(t_in)
+    }
 }
 
 /// Closed overlap of two boxes; false when a coordinate is NaN.
@@ -125,37 +197,6 @@ pub(crate) fn boxes_overlap(a: &Aabb, b: &Aabb) -> bool {
         && b.min.y <= a.max.y
         && a.min.z <= b.max.z
         && b.min.z <= a.max.z
-}
-
-/// The parameter where the ray enters `aabb` within `[0, max_t]`, by slabs. An axis the
-/// ray does not move along is a containment test on that axis, so `dir = 0` never makes
-/// `0 · inf = NaN`.
-pub(crate) fn ray_enters(ray: &Ray, aabb: &Aabb, max_t: f32) -> Option<f32> {
-    let mut t_in = 0.0f32;
-    let mut t_out = max_t;
-    for axis in 0..3 {
-        let o = ray.origin[axis];
-        let d = ray.dir[axis];
-        let (lo, hi) = (aabb.min[axis], aabb.max[axis]);
-        if d == 0.0 {
-            if !(lo <= o && o <= hi) {
-                return None;
-            }
-            continue;
-        }
-        let inv = 1.0 / d;
-        let (mut t0, mut t1) = ((lo - o) * inv, (hi - o) * inv);
-        if t0 > t1 {
-            std::mem::swap(&mut t0, &mut t1);
-        }
-        // NaN-safe: `max`/`min` keep the finite side, and the final test rejects NaN.
-        t_in = t_in.max(t0);
-        t_out = t_out.min(t1);
-        if t_in.is_nan() || t_out.is_nan() || t_in > t_out {
-            return None;
-        }
-    }
-    Some(t_in)
 }
 
 /// Mean and variance of the box centres on each axis, over `boxes`.

@@ -5,7 +5,7 @@ use crate::cells::{cells_of, Bodies, CellStore, Entry, KeyScheme, Span, OWNER};
 use crate::pair_sort::PairWriter;
 use crate::{centre_variance, BroadPhase, Pair};
 use glam::{Vec3, Vec3Swizzles, Vec4, Vec4Swizzles};
-use impact_narrow::Aabb;
+use impact_narrow::{Aabb, Ray};
 
 /// One entry of the column being swept, with the bounds gathered from its body: the inner
 /// loop reads `lo` to decide when to stop and one 16-byte vector for the cross-axis test,
@@ -240,6 +240,14 @@ impl BroadPhase for SweepAndPrune {
 
     fn remove(&mut self, id: u32) {
         self.cells.remove(id);
+    }
+
+    fn ray_traverse(&self, ray: &Ray, max_t: f32, visit: &mut dyn FnMut(u32, f32) -> f32) {
+        self.cells.bodies().ray_traverse(ray, max_t, visit);
+    }
+
+    fn aabb_traverse(&self, aabb: &Aabb, visit: &mut dyn FnMut(u32)) {
+        self.cells.bodies().aabb_traverse(aabb, visit);
     }
 
     fn pairs(&mut self, out: &mut Vec<Pair>) {

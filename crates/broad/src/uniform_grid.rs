@@ -4,7 +4,7 @@ use crate::cells::{cells_of, CellStore, KeyScheme, Span, OWNER};
 use crate::pair_sort::PairWriter;
 use crate::{BroadPhase, Pair};
 use glam::{Vec3, Vec3A};
-use impact_narrow::Aabb;
+use impact_narrow::{Aabb, Ray};
 
 /// Cells left below the bodies' low corner when the cells are chosen, so bodies that
 /// drift down keep distinct cells instead of crowding the border ones.
@@ -161,6 +161,14 @@ impl BroadPhase for UniformGrid {
 
     fn remove(&mut self, id: u32) {
         self.cells.remove(id);
+    }
+
+    fn ray_traverse(&self, ray: &Ray, max_t: f32, visit: &mut dyn FnMut(u32, f32) -> f32) {
+        self.cells.bodies().ray_traverse(ray, max_t, visit);
+    }
+
+    fn aabb_traverse(&self, aabb: &Aabb, visit: &mut dyn FnMut(u32)) {
+        self.cells.bodies().aabb_traverse(aabb, visit);
     }
 
     fn pairs(&mut self, out: &mut Vec<Pair>) {

@@ -3,7 +3,7 @@
 //! The tree is split by operation: `insert` and `remove` place and take out leaves,
 //! `refit` applies the pending changes and walks up refitting, `rotate` rebalances one
 //! node, `build` rebuilds top-down, `pairs` keeps the pair cache, `query` answers AABB
-//! and ray queries and `validate` checks the invariants.
+//! and ray traversals and `validate` checks the invariants.
 
 mod build;
 mod insert;
@@ -15,7 +15,7 @@ mod rotate;
 mod validate;
 
 use crate::{boxes_overlap, BroadPhase, Pair};
-use impact_narrow::Aabb;
+use impact_narrow::{Aabb, Ray};
 
 const NULL: u32 = u32::MAX;
 
@@ -322,5 +322,13 @@ impl BroadPhase for DynamicBvh {
 
     fn pairs(&mut self, out: &mut Vec<Pair>) {
         self.pair_pass(out);
+    }
+
+    fn ray_traverse(&self, ray: &Ray, max_t: f32, visit: &mut dyn FnMut(u32, f32) -> f32) {
+        self.ray_traverse_impl(ray, max_t, visit);
+    }
+
+    fn aabb_traverse(&self, aabb: &Aabb, visit: &mut dyn FnMut(u32)) {
+        self.aabb_traverse_impl(aabb, visit);
     }
 }

@@ -3,8 +3,10 @@
 #![allow(dead_code)]
 
 use glam::Vec3;
-use impact_broad::{BroadPhase, BruteForce, DynamicBvh, Pair, SweepAndPrune, UniformGrid};
-use impact_narrow::Aabb;
+use impact_broad::{
+    BroadPhase, BroadQuery, BruteForce, DynamicBvh, Pair, RayCandidate, SweepAndPrune, UniformGrid,
+};
+use impact_narrow::{Aabb, Ray};
 use impact_testkit::Rng;
 
 /// Every phase under test, by name.
@@ -135,6 +137,8 @@ pub fn run_scenario(seed: u64, max_bodies: u32, frames: u32, style: Style) -> Ve
                 apply(p.as_mut(), op, &b);
             }
         }
+        // Queries see the boxes as last set, before a pair pass places them and after.
+        check_queries(&mut rng, &oracle, &phases, &style, seed, frame);
         oracle.pairs(&mut want);
         assert_canonical("brute_force", &want);
         for (name, p) in phases.iter_mut() {
@@ -158,9 +162,66 @@ pub fn run_scenario(seed: u64, max_bodies: u32, frames: u32, style: Style) -> Ve
                 );
             }
         }
+        check_queries(&mut rng, &oracle, &phases, &style, seed, frame);
         digests.push(digest(&want));
     }
     digests
+}
+
+/// Random rays (some along an axis, some segments) and boxes: every phase's sorted ray
+/// candidates and box overlaps equal the oracle's, and a closest-hit traversal (which
+/// shrinks `max_t` to each hit) finds the oracle's first candidate.
+pub fn check_queries(
+    rng: &mut Rng,
+    oracle: &BruteForce,
+    phases: &[(&'static str, Box<dyn BroadPhase>)],
+    style: &Style,
+    seed: u64,
+    frame: u32,
+) {
+    let (mut want, mut got) = (Vec::new(), Vec::new());
+    let (mut want_ids, mut got_ids) = (Vec::new(), Vec::new());
+    for q in 0..8 {
+        let origin = rng.vec_in(style.world * 1.2);
+        let dir = match q % 4 {
+            // Along an axis: the parallel slabs' containment test.
+            0 => glam::Vec3::AXES[rng.below(3)] * if rng.below(2) == 0 { 1.0 } else { -1.0 },
+            _ => rng.direction(),
+        };
+        let max_t = if q % 2 == 0 {
+            f32::INFINITY
+        } else {
+            style.world * rng.unit()
+        };
+        let ray = Ray::new(snap_box(origin, origin, style.snap).min, dir);
+        oracle.ray_cast(&ray, max_t, &mut want);
+        for (name, p) in phases {
+            p.ray_cast(&ray, max_t, &mut got);
+            assert_eq!(got, want, "{name}, seed {seed}, frame {frame}: ray {ray:?}");
+            let mut first: Option<RayCandidate> = None;
+            p.ray_traverse(&ray, max_t, &mut |id, t| {
+                let better = first.is_none_or(|f| (t, id) < (f.t, f.id));
+                if better {
+                    first = Some(RayCandidate { id, t });
+                }
+                first.map_or(max_t, |f| f.t)
+            });
+            assert_eq!(
+                first,
+                want.first().copied(),
+                "{name}, seed {seed}, frame {frame}: closest along {ray:?}"
+            );
+        }
+        let query = random_box(rng, style);
+        oracle.query_aabb(&query, &mut want_ids);
+        for (name, p) in phases {
+            p.query_aabb(&query, &mut got_ids);
+            assert_eq!(
+                got_ids, want_ids,
+                "{name}, seed {seed}, frame {frame}: box {query:?}"
+            );
+        }
+    }
 }
 
 pub fn digest(pairs: &[Pair]) -> u64 {
