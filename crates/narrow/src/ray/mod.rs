@@ -1,7 +1,8 @@
 //! Ray casts against every volume.
 //!
-//! * boxes and k-DOPs: the slab test (Kay–Kajiya; a k-DOP *is* an intersection of slabs,
-//!   so the test is exact for it), made NaN-safe by treating a direction component that is
+//! * boxes, k-DOPs, convex polytopes and half-spaces: the slab test (Kay–Kajiya; a k-DOP *is* an intersection of slabs,
+//!   so the test is exact for it; a polytope is an intersection of half-spaces, slabs open
+//!   below), made NaN-safe by treating a direction component that is
 //!   exactly zero as parallel instead of dividing by it (Williams et al. 2005 discuss the
 //!   `0 · ∞` case); a division by a non-zero component of a finite numerator never gives NaN;
 //! * sphere: the geometric test with the numerically stable root (RTCD 5.3.2, Ray Tracing
@@ -19,7 +20,11 @@ mod aabb;
 mod capsule;
 mod kdop;
 mod obb;
+mod polytope;
+mod shape;
 mod sphere;
+
+pub use polytope::ray_cast_half_space;
 
 use glam::Vec3;
 
