@@ -105,6 +105,10 @@ pub trait BroadPhase {
     /// Calls `visit(id)` once for each body whose box overlaps `aabb` (closed), in an
     /// order of the phase's choosing. Sees the boxes as last inserted or updated.
     fn aabb_traverse(&self, aabb: &Aabb, visit: &mut dyn FnMut(u32));
+    /// Brings the structure up to date with the boxes set since the last pair pass, so
+    /// traversals run at full speed; the pairs are the same whether or not it ran. The
+    /// default does nothing (the phases that scan their boxes have nothing to update).
+    fn refresh(&mut self) {}
 }
 
 /// A body a ray reaches: its id and the ray parameter where the ray enters its box.

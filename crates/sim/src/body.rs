@@ -1,5 +1,6 @@
 //! Bodies as the world stores them.
 
+use crate::filter::CollisionGroups;
 use crate::scene::{mass_of, BodyDesc, BodyError, BodyKind};
 use glam::{Mat3, Mat3A, Quat, Vec3, Vec3A};
 use impact_narrow::contact::Shape;
@@ -26,6 +27,8 @@ pub struct Body {
     pub(crate) sleeping: bool,
     pub(crate) sleep_time: f32,
     pub(crate) alive: bool,
+    /// Which world queries see the body (see [`QueryFilter`](crate::QueryFilter)).
+    pub(crate) groups: CollisionGroups,
 }
 
 impl Body {
@@ -59,6 +62,7 @@ impl Body {
             sleeping: false,
             sleep_time: 0.0,
             alive: true,
+            groups: CollisionGroups::ALL,
         })
     }
 
@@ -92,6 +96,11 @@ impl Body {
         self.kind
     }
 
+    /// The body's collision groups (every group unless set).
+    pub fn groups(&self) -> CollisionGroups {
+        self.groups
+    }
+
     /// Whether the body is asleep (static bodies never are).
     pub fn is_sleeping(&self) -> bool {
         self.sleeping
@@ -121,38 +130,49 @@ impl Body {
 
     /// World-space AABB of the shape, grown by `margin`.
     pub(crate) fn aabb(&self, margin: f32) -> Aabb {
-        let c = self.pose.translation;
-        let half = match &self.shape {
-            Shape::Sphere(s) => {
-                let center = self.pose.transform_point(s.center);
-                let h = Vec3::splat(s.radius + margin);
-                return Aabb {
-                    min: center - h,
-                    max: center + h,
-                };
-            }
-            Shape::Capsule(cap) => {
-                let a = self.pose.transform_point(cap.a);
-                let b = self.pose.transform_point(cap.b);
-                let h = Vec3::splat(cap.radius + margin);
-                return Aabb {
-                    min: a.min(b) - h,
-                    max: a.max(b) + h,
-                };
-            }
-            Shape::Plane { normal, offset } => return plane_aabb(*normal, *offset, margin),
-            // Boxes and polytopes: the rotated local box, |R| h.
-            _ => {
-                let r = Mat3::from_quat(self.pose.rotation);
-                let abs = Mat3::from_cols(r.x_axis.abs(), r.y_axis.abs(), r.z_axis.abs());
-                abs * self.local_half_extents
-            }
-        };
-        let h = half + Vec3::splat(margin);
-        Aabb {
-            min: c - h,
-            max: c + h,
+        shape_aabb(&self.shape, self.local_half_extents, &self.pose, margin)
+    }
+}
+
+/// World-space AABB of `shape` at `pose`, grown by `margin`; `local_half_extents` bounds
+/// a box or polytope about the local origin (unused for the other shapes).
+pub(crate) fn shape_aabb(
+    shape: &Shape,
+    local_half_extents: Vec3,
+    pose: &Pose,
+    margin: f32,
+) -> Aabb {
+    let c = pose.translation;
+    let half = match shape {
+        Shape::Sphere(s) => {
+            let center = pose.transform_point(s.center);
+            let h = Vec3::splat(s.radius + margin);
+            return Aabb {
+                min: center - h,
+                max: center + h,
+            };
         }
+        Shape::Capsule(cap) => {
+            let a = pose.transform_point(cap.a);
+            let b = pose.transform_point(cap.b);
+            let h = Vec3::splat(cap.radius + margin);
+            return Aabb {
+                min: a.min(b) - h,
+                max: a.max(b) + h,
+            };
+        }
+        Shape::Plane { normal, offset } => return plane_aabb(*normal, *offset, margin),
+        // Boxes and polytopes: the rotated local box, |R| h.
+        _ => {
+            let r = Mat3::from_quat(pose.rotation);
+            let abs = Mat3::from_cols(r.x_axis.abs(), r.y_axis.abs(), r.z_axis.abs());
+            abs * local_half_extents
+        }
+    };
+    let h = half + Vec3::splat(margin);
+    Aabb {
+        min: c - h,
+        max: c + h,
     }
 }
 

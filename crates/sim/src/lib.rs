@@ -26,6 +26,7 @@ mod contacts;
 pub mod filter;
 mod hash;
 pub mod pipeline;
+pub mod query;
 pub mod record;
 pub mod scene;
 mod solver;
@@ -36,6 +37,7 @@ pub use body::{Body, BodyId};
 pub use contacts::{ContactEvent, ContactEventKind};
 pub use filter::CollisionGroups;
 pub use hash::NonFiniteState;
+pub use query::{QueryFilter, RayHit, ShapeHit};
 pub use world::{World, WorldConfig};
 
 /// The README's examples, compiled and run as doctests so they cannot rot.

@@ -7,7 +7,7 @@ use crate::scene::{BodyDesc, BodyError, BodyKind, BroadPhaseKind, Scene, SceneEr
 use crate::solver::Solver;
 use crate::stages;
 use impact_broad::{BroadPhase, Pair};
-use impact_narrow::contact::Manifold;
+use impact_narrow::contact::{Manifold, Shape};
 use impact_narrow::Pose;
 use std::time::Instant;
 
@@ -46,7 +46,10 @@ pub struct World {
     bodies: Vec<Body>,
     free: Vec<u32>,
     live: usize,
-    broad: Box<dyn BroadPhase + Send>,
+    pub(crate) broad: Box<dyn BroadPhase + Send>,
+    /// Slots of the live plane bodies, ascending: queries test them directly, since a
+    /// plane's broad-phase box reaches only so far.
+    pub(crate) planes: Vec<u32>,
     pairs: Vec<Pair>,
     contacts: Vec<ContactPair>,
     previous: Vec<ContactPair>,
@@ -70,6 +73,7 @@ impl World {
             free: Vec::new(),
             live: 0,
             broad: crate::adapter::make_broad_phase(config.broad_phase, config.margin),
+            planes: Vec::new(),
             pairs: Vec::new(),
             contacts: Vec::new(),
             previous: Vec::new(),
@@ -130,6 +134,11 @@ impl World {
             }
         };
         self.broad.insert(id, aabb);
+        if matches!(self.bodies[id as usize].shape, Shape::Plane { .. }) {
+            if let Err(at) = self.planes.binary_search(&id) {
+                self.planes.insert(at, id);
+            }
+        }
         self.live += 1;
         self.refresh_pipeline();
         Ok(BodyId(id))
@@ -146,6 +155,7 @@ impl World {
         }
         body.alive = false;
         self.broad.remove(id.0);
+        self.planes.retain(|&p| p != id.0);
         self.free.push(id.0);
         self.live -= 1;
         let (bodies, pending) = (&mut self.bodies, &mut self.pending_events);
@@ -337,6 +347,9 @@ impl World {
             stages::scatter_states(&mut self.bodies, &self.states, &self.awake);
             stamp(&mut report, Stage::IntegratePositions, t);
         }
+        let t = Instant::now();
+        stages::refresh_boxes(&self.bodies, &self.awake, self.broad.as_mut(), cfg.margin);
+        stamp(&mut report, Stage::BroadPhase, t);
         if let (true, Some(params)) = (pipeline.has(Stage::Sleep), cfg.effects.sleeping) {
             let t = Instant::now();
             stages::sleep::sleep(
@@ -394,13 +407,7 @@ impl World {
         report.awake_bodies = self.awake.len();
 
         let t = Instant::now();
-        stages::broad_phase(
-            &self.bodies,
-            &self.awake,
-            self.broad.as_mut(),
-            cfg.margin,
-            &mut self.pairs,
-        );
+        stages::broad_phase(self.broad.as_mut(), &mut self.pairs);
         stamp(&mut report, Stage::BroadPhase, t);
 
         let t = Instant::now();

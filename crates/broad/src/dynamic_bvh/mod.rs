@@ -331,4 +331,8 @@ impl BroadPhase for DynamicBvh {
     fn aabb_traverse(&self, aabb: &Aabb, visit: &mut dyn FnMut(u32)) {
         self.aabb_traverse_impl(aabb, visit);
     }
+
+    fn refresh(&mut self) {
+        self.refit();
+    }
 }

@@ -5,7 +5,7 @@ mod integrate;
 mod narrow_phase;
 pub(crate) mod sleep;
 
-pub(crate) use broad_phase::broad_phase;
+pub(crate) use broad_phase::{broad_phase, refresh_boxes};
 pub(crate) use integrate::{
     gather_states, integrate_positions, integrate_velocities, scatter_states,
 };
