@@ -43,7 +43,7 @@
 //! ```
 #![warn(missing_docs)]
 
-use glam::Vec3;
+use glam::{BVec3A, Vec3, Vec3A};
 use impact_narrow::{Aabb, Ray};
 
 mod brute_force;
@@ -148,47 +148,46 @@ impl<B: BroadPhase + ?Sized> BroadQuery for B {
 }
 
 /// A ray prepared for many box tests: the reciprocal direction computed once, which is
-/// what a slab test spends most on. An axis the ray does not move along is a containment
-/// test on that axis, so `dir = 0` never makes `0 · ∞ = NaN`.
+/// what a slab test spends most on, and the three axes tested at once. An axis the ray
+/// does not move along is a containment test on that axis, so `dir = 0` never makes
+/// `0 · ∞ = NaN`.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct FastRay {
-    origin: Vec3,
-    inv: Vec3,
-    parallel: [bool; 3],
+    origin: Vec3A,
+    inv: Vec3A,
+    parallel: BVec3A,
 }
 
 impl FastRay {
     pub(crate) fn new(ray: &Ray) -> FastRay {
-        let d = ray.dir;
+        let d = Vec3A::from(ray.dir);
+        let parallel = d.cmpeq(Vec3A::ZERO);
         FastRay {
-            origin: ray.origin,
-            inv: Vec3::ONE / d,
-            parallel: [d.x == 0.0, d.y == 0.0, d.z == 0.0],
+            origin: Vec3A::from(ray.origin),
+            // 1 on the parallel axes keeps their (unused) lanes finite.
+            inv: Vec3A::select(parallel, Vec3A::ONE, Vec3A::ONE / d),
+            parallel,
         }
     }
 
-    /// The parameter where the ray enters `aabb` within `[0, max_t]`, by slabs.
+    /// The parameter where the ray enters `aabb` within `[0, max_t]`, by slabs: the
+    /// largest entry and smallest exit over the moving axes, clipped to `[0, max_t]`, and
+    /// on a parallel axis the origin inside the closed slab. A NaN bound or `max_t`
+    /// rejects.
     #[inline(always)]
     pub(crate) fn enters(&self, aabb: &Aabb, max_t: f32) -> Option<f32> {
-        let mut t_in = 0.0f32;
-        let mut t_out = max_t;
-        for axis in 0..3 {
-            let o = self.origin[axis];
-            let (lo, hi) = (aabb.min[axis], aabb.max[axis]);
-            if self.parallel[axis] {
-                if !(lo <= o && o <= hi) {
-                    return None;
-                }
-                continue;
-            }
-            let inv = self.inv[axis];
-            let (t0, t1) = ((lo - o) * inv, (hi - o) * inv);
-            let (t0, t1) = if t0 > t1 { (t1, t0) } else { (t0, t1) };
-            // NaN-safe: `max`/`min` keep the finite side, and the final test rejects NaN.
-            t_in = t_in.max(t0);
-            t_out = t_out.min(t1);
-        }
-        (t_in <= t_out).then_some(t_in)
+        let (lo, hi) = (Vec3A::from(aabb.min), Vec3A::from(aabb.max));
+        let t0 = (lo - self.origin) * self.inv;
+        let t1 = (hi - self.origin) * self.inv;
+        let near = Vec3A::select(self.parallel, Vec3A::ZERO, t0.min(t1));
+        let far = Vec3A::select(self.parallel, Vec3A::splat(max_t), t0.max(t1));
+        // Inside a parallel slab, closed; NaN compares false, so it is outside.
+        let inside = lo.cmple(self.origin) & self.origin.cmple(hi);
+        let t_in = near.max_element().max(0.0);
+        let t_out = far.min_element().min(max_t);
+        let bounds_ok = (t0.cmpeq(t0) & t1.cmpeq(t1)) | self.parallel;
+        let ok = (inside | !self.parallel).all() && bounds_ok.all() && t_in <= t_out;
+        ok.then_some(t_in)
     }
 }
 

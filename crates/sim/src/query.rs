@@ -12,6 +12,7 @@ use crate::World;
 use glam::Vec3;
 use impact_narrow::contact::Shape;
 use impact_narrow::distance::{shape_distance, ShapeDistance};
+use impact_narrow::overlap::shapes_overlap;
 use impact_narrow::toi::{time_of_impact, Sweep, ToiOptions, ToiState};
 use impact_narrow::{Aabb, Pose, Ray};
 
@@ -245,9 +246,10 @@ impl World {
 
     /// Every body the filter sees that `shape` at `pose` overlaps or touches (closed: a
     /// surface gap of 0 counts), sorted by handle, into `out` (cleared first; no
-    /// allocation when it has the capacity). Exact for pairs with a closed-form distance;
-    /// pairs that go through GJK count as touching within its tolerance
-    /// ([`shape_distance`]'s precision). A non-finite pose overlaps nothing.
+    /// allocation when it has the capacity), by [`shapes_overlap`]: the volumes'
+    /// separating-axis and closed-form tests for balls, capsules and boxes, the exact
+    /// distance for k-DOPs and planes (within GJK's tolerance for a k-DOP against
+    /// anything but a ball or plane). A non-finite pose overlaps nothing.
     pub fn overlap_shape(
         &self,
         shape: &Shape,
@@ -261,11 +263,8 @@ impl World {
         }
         let aabb = shape_aabb(shape, local_half_extents(shape), pose, 0.0);
         let consider = |id: BodyId, body: &Body, out: &mut Vec<BodyId>| {
-            if filter.sees(id, body) {
-                let d = shape_distance(shape, pose, &body.shape, &body.pose);
-                if matches!(d, Ok(d) if d.distance <= 0.0) {
-                    out.push(id);
-                }
+            if filter.sees(id, body) && shapes_overlap(shape, pose, &body.shape, &body.pose) {
+                out.push(id);
             }
         };
         self.visit_planes(&mut |id, body| consider(id, body, out));

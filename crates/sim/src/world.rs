@@ -114,6 +114,9 @@ impl World {
                 error,
             })?;
         }
+        // Place every body in the broad phase's structure now, so queries before the
+        // first step run at full speed.
+        world.broad.refresh();
         Ok(world)
     }
 

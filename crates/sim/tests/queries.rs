@@ -6,6 +6,7 @@
 use glam::{Quat, Vec3};
 use impact_narrow::contact::Shape;
 use impact_narrow::distance::shape_distance;
+use impact_narrow::overlap::shapes_overlap;
 use impact_narrow::toi::{time_of_impact, Sweep, ToiOptions, ToiState};
 use impact_narrow::{Pose, Ray, Sphere};
 use impact_sim::scene::{BodyKind, Scene};
@@ -141,9 +142,7 @@ fn check_overlaps(world: &World, rng: &mut Rng, n: usize, what: &str) -> usize {
         world.overlap_shape(&shape, &pose, &QueryFilter::default(), &mut got);
         let want: Vec<BodyId> = world
             .bodies()
-            .filter(|(_, b)| {
-                matches!(shape_distance(&shape, &pose, b.shape(), &b.pose()), Ok(d) if d.distance <= 0.0)
-            })
+            .filter(|(_, b)| shapes_overlap(&shape, &pose, b.shape(), &b.pose()))
             .map(|(id, _)| id)
             .collect();
         assert_eq!(got, want, "{what}: overlap of {shape:?} at {pose:?}");

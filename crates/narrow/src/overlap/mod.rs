@@ -14,11 +14,14 @@ mod kdop_kdop;
 mod obb_capsule;
 mod obb_kdop;
 mod obb_obb;
+mod shape;
 mod sphere_aabb;
 mod sphere_capsule;
 mod sphere_kdop;
 mod sphere_obb;
 mod sphere_sphere;
+
+pub use shape::shapes_overlap;
 
 /// `self ∩ other ≠ ∅`, both closed.
 pub trait Overlaps<Rhs: ?Sized> {
