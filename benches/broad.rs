@@ -100,6 +100,27 @@ impl BroadPhase for ParryBvh {
             });
         self.sorter.sort(out);
     }
+    // Queries are not what this wrapper is benchmarked on: plain scans of the boxes.
+    fn ray_traverse(
+        &self,
+        ray: &impact_narrow::Ray,
+        mut max_t: f32,
+        visit: &mut dyn FnMut(u32, f32) -> f32,
+    ) {
+        use impact_narrow::RayCast;
+        for (id, b) in self.tight.iter().enumerate() {
+            if let Some(hit) = b.ray_cast(ray, max_t) {
+                max_t = visit(id as u32, hit.t).min(max_t);
+            }
+        }
+    }
+    fn aabb_traverse(&self, aabb: &Aabb, visit: &mut dyn FnMut(u32)) {
+        for (id, b) in self.tight.iter().enumerate() {
+            if overlap(b, aabb) {
+                visit(id as u32);
+            }
+        }
+    }
 }
 
 /// Warms `phase` up on the scene's first frames (checking it against `reference` when

@@ -47,9 +47,9 @@ pub struct RunSummary {
     /// Canonical state hash after the last step (hex).
     pub state_hash: String,
     #[serde(skip)]
-    totals: [f64; 6],
+    totals: [f64; Stage::COUNT],
     #[serde(skip)]
-    ran: [bool; 6],
+    ran: [bool; Stage::COUNT],
 }
 
 impl RunSummary {
@@ -69,8 +69,8 @@ impl RunSummary {
             max_penetration: 0.0,
             final_max_penetration: 0.0,
             state_hash: String::new(),
-            totals: [0.0; 6],
-            ran: [false; 6],
+            totals: [0.0; Stage::COUNT],
+            ran: [false; Stage::COUNT],
         }
     }
 
@@ -161,7 +161,7 @@ pub struct BenchRow {
     bodies: usize,
     steps: usize,
     step_ms: f64,
-    stage_ms: [Option<f64>; 6],
+    stage_ms: [Option<f64>; Stage::COUNT],
 }
 
 impl BenchRow {

@@ -29,6 +29,8 @@ pub struct Body {
     pub(crate) alive: bool,
     /// Which world queries see the body (see [`QueryFilter`](crate::QueryFilter)).
     pub(crate) groups: CollisionGroups,
+    /// Swept against dynamic bodies too by the continuous stage.
+    pub(crate) bullet: bool,
 }
 
 impl Body {
@@ -63,6 +65,7 @@ impl Body {
             sleep_time: 0.0,
             alive: true,
             groups: CollisionGroups::ALL,
+            bullet: desc.bullet,
         })
     }
 
@@ -99,6 +102,11 @@ impl Body {
     /// The body's collision groups (every group unless set).
     pub fn groups(&self) -> CollisionGroups {
         self.groups
+    }
+
+    /// Whether the continuous stage sweeps this body against dynamic bodies too.
+    pub fn is_bullet(&self) -> bool {
+        self.bullet
     }
 
     /// Whether the body is asleep (static bodies never are).

@@ -1,6 +1,6 @@
 //! The stages a world runs, chosen from the scene's effects, and the per-step report.
 
-use crate::scene::{ContactParams, DampingParams, Effect, SleepParams};
+use crate::scene::{ContactParams, ContinuousParams, DampingParams, Effect, SleepParams};
 use glam::Vec3;
 use serde::Serialize;
 use std::time::Duration;
@@ -18,20 +18,27 @@ pub enum Stage {
     SolveContacts,
     /// Positions and orientations from velocities, once per substep.
     IntegratePositions,
+    /// Fast bodies (and bullets) swept over the step and stopped at their first time of
+    /// impact.
+    Continuous,
     /// Islands of resting bodies fall asleep or wake up.
     Sleep,
 }
 
 impl Stage {
     /// Every stage, in pipeline order.
-    pub const ALL: [Stage; 6] = [
+    pub const ALL: [Stage; Stage::COUNT] = [
         Stage::BroadPhase,
         Stage::NarrowPhase,
         Stage::IntegrateVelocities,
         Stage::SolveContacts,
         Stage::IntegratePositions,
+        Stage::Continuous,
         Stage::Sleep,
     ];
+
+    /// How many stages there are.
+    pub const COUNT: usize = 7;
 
     /// A short lower-case name for tables and JSON.
     pub fn name(self) -> &'static str {
@@ -41,6 +48,7 @@ impl Stage {
             Stage::IntegrateVelocities => "integrate_velocities",
             Stage::SolveContacts => "solve_contacts",
             Stage::IntegratePositions => "integrate_positions",
+            Stage::Continuous => "continuous",
             Stage::Sleep => "sleep",
         }
     }
@@ -61,6 +69,8 @@ pub struct Effects {
     pub restitution: Option<f32>,
     /// Sleeping, if named.
     pub sleeping: Option<SleepParams>,
+    /// Continuous collision, if named.
+    pub continuous: Option<ContinuousParams>,
 }
 
 impl Effects {
@@ -73,6 +83,7 @@ impl Effects {
             friction: None,
             restitution: None,
             sleeping: None,
+            continuous: None,
         };
         for effect in list {
             match *effect {
@@ -82,6 +93,7 @@ impl Effects {
                 Effect::Restitution(r) => e.restitution = Some(r),
                 Effect::Sleeping(s) => e.sleeping = Some(s),
                 Effect::Damping(d) => e.damping = Some(d),
+                Effect::Continuous(c) => e.continuous = Some(c),
             }
         }
         e
@@ -93,7 +105,7 @@ impl Effects {
 /// the world has dynamic bodies, since a dynamic body's velocity moves it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Pipeline {
-    enabled: [bool; 6],
+    enabled: [bool; Stage::COUNT],
 }
 
 impl Pipeline {
@@ -107,7 +119,7 @@ impl Pipeline {
     /// assert!(detection_only.has(Stage::NarrowPhase));
     /// ```
     pub fn new(effects: &Effects, has_dynamic_bodies: bool) -> Pipeline {
-        let mut enabled = [false; 6];
+        let mut enabled = [false; Stage::COUNT];
         let mut set = |s: Stage, on: bool| enabled[s as usize] = on;
         set(Stage::BroadPhase, true);
         set(Stage::NarrowPhase, true);
@@ -120,6 +132,10 @@ impl Pipeline {
             has_dynamic_bodies && effects.contact.is_some(),
         );
         set(Stage::IntegratePositions, has_dynamic_bodies);
+        set(
+            Stage::Continuous,
+            has_dynamic_bodies && effects.continuous.is_some(),
+        );
         set(
             Stage::Sleep,
             has_dynamic_bodies && effects.sleeping.is_some(),
@@ -143,9 +159,9 @@ impl Pipeline {
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct StepReport {
     /// Which stages ran (indexed by `Stage as usize`).
-    pub ran: [bool; 6],
+    pub ran: [bool; Stage::COUNT],
     /// Wall time of each stage in this step (zero for stages that did not run).
-    pub time: [Duration; 6],
+    pub time: [Duration; Stage::COUNT],
     /// Live bodies.
     pub bodies: usize,
     /// Bodies simulated this step (dynamic and awake).

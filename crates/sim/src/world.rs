@@ -301,7 +301,8 @@ impl World {
 
     /// Advances the world by one time step through the stages of its pipeline:
     /// broad phase, narrow phase, then per substep integrate velocities, solve contacts
-    /// and integrate positions (with a relaxation pass), then sleep.
+    /// and integrate positions (with a relaxation pass), then continuous collision, then
+    /// sleep.
     pub fn step(&mut self) -> &StepReport {
         let mut report = self.detection();
         let cfg = self.config;
@@ -344,6 +345,18 @@ impl World {
             let t = Instant::now();
             self.solver.finish(&mut self.states, &mut self.contacts);
             stamp(&mut report, Stage::SolveContacts, t);
+        }
+        if let (true, Some(params)) = (pipeline.has(Stage::Continuous), cfg.effects.continuous) {
+            let t = Instant::now();
+            stages::continuous(
+                &self.bodies,
+                &mut self.states,
+                &self.awake,
+                self.broad.as_ref(),
+                &self.planes,
+                &params,
+            );
+            stamp(&mut report, Stage::Continuous, t);
         }
         if pipeline.has(Stage::IntegratePositions) {
             let t = Instant::now();

@@ -202,6 +202,7 @@ fn ball(position: Vec3) -> BodyDesc {
         angular_velocity: Vec3::ZERO,
         kind: BodyKind::Dynamic,
         mass: MassDesc::Mass(1.0),
+        bullet: false,
     }
 }
 

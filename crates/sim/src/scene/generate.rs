@@ -27,6 +27,7 @@ fn body_at(t: &Template, position: Vec3, rotation: Quat) -> BodyDesc {
         angular_velocity: Vec3::ZERO,
         kind: t.kind,
         mass: t.mass,
+        bullet: false,
     }
 }
 
@@ -216,6 +217,7 @@ fn heap(
             angular_velocity: Vec3::ZERO,
             kind: BodyKind::Dynamic,
             mass: MassDesc::Density(rho),
+            bullet: false,
         });
     }
     Ok(())

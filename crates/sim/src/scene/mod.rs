@@ -112,6 +112,25 @@ pub enum Effect {
     Sleeping(#[serde(default)] SleepParams),
     /// Velocity damping (brings in the integrate-velocities stage).
     Damping(#[serde(default)] DampingParams),
+    /// Continuous collision: fast bodies stop at their first time of impact instead of
+    /// passing through thin ones (brings in the continuous stage).
+    Continuous(#[serde(default)] ContinuousParams),
+}
+
+/// When a body's motion is swept (see `docs/continuous.md`).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ContinuousParams {
+    /// A dynamic body is swept when its motion in one step (the travel of its centre
+    /// plus its turn times its reach) exceeds this fraction of its smallest size (the
+    /// diameter of a ball, the thickness of a box or capsule). Bullets are always swept.
+    pub threshold: f32,
+}
+
+impl Default for ContinuousParams {
+    fn default() -> Self {
+        ContinuousParams { threshold: 0.5 }
+    }
 }
 
 /// Soft-contact tuning (see the solver module for what each does).
@@ -258,6 +277,14 @@ pub struct BodyDesc {
     /// Mass or density (ignored for static bodies).
     #[serde(default)]
     pub mass: MassDesc,
+    /// With the `Continuous` effect, sweep this body against dynamic bodies too (not
+    /// only static ones), whatever its speed. Written only when `true`.
+    #[serde(default, skip_serializing_if = "is_false")]
+    pub bullet: bool,
+}
+
+fn is_false(b: &bool) -> bool {
+    !*b
 }
 
 impl BodyDesc {
@@ -279,6 +306,7 @@ impl BodyDesc {
             angular_velocity: Vec3::ZERO,
             kind: BodyKind::Dynamic,
             mass: MassDesc::default(),
+            bullet: false,
         }
     }
 }
@@ -518,6 +546,7 @@ impl Scene {
                 Effect::Damping(d) => {
                     finite_non_negative(d.linear) && finite_non_negative(d.angular)
                 }
+                Effect::Continuous(c) => finite_non_negative(c.threshold),
             };
             if !ok {
                 return bad(format!("effect {effect:?} has an out-of-range parameter"));
