@@ -6,6 +6,9 @@
 //! (rapier without its `parallel` feature), with sleeping off (no `Sleeping` effect;
 //! `can_sleep(false)` on every rapier body) and CCD off (rapier's default).
 //!
+//! `step/falling_boxes` also times `impact_continuous`: the same scene with the
+//! `Continuous` effect, where no body is fast enough to be swept (the stage's overhead).
+//!
 //! A measured step is one `step()` of a world that has run since its start; every
 //! `RESET_AFTER` steps the world is rebuilt from the scene (outside the timing), so each
 //! engine is measured over the same stretch of the same simulation.
@@ -78,6 +81,30 @@ fn step(c: &mut Criterion) {
                 )
             })
         });
+
+        // The cost of the continuous stage where no body is fast: the same scene with
+        // `Continuous` added, next to the plain one (target: within 10 %).
+        if name == "falling_boxes" {
+            let mut continuous = scene.clone();
+            continuous
+                .effects
+                .push(impact_sim::scene::Effect::Continuous(Default::default()));
+            let mut ours_ccd: Option<(World, u32)> = None;
+            let build = || World::from_scene(&continuous).unwrap();
+            group.bench_function("impact_continuous", |b| {
+                b.iter_custom(|iters| {
+                    timed_steps(
+                        &mut ours_ccd,
+                        &build,
+                        &|w: &mut World| {
+                            w.step();
+                        },
+                        reset_after,
+                        iters,
+                    )
+                })
+            });
+        }
 
         let mut theirs: Option<(PhysicsWorld, u32)> = None;
         let build = || rapier_world(&scene);

@@ -12,9 +12,9 @@ use crate::World;
 use glam::Vec3;
 use impact_narrow::contact::Shape;
 use impact_narrow::distance::{shape_distance, ShapeDistance};
-use impact_narrow::overlap::shapes_overlap;
+use impact_narrow::overlap::{placed_volume, shapes_overlap};
 use impact_narrow::toi::{time_of_impact, Sweep, ToiOptions, ToiState};
-use impact_narrow::{Aabb, Pose, Ray};
+use impact_narrow::{overlaps, Aabb, Pose, Ray};
 
 /// A caller's test on a body a query reached: `true` keeps it.
 pub type BodyPredicate = dyn Fn(BodyId, &Body) -> bool;
@@ -262,8 +262,17 @@ impl World {
             return;
         }
         let aabb = shape_aabb(shape, local_half_extents(shape), pose, 0.0);
+        // The query shape is placed once; each body's volume test then reads it.
+        let placed = placed_volume(shape, pose);
         let consider = |id: BodyId, body: &Body, out: &mut Vec<BodyId>| {
-            if filter.sees(id, body) && shapes_overlap(shape, pose, &body.shape, &body.pose) {
+            if !filter.sees(id, body) {
+                return;
+            }
+            let hit = match (&placed, placed_volume(&body.shape, &body.pose)) {
+                (Some(a), Some(b)) => overlaps(a, &b),
+                _ => shapes_overlap(shape, pose, &body.shape, &body.pose),
+            };
+            if hit {
                 out.push(id);
             }
         };

@@ -21,7 +21,7 @@ mod sphere_kdop;
 mod sphere_obb;
 mod sphere_sphere;
 
-pub use shape::shapes_overlap;
+pub use shape::{placed_volume, shapes_overlap};
 
 /// `self ∩ other ≠ ∅`, both closed.
 pub trait Overlaps<Rhs: ?Sized> {

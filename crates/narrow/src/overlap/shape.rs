@@ -6,8 +6,21 @@ use crate::distance::shape_distance;
 use crate::{overlaps, Obb, Pose, Volume};
 use glam::{Mat3, Vec3};
 
-/// The shape as a world-space volume, when it is one: balls, capsules and boxes.
-fn placed_volume(shape: &Shape, pose: &Pose) -> Option<Volume> {
+/// The shape placed at `pose` as a world-space volume, when it is one: balls, capsules
+/// and boxes (`None` for k-DOP polytopes and planes). A caller testing one shape against
+/// many places it once and tests the volumes with [`overlaps`].
+///
+/// ```
+/// use impact_narrow::contact::Shape;
+/// use impact_narrow::overlap::placed_volume;
+/// use impact_narrow::{Pose, Volume};
+/// use glam::Vec3;
+/// let cube = Shape::cuboid(Vec3::ONE).unwrap();
+/// let v = placed_volume(&cube, &Pose::from_translation(Vec3::X)).unwrap();
+/// assert!(matches!(v, Volume::Obb(b) if b.center == Vec3::X));
+/// assert!(placed_volume(&Shape::plane(Vec3::Y, 0.0).unwrap(), &Pose::IDENTITY).is_none());
+/// ```
+pub fn placed_volume(shape: &Shape, pose: &Pose) -> Option<Volume> {
     Some(match shape {
         Shape::Sphere(s) => Volume::Sphere(s.transformed(pose)),
         Shape::Capsule(c) => Volume::Capsule(c.transformed(pose)),
