@@ -11,7 +11,11 @@
 //! overlapping). The checksum of the answers is compared between the engines once, so
 //! both do the same work.
 //!
-//! `cargo bench --bench query`; a group alone: `cargo bench --bench query -- ray_world/1000`.
+//! `cargo bench --bench query`; a group alone: `cargo bench --bench query -- ray_world`.
+//! Instruction counts per query, one world at a time:
+//! `QUERY_BENCH_SIZES=1000 valgrind --tool=callgrind target/release/deps/query-<hash> --bench --profile-time 1`,
+//! then the inclusive counts of `query::impact_rays` etc. over their calls (each call is
+//! 10,000 queries).
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use glam::Vec3;
@@ -91,6 +95,8 @@ fn worlds(n: u32) -> (World, PhysicsWorld) {
     (ours, theirs)
 }
 
+// Not inlined: instruction counts (callgrind) are read per call of this function.
+#[inline(never)]
 fn impact_rays(world: &World, rays: &[Ray]) -> (usize, f64) {
     let filter = QueryFilter::default();
     let (mut n, mut sum) = (0, 0.0);
@@ -103,6 +109,8 @@ fn impact_rays(world: &World, rays: &[Ray]) -> (usize, f64) {
     (n, sum)
 }
 
+// Not inlined: instruction counts (callgrind) are read per call of this function.
+#[inline(never)]
 fn rapier_rays(world: &PhysicsWorld, rays: &[Ray]) -> (usize, f64) {
     let pipeline = world.query_pipeline_with_filter(RapierFilter::default());
     let (mut n, mut sum) = (0, 0.0);
@@ -116,6 +124,8 @@ fn rapier_rays(world: &PhysicsWorld, rays: &[Ray]) -> (usize, f64) {
     (n, sum)
 }
 
+// Not inlined: instruction counts (callgrind) are read per call of this function.
+#[inline(never)]
 fn impact_overlaps(
     world: &World,
     shapes: &[(Shape, Pose)],
@@ -130,6 +140,8 @@ fn impact_overlaps(
     n
 }
 
+// Not inlined: instruction counts (callgrind) are read per call of this function.
+#[inline(never)]
 fn rapier_overlaps(
     world: &PhysicsWorld,
     shapes: &[(
@@ -145,7 +157,13 @@ fn rapier_overlaps(
 }
 
 fn query(c: &mut Criterion) {
-    for n in [1_000u32, 10_000] {
+    // `QUERY_BENCH_SIZES=1000` builds only that world (for instruction counts under
+    // callgrind, where the other world's setup would mix in).
+    let sizes: Vec<u32> = std::env::var("QUERY_BENCH_SIZES")
+        .ok()
+        .map(|v| v.split(',').filter_map(|s| s.trim().parse().ok()).collect())
+        .unwrap_or_else(|| vec![1_000, 10_000]);
+    for n in sizes {
         let (ours, theirs) = worlds(n);
         let rays = rays(&ours, 1);
         let (a, b) = (impact_rays(&ours, &rays), rapier_rays(&theirs, &rays));
