@@ -179,15 +179,19 @@ impl FastRay {
         let (lo, hi) = (Vec3A::from(aabb.min), Vec3A::from(aabb.max));
         let t0 = (lo - self.origin) * self.inv;
         let t1 = (hi - self.origin) * self.inv;
-        let near = Vec3A::select(self.parallel, Vec3A::ZERO, t0.min(t1));
-        let far = Vec3A::select(self.parallel, Vec3A::splat(max_t), t0.max(t1));
-        // Inside a parallel slab, closed; NaN compares false, so it is outside.
-        let inside = lo.cmple(self.origin) & self.origin.cmple(hi);
+        let (mut near, mut far) = (t0.min(t1), t0.max(t1));
+        // A NaN lane (a NaN bound) fails `t == t`.
+        let mut ok = t0.cmpeq(t0) & t1.cmpeq(t1);
+        if self.parallel.any() {
+            near = Vec3A::select(self.parallel, Vec3A::ZERO, near);
+            far = Vec3A::select(self.parallel, Vec3A::splat(max_t), far);
+            // Inside a parallel slab, closed; NaN compares false, so it is outside.
+            let inside = lo.cmple(self.origin) & self.origin.cmple(hi);
+            ok = (inside & self.parallel) | (ok & !self.parallel);
+        }
         let t_in = near.max_element().max(0.0);
         let t_out = far.min_element().min(max_t);
-        let bounds_ok = (t0.cmpeq(t0) & t1.cmpeq(t1)) | self.parallel;
-        let ok = (inside | !self.parallel).all() && bounds_ok.all() && t_in <= t_out;
-        ok.then_some(t_in)
+        (ok.all() && t_in <= t_out).then_some(t_in)
     }
 }
 
