@@ -75,6 +75,8 @@ pub struct Body {
     pub(crate) alive: bool,
     /// The slot's generation: the handle's while alive, the next one once removed.
     pub(crate) generation: u32,
+    /// Swept against dynamic bodies too by the continuous stage.
+    pub(crate) bullet: bool,
 }
 
 impl Body {
@@ -111,6 +113,7 @@ impl Body {
             sleep_time: 0.0,
             alive: true,
             generation: 0,
+            bullet: desc.bullet,
         };
         body.set_kind(desc.kind);
         Ok(body)
@@ -223,6 +226,11 @@ impl Body {
         self.user_data
     }
 
+    /// Whether the continuous stage sweeps this body against dynamic bodies too.
+    pub fn is_bullet(&self) -> bool {
+        self.bullet
+    }
+
     /// Whether the body is asleep (static and kinematic bodies never are).
     pub fn is_sleeping(&self) -> bool {
         self.sleeping
@@ -258,38 +266,49 @@ impl Body {
 
     /// World-space AABB of the shape, grown by `margin`.
     pub(crate) fn aabb(&self, margin: f32) -> Aabb {
-        let c = self.pose.translation;
-        let half = match &self.shape {
-            Shape::Sphere(s) => {
-                let center = self.pose.transform_point(s.center);
-                let h = Vec3::splat(s.radius + margin);
-                return Aabb {
-                    min: center - h,
-                    max: center + h,
-                };
-            }
-            Shape::Capsule(cap) => {
-                let a = self.pose.transform_point(cap.a);
-                let b = self.pose.transform_point(cap.b);
-                let h = Vec3::splat(cap.radius + margin);
-                return Aabb {
-                    min: a.min(b) - h,
-                    max: a.max(b) + h,
-                };
-            }
-            Shape::Plane { normal, offset } => return plane_aabb(*normal, *offset, margin),
-            // Boxes and polytopes: the rotated local box, |R| h.
-            _ => {
-                let r = Mat3::from_quat(self.pose.rotation);
-                let abs = Mat3::from_cols(r.x_axis.abs(), r.y_axis.abs(), r.z_axis.abs());
-                abs * self.local_half_extents
-            }
-        };
-        let h = half + Vec3::splat(margin);
-        Aabb {
-            min: c - h,
-            max: c + h,
+        shape_aabb(&self.shape, self.local_half_extents, &self.pose, margin)
+    }
+}
+
+/// World-space AABB of `shape` at `pose`, grown by `margin`; `local_half_extents` bounds
+/// a box or polytope about the local origin (unused for the other shapes).
+pub(crate) fn shape_aabb(
+    shape: &Shape,
+    local_half_extents: Vec3,
+    pose: &Pose,
+    margin: f32,
+) -> Aabb {
+    let c = pose.translation;
+    let half = match shape {
+        Shape::Sphere(s) => {
+            let center = pose.transform_point(s.center);
+            let h = Vec3::splat(s.radius + margin);
+            return Aabb {
+                min: center - h,
+                max: center + h,
+            };
         }
+        Shape::Capsule(cap) => {
+            let a = pose.transform_point(cap.a);
+            let b = pose.transform_point(cap.b);
+            let h = Vec3::splat(cap.radius + margin);
+            return Aabb {
+                min: a.min(b) - h,
+                max: a.max(b) + h,
+            };
+        }
+        Shape::Plane { normal, offset } => return plane_aabb(*normal, *offset, margin),
+        // Boxes and polytopes: the rotated local box, |R| h.
+        _ => {
+            let r = Mat3::from_quat(pose.rotation);
+            let abs = Mat3::from_cols(r.x_axis.abs(), r.y_axis.abs(), r.z_axis.abs());
+            abs * local_half_extents
+        }
+    };
+    let h = half + Vec3::splat(margin);
+    Aabb {
+        min: c - h,
+        max: c + h,
     }
 }
 

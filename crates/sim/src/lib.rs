@@ -27,6 +27,7 @@ mod error;
 pub mod filter;
 mod hash;
 pub mod pipeline;
+pub mod query;
 pub mod record;
 pub mod scene;
 mod solver;
@@ -37,6 +38,7 @@ pub use body::{Body, BodyId};
 pub use contacts::{ContactEvent, ContactEventKind};
 pub use error::WorldError;
 pub use filter::CollisionGroups;
+pub use query::{QueryFilter, RayHit, ShapeHit};
 pub use world::{World, WorldConfig, MAX_DT, MAX_GRAVITY, MAX_ITERATIONS, MAX_SUBSTEPS};
 
 /// The README's examples, compiled and run as doctests so they cannot rot.

@@ -10,7 +10,7 @@ use crate::solver::Solver;
 use crate::stages;
 use glam::Vec3;
 use impact_broad::{BroadPhase, Pair};
-use impact_narrow::contact::Manifold;
+use impact_narrow::contact::{Manifold, Shape};
 use impact_narrow::Pose;
 use std::time::Instant;
 
@@ -167,6 +167,9 @@ impl WorldConfig {
             check_non_negative("Damping.linear", d.linear)?;
             check_non_negative("Damping.angular", d.angular)?;
         }
+        if let Some(c) = e.continuous {
+            check_non_negative("Continuous.threshold", c.threshold)?;
+        }
         if e.contact.is_none() {
             for (name, on) in [
                 ("Friction", e.friction.is_some()),
@@ -192,7 +195,10 @@ pub struct World {
     bodies: Vec<Body>,
     free: Vec<u32>,
     live: usize,
-    broad: Box<dyn BroadPhase + Send>,
+    pub(crate) broad: Box<dyn BroadPhase + Send>,
+    /// Slots of the live plane bodies, ascending: queries test them directly, since a
+    /// plane's broad-phase box reaches only so far.
+    pub(crate) planes: Vec<u32>,
     pairs: Vec<Pair>,
     contacts: Vec<ContactPair>,
     previous: Vec<ContactPair>,
@@ -222,6 +228,7 @@ impl World {
             free: Vec::new(),
             live: 0,
             broad: crate::adapter::make_broad_phase(config.broad_phase, config.margin),
+            planes: Vec::new(),
             pairs: Vec::new(),
             contacts: Vec::new(),
             previous: Vec::new(),
@@ -251,6 +258,9 @@ impl World {
                 error,
             })?;
         }
+        // Place every body in the broad phase's structure now, so queries before the
+        // first step run at full speed.
+        world.broad.refresh();
         Ok(world)
     }
 
@@ -274,6 +284,11 @@ impl World {
             }
         };
         self.broad.insert(index, aabb);
+        if matches!(self.bodies[index as usize].shape, Shape::Plane { .. }) {
+            if let Err(at) = self.planes.binary_search(&index) {
+                self.planes.insert(at, index);
+            }
+        }
         self.live += 1;
         self.refresh_pipeline();
         Ok(BodyId::new(index, self.bodies[index as usize].generation))
@@ -293,6 +308,7 @@ impl World {
             self.free.push(id.index());
         }
         self.broad.remove(id.index());
+        self.planes.retain(|&p| p != id.index());
         self.live -= 1;
         let (bodies, pending) = (&self.bodies, &mut self.pending_events);
         let index = id.index();
@@ -708,7 +724,8 @@ impl World {
 
     /// Advances the world by one time step through the stages of its pipeline:
     /// broad phase, narrow phase, then per substep integrate velocities, solve contacts
-    /// and integrate positions (with a relaxation pass), then sleep.
+    /// and integrate positions (with a relaxation pass), then continuous collision, then
+    /// sleep.
     ///
     /// Errors: a body's linear or angular velocity, position or rotation came out NaN
     /// or infinite ([`WorldError::NonFinite`], naming the step, the first such body in
@@ -767,6 +784,18 @@ impl World {
             stamp(&mut report, Stage::SolveContacts, t);
         }
         stages::contact_events(&mut self.contacts, &self.bodies, &mut self.events);
+        if let (true, Some(params)) = (pipeline.has(Stage::Continuous), cfg.effects.continuous) {
+            let t = Instant::now();
+            stages::continuous(
+                &self.bodies,
+                &mut self.states,
+                &self.awake,
+                self.broad.as_ref(),
+                &self.planes,
+                &params,
+            );
+            stamp(&mut report, Stage::Continuous, t);
+        }
         if pipeline.has(Stage::IntegratePositions) {
             let t = Instant::now();
             let step = self.steps + 1;
@@ -793,6 +822,14 @@ impl World {
             stages::scatter_kinematic(&mut self.bodies, &self.states, &self.kinematic);
             stamp(&mut report, Stage::IntegratePositions, t);
         }
+        let t = Instant::now();
+        stages::refresh_boxes(
+            &self.bodies,
+            [&self.awake, &self.kinematic],
+            self.broad.as_mut(),
+            cfg.margin,
+        );
+        stamp(&mut report, Stage::BroadPhase, t);
         if let (true, Some(params)) = (pipeline.has(Stage::Sleep), cfg.effects.sleeping) {
             let t = Instant::now();
             stages::sleep::sleep(
@@ -861,9 +898,7 @@ impl World {
         let t = Instant::now();
         stages::broad_phase(
             &self.bodies,
-            [&self.awake, &self.kinematic],
             self.broad.as_mut(),
-            cfg.margin,
             self.custom_groups,
             &mut self.pairs,
         );
