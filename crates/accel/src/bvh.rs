@@ -565,6 +565,25 @@ impl<V: BoundingVolume> Bvh<V> {
         out.sort_unstable();
     }
 
+    /// Every triangle whose own box meets the box `query` (closed), ascending, into
+    /// `out` (cleared): the candidates of a contact query, without the exact triangle
+    /// test, which the contact itself makes.
+    pub fn candidates(&self, query: &Aabb, out: &mut Vec<u32>) {
+        out.clear();
+        let volume = Volume::Aabb(*query);
+        self.volume_leaves(&volume, |lo, hi| {
+            for pos in lo..hi {
+                let [a, b, c] = self.tris[pos];
+                let (min, max) = (a.min(b).min(c), a.max(b).max(c));
+                if min.cmple(query.max).all() && max.cmpge(query.min).all() {
+                    out.push(self.order[pos]);
+                }
+            }
+            false
+        });
+        out.sort_unstable();
+    }
+
     /// Whether some triangle is within `distance` of `p`.
     pub(crate) fn near_surface(&self, p: Vec3, distance: f32) -> bool {
         let Ok(ball) = impact_narrow::Sphere::new(p, distance) else {

@@ -13,7 +13,11 @@
 //!   [watertight ray–triangle test](triangle), [point membership](membership), triangles
 //!   overlapping a volume, overlapping triangle pairs of two meshes and their closest
 //!   distance;
-//! * [`MeshQuery`] and [`build_structure`]: every structure behind one interface, by name.
+//! * [`MeshQuery`] and [`build_structure`]: every structure behind one interface, by name;
+//! * complex shapes for contacts: [`HeightField`], [`Compound`] (with exact
+//!   [mass properties](Compound::mass_properties)) and the [`contact`] module (primitives
+//!   against meshes and heightfields with internal-edge handling, compounds against
+//!   everything).
 //!
 //! ```
 //! use impact_accel::{generate, Brute, BuildOptions, Bvh};
@@ -33,8 +37,11 @@ mod build;
 mod bv;
 mod bvh;
 pub mod closest;
+mod compound;
+pub mod contact;
 mod error;
 pub mod generate;
+mod heightfield;
 pub mod membership;
 mod mesh;
 mod obj;
@@ -46,7 +53,9 @@ pub use brute::Brute;
 pub use build::{BuildOptions, Split};
 pub use bv::BoundingVolume;
 pub use bvh::{Bvh, MeshHit, TraversalStats};
+pub use compound::{Compound, CompoundError, MassProperties};
 pub use error::MeshError;
+pub use heightfield::{HeightField, HeightFieldError};
 pub use mesh::{is_degenerate, triangle_normal, Degenerate, TriMesh, MAX_TRIANGLES};
 pub use obj::{load_obj, parse_obj, ObjObjects};
 pub use query::{build_structure, structure_name, MeshQuery, STRUCTURES};

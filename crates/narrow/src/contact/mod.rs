@@ -42,6 +42,7 @@ mod sphere_box;
 mod sphere_capsule;
 mod sphere_convex;
 mod sphere_sphere;
+pub mod triangle;
 
 pub use reduce::reduce;
 pub use sat::FACE_PREFERENCE;

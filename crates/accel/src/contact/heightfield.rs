@@ -1,0 +1,66 @@
+//! Primitive–heightfield contacts: the cells under the shape's box, two triangles each,
+//! made on the fly.
+
+use super::{inflated, moved, shape_aabb, triangle_contact, ContactOptions, PartContact};
+use crate::HeightField;
+use glam::Vec3;
+use impact_narrow::contact::Shape;
+use impact_narrow::Pose;
+
+/// The manifolds of `shape` at `pose` against the heightfield at `field_pose`, one per
+/// touching triangle (ascending id, `part_b` = triangle id, `part_a` = `part`),
+/// appended to `out`.
+pub fn shape_heightfield(
+    shape: &Shape,
+    pose: &Pose,
+    field: &HeightField,
+    field_pose: &Pose,
+    options: &ContactOptions,
+    part: u32,
+    out: &mut Vec<PartContact>,
+) {
+    let local = field_pose.inverse().mul_pose(pose);
+    let Some(bounds) = shape_aabb(shape, &local) else {
+        return;
+    };
+    let b = inflated(bounds, options.margin());
+    let Some((columns, rows)) = field.cell_ranges(b.min.x, b.max.x, b.min.z, b.max.z) else {
+        return;
+    };
+    let w = field.columns() - 1;
+    for r in rows {
+        for c in columns.clone() {
+            let (lo, hi) = field.cell_heights(r, c);
+            if lo > b.max.y || hi < b.min.y {
+                continue;
+            }
+            for half in 0..2 {
+                let id = (2 * (r * w + c) + half) as u32;
+                let Some(tri) = field.triangle(id) else {
+                    continue;
+                };
+                let (tlo, thi) = (
+                    tri[0].min(tri[1]).min(tri[2]),
+                    tri[0].max(tri[1]).max(tri[2]),
+                );
+                if tlo.cmpgt(b.max).any() || thi.cmplt(b.min).any() {
+                    continue;
+                }
+                let neighbours = || {
+                    field.neighbours(id).map(|n| {
+                        n.and_then(|n| field.triangle(n))
+                            .map(|[a, b, c]| (b - a).cross(c - a).normalize_or_zero())
+                            .unwrap_or(Vec3::ZERO)
+                    })
+                };
+                if let Some(m) = triangle_contact(shape, &local, &tri, neighbours, options) {
+                    out.push(PartContact {
+                        part_a: part,
+                        part_b: id,
+                        manifold: moved(m, field_pose),
+                    });
+                }
+            }
+        }
+    }
+}
