@@ -237,7 +237,16 @@ pub fn corrected(
         return None;
     }
     let v = -contact.manifold.normal;
-    let side = if v.dot(front) >= 0.0 { 1.0 } else { -1.0 };
+    // The side is where the shape is, not where the normal points: a ghost normal
+    // below the horizon must not turn a floor contact into a back-face one.
+    let centre = super::shape_aabb(shape, pose)
+        .map(|b| (b.min + b.max) * 0.5)
+        .unwrap_or(pose.translation);
+    let side = if (centre - tri[0]).dot(front) >= 0.0 {
+        1.0
+    } else {
+        -1.0
+    };
     let n = front * side;
     let g = neighbours.map(|g| g * side);
     // Corners as seen from the contact's side, so that edges keep their numbering.
