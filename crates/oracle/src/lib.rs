@@ -7,6 +7,7 @@
 #![warn(missing_docs)]
 
 pub mod casts;
+pub mod complex;
 pub mod rapier;
 pub mod reference;
 pub mod shapes;

@@ -384,7 +384,8 @@ fn rounded(p: Vec3, q: Vec3, r: f32, t: &[Vec3; 3], margin: f32) -> Option<Trian
         margin + r,
         size,
         true,
-    )?;
+    )?
+    .0;
     let u = axis.normal;
     let distance = axis.sep - r;
     if !(distance <= margin) {
@@ -567,7 +568,11 @@ fn project(points: &[Vec3], u: Vec3) -> (f32, f32) {
 
 /// The separating-axis test of a hull (`verts`, `faces`, edge directions `dirs`) and
 /// the triangle `t` with normal `n`, all in one frame; `None` when some axis separates
-/// them by more than `limit`. `in_plane` adds the triangle edge × normal axes.
+/// them by more than `limit`. `in_plane` (for a point or segment core) adds the
+/// triangle edge × normal axes and drops the face preference. With a
+/// face axis kept over a shallower edge pair by the face preference, that edge pair
+/// comes second: it is the contact when the face's clipped points do not reach the
+/// face's depth.
 #[allow(clippy::too_many_arguments)]
 fn best_axis<'a>(
     verts: &[Vec3],
@@ -578,7 +583,7 @@ fn best_axis<'a>(
     limit: f32,
     size: f32,
     in_plane: bool,
-) -> Option<BestAxis> {
+) -> Option<(BestAxis, Option<BestAxis>)> {
     let mut face_best: Option<BestAxis> = None;
     if n != Vec3::ZERO {
         let d = n.dot(t[0]);
@@ -663,11 +668,21 @@ fn best_axis<'a>(
     }
     match (face_best, edge_best) {
         (Some(f), Some(e)) => {
-            let beats =
-                e.sep > f.sep + (FACE_PREFERENCE - 1.0) * e.sep.abs().min(0.05 * size) + tie;
-            Some(if beats { e } else { f })
+            // The preference keeps resting hulls on their faces; a rounded core (whose
+            // contact has one point either way) takes the exact least overlap.
+            let preference = if in_plane {
+                0.0
+            } else {
+                (FACE_PREFERENCE - 1.0) * e.sep.abs().min(0.05 * size)
+            };
+            let beats = e.sep > f.sep + preference + tie;
+            Some(if beats {
+                (e, None)
+            } else {
+                (f, (e.sep > f.sep).then_some(e))
+            })
         }
-        (f, e) => f.or(e),
+        (f, e) => f.or(e).map(|a| (a, None)),
     }
 }
 
@@ -729,7 +744,7 @@ fn hull_triangle(
     let n = front_normal(&t);
     let reach = hull.verts().iter().fold(0.0f32, |r, v| r.max(v.length()));
     let size = size_of(&t, reach);
-    let axis = best_axis(
+    let (axis, edge) = best_axis(
         hull.verts(),
         hull.faces(),
         hull.edge_dirs(),
@@ -739,26 +754,18 @@ fn hull_triangle(
         size,
         false,
     )?;
+    let reaches =
+        |m: &Manifold, axis: &BestAxis| m.deepest().is_some_and(|d| d <= axis.sep + 1e-5 * size);
+    let (mut m, mut feature) = hull_manifold(hull, &t, &axis, margin, size);
+    let mut axis = axis;
+    if let Some(e) = edge.filter(|_| !reaches(&m, &axis)) {
+        (m, feature) = hull_manifold(hull, &t, &e, margin, size);
+        axis = e;
+    }
     let u = axis.normal;
-    let mut m = Manifold::with_normal(u);
-    let feature = match axis.kind {
-        Axis::TriFace => {
-            clip_incident_hull_face(hull, &t, u, margin, &mut m);
-            TriangleFeature::Face
-        }
-        Axis::HullFace(i) => {
-            clip_triangle_to_hull_face(hull, i, &t, margin, &mut m);
-            deepest_tri_feature(&t, u, size)
-        }
-        Axis::Edge { hull_dir, tri_edge } => {
-            edge_point(hull, hull_dir, tri_edge, &t, u, axis.sep, &mut m);
-            TriangleFeature::Edge(tri_edge as u8)
-        }
-        Axis::InPlane { .. } => return None,
-    };
-    // Clipping found nothing as deep as the axis (a face kept by preference whose
-    // support lies beside it): the support vertex alone.
-    if !m.deepest().is_some_and(|d| d <= axis.sep + 1e-4 * size) {
+    // Clipping found nothing as deep as the axis (rounding at a grazing face): the
+    // support vertex alone.
+    if !reaches(&m, &axis) {
         m = Manifold::with_normal(u);
         let (i, p) = hull
             .verts()
@@ -775,6 +782,35 @@ fn hull_triangle(
         manifold: m.moved(pose),
         feature,
     })
+}
+
+/// The manifold of one axis of a hull–triangle pair, in the hull's frame, and the
+/// triangle feature it lies on.
+fn hull_manifold(
+    hull: &impl Hull,
+    t: &[Vec3; 3],
+    axis: &BestAxis,
+    margin: f32,
+    size: f32,
+) -> (Manifold, TriangleFeature) {
+    let u = axis.normal;
+    let mut m = Manifold::with_normal(u);
+    let feature = match axis.kind {
+        Axis::TriFace => {
+            clip_incident_hull_face(hull, t, u, margin, &mut m);
+            TriangleFeature::Face
+        }
+        Axis::HullFace(i) => {
+            clip_triangle_to_hull_face(hull, i, t, margin, &mut m);
+            deepest_tri_feature(t, u, size)
+        }
+        Axis::Edge { hull_dir, tri_edge } => {
+            edge_point(hull, hull_dir, tri_edge, t, u, axis.sep, &mut m);
+            TriangleFeature::Edge(tri_edge as u8)
+        }
+        Axis::InPlane { tri_edge } => TriangleFeature::Edge(tri_edge as u8),
+    };
+    (m, feature)
 }
 
 /// The face contact with the triangle's front normal imposed (hull frame work, world
