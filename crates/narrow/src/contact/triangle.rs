@@ -940,3 +940,158 @@ fn edge_point(
         closest_points_segments(v[e[0] as usize], v[e[1] as usize], t[k], t[(k + 1) % 3]);
     m.push((ch + ct) * 0.5, sep, pair(edge(ei as u16), edge(k as u16)));
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Aabb, Capsule, Sphere};
+    use glam::Quat;
+    use std::sync::Arc;
+
+    const TRI: [Vec3; 3] = [
+        Vec3::new(-2.0, -2.0, 0.0),
+        Vec3::new(2.0, -2.0, 0.0),
+        Vec3::new(0.0, 2.0, 0.0),
+    ];
+
+    /// A cube balanced on a corner over the face: one point, the corner's depth.
+    #[test]
+    fn box_corner_into_triangle_face() {
+        let cube = Shape::cuboid(Vec3::splat(0.5)).unwrap();
+        // The corner (-h, -h, -h) turned to point straight down.
+        let down = Quat::from_rotation_arc((-Vec3::ONE).normalize(), -Vec3::Z);
+        let reach = 0.5 * 3f32.sqrt();
+        let pose = Pose::new(Vec3::new(0.1, 0.0, reach - 0.02), down).unwrap();
+        let c = shape_triangle(&cube, &pose, &TRI, 0.0).unwrap();
+        assert_eq!(c.feature, TriangleFeature::Face);
+        assert!((c.manifold.normal + Vec3::Z).length() < 1e-5);
+        assert_eq!(c.manifold.points.len(), 1);
+        assert!((c.manifold.points[0].distance + 0.02).abs() < 1e-5);
+    }
+
+    /// A box edge across the triangle's edge, beside the triangle's face: whatever axis
+    /// wins, moving the box back along the normal by the depth separates it.
+    #[test]
+    fn box_edge_across_triangle_edge_separates_by_its_depth() {
+        let slab = Shape::cuboid(Vec3::new(0.2, 1.0, 0.2)).unwrap();
+        // Turned 45° about y: its lowest edge runs along y, crossing the triangle's
+        // edge 1 ((2,-2) → (0,2)) at a slant outside the face.
+        let pose = Pose::new(
+            Vec3::new(1.2, 0.0, -0.05),
+            Quat::from_rotation_y(std::f32::consts::FRAC_PI_4) * Quat::from_rotation_x(0.3),
+        )
+        .unwrap();
+        let c = shape_triangle(&slab, &pose, &TRI, 0.0).unwrap();
+        let n = c.manifold.normal;
+        assert!(n.is_finite() && (n.length() - 1.0).abs() < 1e-5);
+        // Moving the box back along the normal by the depth (and a hair) separates it.
+        let d = -c.manifold.deepest().unwrap();
+        assert!(d > 0.0);
+        let back = Pose::new(pose.translation - n * (d * 1.01 + 1e-5), pose.rotation).unwrap();
+        assert!(shape_triangle(&slab, &back, &TRI, 0.0).is_none());
+        let half = Pose::new(pose.translation - n * (d * 0.99), pose.rotation).unwrap();
+        assert!(shape_triangle(&slab, &half, &TRI, 0.0).is_some());
+    }
+
+    /// A capsule lying on the face: two points, the ends of its part over the triangle
+    /// (MuJoCo's count for a capsule lying on a face).
+    #[test]
+    fn capsule_lying_on_triangle_gives_two_points_mujoco() {
+        let k = Shape::Capsule(
+            Capsule::new(Vec3::new(-0.5, 0.0, 0.0), Vec3::new(0.5, 0.0, 0.0), 0.1).unwrap(),
+        );
+        let c = shape_triangle(
+            &k,
+            &Pose::from_translation(Vec3::new(0.0, 0.0, 0.09)),
+            &TRI,
+            0.0,
+        )
+        .unwrap();
+        assert_eq!(c.manifold.points.len(), 2);
+        for p in &c.manifold.points {
+            assert!((p.distance + 0.01).abs() < 1e-6);
+        }
+        // Across edge 1 (x = 1 − y/2): the clipped end lies on the edge.
+        let over = Pose::from_translation(Vec3::new(1.0, 0.8, 0.09));
+        let m = shape_triangle_face(&k, &over, &TRI, 0.0).unwrap();
+        assert_eq!(m.points.len(), 2);
+        assert!(m.points.iter().all(|p| p.point.x <= 1.0 - 0.8 / 2.0 + 1e-4));
+    }
+
+    /// A sphere beside a corner: the normal points from the centre at the corner, the
+    /// feature is that vertex.
+    #[test]
+    fn sphere_beside_triangle_vertex() {
+        let ball = Shape::Sphere(Sphere::new(Vec3::ZERO, 0.5).unwrap());
+        let centre = Vec3::new(0.0, 2.3, 0.2);
+        let c = shape_triangle(&ball, &Pose::from_translation(centre), &TRI, 0.0).unwrap();
+        assert_eq!(c.feature, TriangleFeature::Vertex(2));
+        let expect = (TRI[2] - centre).normalize();
+        assert!((c.manifold.normal - expect).length() < 1e-6);
+        assert!((c.manifold.points[0].distance - ((TRI[2] - centre).length() - 0.5)).abs() < 1e-6);
+    }
+
+    /// Zero-area triangles (a segment, a point) give finite contacts or none, never NaN;
+    /// their face contact is empty.
+    #[test]
+    fn degenerate_triangles_never_give_nan() {
+        let seg = [Vec3::ZERO, Vec3::X, Vec3::new(2.0, 0.0, 0.0)];
+        let point = [Vec3::ONE; 3];
+        let shapes = [
+            Shape::Sphere(Sphere::new(Vec3::ZERO, 0.5).unwrap()),
+            Shape::Capsule(Capsule::new(-Vec3::Y, Vec3::Y, 0.3).unwrap()),
+            Shape::cuboid(Vec3::splat(0.4)).unwrap(),
+            Shape::Convex(Arc::new(ConvexPolytope::from_aabb(&Aabb {
+                min: Vec3::splat(-0.4),
+                max: Vec3::splat(0.4),
+            }))),
+        ];
+        for s in &shapes {
+            for t in [&seg, &point] {
+                for z in [0.0, 0.2, 0.35] {
+                    let pose = Pose::new(t[0] + Vec3::new(0.3, 0.1, z), Quat::from_rotation_z(0.3))
+                        .unwrap();
+                    if let Some(c) = shape_triangle(s, &pose, t, 0.0) {
+                        assert!(c.manifold.normal.is_finite(), "{s:?} {t:?}");
+                        assert!(c
+                            .manifold
+                            .points
+                            .iter()
+                            .all(|p| p.point.is_finite() && p.distance.is_finite()));
+                    }
+                    assert!(shape_triangle_face(s, &pose, t, 0.0).is_none());
+                }
+            }
+        }
+    }
+
+    /// The box as a polytope gives the box's depth and normal.
+    #[test]
+    fn convex_box_matches_box() {
+        let h = Vec3::new(0.4, 0.3, 0.2);
+        let cube = Shape::cuboid(h).unwrap();
+        let poly = Shape::Convex(Arc::new(ConvexPolytope::from_aabb(&Aabb {
+            min: -h,
+            max: h,
+        })));
+        for k in 0..20 {
+            let a = k as f32 * 0.31;
+            let pose = Pose::new(
+                Vec3::new(0.3 * a.sin(), 0.2, 0.25),
+                Quat::from_rotation_x(a) * Quat::from_rotation_y(0.7 * a),
+            )
+            .unwrap();
+            let (b, c) = (
+                shape_triangle(&cube, &pose, &TRI, 0.0),
+                shape_triangle(&poly, &pose, &TRI, 0.0),
+            );
+            assert_eq!(b.is_some(), c.is_some());
+            if let (Some(b), Some(c)) = (b, c) {
+                assert!(
+                    (b.manifold.deepest().unwrap() - c.manifold.deepest().unwrap()).abs() < 1e-5
+                );
+                assert!((b.manifold.normal - c.manifold.normal).length() < 1e-4);
+            }
+        }
+    }
+}
