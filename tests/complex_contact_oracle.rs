@@ -88,9 +88,9 @@ impl Surface {
 
     fn parry(&self) -> (Box<dyn PShape>, PPose) {
         match self {
-            Surface::Mesh(m) => (Box::new(mesh_to_parry(m.mesh())), PPose::IDENTITY),
+            Surface::Mesh(m) => (Box::new(mesh_to_parry(m.mesh(), false)), PPose::IDENTITY),
             Surface::Field(h) => {
-                let (s, p) = heightfield_to_parry(h, &Pose::IDENTITY);
+                let (s, p) = heightfield_to_parry(h, &Pose::IDENTITY, false);
                 (Box::new(s), p)
             }
         }

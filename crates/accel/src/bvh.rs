@@ -570,17 +570,20 @@ impl<V: BoundingVolume> Bvh<V> {
     /// test, which the contact itself makes.
     pub fn candidates(&self, query: &Aabb, out: &mut Vec<u32>) {
         out.clear();
-        let volume = Volume::Aabb(*query);
-        self.volume_leaves(&volume, |lo, hi| {
-            for pos in lo..hi {
-                let [a, b, c] = self.tris[pos];
-                let (min, max) = (a.min(b).min(c), a.max(b).max(c));
-                if min.cmple(query.max).all() && max.cmpge(query.min).all() {
-                    out.push(self.order[pos]);
+        let meets = |b: &Aabb| b.min.cmple(query.max).all() && b.max.cmpge(query.min).all();
+        self.descend(
+            |v| meets(&v.bounds()),
+            |lo, hi| {
+                for pos in lo..hi {
+                    let [a, b, c] = self.tris[pos];
+                    let (min, max) = (a.min(b).min(c), a.max(b).max(c));
+                    if min.cmple(query.max).all() && max.cmpge(query.min).all() {
+                        out.push(self.order[pos]);
+                    }
                 }
-            }
-            false
-        });
+                false
+            },
+        );
         out.sort_unstable();
     }
 

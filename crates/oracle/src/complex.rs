@@ -10,19 +10,33 @@ use impact_narrow::{Obb, Pose, Volume};
 use impact_testkit::search::golden_section;
 use parry3d::math::Pose as PPose;
 use parry3d::shape::{
-    Compound as PCompound, HeightField as PHeightField, SharedShape, TriMesh as PTriMesh, Triangle,
+    Compound as PCompound, HeightField as PHeightField, HeightFieldFlags, SharedShape,
+    TriMesh as PTriMesh, TriMeshFlags, Triangle,
 };
 use parry3d::utils::Array2;
 
-/// parry3d's `TriMesh` of the same vertices and triangles (no flags: plain per-triangle
-/// contacts, which is what `query::contact` answers).
-pub fn mesh_to_parry(mesh: &TriMesh) -> PTriMesh {
-    PTriMesh::new(mesh.vertices().to_vec(), mesh.triangles().to_vec()).expect("a valid mesh")
+/// parry3d's `TriMesh` of the same vertices and triangles: with `fix_internal_edges`
+/// its `FIX_INTERNAL_EDGES` flag (pseudo-normals, the counterpart of our internal-edge
+/// handling, for benchmarks), without it plain per-triangle contacts (what
+/// `query::contact` answers, for the oracle).
+pub fn mesh_to_parry(mesh: &TriMesh, fix_internal_edges: bool) -> PTriMesh {
+    let flags = if fix_internal_edges {
+        TriMeshFlags::FIX_INTERNAL_EDGES
+    } else {
+        TriMeshFlags::empty()
+    };
+    PTriMesh::with_flags(mesh.vertices().to_vec(), mesh.triangles().to_vec(), flags)
+        .expect("a valid mesh")
 }
 
-/// parry3d's `HeightField` of the same samples, and the pose that puts it where ours is
-/// at `pose` (parry's grid is centred on its origin; ours has its corner there).
-pub fn heightfield_to_parry(field: &HeightField, pose: &Pose) -> (PHeightField, PPose) {
+/// parry3d's `HeightField` of the same samples (with `fix_internal_edges`, its
+/// `FIX_INTERNAL_EDGES` flag), and the pose that puts it where ours is at `pose`
+/// (parry's grid is centred on its origin; ours has its corner there).
+pub fn heightfield_to_parry(
+    field: &HeightField,
+    pose: &Pose,
+    fix_internal_edges: bool,
+) -> (PHeightField, PPose) {
     let (rows, columns) = (field.rows(), field.columns());
     // Column-major (rows along z, columns along x), as parry's `Array2` stores them.
     let mut data = Vec::with_capacity(rows * columns);
@@ -33,9 +47,15 @@ pub fn heightfield_to_parry(field: &HeightField, pose: &Pose) -> (PHeightField, 
     }
     let cell = field.cell_size();
     let (width, depth) = ((columns - 1) as f32 * cell, (rows - 1) as f32 * cell);
-    let shape = PHeightField::new(
+    let flags = if fix_internal_edges {
+        HeightFieldFlags::FIX_INTERNAL_EDGES
+    } else {
+        HeightFieldFlags::empty()
+    };
+    let shape = PHeightField::with_flags(
         Array2::new(rows, columns, data),
         Vec3::new(width, 1.0, depth),
+        flags,
     );
     let centre = pose.transform_point(Vec3::new(0.5 * width, 0.0, 0.5 * depth));
     (shape, PPose::from_parts(centre, pose.rotation))

@@ -23,6 +23,7 @@ pub fn shape_heightfield(
     let Some(bounds) = shape_aabb(shape, &local) else {
         return;
     };
+    let centre = (bounds.min + bounds.max) * 0.5;
     let b = inflated(bounds, options.margin());
     let Some((columns, rows)) = field.cell_ranges(b.min.x, b.max.x, b.min.z, b.max.z) else {
         return;
@@ -53,7 +54,8 @@ pub fn shape_heightfield(
                             .unwrap_or(Vec3::ZERO)
                     })
                 };
-                if let Some(m) = triangle_contact(shape, &local, &tri, neighbours, options) {
+                if let Some(m) = triangle_contact(shape, &local, centre, &tri, neighbours, options)
+                {
                     out.push(PartContact {
                         part_a: part,
                         part_b: id,

@@ -221,12 +221,14 @@ fn edge_verdict(v: Vec3, n: Vec3, g: Vec3, a: Vec3, b: Vec3) -> Verdict {
 }
 
 /// The contact after internal-edge handling: kept, replaced by the face contact, or
-/// dropped. `tri` and `neighbours` are in the frame `pose` places the shape in; the
-/// face normal is the front normal `(b − a) × (c − a)` (for a contact on the back
-/// side, both it and the neighbours' normals are reversed).
+/// dropped. `tri` and `neighbours` are in the frame `pose` places the shape in, as is
+/// `centre`, the middle of the shape's box, which says which side of the triangle the
+/// shape is on; the face normal is the front normal `(b − a) × (c − a)` (for a shape
+/// on the back side, both it and the neighbours' normals are reversed).
 pub fn corrected(
     shape: &Shape,
     pose: &Pose,
+    centre: Vec3,
     tri: &[Vec3; 3],
     neighbours: &[Vec3; 3],
     contact: TriangleContact,
@@ -239,9 +241,6 @@ pub fn corrected(
     let v = -contact.manifold.normal;
     // The side is where the shape is, not where the normal points: a ghost normal
     // below the horizon must not turn a floor contact into a back-face one.
-    let centre = super::shape_aabb(shape, pose)
-        .map(|b| (b.min + b.max) * 0.5)
-        .unwrap_or(pose.translation);
     let side = if (centre - tri[0]).dot(front) >= 0.0 {
         1.0
     } else {

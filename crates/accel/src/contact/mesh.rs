@@ -56,6 +56,7 @@ pub fn shape_mesh(
     let Some(bounds) = shape_aabb(shape, &local) else {
         return;
     };
+    let centre = (bounds.min + bounds.max) * 0.5;
     let mut candidates = Vec::new();
     mesh.bvh
         .candidates(&inflated(bounds, options.margin()), &mut candidates);
@@ -65,7 +66,8 @@ pub fn shape_mesh(
         if crate::is_degenerate(tri[0], tri[1], tri[2]) {
             continue;
         }
-        if let Some(m) = triangle_contact(shape, &local, &tri, || mesh.edges.of(i), options) {
+        if let Some(m) = triangle_contact(shape, &local, centre, &tri, || mesh.edges.of(i), options)
+        {
             out.push(PartContact {
                 part_a: part,
                 part_b: i as u32,

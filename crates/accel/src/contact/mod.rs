@@ -213,6 +213,7 @@ pub(crate) fn moved(mut m: Manifold, pose: &Pose) -> Manifold {
 pub(crate) fn triangle_contact(
     shape: &Shape,
     local: &Pose,
+    centre: Vec3,
     tri: &[Vec3; 3],
     neighbours: impl FnOnce() -> [Vec3; 3],
     options: &ContactOptions,
@@ -225,5 +226,5 @@ pub(crate) fn triangle_contact(
     if c.feature == impact_narrow::contact::triangle::TriangleFeature::Face {
         return Some(c.manifold);
     }
-    internal_edges::corrected(shape, local, tri, &neighbours(), c, margin)
+    internal_edges::corrected(shape, local, centre, tri, &neighbours(), c, margin)
 }
