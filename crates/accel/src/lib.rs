@@ -17,7 +17,9 @@
 //! * complex shapes for contacts: [`HeightField`], [`Compound`] (with exact
 //!   [mass properties](Compound::mass_properties)) and the [`contact`] module (primitives
 //!   against meshes and heightfields with internal-edge handling, compounds against
-//!   everything).
+//!   everything);
+//! * [multiple bounding volumes](fit_union): a point set split by PCA into 2–3 parts,
+//!   each fitted on its own.
 //!
 //! ```
 //! use impact_accel::{generate, Brute, BuildOptions, Bvh};
@@ -46,6 +48,7 @@ pub mod membership;
 mod mesh;
 mod obj;
 mod query;
+mod split;
 pub mod triangle;
 mod wide;
 
@@ -59,3 +62,4 @@ pub use heightfield::{HeightField, HeightFieldError};
 pub use mesh::{is_degenerate, triangle_normal, Degenerate, TriMesh, MAX_TRIANGLES};
 pub use obj::{load_obj, parse_obj, ObjObjects};
 pub use query::{build_structure, structure_name, MeshQuery, STRUCTURES};
+pub use split::{fit_union, split_points, MIN_PART_POINTS};

@@ -313,6 +313,26 @@ pub struct ReboundRow {
 pub(crate) struct Notes {
     pub shapes: Vec<(String, usize, usize, usize)>,
     pub poses: usize,
+    /// Unions of 2 and 3 volumes of each kind, next to the single volumes.
+    pub unions: Vec<UnionRow>,
+}
+
+/// A union of several volumes of one kind (multiple bounding volumes: the points split
+/// by PCA, each part fitted on its own), over every shape and rotation.
+#[derive(Clone, Debug, PartialEq)]
+pub struct UnionRow {
+    /// The volume kind.
+    pub kind: Kind,
+    /// How many volumes.
+    pub parts: usize,
+    /// Mean ρ = v(hull) / Σ v(part volumes) (overlaps of the parts counted twice, so a
+    /// lower bound of the union's ρ).
+    pub rho_mean: f64,
+    /// Smallest ρ.
+    pub rho_worst: f64,
+    /// Share of the exactly disjoint near-miss poses where some volume of one union
+    /// meets some volume of the other.
+    pub false_positive_rate: f64,
 }
 
 pub(crate) struct Measured {
@@ -325,6 +345,7 @@ pub(crate) struct Measured {
 /// The shape under one rotation: its hull's vertices and face planes, the hull's box,
 /// and every kind fitted to the rotated points.
 struct Rotated {
+    points: Vec<Vec3>,
     hull: Vec<Vec3>,
     planes: Vec<(DVec3, f64)>,
     lo: DVec3,
@@ -417,6 +438,7 @@ fn rotate_shape(points: &[Vec3], q: Quat, rng: &mut Rng) -> Result<Rotated, Repo
         .map_err(input)?;
     Ok(Rotated {
         hull: hull.vertices().to_vec(),
+        points: moved,
         planes,
         lo: b.min.as_dvec3(),
         hi: b.max.as_dvec3(),
@@ -606,6 +628,7 @@ pub(crate) fn measure(config: &ReportConfig, progress: &Progress) -> Result<Meas
         }
     }
 
+    notes.unions = unions(&shapes, &poses)?;
     let rebound = rebound_strategies(&shapes, &moves, budget);
     Ok(Measured {
         rows,
@@ -613,6 +636,50 @@ pub(crate) fn measure(config: &ReportConfig, progress: &Progress) -> Result<Meas
         rebound,
         notes,
     })
+}
+
+/// Unions of 2 and 3 volumes of every kind ([`impact_accel::fit_union`]) on the rotated
+/// points: ρ and false positives on the same near-miss poses as the single volumes.
+fn unions(
+    shapes: &[Shape],
+    poses: &[(usize, usize, usize, Vec3, Vec3)],
+) -> Result<Vec<UnionRow>, ReportError> {
+    let mut rows = Vec::new();
+    for &kind in Kind::ALL.iter() {
+        for parts in [2, 3] {
+            let mut fitted: Vec<Vec<Vec<Volume>>> = Vec::with_capacity(shapes.len());
+            let mut rho = Vec::new();
+            for s in shapes {
+                let mut per_rotation = Vec::with_capacity(s.rotated.len());
+                for r in &s.rotated {
+                    let u = impact_accel::fit_union(&r.points, parts, |p| kind.fit(p))
+                        .map_err(input)?;
+                    let v: f64 = u.iter().map(|v| volume_of(v) as f64).sum();
+                    rho.push(s.hull_volume / v);
+                    per_rotation.push(u);
+                }
+                fitted.push(per_rotation);
+            }
+            let fp = poses
+                .iter()
+                .filter(|&&(si, ia, ib, out, _)| {
+                    let (a, b) = (&fitted[si][ia], &fitted[si][ib]);
+                    a.iter().any(|x| {
+                        b.iter()
+                            .any(|y| impact_narrow::overlaps(x, &translated(y, out)))
+                    })
+                })
+                .count();
+            rows.push(UnionRow {
+                kind,
+                parts,
+                rho_mean: rho.iter().sum::<f64>() / rho.len().max(1) as f64,
+                rho_worst: rho.iter().copied().fold(f64::INFINITY, f64::min),
+                false_positive_rate: fp as f64 / poses.len().max(1) as f64,
+            });
+        }
+    }
+    Ok(rows)
 }
 
 /// AABB and k-DOP updates after a rotation, cheap against refit: time and mean ρ.
@@ -820,6 +887,52 @@ pub(crate) fn section(config: &ReportConfig, r: &Report, notes: &Notes) -> Strin
          (no other volume is both faster and has fewer false positives): {}.\n\n",
         pareto_front(&r.volumes).join(", ")
     ));
+
+    if !notes.unions.is_empty() {
+        s.push_str(
+            "Multiple bounding volumes: the same points split by PCA into 2 or 3 parts \
+             (`impact_accel::fit_union`: the part with the largest spread cut at the median \
+             of its principal axis), each part fitted on its own; ρ = v(hull) / Σ v(parts) \
+             (a lower bound: where parts overlap their volume counts twice), false \
+             positives on the same near-miss poses (some part of one union meets some \
+             part of the other). A union bounds the points, not their hull, so it can be \
+             tighter than the hull (ρ > 1) on concave shapes.\n\n",
+        );
+        let mut t = Table::new(&[
+            "volume",
+            "ρ mean ×1",
+            "×2",
+            "×3",
+            "ρ worst ×1",
+            "×2",
+            "×3",
+            "false positives ×1",
+            "×2",
+            "×3",
+        ]);
+        for v in &r.volumes {
+            let u = |n: usize| {
+                notes
+                    .unions
+                    .iter()
+                    .find(|u| u.kind == v.kind && u.parts == n)
+            };
+            let cell = |n: usize, f: &dyn Fn(&UnionRow) -> String| u(n).map_or("–".into(), f);
+            t.row(vec![
+                v.kind.name().into(),
+                format!("{:.3}", v.rho_mean),
+                cell(2, &|u| format!("{:.3}", u.rho_mean)),
+                cell(3, &|u| format!("{:.3}", u.rho_mean)),
+                format!("{:.3}", v.rho_worst),
+                cell(2, &|u| format!("{:.3}", u.rho_worst)),
+                cell(3, &|u| format!("{:.3}", u.rho_worst)),
+                percent(v.false_positive_rate),
+                cell(2, &|u| percent(u.false_positive_rate)),
+                cell(3, &|u| percent(u.false_positive_rate)),
+            ]);
+        }
+        s.push_str(&t.render());
+    }
 
     let find = |k: Kind| r.volumes.iter().find(|v| v.kind == k);
     if let (Some(aabb), Some(k6)) = (find(Kind::Aabb), find(Kind::Kdop6)) {
