@@ -120,6 +120,9 @@ fn bench_pair(c: &mut Criterion, ka: Kind, kb: Kind, seed: u64) {
     group.finish();
 }
 
+/// A point on a surface and its up direction.
+type Sampler = dyn Fn(&mut Rng) -> (Vec3, Vec3);
+
 /// A terrain surface for the complex groups: ours, parry's twin and its pose, and a
 /// point on it with its up direction.
 struct Surface {
@@ -127,7 +130,7 @@ struct Surface {
     ours: Box<dyn Fn() -> Collider<'static>>,
     parry: Box<dyn PShape>,
     pose: PPose,
-    sample: Box<dyn Fn(&mut Rng) -> (Vec3, Vec3)>,
+    sample: Box<Sampler>,
 }
 
 fn surfaces() -> Vec<Surface> {

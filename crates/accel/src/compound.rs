@@ -229,7 +229,7 @@ pub(crate) fn shape_mass(shape: &Shape, rho: f64) -> Option<(f64, DVec3, DMat3)>
                     covariance += frame * canonical * frame.transpose() * det;
                 }
             }
-            if !(volume > 0.0) {
+            if volume.is_nan() || volume <= 0.0 {
                 return None;
             }
             let m = rho * volume;

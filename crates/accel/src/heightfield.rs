@@ -271,7 +271,7 @@ impl HeightField {
             self.sample(r + 1, c),
             self.sample(r, c + 1),
         );
-        Some(if id % 2 == 0 {
+        Some(if id & 1 == 0 {
             [p00, p10, p01]
         } else {
             [p10, self.sample(r + 1, c + 1), p01]
@@ -286,7 +286,7 @@ impl HeightField {
         let cell = id / 2;
         let (r, c) = (cell / w, cell % w);
         let at = |r: usize, c: usize, half: usize| Some((2 * (r * w + c) + half) as u32);
-        if id % 2 == 0 {
+        if id & 1 == 0 {
             [
                 if c > 0 { at(r, c - 1, 1) } else { None },
                 at(r, c, 1),

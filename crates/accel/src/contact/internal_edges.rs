@@ -170,7 +170,7 @@ fn t_junctions(mesh: &TriMesh, normals: &[Vec3], open: &[(u32, u8)], out: &mut [
 /// (within `tol`) and overlap by more than `tol`.
 fn collinear_overlap(a: Vec3, b: Vec3, c: Vec3, d: Vec3, tol: f32) -> Option<f32> {
     let len = a.distance(b);
-    if !(len > tol) {
+    if len.is_nan() || len <= tol {
         return None;
     }
     let u = (b - a) / len;
