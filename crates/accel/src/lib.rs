@@ -13,6 +13,9 @@
 //!   [watertight ray–triangle test](triangle), [point membership](membership), triangles
 //!   overlapping a volume, overlapping triangle pairs of two meshes and their closest
 //!   distance;
+//! * space partitions answering the same queries: a regular [`Grid`] (3D-DDA, mailboxed),
+//!   an adaptive [`Octree`] (plain or loose), a SAH [`KdTree`] and a [`BspTree`] on the
+//!   mesh's own planes whose solid leaves make membership a descent;
 //! * [`MeshQuery`] and [`build_structure`]: every structure behind one interface, by name.
 //!
 //! ```
@@ -29,24 +32,35 @@
 #![warn(missing_docs)]
 
 mod brute;
+mod bsp;
 mod build;
 mod bv;
 mod bvh;
+mod clip;
 pub mod closest;
 mod error;
 pub mod generate;
+mod grid;
+mod kdtree;
+mod mailbox;
 pub mod membership;
 mod mesh;
 mod obj;
+mod octree;
 mod query;
+mod space;
 pub mod triangle;
 mod wide;
 
 pub use brute::Brute;
+pub use bsp::{BspOptions, BspTree, Fragment};
 pub use build::{BuildOptions, Split};
 pub use bv::BoundingVolume;
 pub use bvh::{Bvh, MeshHit, TraversalStats};
 pub use error::MeshError;
+pub use grid::{Grid, GridOptions};
+pub use kdtree::{KdOptions, KdTree};
 pub use mesh::{is_degenerate, triangle_normal, Degenerate, TriMesh, MAX_TRIANGLES};
 pub use obj::{load_obj, parse_obj, ObjObjects};
+pub use octree::{Octree, OctreeOptions};
 pub use query::{build_structure, structure_name, MeshQuery, STRUCTURES};

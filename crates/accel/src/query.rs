@@ -1,11 +1,15 @@
 //! One interface over every structure, chosen by name (as the CLI's `--structure`).
 
 use crate::brute::Brute;
+use crate::bsp::{BspOptions, BspTree};
 use crate::build::BuildOptions;
 use crate::bv::BoundingVolume;
 use crate::bvh::{Bvh, MeshHit};
 use crate::error::MeshError;
+use crate::grid::{Grid, GridOptions};
+use crate::kdtree::{KdOptions, KdTree};
 use crate::mesh::TriMesh;
+use crate::octree::{Octree, OctreeOptions};
 use glam::Vec3;
 use impact_narrow::{Aabb, Capsule, Kdop14, Kdop18, Kdop26, Kdop6, Obb, Ray, Sphere, Volume};
 
@@ -52,6 +56,41 @@ impl<V: BoundingVolume> MeshQuery for Bvh<V> {
     }
 }
 
+/// The space partitions' [`MeshQuery`]: their inherent queries.
+macro_rules! partition_query {
+    ($t:ty, $self:ident => $name:expr) => {
+        impl MeshQuery for $t {
+            fn name(&$self) -> &'static str {
+                $name
+            }
+            fn ray_first(&self, ray: &Ray, max_t: f32) -> Option<MeshHit> {
+                <$t>::ray_first(self, ray, max_t)
+            }
+            fn ray_any(&self, ray: &Ray, max_t: f32) -> bool {
+                <$t>::ray_any(self, ray, max_t)
+            }
+            fn ray_all(&self, ray: &Ray, max_t: f32, out: &mut Vec<MeshHit>) {
+                <$t>::ray_all(self, ray, max_t, out)
+            }
+            fn contains_point(&self, p: Vec3) -> bool {
+                <$t>::contains_point(self, p)
+            }
+            fn overlapping(&self, query: &Volume, out: &mut Vec<u32>) {
+                <$t>::overlapping(self, query, out)
+            }
+        }
+    };
+}
+
+partition_query!(Grid, self => "grid");
+partition_query!(KdTree, self => "kdtree");
+partition_query!(BspTree, self => "bsp");
+partition_query!(Octree, self => if self.options().looseness.is_some() {
+    "loose-octree"
+} else {
+    "octree"
+});
+
 impl MeshQuery for Brute<'_> {
     fn name(&self) -> &'static str {
         "brute"
@@ -87,8 +126,9 @@ pub fn structure_name<V: BoundingVolume>() -> &'static str {
     }
 }
 
-/// Every structure name, the fastest (the default) first.
-pub const STRUCTURES: [&str; 9] = [
+/// Every structure name, the fastest (the default) first: the hierarchies, the space
+/// partitions, brute force.
+pub const STRUCTURES: [&str; 14] = [
     "bvh-aabb",
     "bvh-kdop6",
     "bvh-kdop14",
@@ -97,6 +137,11 @@ pub const STRUCTURES: [&str; 9] = [
     "bvh-sphere",
     "bvh-obb",
     "bvh-capsule",
+    "kdtree",
+    "octree",
+    "loose-octree",
+    "grid",
+    "bsp",
     "brute",
 ];
 
@@ -116,6 +161,11 @@ pub fn build_structure<'a>(
         "bvh-kdop14" => Box::new(Bvh::<Kdop14>::build(mesh, o)?),
         "bvh-kdop18" => Box::new(Bvh::<Kdop18>::build(mesh, o)?),
         "bvh-kdop26" => Box::new(Bvh::<Kdop26>::build(mesh, o)?),
+        "grid" => Box::new(Grid::build(mesh, GridOptions::default())?),
+        "octree" => Box::new(Octree::build(mesh, OctreeOptions::plain())?),
+        "loose-octree" => Box::new(Octree::build(mesh, OctreeOptions::loose())?),
+        "kdtree" => Box::new(KdTree::build(mesh, KdOptions::default())?),
+        "bsp" => Box::new(BspTree::build(mesh, BspOptions::default())?),
         "brute" => Box::new(Brute::new(mesh)),
         _ => return Ok(None),
     }))

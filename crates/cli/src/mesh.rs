@@ -19,7 +19,8 @@ pub struct RaysArgs {
     #[arg(short, long)]
     output: PathBuf,
     /// The structure to query: bvh-aabb (default, the fastest), bvh-kdop6/14/18/26,
-    /// bvh-sphere, bvh-obb, bvh-capsule or brute.
+    /// bvh-sphere, bvh-obb, bvh-capsule, the space partitions kdtree, octree,
+    /// loose-octree, grid, bsp (membership by descent on closed meshes), or brute.
     #[arg(long, default_value = "bvh-aabb")]
     structure: String,
 }

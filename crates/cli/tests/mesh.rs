@@ -72,6 +72,11 @@ fn rays_writes_first_hits_in_ray_order_for_every_structure() {
         "bvh-kdop14",
         "bvh-kdop18",
         "bvh-kdop26",
+        "kdtree",
+        "octree",
+        "loose-octree",
+        "grid",
+        "bsp",
         "brute",
     ] {
         let out = dir
@@ -109,7 +114,7 @@ fn inside_counts_the_surface_as_inside() {
         "points.json",
         r#"{"format": "impact-points/1", "points": [[0.5, 0.5, 0.5], [1.5, 0.5, 0.5], [1, 0.5, 0.5], [1, 1, 1], [0.5, 0, 0]]}"#,
     );
-    for structure in ["bvh-aabb", "bvh-kdop26", "brute"] {
+    for structure in ["bvh-aabb", "bvh-kdop26", "kdtree", "grid", "bsp", "brute"] {
         let out = dir
             .join(format!("inside-{structure}.json"))
             .display()
@@ -180,9 +185,9 @@ fn malformed_inputs_name_the_file_and_position() {
         !ok && err.contains("bad.obj") && err.contains("line 3"),
         "{err}"
     );
-    let (ok, err) = impact(&["rays", &mesh, &rays, "-o", &out, "--structure", "octree"]);
+    let (ok, err) = impact(&["rays", &mesh, &rays, "-o", &out, "--structure", "r-tree"]);
     assert!(
-        !ok && err.contains("octree") && err.contains("bvh-aabb"),
+        !ok && err.contains("r-tree") && err.contains("bvh-aabb") && err.contains("bsp"),
         "{err}"
     );
     let points = write(

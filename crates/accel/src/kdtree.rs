@@ -1,0 +1,436 @@
+//! [`KdTree`]: axis-aligned splits chosen by the surface-area heuristic, with the
+//! triangles clipped to the node when their candidate planes are taken ("perfect
+//! splits", Havran 2000; Wald and Havran 2006, "On building fast kd-trees for ray
+//! tracing, and on doing that in O(N log N)").
+//!
+//! Candidates per axis are the planes between `bins` equal bins (O(n) a node, so
+//! O(n log n) the tree) plus the two planes that cut the empty space off the triangles'
+//! clipped box; a cut with an empty side gets the empty-space bonus. A triangle goes to
+//! every child whose (padded) box its clipped part reaches. Rays use the standard stack
+//! traversal: the interval is cut at the split plane, the near child first, and the
+//! walk ends once the best hit lies before the next interval.
+
+use crate::bvh::{MeshHit, TraversalStats};
+use crate::clip::Polygon;
+use crate::error::MeshError;
+use crate::mesh::TriMesh;
+use crate::space::{
+    box_interval, boxes_meet, pad_for, partition_queries, split_interval, Partition,
+};
+use crate::triangle::PreparedRay;
+use glam::{DVec3, Vec3};
+use impact_narrow::{Aabb, Ray, Volume};
+
+/// Build settings of a [`KdTree`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct KdOptions {
+    /// Equal bins per axis whose boundaries are the candidate planes, 2 to 256.
+    pub bins: u32,
+    /// Cost of a traversal step, relative to a triangle test.
+    pub traversal_cost: f32,
+    /// Factor on the cost of a split with an empty side (below 1 favours cutting empty
+    /// space off).
+    pub empty_bonus: f32,
+    /// Deepest level; 0 picks `8 + 1.3 log₂ n` (Havran's rule).
+    pub max_depth: u32,
+}
+
+impl Default for KdOptions {
+    /// 32 bins, traversal 1/1.5 of a triangle test, empty bonus 0.8, automatic depth.
+    fn default() -> Self {
+        KdOptions {
+            bins: 32,
+            traversal_cost: 1.0 / 1.5,
+            empty_bonus: 0.8,
+            max_depth: 0,
+        }
+    }
+}
+
+/// A node, 8 bytes: `bits & 3` is the split axis (3: a leaf); `bits >> 2` is the upper
+/// child (the lower one follows its parent) or the leaf's index into `leaves`.
+#[derive(Clone, Copy, Debug)]
+struct Node {
+    split: f32,
+    bits: u32,
+}
+
+const LEAF: u32 = 3;
+/// The deepest tree the traversal stack holds.
+const MAX_DEPTH: u32 = 48;
+
+/// A kd-tree over a [`TriMesh`].
+///
+/// ```
+/// use impact_accel::{generate, Brute, KdOptions, KdTree};
+/// use impact_narrow::Ray;
+/// use glam::Vec3;
+/// let mesh = generate::torus(1.0, 0.4, 32, 16).unwrap();
+/// let tree = KdTree::build(&mesh, KdOptions::default()).unwrap();
+/// let ray = Ray::new(Vec3::new(-3.0, 0.1, 0.05), Vec3::X);
+/// assert_eq!(tree.ray_first(&ray, f32::INFINITY), Brute::new(&mesh).ray_first(&ray, f32::INFINITY));
+/// ```
+#[derive(Clone, Debug)]
+pub struct KdTree {
+    nodes: Vec<Node>,
+    /// `(start, count)` into `items` per leaf.
+    leaves: Vec<(u32, u32)>,
+    items: Vec<u32>,
+    bounds: Aabb,
+    tris: Vec<[Vec3; 3]>,
+    pad: f32,
+    scale: f32,
+    options: KdOptions,
+}
+
+fn half_area(lo: DVec3, hi: DVec3) -> f64 {
+    let e = (hi - lo).max(DVec3::ZERO);
+    e.x * e.y + e.y * e.z + e.z * e.x
+}
+
+impl KdTree {
+    /// Builds the tree over `mesh`.
+    pub fn build(mesh: &TriMesh, options: KdOptions) -> Result<KdTree, MeshError> {
+        let valid = (2..=256).contains(&options.bins)
+            && options.traversal_cost > 0.0
+            && options.traversal_cost.is_finite()
+            && options.empty_bonus > 0.0
+            && options.empty_bonus <= 1.0;
+        if !valid {
+            return Err(MeshError::InvalidParameter(
+                "kd-tree needs 2..=256 bins, traversal_cost > 0, 0 < empty_bonus <= 1",
+            ));
+        }
+        let n = mesh.triangles().len();
+        let scale = mesh.scale();
+        let pad = pad_for(scale);
+        let bounds = mesh.aabb().expanded(4.0 * pad);
+        let max_depth = if options.max_depth == 0 {
+            (8.0 + 1.3 * (n as f64).log2()).round() as u32
+        } else {
+            options.max_depth
+        }
+        .min(MAX_DEPTH);
+        let mut tree = KdTree {
+            nodes: Vec::new(),
+            leaves: Vec::new(),
+            items: Vec::new(),
+            bounds,
+            tris: (0..n).map(|i| mesh.corners(i)).collect(),
+            pad,
+            scale,
+            options,
+        };
+        // Depth first: (node slot, box, depth, triangles); the lower child is built
+        // right after its parent.
+        let mut work = vec![(usize::MAX, bounds, 0u32, (0..n as u32).collect::<Vec<_>>())];
+        while let Some((parent, b, depth, ids)) = work.pop() {
+            let me = tree.nodes.len();
+            if parent != usize::MAX {
+                // The upper child: link it from its parent.
+                tree.nodes[parent].bits |= (me as u32) << 2;
+            }
+            match tree.choose_split(&b, depth, max_depth, &ids) {
+                Some((axis, split, below, above)) => {
+                    tree.nodes.push(Node {
+                        split,
+                        bits: axis as u32,
+                    });
+                    let (mut lo_box, mut hi_box) = (b, b);
+                    lo_box.max[axis] = split;
+                    hi_box.min[axis] = split;
+                    work.push((me, hi_box, depth + 1, above));
+                    work.push((usize::MAX, lo_box, depth + 1, below));
+                }
+                None => {
+                    tree.nodes.push(Node {
+                        split: 0.0,
+                        bits: LEAF | (tree.leaves.len() as u32) << 2,
+                    });
+                    tree.leaves
+                        .push((tree.items.len() as u32, ids.len() as u32));
+                    tree.items.extend_from_slice(&ids);
+                }
+            }
+        }
+        Ok(tree)
+    }
+
+    /// The SAH split of a node, with the triangles of each side; `None` for a leaf.
+    #[allow(clippy::type_complexity)]
+    fn choose_split(
+        &self,
+        b: &Aabb,
+        depth: u32,
+        max_depth: u32,
+        ids: &[u32],
+    ) -> Option<(usize, f32, Vec<u32>, Vec<u32>)> {
+        let n = ids.len();
+        if n <= 1 || depth >= max_depth {
+            return None;
+        }
+        let padded = b.expanded(self.pad);
+        let (plo, phi) = (padded.min.as_dvec3(), padded.max.as_dvec3());
+        // Each triangle's part inside the node: its box when inside, else clipped.
+        let clipped: Vec<(DVec3, DVec3)> = ids
+            .iter()
+            .map(|&id| {
+                let t = self.tris[id as usize];
+                let poly = Polygon::triangle(t);
+                let (lo, hi) = poly.bounds();
+                if lo.cmpge(plo).all() && hi.cmple(phi).all() {
+                    return (lo, hi);
+                }
+                let mut p = poly;
+                for a in 0..3 {
+                    if p.bounds().0[a] < plo[a] {
+                        p = p.clipped(a, plo[a], false);
+                    }
+                    if !p.is_empty() && p.bounds().1[a] > phi[a] {
+                        p = p.clipped(a, phi[a], true);
+                    }
+                }
+                if p.is_empty() {
+                    // Only rounding can get here: keep the box, a superset.
+                    (lo.max(plo), hi.min(phi))
+                } else {
+                    p.bounds()
+                }
+            })
+            .collect();
+        let (lo, hi) = (b.min.as_dvec3(), b.max.as_dvec3());
+        let area = half_area(lo, hi);
+        let ci = 1.0f64;
+        let ct = self.options.traversal_cost as f64;
+        let leaf_cost = ci * n as f64;
+        let mut best: Option<(f64, usize, f64)> = None;
+        let bins = self.options.bins as usize;
+        let mut union = (DVec3::INFINITY, DVec3::NEG_INFINITY);
+        for &(l, h) in &clipped {
+            union = (union.0.min(l), union.1.max(h));
+        }
+        let mut consider = |cost: f64, axis: usize, s: f64| {
+            if best.is_none_or(|(c, _, _)| cost < c) {
+                best = Some((cost, axis, s));
+            }
+        };
+        let sah = |axis: usize, s: f64, nl: usize, nr: usize| {
+            let (mut lh, mut hl) = (hi, lo);
+            lh[axis] = s;
+            hl[axis] = s;
+            let (pl, pr) = (half_area(lo, lh) / area, half_area(hl, hi) / area);
+            let bonus = if nl == 0 || nr == 0 {
+                self.options.empty_bonus as f64
+            } else {
+                1.0
+            };
+            bonus * (ct + ci * (pl * nl as f64 + pr * nr as f64))
+        };
+        let mut starts = vec![0usize; bins];
+        let mut ends = vec![0usize; bins];
+        for axis in 0..3 {
+            let extent = hi[axis] - lo[axis];
+            if extent <= 0.0 {
+                continue;
+            }
+            starts.fill(0);
+            ends.fill(0);
+            let bin = |x: f64| (((x - lo[axis]) / extent * bins as f64) as usize).min(bins - 1);
+            for &(l, h) in &clipped {
+                starts[bin(l[axis].max(lo[axis]))] += 1;
+                ends[bin(h[axis].max(lo[axis]))] += 1;
+            }
+            // Left of plane i: triangles starting in bins below i; right: ending at or
+            // above i.
+            let mut nl = 0;
+            let mut nr = n;
+            for i in 1..bins {
+                nl += starts[i - 1];
+                nr -= ends[i - 1];
+                let s = lo[axis] + extent * i as f64 / bins as f64;
+                consider(sah(axis, s, nl, nr), axis, s);
+            }
+            // Empty space off each end of the triangles' box.
+            if union.0[axis] > lo[axis] {
+                consider(sah(axis, union.0[axis], 0, n), axis, union.0[axis]);
+            }
+            if union.1[axis] < hi[axis] {
+                consider(sah(axis, union.1[axis], n, 0), axis, union.1[axis]);
+            }
+        }
+        let (cost, axis, s) = best?;
+        if cost >= leaf_cost {
+            return None;
+        }
+        let split = s as f32;
+        if !(split > b.min[axis] && split < b.max[axis]) {
+            return None;
+        }
+        let pad = self.pad as f64;
+        let (mut below, mut above) = (Vec::new(), Vec::new());
+        for (&id, &(l, h)) in ids.iter().zip(&clipped) {
+            if l[axis] <= split as f64 + pad {
+                below.push(id);
+            }
+            if h[axis] >= split as f64 - pad {
+                above.push(id);
+            }
+        }
+        if below.len() == n && above.len() == n {
+            return None;
+        }
+        Some((axis, split, below, above))
+    }
+
+    /// The options it was built with.
+    pub fn options(&self) -> KdOptions {
+        self.options
+    }
+
+    /// Number of nodes (inner and leaves).
+    pub fn node_count(&self) -> usize {
+        self.nodes.len()
+    }
+
+    /// Bytes held (nodes, leaves, triangle lists, triangle corners).
+    pub fn memory_bytes(&self) -> usize {
+        self.nodes.len() * std::mem::size_of::<Node>()
+            + self.leaves.len() * 8
+            + self.items.len() * 4
+            + self.tris.len() * std::mem::size_of::<[Vec3; 3]>()
+            + std::mem::size_of::<Self>()
+    }
+
+    /// Every leaf's box (padded) and its triangles.
+    pub fn leaves(&self) -> Vec<(Aabb, &[u32])> {
+        let mut out = Vec::new();
+        let mut work = vec![(0usize, self.bounds)];
+        while let Some((n, b)) = work.pop() {
+            let node = self.nodes[n];
+            let axis = (node.bits & 3) as usize;
+            if axis as u32 == LEAF {
+                out.push((b.expanded(self.pad), self.leaf(node)));
+                continue;
+            }
+            let (mut lo, mut hi) = (b, b);
+            lo.max[axis] = node.split;
+            hi.min[axis] = node.split;
+            work.push((n + 1, lo));
+            work.push(((node.bits >> 2) as usize, hi));
+        }
+        out
+    }
+
+    #[inline(always)]
+    fn leaf(&self, node: Node) -> &[u32] {
+        let (start, count) = self.leaves[(node.bits >> 2) as usize];
+        &self.items[start as usize..(start + count) as usize]
+    }
+
+    /// Whether `p` is inside the closed mesh (ray parity; the surface counts as inside).
+    pub fn contains_point(&self, p: Vec3) -> bool {
+        crate::space::contains_point(self, p)
+    }
+}
+
+partition_queries!(KdTree);
+
+impl Partition for KdTree {
+    fn corners(&self) -> &[[Vec3; 3]] {
+        &self.tris
+    }
+    fn scale(&self) -> f32 {
+        self.scale
+    }
+
+    fn ray_regions(
+        &self,
+        pr: &PreparedRay,
+        max_t: f32,
+        stats: &mut TraversalStats,
+        mut visit: impl FnMut(&[u32]) -> f32,
+    ) {
+        let Some((t0, t1)) = box_interval(pr, &self.bounds.expanded(self.pad), max_t) else {
+            return;
+        };
+        let mut stack = [(0u32, 0f32, 0f32); MAX_DEPTH as usize + 2];
+        let mut sp = 0;
+        let mut current = (0u32, t0, t1);
+        let mut bound = max_t;
+        loop {
+            let (mut n, t0, t1) = current;
+            if t0 <= bound {
+                let (mut lo, mut hi) = (t0, t1);
+                let mut reached = true;
+                loop {
+                    let node = self.nodes[n as usize];
+                    let axis = node.bits & 3;
+                    if axis == LEAF {
+                        break;
+                    }
+                    stats.nodes += 1;
+                    let (first_upper, first, second) =
+                        split_interval(pr, axis as usize, node.split, lo, hi);
+                    let (upper, lower) = (node.bits >> 2, n + 1);
+                    let (near, far) = if first_upper {
+                        (upper, lower)
+                    } else {
+                        (lower, upper)
+                    };
+                    match (first, second) {
+                        (Some(a), Some(b)) => {
+                            stack[sp] = (far, b.0, b.1);
+                            sp += 1;
+                            (n, lo, hi) = (near, a.0, a.1);
+                        }
+                        (Some(a), None) => (n, lo, hi) = (near, a.0, a.1),
+                        (None, Some(b)) => (n, lo, hi) = (far, b.0, b.1),
+                        (None, None) => {
+                            reached = false;
+                            break;
+                        }
+                    }
+                }
+                if reached {
+                    stats.nodes += 1;
+                    bound = visit(self.leaf(self.nodes[n as usize]));
+                    if bound < 0.0 {
+                        return;
+                    }
+                }
+            }
+            if sp == 0 {
+                return;
+            }
+            sp -= 1;
+            current = stack[sp];
+        }
+    }
+
+    fn box_regions(&self, q: &Aabb, mut visit: impl FnMut(&[u32])) {
+        let q = q.expanded(self.pad);
+        if !boxes_meet(&q, &self.bounds) {
+            return;
+        }
+        let mut stack = [0u32; MAX_DEPTH as usize + 2];
+        let mut sp = 1;
+        while sp > 0 {
+            sp -= 1;
+            let n = stack[sp];
+            let node = self.nodes[n as usize];
+            let axis = node.bits & 3;
+            if axis == LEAF {
+                visit(self.leaf(node));
+                continue;
+            }
+            if q.min[axis as usize] <= node.split {
+                stack[sp] = n + 1;
+                sp += 1;
+            }
+            if q.max[axis as usize] >= node.split {
+                stack[sp] = node.bits >> 2;
+                sp += 1;
+            }
+        }
+    }
+}
