@@ -364,7 +364,6 @@ impl BspTree {
 
     fn walk(
         &self,
-        stack: &mut [(u32, f64, f64, bool)],
         pr: &PreparedRay,
         max_t: f32,
         stats: &mut TraversalStats,
@@ -374,11 +373,9 @@ impl BspTree {
         let d = pr.ray.dir.as_dvec3();
         let band = 2.0 * self.eps;
         let mut bound = max_t;
-        stack[0] = (0, 0.0, max_t as f64, false);
-        let mut sp = 1;
-        while sp > 0 {
-            sp -= 1;
-            let (n, t0, t1, own) = stack[sp];
+        let mut stack = Vec::with_capacity(64);
+        stack.push((0u32, 0.0, max_t as f64, false));
+        while let Some((n, t0, t1, own)) = stack.pop() {
             if t0 > bound as f64 {
                 continue;
             }
@@ -402,19 +399,16 @@ impl BspTree {
                 ((node.back, back), (node.front, front))
             };
             if let (Some((a, b)), true) = (far.1, far.0 < IN) {
-                stack[sp] = (far.0, a, b, false);
-                sp += 1;
+                stack.push((far.0, a, b, false));
             }
             if let (Some(f), Some(b), true) = (front, back, node.count > 0) {
                 let (lo, hi) = (f.0.max(b.0), f.1.min(b.1));
                 if lo <= hi {
-                    stack[sp] = (n, lo, hi, true);
-                    sp += 1;
+                    stack.push((n, lo, hi, true));
                 }
             }
             if let (Some((a, b)), true) = (near.1, near.0 < IN) {
-                stack[sp] = (near.0, a, b, false);
-                sp += 1;
+                stack.push((near.0, a, b, false));
             }
         }
     }
@@ -443,25 +437,7 @@ impl Partition for BspTree {
         if self.nodes.is_empty() {
             return;
         }
-        // Each level leaves at most its far side and its own triangles on the stack.
-        let need = 2 * self.depth + 2;
-        if need <= 128 {
-            self.walk(
-                &mut [(0, 0.0, 0.0, false); 128],
-                pr,
-                max_t,
-                stats,
-                &mut visit,
-            );
-        } else {
-            self.walk(
-                &mut vec![(0, 0.0, 0.0, false); need],
-                pr,
-                max_t,
-                stats,
-                &mut visit,
-            );
-        }
+        self.walk(pr, max_t, stats, &mut visit);
     }
 
     fn box_regions(&self, q: &Aabb, mut visit: impl FnMut(&[u32])) {

@@ -336,6 +336,9 @@ impl KdTree {
 partition_queries!(KdTree);
 
 impl Partition for KdTree {
+    // Leaves are small and a ray meets few of them: retesting a triangle listed twice is
+    // cheaper than the mailbox.
+    const MAILBOX_FIRST_HIT: bool = false;
     fn corners(&self) -> &[[Vec3; 3]] {
         &self.tris
     }

@@ -289,120 +289,110 @@ impl Octree {
         &self.items[node.start as usize..(node.start + node.count) as usize]
     }
 
-    /// The plain tree's walk: octants cut front to back at the mid-planes.
+    /// The plain tree's walk below node `n` (octant `b`, interval `[t0, t1]`): octants
+    /// cut front to back at the mid-planes. Returns `false` once `visit` ends the walk.
+    #[allow(clippy::too_many_arguments)]
     fn plain_walk(
         &self,
+        n: u32,
+        b: &Aabb,
+        (t0, t1): (f32, f32),
         pr: &PreparedRay,
-        max_t: f32,
         stats: &mut TraversalStats,
-        mut visit: impl FnMut(&[u32]) -> f32,
-    ) {
-        let Some((t0, t1)) = box_interval(pr, &self.root.expanded(self.pad), max_t) else {
-            return;
-        };
-        let mut stack = [(0u32, self.root, 0f32, 0f32); 8 * 21];
-        stack[0] = (0, self.root, t0, t1);
-        let mut sp = 1;
-        let mut bound = max_t;
-        while sp > 0 {
-            sp -= 1;
-            let (n, b, t0, t1) = stack[sp];
-            if t0 > bound {
-                continue;
-            }
-            stats.nodes += 1;
-            let node = self.nodes[n as usize];
-            if node.child == NONE {
-                bound = visit(self.own(&node));
-                if bound < 0.0 {
-                    return;
-                }
-                continue;
-            }
-            // Up to eight pieces of the interval in ray order: cut on x, then each on y,
-            // then on z.
-            let c = (b.min + b.max) * 0.5;
-            let mut pieces = [(0usize, 0f32, 0f32); 8];
-            let mut len = 1;
-            pieces[0] = (0, t0, t1);
-            for a in 0..3 {
-                let mut next = [(0usize, 0f32, 0f32); 8];
-                let mut m = 0;
-                for &(k, lo, hi) in &pieces[..len] {
-                    let (first_upper, first, second) = split_interval(pr, a, c[a], lo, hi);
-                    for (upper, part) in [(first_upper, first), (!first_upper, second)] {
-                        if let Some((lo, hi)) = part {
-                            next[m] = (k | (upper as usize) << a, lo, hi);
-                            m += 1;
-                        }
+        bound: &mut f32,
+        visit: &mut impl FnMut(&[u32]) -> f32,
+    ) -> bool {
+        if t0 > *bound {
+            return true;
+        }
+        stats.nodes += 1;
+        let node = self.nodes[n as usize];
+        if node.child == NONE {
+            *bound = visit(self.own(&node));
+            return *bound >= 0.0;
+        }
+        // Up to eight pieces of the interval in ray order: cut on x, then each on y,
+        // then on z.
+        let c = (b.min + b.max) * 0.5;
+        let mut pieces = [(0usize, 0f32, 0f32); 8];
+        let mut len = 1;
+        pieces[0] = (0, t0, t1);
+        for a in 0..3 {
+            let mut next = [(0usize, 0f32, 0f32); 8];
+            let mut m = 0;
+            for &(k, lo, hi) in &pieces[..len] {
+                let (first_upper, first, second) = split_interval(pr, a, c[a], lo, hi);
+                for (upper, part) in [(first_upper, first), (!first_upper, second)] {
+                    if let Some((lo, hi)) = part {
+                        next[m] = (k | (upper as usize) << a, lo, hi);
+                        m += 1;
                     }
                 }
-                pieces = next;
-                len = m;
             }
-            for &(k, lo, hi) in pieces[..len].iter().rev() {
-                stack[sp] = (node.child + k as u32, octant(&b, k), lo, hi);
-                sp += 1;
+            pieces = next;
+            len = m;
+        }
+        for &(k, lo, hi) in &pieces[..len] {
+            let child = node.child + k as u32;
+            if !self.plain_walk(child, &octant(b, k), (lo, hi), pr, stats, bound, visit) {
+                return false;
             }
         }
+        true
     }
 
-    /// The loose tree's walk: every node's own triangles, then its children whose boxes
-    /// the ray enters, nearest first.
+    /// The loose tree's walk below node `n` (octant `b`, entered at `t0`): its own
+    /// triangles, then its children whose boxes the ray enters, nearest first. Returns
+    /// `false` once `visit` ends the walk.
+    #[allow(clippy::too_many_arguments)]
     fn loose_walk(
         &self,
+        n: u32,
+        b: &Aabb,
+        t0: f32,
         pr: &PreparedRay,
-        max_t: f32,
         stats: &mut TraversalStats,
-        mut visit: impl FnMut(&[u32]) -> f32,
-    ) {
-        let Some((t0, _)) = box_interval(pr, &self.loose_box(&self.root), max_t) else {
-            return;
-        };
-        let mut stack = [(0u32, self.root, 0f32); 8 * 21];
-        stack[0] = (0, self.root, t0);
-        let mut sp = 1;
-        let mut bound = max_t;
-        while sp > 0 {
-            sp -= 1;
-            let (n, b, t0) = stack[sp];
-            if t0 > bound {
-                continue;
-            }
-            stats.nodes += 1;
-            let node = self.nodes[n as usize];
-            if node.count > 0 {
-                bound = visit(self.own(&node));
-                if bound < 0.0 {
-                    return;
-                }
-            }
-            if node.child == NONE {
-                continue;
-            }
-            let mut hits = [(0f32, 0usize); 8];
-            let mut m = 0;
-            for k in 0..8 {
-                let child = self.nodes[node.child as usize + k];
-                if child.count == 0 && child.child == NONE {
-                    continue;
-                }
-                if let Some((t, _)) = box_interval(pr, &self.loose_box(&octant(&b, k)), bound) {
-                    // Sorted far to near, so the nearest is pushed last.
-                    let mut i = m;
-                    while i > 0 && hits[i - 1].0 < t {
-                        hits[i] = hits[i - 1];
-                        i -= 1;
-                    }
-                    hits[i] = (t, k);
-                    m += 1;
-                }
-            }
-            for &(t, k) in &hits[..m] {
-                stack[sp] = (node.child + k as u32, octant(&b, k), t);
-                sp += 1;
+        bound: &mut f32,
+        visit: &mut impl FnMut(&[u32]) -> f32,
+    ) -> bool {
+        if t0 > *bound {
+            return true;
+        }
+        stats.nodes += 1;
+        let node = self.nodes[n as usize];
+        if node.count > 0 {
+            *bound = visit(self.own(&node));
+            if *bound < 0.0 {
+                return false;
             }
         }
+        if node.child == NONE {
+            return true;
+        }
+        let mut hits = [(0f32, 0usize); 8];
+        let mut m = 0;
+        for k in 0..8 {
+            let child = self.nodes[node.child as usize + k];
+            if child.count == 0 && child.child == NONE {
+                continue;
+            }
+            if let Some((t, _)) = box_interval(pr, &self.loose_box(&octant(b, k)), *bound) {
+                let mut i = m;
+                while i > 0 && hits[i - 1].0 > t {
+                    hits[i] = hits[i - 1];
+                    i -= 1;
+                }
+                hits[i] = (t, k);
+                m += 1;
+            }
+        }
+        for &(t, k) in &hits[..m] {
+            let child = node.child + k as u32;
+            if !self.loose_walk(child, &octant(b, k), t, pr, stats, bound, visit) {
+                return false;
+            }
+        }
+        true
     }
 }
 
@@ -421,21 +411,21 @@ impl Partition for Octree {
         pr: &PreparedRay,
         max_t: f32,
         stats: &mut TraversalStats,
-        visit: impl FnMut(&[u32]) -> f32,
+        mut visit: impl FnMut(&[u32]) -> f32,
     ) {
+        let mut bound = max_t;
         if self.options.looseness.is_some() {
-            self.loose_walk(pr, max_t, stats, visit)
-        } else {
-            self.plain_walk(pr, max_t, stats, visit)
+            if let Some((t0, _)) = box_interval(pr, &self.loose_box(&self.root), max_t) {
+                self.loose_walk(0, &self.root, t0, pr, stats, &mut bound, &mut visit);
+            }
+        } else if let Some(t) = box_interval(pr, &self.root.expanded(self.pad), max_t) {
+            self.plain_walk(0, &self.root, t, pr, stats, &mut bound, &mut visit);
         }
     }
 
     fn box_regions(&self, q: &Aabb, mut visit: impl FnMut(&[u32])) {
-        let mut stack = [(0u32, self.root); 8 * 21];
-        let mut sp = 1;
-        while sp > 0 {
-            sp -= 1;
-            let (n, b) = stack[sp];
+        let mut stack = vec![(0u32, self.root)];
+        while let Some((n, b)) = stack.pop() {
             if !boxes_meet(q, &self.loose_box(&b)) {
                 continue;
             }
@@ -445,8 +435,7 @@ impl Partition for Octree {
             }
             if node.child != NONE {
                 for k in 0..8 {
-                    stack[sp] = (node.child + k as u32, octant(&b, k));
-                    sp += 1;
+                    stack.push((node.child + k as u32, octant(&b, k)));
                 }
             }
         }

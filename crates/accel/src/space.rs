@@ -76,8 +76,9 @@ pub(crate) fn split_interval(
 
 /// A space partition: its triangles and the two walks the queries are made of.
 pub(crate) trait Partition {
-    /// Whether a triangle is in several regions (ray queries then mailbox).
-    const SHARES: bool = true;
+    /// Whether first-hit rays mailbox the triangles listed in several regions (the
+    /// other ray queries always do: they must not count a triangle twice).
+    const MAILBOX_FIRST_HIT: bool = true;
     /// Corners by mesh triangle index.
     fn corners(&self) -> &[[Vec3; 3]];
     /// The mesh's scale.
@@ -122,7 +123,7 @@ pub(crate) fn ray_first<P: Partition>(
             }
         }
     };
-    if P::SHARES {
+    if P::MAILBOX_FIRST_HIT {
         with_mailbox(tris.len(), |mb| {
             p.ray_regions(&pr, max_t, stats, |ids| {
                 for &id in ids {
