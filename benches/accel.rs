@@ -9,13 +9,23 @@
 //! points) per second; the memory of each structure is printed once as
 //! `accel-memory <mesh> <structure> bytes_per_triangle=…`.
 //!
+//! The space partitions (`kdtree`, `octree`, `loose-octree`, `grid`, `bsp`) run in the same
+//! groups under their `--structure` names; where one is too slow for the whole ray set
+//! (the grid on the teapot in the stadium) it runs on a prefix, rays/s still per ray. The
+//! BSP tree is built on the torus only (its autopartition of the large curved meshes
+//! takes minutes); `accel/torus-100k/inside` compares its membership by descent with
+//! ray parity through `bvh-aabb` on a closed 100k-triangle torus.
+//!
 //! ```text
 //! cargo bench --bench accel -- 'accel/teapot-in-stadium/ray_first'
 //! ```
 
 use criterion::{criterion_group, criterion_main, BenchmarkGroup, Criterion, Throughput};
 use glam::{Vec3, Vec3A};
-use impact_accel::{generate, structure_name, BoundingVolume, BuildOptions, Bvh, TriMesh};
+use impact_accel::{
+    generate, structure_name, BoundingVolume, BspOptions, BspTree, BuildOptions, Bvh, Grid,
+    GridOptions, KdOptions, KdTree, MeshQuery, Octree, OctreeOptions, TriMesh,
+};
 use impact_narrow::{Aabb, Capsule, Kdop14, Kdop18, Kdop26, Kdop6, Obb, Ray, Sphere};
 use impact_rng::SplitMix64;
 use parry3d::query::RayCast;
@@ -128,6 +138,141 @@ fn ours<V: BoundingVolume>(c: &mut Criterion, s: &Scene, segments: &[(Ray, f32)]
     );
     g.bench_function(name, |b| {
         b.iter(|| Bvh::<V>::build(black_box(&s.mesh), BuildOptions::default()).unwrap())
+    });
+    g.finish();
+}
+
+/// Queries one space partition in every group of a scene; `max_rays` caps the rays of a
+/// structure that would take too long on the whole set.
+fn space<Q: MeshQuery>(
+    c: &mut Criterion,
+    s: &Scene,
+    segments: &[(Ray, f32)],
+    points: &[Vec3],
+    build: impl Fn(&TriMesh) -> Q,
+    bytes: fn(&Q) -> usize,
+    max_rays: usize,
+) {
+    let q = build(&s.mesh);
+    let name = q.name();
+    eprintln!(
+        "accel-memory {} {name} bytes_per_triangle={:.1}",
+        s.name,
+        bytes(&q) as f64 / s.mesh.triangles().len() as f64
+    );
+    for (query, rays) in [
+        ("ray_first_coherent", &s.coherent),
+        ("ray_first_incoherent", &s.incoherent),
+    ] {
+        let rays = &rays[..rays.len().min(max_rays)];
+        let mut g = configure(c, format!("accel/{}/{query}", s.name), rays.len());
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                rays.iter()
+                    .filter(|r| q.ray_first(r, f32::INFINITY).is_some())
+                    .count()
+            })
+        });
+        g.finish();
+    }
+    let segments = &segments[..segments.len().min(max_rays)];
+    let mut g = configure(c, format!("accel/{}/ray_any", s.name), segments.len());
+    g.bench_function(name, |b| {
+        b.iter(|| segments.iter().filter(|(r, t)| q.ray_any(r, *t)).count())
+    });
+    g.finish();
+    if !points.is_empty() {
+        let points = &points[..points.len().min(max_rays)];
+        let mut g = configure(c, format!("accel/{}/inside", s.name), points.len());
+        g.bench_function(name, |b| {
+            b.iter(|| points.iter().filter(|p| q.contains_point(**p)).count())
+        });
+        g.finish();
+    }
+    let mut g = configure(
+        c,
+        format!("accel/{}/build", s.name),
+        s.mesh.triangles().len(),
+    );
+    g.bench_function(name, |b| b.iter(|| build(black_box(&s.mesh))));
+    g.finish();
+}
+
+/// Every space partition over a scene (the BSP tree on the small mesh only).
+fn space_partitions(c: &mut Criterion, s: &Scene, segments: &[(Ray, f32)], points: &[Vec3]) {
+    let all = usize::MAX;
+    let clustered = s.name == "teapot-in-stadium";
+    space(
+        c,
+        s,
+        segments,
+        points,
+        |m| KdTree::build(m, KdOptions::default()).unwrap(),
+        KdTree::memory_bytes,
+        all,
+    );
+    space(
+        c,
+        s,
+        segments,
+        points,
+        |m| Octree::build(m, OctreeOptions::plain()).unwrap(),
+        Octree::memory_bytes,
+        all,
+    );
+    space(
+        c,
+        s,
+        segments,
+        points,
+        |m| Octree::build(m, OctreeOptions::loose()).unwrap(),
+        Octree::memory_bytes,
+        all,
+    );
+    let grid_rays = if clustered { 256 } else { all };
+    space(
+        c,
+        s,
+        segments,
+        points,
+        |m| Grid::build(m, GridOptions::default()).unwrap(),
+        Grid::memory_bytes,
+        grid_rays,
+    );
+    if s.all_kinds {
+        space(
+            c,
+            s,
+            segments,
+            points,
+            |m| BspTree::build(m, BspOptions::default()).unwrap(),
+            BspTree::memory_bytes,
+            all,
+        );
+    }
+}
+
+/// Membership on a closed 100k-triangle torus: the BSP tree's descent against ray parity
+/// through the fastest hierarchy.
+fn membership_100k(c: &mut Criterion) {
+    let mesh = generate::torus_with_triangles(100_000).unwrap();
+    let b = mesh.aabb();
+    let bounds = Aabb {
+        min: b.center() - b.half_extents() * 1.2,
+        max: b.center() + b.half_extents() * 1.2,
+    };
+    let points: Vec<Vec3> = generate::random_rays(&bounds, 16_384, 11)
+        .iter()
+        .map(|r| r.origin)
+        .collect();
+    let bvh = Bvh::<Aabb>::build(&mesh, BuildOptions::default()).unwrap();
+    let bsp = BspTree::build(&mesh, BspOptions::default()).unwrap();
+    let mut g = configure(c, "accel/torus-100k/inside".into(), points.len());
+    g.bench_function("bvh-aabb", |b| {
+        b.iter(|| points.iter().filter(|p| bvh.contains_point(**p)).count())
+    });
+    g.bench_function("bsp", |b| {
+        b.iter(|| points.iter().filter(|p| bsp.contains_point(**p)).count())
     });
     g.finish();
 }
@@ -275,9 +420,11 @@ fn bench(c: &mut Criterion) {
             ours::<Obb>(c, &s, &segments, &points);
             ours::<Capsule>(c, &s, &segments, &points);
         }
+        space_partitions(c, &s, &segments, &points);
         parry(c, &s, &segments, &points);
         obvhs_peer(c, &s);
     }
+    membership_100k(c);
 }
 
 criterion_group!(benches, bench);
