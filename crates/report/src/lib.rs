@@ -9,7 +9,9 @@
 //! 2. the cost model T = N_v·C_v + N_p·C_p on a BVH over a triangle mesh, per volume;
 //! 3. broad phases: ms per frame against N, grid cell size and BVH margin sweeps;
 //! 4. simulation: substeps and iterations against penetration, drift and ms per step,
-//!    contact reduction, f32 error against distance from the origin.
+//!    contact reduction, f32 error against distance from the origin;
+//! 5. low-level optimisation: circle points by `sin`/`cos` or a rotation recurrence
+//!    (and its drift), ray–sphere in its algebraic and geometric forms.
 //!
 //! Every timing comes from a small harness (median of batches, `black_box`): the numbers
 //! are measurements, and nothing asserts on them. [`ReportConfig::quick`] runs the same
@@ -18,6 +20,7 @@
 
 mod broad;
 mod cost_model;
+mod low_level;
 mod machine;
 mod plot;
 mod progress;
@@ -28,6 +31,7 @@ mod volumes;
 
 pub use broad::{BroadRow, SweepRow};
 pub use cost_model::CostRow;
+pub use low_level::{CircleRow, Grazing, LowLevel};
 pub use machine::Machine;
 pub use progress::Progress;
 pub use sim::{ReductionRow, ShiftRow, SolverRow};
@@ -191,6 +195,11 @@ pub struct Report {
     pub elapsed: Duration,
 }
 
+/// Measures and renders the "Low-level optimisation" section alone (markdown).
+pub fn low_level_section(config: &ReportConfig) -> String {
+    low_level::section(config, &low_level::measure(config))
+}
+
 /// Measures everything `config` asks for, writes `report.md` and the SVG plots into
 /// `out_dir` (created if missing; files of the same names are replaced), and returns
 /// the numbers. `progress` is told about each unit of work (use
@@ -237,6 +246,7 @@ pub fn run(
     };
     report.elapsed = start.elapsed();
     report.markdown = markdown(config, &report, &bv.notes, &sm.notes);
+    report.markdown.push_str(&low_level_section(config));
     let md = out_dir.join("report.md");
     std::fs::write(&md, &report.markdown).map_err(|e| ReportError::Io(md.clone(), e))?;
     report.files.push(md);
