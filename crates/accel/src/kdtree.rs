@@ -31,7 +31,7 @@ pub struct KdOptions {
     /// Factor on the cost of a split with an empty side (below 1 favours cutting empty
     /// space off).
     pub empty_bonus: f32,
-    /// Deepest level; 0 picks `8 + 1.3 log₂ n` (Havran's rule).
+    /// Deepest level; 0 picks `8 + 1.3 log₂ n` (Havran's rule), at most 48.
     pub max_depth: u32,
 }
 
@@ -250,12 +250,15 @@ impl KdTree {
                 let s = lo[axis] + extent * i as f64 / bins as f64;
                 consider(sah(axis, s, nl, nr), axis, s);
             }
-            // Empty space off each end of the triangles' box.
-            if union.0[axis] > lo[axis] {
-                consider(sah(axis, union.0[axis], 0, n), axis, union.0[axis]);
+            // Empty space off each end of the triangles' box, the plane beyond the pad so
+            // that the empty side really gets nothing.
+            let margin = 2.0 * self.pad as f64;
+            let (below_all, above_all) = (union.0[axis] - margin, union.1[axis] + margin);
+            if below_all > lo[axis] {
+                consider(sah(axis, below_all, 0, n), axis, below_all);
             }
-            if union.1[axis] < hi[axis] {
-                consider(sah(axis, union.1[axis], n, 0), axis, union.1[axis]);
+            if above_all < hi[axis] {
+                consider(sah(axis, above_all, n, 0), axis, above_all);
             }
         }
         let (cost, axis, s) = best?;

@@ -34,11 +34,11 @@ pub struct OctreeOptions {
 }
 
 impl OctreeOptions {
-    /// The plain octree: at most 8 triangles per leaf, depth 12.
+    /// The plain octree: at most 8 triangles per leaf, depth 16.
     pub fn plain() -> OctreeOptions {
         OctreeOptions {
             max_leaf: 8,
-            max_depth: 12,
+            max_depth: 16,
             looseness: None,
         }
     }
