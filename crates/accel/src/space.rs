@@ -48,6 +48,12 @@ pub(crate) fn box_interval(pr: &PreparedRay, b: &Aabb, max_t: f32) -> Option<(f3
     (near <= far).then_some((near, far))
 }
 
+/// A vector as four lanes, for indexing by an axis number without a bounds check.
+#[inline(always)]
+fn lanes(v: Vec3) -> [f32; 4] {
+    [v.x, v.y, v.z, 0.0]
+}
+
 /// A widened ray interval, `None` when empty.
 pub(crate) type Interval = Option<(f32, f32)>;
 
@@ -61,12 +67,17 @@ pub(crate) fn split_interval(
     t0: f32,
     t1: f32,
 ) -> (bool, Interval, Interval) {
-    let inv = pr.inv_dir[axis];
-    let ts = (s - pr.ray.origin[axis]) * inv;
+    let axis = axis & 3;
+    let inv = lanes(pr.inv_dir)[axis];
+    let ts = (s - lanes(pr.ray.origin)[axis]) * inv;
     // A ray moving up meets the lower side first (a zero component has the sign of its
     // stand-in inverse, so this is right for ±0 too).
     let first_upper = inv < 0.0;
-    let (a, b) = (upper(ts).min(t1), lower(ts).max(t0));
+    // Plain comparisons: nothing here is NaN (`inv` is finite, an overflow is ±∞).
+    let w = ts.abs() * WIDEN;
+    let (up, down) = (ts + w, ts - w);
+    let a = if up < t1 { up } else { t1 };
+    let b = if down > t0 { down } else { t0 };
     (
         first_upper,
         (t0 <= a).then_some((t0, a)),
