@@ -10,7 +10,9 @@
 //! 3. broad phases: ms per frame against N, grid cell size and BVH margin sweeps;
 //! 4. simulation: substeps and iterations against penetration, drift and ms per step,
 //!    contact reduction, f32 error against distance from the origin;
-//! 5. low-level optimisation: circle points by `sin`/`cos` or a rotation recurrence
+//! 5. object or space partitioning: the BVH against grid, octrees, kd-tree and BSP tree
+//!    on the same meshes;
+//! 6. low-level optimisation: circle points by `sin`/`cos` or a rotation recurrence
 //!    (and its drift), ray–sphere in its algebraic and geometric forms.
 //!
 //! Every timing comes from a small harness (median of batches, `black_box`): the numbers
@@ -22,6 +24,7 @@ mod broad;
 mod cost_model;
 mod low_level;
 mod machine;
+mod partitions;
 mod plot;
 mod progress;
 mod sim;
@@ -33,6 +36,7 @@ pub use broad::{BroadRow, SweepRow};
 pub use cost_model::CostRow;
 pub use low_level::{CircleRow, Grazing, LowLevel};
 pub use machine::Machine;
+pub use partitions::PartitionRow;
 pub use progress::Progress;
 pub use sim::{ReductionRow, ShiftRow, SolverRow};
 pub use timing::median;
@@ -246,6 +250,11 @@ pub fn run(
     };
     report.elapsed = start.elapsed();
     report.markdown = markdown(config, &report, &bv.notes, &sm.notes);
+    let parts = partitions::measure(config)?;
+    plots.push(partitions::plot(&parts, out_dir)?);
+    report
+        .markdown
+        .push_str(&partitions::section(config, &parts));
     report.markdown.push_str(&low_level_section(config));
     let md = out_dir.join("report.md");
     std::fs::write(&md, &report.markdown).map_err(|e| ReportError::Io(md.clone(), e))?;
