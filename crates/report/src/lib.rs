@@ -9,7 +9,11 @@
 //! 2. the cost model T = N_v·C_v + N_p·C_p on a BVH over a triangle mesh, per volume;
 //! 3. broad phases: ms per frame against N, grid cell size and BVH margin sweeps;
 //! 4. simulation: substeps and iterations against penetration, drift and ms per step,
-//!    contact reduction, f32 error against distance from the origin.
+//!    contact reduction, f32 error against distance from the origin;
+//! 5. object or space partitioning: the BVH against grid, octrees, kd-tree and BSP tree
+//!    on the same meshes;
+//! 6. low-level optimisation: circle points by `sin`/`cos` or a rotation recurrence
+//!    (and its drift), ray–sphere in its algebraic and geometric forms.
 //!
 //! Every timing comes from a small harness (median of batches, `black_box`): the numbers
 //! are measurements, and nothing asserts on them. [`ReportConfig::quick`] runs the same
@@ -18,7 +22,9 @@
 
 mod broad;
 mod cost_model;
+mod low_level;
 mod machine;
+mod partitions;
 mod plot;
 mod progress;
 mod sim;
@@ -28,7 +34,9 @@ mod volumes;
 
 pub use broad::{BroadRow, SweepRow};
 pub use cost_model::CostRow;
+pub use low_level::{CircleRow, Grazing, LowLevel};
 pub use machine::Machine;
+pub use partitions::PartitionRow;
 pub use progress::Progress;
 pub use sim::{ReductionRow, ShiftRow, SolverRow};
 pub use timing::median;
@@ -191,6 +199,11 @@ pub struct Report {
     pub elapsed: Duration,
 }
 
+/// Measures and renders the "Low-level optimisation" section alone (markdown).
+pub fn low_level_section(config: &ReportConfig) -> String {
+    low_level::section(config, &low_level::measure(config))
+}
+
 /// Measures everything `config` asks for, writes `report.md` and the SVG plots into
 /// `out_dir` (created if missing; files of the same names are replaced), and returns
 /// the numbers. `progress` is told about each unit of work (use
@@ -237,6 +250,12 @@ pub fn run(
     };
     report.elapsed = start.elapsed();
     report.markdown = markdown(config, &report, &bv.notes, &sm.notes);
+    let parts = partitions::measure(config)?;
+    plots.push(partitions::plot(&parts, out_dir)?);
+    report
+        .markdown
+        .push_str(&partitions::section(config, &parts));
+    report.markdown.push_str(&low_level_section(config));
     let md = out_dir.join("report.md");
     std::fs::write(&md, &report.markdown).map_err(|e| ReportError::Io(md.clone(), e))?;
     report.files.push(md);
