@@ -20,7 +20,10 @@ use crate::closest::{
 use crate::error::MeshError;
 use crate::mesh::{triangle_normal, TriMesh};
 use crate::triangle::{cross, intersect, Crossing, PreparedRay};
-use crate::wide::{collapse, stack_bound, with_stack, BinaryChild, Node4, WideRay};
+use crate::wide::{
+    collapse, packet, stack_bound, with_stack, BinaryChild, Node4, Packet, WideRay, MAX_WIDE_STACK,
+    ORDERS, PACKET, SLOTS,
+};
 use glam::Vec3;
 use impact_narrow::{Aabb, Pose, Ray, Volume};
 
@@ -86,8 +89,11 @@ pub struct Bvh<V> {
     root: Child<V>,
     order: Vec<u32>,
     tris: Vec<[Vec3; 3]>,
-    /// The 4-wide copy of the tree for first-hit rays, for kinds with `WIDE`.
+    /// The 4-wide copy of the tree for first-hit rays, for kinds with `WIDE`; its leaf
+    /// lanes index `packets`.
     wide: Vec<Node4>,
+    /// The wide tree's leaves, four triangles to a packet.
+    packets: Vec<Packet>,
     /// Entries a traversal of `wide` may keep on its stack.
     wide_stack: usize,
     pad: f32,
@@ -136,6 +142,7 @@ impl<V: BoundingVolume> Bvh<V> {
             order: topology.order,
             tris,
             wide: Vec::new(),
+            packets: Vec::new(),
             wide_stack: 0,
             pad: 0.0,
             scale: 0.0,
@@ -203,16 +210,41 @@ impl<V: BoundingVolume> Bvh<V> {
             fitted[0].ok_or(MeshError::InvalidParameter("corrupt hierarchy"))?
         };
         if V::WIDE && self.root.count == 0 {
-            let nodes = &self.nodes;
+            let (nodes, spans) = (&self.nodes, &spans);
             let (wide, depth) = collapse(self.root.index, &|b| {
-                nodes[b as usize].children.map(|c| BinaryChild {
-                    bounds: c.volume.bounds(),
-                    index: c.index,
-                    count: c.count,
+                nodes[b as usize].children.map(|c| {
+                    // A subtree that fits one packet becomes one leaf: a 4-wide triangle
+                    // test costs about what one box test and one scalar triangle do.
+                    let (index, count) = match spans.get(c.index as usize) {
+                        Some(&(lo, hi)) if c.count == 0 && hi - lo <= PACKET as u32 => {
+                            (lo, hi - lo)
+                        }
+                        _ => (c.index, c.count),
+                    };
+                    BinaryChild {
+                        bounds: c.volume.bounds(),
+                        index,
+                        count,
+                    }
                 })
             });
             self.wide = wide;
             self.wide_stack = stack_bound(depth);
+            self.packets.clear();
+            for node in &mut self.wide {
+                for lane in 0..4 {
+                    let count = node.count[lane] as usize;
+                    if count == 0 {
+                        continue;
+                    }
+                    let first = node.child[lane] as usize;
+                    node.child[lane] = self.packets.len() as u32;
+                    for lo in (first..first + count).step_by(PACKET) {
+                        let hi = (lo + PACKET).min(first + count);
+                        self.packets.push(packet(lo, &self.tris[lo..hi]));
+                    }
+                }
+            }
         }
         Ok(())
     }
@@ -231,6 +263,7 @@ impl<V: BoundingVolume> Bvh<V> {
     pub fn memory_bytes(&self) -> usize {
         self.nodes.len() * std::mem::size_of::<Node<V>>()
             + self.wide.len() * std::mem::size_of::<Node4>()
+            + self.packets.len() * std::mem::size_of::<Packet>()
             + self.tris.len() * std::mem::size_of::<[Vec3; 3]>()
             + self.order.len() * 4
             + std::mem::size_of::<Self>()
@@ -282,6 +315,33 @@ impl<V: BoundingVolume> Bvh<V> {
         if !self.wide.is_empty() {
             return self.ray_first_wide(&pr, max_t, stats);
         }
+        self.ray_first_binary_in(&pr, max_t, stats)
+    }
+
+    /// [`ray_first_counted`](Self::ray_first_counted) through the binary tree for every
+    /// kind (the AABB's first hits otherwise go through its 4-wide layout, whose nodes
+    /// test four boxes each): the same answers, and counts that compare volume kinds on
+    /// one traversal.
+    pub fn ray_first_binary(
+        &self,
+        ray: &Ray,
+        max_t: f32,
+        stats: &mut TraversalStats,
+    ) -> Option<MeshHit> {
+        let pr = PreparedRay::new(ray);
+        if !pr.valid || max_t.is_nan() || max_t < 0.0 {
+            return None;
+        }
+        self.ray_first_binary_in(&pr, max_t, stats)
+    }
+
+    fn ray_first_binary_in(
+        &self,
+        pr: &PreparedRay,
+        max_t: f32,
+        stats: &mut TraversalStats,
+    ) -> Option<MeshHit> {
+        let pr = *pr;
         let mut best_t = max_t;
         let mut best: Option<(usize, f32, Vec3)> = None;
         let mut best_id = u32::MAX;
@@ -350,23 +410,29 @@ impl<V: BoundingVolume> Bvh<V> {
         stats: &mut TraversalStats,
     ) -> Option<MeshHit> {
         self.root.volume.ray_entry(pr, max_t)?;
-        with_stack(self.wide_stack, (0u32, 0u32, 0f32), |stack| {
-            self.ray_first_wide_in(pr, max_t, stats, stack)
-        })
+        // The stack is sized to the tree (zeroing one sized for the deepest possible
+        // tree costs more than a shallow tree's whole traversal), a power of two so that
+        // masking the index stands in for bounds checks.
+        let zero = (0u32, 0u32, 0f32);
+        match self.wide_stack {
+            0..=32 => self.ray_first_wide_in(pr, max_t, stats, &mut [zero; 32]),
+            33..=128 => self.ray_first_wide_in(pr, max_t, stats, &mut [zero; 128]),
+            _ => self.ray_first_wide_in(pr, max_t, stats, &mut Box::new([zero; MAX_WIDE_STACK])),
+        }
     }
 
     /// [`ray_first_wide`](Self::ray_first_wide) on a zeroed stack of at least
     /// `wide_stack` entries.
     #[inline(always)]
-    fn ray_first_wide_in(
+    fn ray_first_wide_in<const N: usize>(
         &self,
         pr: &PreparedRay,
         max_t: f32,
         stats: &mut TraversalStats,
-        stack: &mut [(u32, u32, f32)],
+        stack: &mut [(u32, u32, f32); N],
     ) -> Option<MeshHit> {
         let mut best_t = max_t;
-        let mut best: Option<(usize, f32, Vec3)> = None;
+        let mut best: Option<usize> = None;
         let mut best_id = u32::MAX;
         let ray = WideRay::new(pr);
         let mut sp = 0;
@@ -378,45 +444,46 @@ impl<V: BoundingVolume> Bvh<V> {
             if entry <= best_t {
                 if count > 0 {
                     stats.triangles += count as u64;
-                    let (lo, hi) = (index as usize, (index + count) as usize);
-                    for (pos, (&[a, b, c], &id)) in
-                        (lo..).zip(self.tris[lo..hi].iter().zip(&self.order[lo..hi]))
-                    {
-                        if let Some(h) = intersect(pr, a, b, c, best_t) {
-                            if before(h.t, id, best_t, best_id) {
-                                best_t = h.t;
-                                best_id = id;
-                                best = Some((pos, h.t, h.barycentric));
+                    let first = index as usize;
+                    for p in &self.packets[first..first + (count as usize).div_ceil(PACKET)] {
+                        let (t, mut hit, mut exact) = p.hits(&ray, best_t);
+                        // Rays through an edge or a vertex: the scalar test decides.
+                        while exact != 0 {
+                            let pos = p.pos[exact.trailing_zeros() as usize & 3] as usize;
+                            exact &= exact - 1;
+                            let [a, b, c] = self.tris[pos];
+                            if let Some(h) = intersect(pr, a, b, c, best_t) {
+                                let id = self.order[pos];
+                                if before(h.t, id, best_t, best_id) {
+                                    (best_t, best_id, best) = (h.t, id, Some(pos));
+                                }
+                            }
+                        }
+                        while hit != 0 {
+                            let lane = hit.trailing_zeros() as usize & 3;
+                            hit &= hit - 1;
+                            let pos = p.pos[lane] as usize;
+                            let id = self.order[pos];
+                            if before(t[lane], id, best_t, best_id) {
+                                (best_t, best_id, best) = (t[lane], id, Some(pos));
                             }
                         }
                     }
                 } else {
                     stats.nodes += 1;
                     let node = &self.wide[index as usize];
-                    let (near, mut mask) = node.entries(&ray, best_t);
-                    // Hit lanes sorted far to near: the far ones are pushed, the nearest
-                    // is visited next.
-                    let mut hits = [(0f32, 0usize); 4];
-                    let mut n = 0;
-                    while mask != 0 {
-                        let lane = mask.trailing_zeros() as usize;
-                        mask &= mask - 1;
-                        let t = near[lane];
-                        let mut k = n;
-                        while k > 0 && hits[k - 1].0 < t {
-                            hits[k] = hits[k - 1];
-                            k -= 1;
-                        }
-                        hits[k] = (t, lane);
-                        n += 1;
-                    }
-                    if let Some((&(t, lane), far)) = hits[..n].split_last() {
-                        for &(t, lane) in far {
-                            stack[sp] = (node.child[lane], node.count[lane] as u32, t);
-                            sp += 1;
-                        }
-                        current = (node.child[lane], node.count[lane] as u32, t);
-                        continue;
+                    let (near, mask) = node.entries(&ray, best_t);
+                    let near = near.to_array();
+                    // The hit lanes pushed far to near in the ray's octant: the nearest
+                    // ends on top, with no sorting of distances.
+                    let order = node.order[ray.octant & 7] as usize & 31;
+                    let mut slots = SLOTS[order][mask as usize & 15];
+                    while slots != 0 {
+                        let lane = ORDERS[order][slots.trailing_zeros() as usize & 3] as usize;
+                        slots &= slots - 1;
+                        stack[sp & (N - 1)] =
+                            (node.child[lane], node.count[lane] as u32, near[lane & 3]);
+                        sp += 1;
                     }
                 }
             }
@@ -424,9 +491,13 @@ impl<V: BoundingVolume> Bvh<V> {
                 break;
             }
             sp -= 1;
-            current = stack[sp];
+            current = stack[sp & (N - 1)];
         }
-        best.map(|(pos, t, bary)| self.hit_at(pos, t, bary))
+        // The lanes give `t` bit for bit as the scalar test, which also gives the
+        // barycentrics: run once on the winner.
+        let pos = best?;
+        let [a, b, c] = self.tris[pos];
+        intersect(pr, a, b, c, f32::INFINITY).map(|h| self.hit_at(pos, h.t, h.barycentric))
     }
 
     /// Visits every leaf the ray's segment `[0, max_t]` may touch; `leaf` returns `true`
@@ -444,7 +515,8 @@ impl<V: BoundingVolume> Bvh<V> {
                     sp -= 1;
                     let (index, count) = stack[sp];
                     if count > 0 {
-                        if leaf(index as usize, (index + count) as usize) {
+                        let lo = self.packets[index as usize].pos[0] as usize;
+                        if leaf(lo, lo + count as usize) {
                             return;
                         }
                         continue;
@@ -639,13 +711,41 @@ impl<V: BoundingVolume> Bvh<V> {
         (d.sqrt() as f32, pair)
     }
 
+    /// The volumes of every inner node's two children, parents before children.
+    pub fn node_volumes(&self) -> impl Iterator<Item = &V> + '_ {
+        self.nodes
+            .iter()
+            .flat_map(|n| n.children.iter().map(|c| &c.volume))
+    }
+
+    /// The simultaneous descent of [`overlapping_pairs`](Self::overlapping_pairs) and
+    /// [`closest`](Self::closest), for pair queries of one's own: `keep(a, b)` gets a
+    /// volume of `self` and one of `other`, each in its own frame, and says whether the
+    /// pair goes on; the pairs of leaves it keeps go to `leaves` as `(triangles of self,
+    /// their mesh indices, triangles of other, their mesh indices)`.
+    pub fn descend_pairs(
+        &self,
+        other: &Bvh<V>,
+        keep: impl FnMut(&V, &V) -> bool,
+        mut leaves: impl FnMut(&[[Vec3; 3]], &[u32], &[[Vec3; 3]], &[u32]),
+    ) {
+        self.node_pairs(other, keep, |a_lo, a_hi, b_lo, b_hi| {
+            leaves(
+                &self.tris[a_lo..a_hi],
+                &self.order[a_lo..a_hi],
+                &other.tris[b_lo..b_hi],
+                &other.order[b_lo..b_hi],
+            )
+        });
+    }
+
     /// Descends both hierarchies together: pairs whose volumes pass `keep` are split
     /// (the one with the larger box, or the inner one) until both are leaves, which go to
     /// `leaves` with their leaf-position ranges.
     fn node_pairs(
         &self,
         other: &Bvh<V>,
-        keep: impl Fn(&V, &V) -> bool,
+        mut keep: impl FnMut(&V, &V) -> bool,
         mut leaves: impl FnMut(usize, usize, usize, usize),
     ) {
         let mut stack = [(self.root, other.root); 4 * STACK];

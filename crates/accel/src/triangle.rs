@@ -16,7 +16,7 @@
 //! Triangles seen edge-on (zero projected area: the ray lies in their plane, or the
 //! triangle has no area) are never hit. A zero `dir` hits nothing.
 
-use glam::Vec3;
+use glam::{Vec3, Vec3A};
 use impact_narrow::Ray;
 
 /// A ray prepared for the watertight test and for slab tests against boxes.
@@ -26,9 +26,9 @@ pub struct PreparedRay {
     pub ray: Ray,
     /// Component indices: `kz` of the largest |dir| component, `kx`, `ky` the others
     /// (swapped when `dir[kz] < 0`, keeping the winding).
-    k: [usize; 3],
+    pub(crate) k: [usize; 3],
     /// The shear `(dir[kx] / dir[kz], dir[ky] / dir[kz], 1 / dir[kz])`.
-    shear: Vec3,
+    pub(crate) shear: Vec3,
     /// `1 / dir` per component, a zero component replaced by a huge finite value of its
     /// sign so that slab products never give NaN.
     pub inv_dir: Vec3,
@@ -49,29 +49,29 @@ impl PreparedRay {
         } else {
             2
         };
-        let (mut kx, mut ky) = ((kz + 1) % 3, (kz + 2) % 3);
-        if d[kz] < 0.0 {
-            std::mem::swap(&mut kx, &mut ky);
-        }
-        let valid = ray.is_finite() && d[kz] != 0.0;
+        let [kx, ky] = match (kz, d[kz] < 0.0) {
+            (0, false) => [1, 2],
+            (0, true) => [2, 1],
+            (1, false) => [2, 0],
+            (1, true) => [0, 2],
+            (_, false) => [0, 1],
+            (_, true) => [1, 0],
+        };
+        // Four lanes at once: one division for `1 / dir`, one for the shear.
+        let (o, da) = (Vec3A::from(ray.origin), Vec3A::from(d));
+        let valid = (o.is_finite_mask() & da.is_finite_mask()).all() && d[kz] != 0.0;
         let shear = if valid {
-            Vec3::new(d[kx] / d[kz], d[ky] / d[kz], 1.0 / d[kz])
+            Vec3::from(Vec3A::new(d[kx], d[ky], 1.0) / Vec3A::splat(d[kz]))
         } else {
             Vec3::ZERO
         };
-        let inv = |c: f32| {
-            let r = 1.0 / c;
-            if r.is_finite() {
-                r
-            } else {
-                f32::MAX.copysign(c)
-            }
-        };
+        let r = Vec3A::ONE / da;
+        let inv = Vec3A::select(r.is_finite_mask(), r, Vec3A::splat(f32::MAX).copysign(da));
         PreparedRay {
             ray: *ray,
             k: [kx, ky, kz],
             shear,
-            inv_dir: Vec3::new(inv(d.x), inv(d.y), inv(d.z)),
+            inv_dir: inv.into(),
             valid,
         }
     }

@@ -1,11 +1,18 @@
 //! The speed path of the AABB hierarchy: the binary tree collapsed into a 4-wide one with
-//! the children's boxes in structure-of-arrays lanes (`Vec4` per coordinate: one SIMD
+//! the children's boxes in structure-of-arrays lanes (`Vec4` per slab plane: one SIMD
 //! slab test for four boxes), near children first.
+//!
+//! The ray picks each axis's entry and exit plane by the sign of its direction once, so
+//! the slab test needs no per-lane min/max of the two plane distances; and each node
+//! stores, per direction octant, its lanes ordered along that octant's diagonal, so the
+//! traversal pushes hit lanes far to near without sorting distances (Garanzha and
+//! Loop 2010 use the same octant order; a wrong guess costs a visit, never an answer).
 //!
 //! The lanes hold the binary tree's own (padded) boxes, and the slab test is the same
 //! conservative one (Ize 2013), so the wide traversal visits a superset of the leaves the
 //! exact test would and answers exactly as the binary one.
 
+use crate::build::STACK;
 use crate::bv::SLAB_FAR_SCALE;
 use crate::triangle::PreparedRay;
 use glam::{Vec3, Vec4};
@@ -15,15 +22,66 @@ use impact_narrow::Aabb;
 #[derive(Clone, Copy, Debug)]
 #[repr(C, align(64))]
 pub(crate) struct Node4 {
-    min: [Vec4; 3],
-    max: [Vec4; 3],
+    /// Slab planes `[min x, max x, min y, max y, min z, max z]`, four lanes each. An
+    /// unused lane holds the inverted empty box (`+∞` minima, `−∞` maxima), which no
+    /// ray enters.
+    planes: [Vec4; 6],
     /// Wide-node index (`count == 0`) or first leaf position.
     pub child: [u32; 4],
     /// Triangles of a leaf lane (at most 16, the largest leaf the builder makes), 0 for
     /// an inner lane.
     pub count: [u8; 4],
-    /// Lanes in use, as a bit mask.
-    valid: u32,
+    /// Per direction octant (bit `a` set when the direction's component `a` is
+    /// negative), the lanes' order from far to near, as an index into [`ORDERS`].
+    pub order: [u8; 8],
+}
+
+/// The 24 orders of four lanes (`ORDERS[i][slot]` = the lane at that slot), padded to a
+/// power of two so that masking an index proves it in range.
+pub(crate) const ORDERS: [[u8; 4]; 32] = orders();
+
+const fn orders() -> [[u8; 4]; 32] {
+    let mut out = [[0u8, 1, 2, 3]; 32];
+    let mut n = 0;
+    let mut code = 0;
+    while code < 256 {
+        let p = [code & 3, (code >> 2) & 3, (code >> 4) & 3, (code >> 6) & 3];
+        let distinct = p[0] != p[1]
+            && p[0] != p[2]
+            && p[0] != p[3]
+            && p[1] != p[2]
+            && p[1] != p[3]
+            && p[2] != p[3];
+        if distinct {
+            out[n] = [p[0] as u8, p[1] as u8, p[2] as u8, p[3] as u8];
+            n += 1;
+        }
+        code += 1;
+    }
+    out
+}
+
+/// `SLOTS[order][mask]`: the lane mask `mask` carried to slot positions of `order`.
+pub(crate) const SLOTS: [[u8; 16]; 32] = slots();
+
+const fn slots() -> [[u8; 16]; 32] {
+    let mut out = [[0u8; 16]; 32];
+    let mut o = 0;
+    while o < 32 {
+        let mut mask = 0;
+        while mask < 16 {
+            let mut slot = 0;
+            while slot < 4 {
+                if mask >> ORDERS[o][slot] & 1 != 0 {
+                    out[o][mask] |= 1 << slot;
+                }
+                slot += 1;
+            }
+            mask += 1;
+        }
+        o += 1;
+    }
+    out
 }
 
 /// A binary child as the collapse sees it.
@@ -48,9 +106,14 @@ pub(crate) fn collapse(
 
 /// The most entries a depth-first traversal of a wide tree of `depth` levels keeps on its
 /// stack: three siblings left behind per level above, four children pushed at the bottom.
-pub(crate) fn stack_bound(depth: usize) -> usize {
+pub(crate) const fn stack_bound(depth: usize) -> usize {
     3 * depth + 1
 }
+
+/// A power of two above [`stack_bound`] of the deepest tree the builder makes (the
+/// wide tree is no deeper than the binary one).
+pub(crate) const MAX_WIDE_STACK: usize = 512;
+const _: () = assert!(stack_bound(STACK) <= MAX_WIDE_STACK);
 
 /// Runs `f` on a zeroed traversal stack of at least `need` entries. The stack lives on
 /// the call stack and is sized to the tree, because zeroing a stack sized for the
@@ -67,13 +130,34 @@ pub(crate) fn with_stack<T: Copy, R>(need: usize, zero: T, f: impl FnOnce(&mut [
 }
 
 fn empty() -> Node4 {
+    let (lo, hi) = (Vec4::INFINITY, Vec4::NEG_INFINITY);
     Node4 {
-        min: [Vec4::ZERO; 3],
-        max: [Vec4::ZERO; 3],
+        planes: [lo, hi, lo, hi, lo, hi],
         child: [0; 4],
         count: [0; 4],
-        valid: 0,
+        order: [0; 8],
     }
+}
+
+/// The lanes' order, far to near, along each octant's diagonal: by the projection of the
+/// box centres on it (ties by lane, so the order is deterministic).
+fn octant_orders(centres: &[Vec3]) -> [u8; 8] {
+    std::array::from_fn(|octant| {
+        let dir = Vec3::new(
+            if octant & 1 != 0 { -1.0 } else { 1.0 },
+            if octant & 2 != 0 { -1.0 } else { 1.0 },
+            if octant & 4 != 0 { -1.0 } else { 1.0 },
+        );
+        // Unused lanes go first (farthest): they are never entered anyway.
+        let key = |lane: u8| {
+            centres
+                .get(lane as usize)
+                .map_or(f32::INFINITY, |c| c.dot(dir))
+        };
+        let mut lanes = [0u8, 1, 2, 3];
+        lanes.sort_by(|&a, &b| key(b).total_cmp(&key(a)).then(a.cmp(&b)));
+        ORDERS.iter().position(|o| *o == lanes).unwrap_or(0) as u8
+    })
 }
 
 fn fill(
@@ -103,12 +187,13 @@ fn fill(
     let mut node = empty();
     let mut pending = [(0usize, 0u32); 4];
     let mut inner = 0;
+    let mut centres = [Vec3::ZERO; 4];
     for (lane, k) in kids[..n].iter().enumerate() {
         for axis in 0..3 {
-            node.min[axis][lane] = k.bounds.min[axis];
-            node.max[axis][lane] = k.bounds.max[axis];
+            node.planes[2 * axis][lane] = k.bounds.min[axis];
+            node.planes[2 * axis + 1][lane] = k.bounds.max[axis];
         }
-        node.valid |= 1 << lane;
+        centres[lane] = k.bounds.center();
         if k.count > 0 {
             node.child[lane] = k.index;
             // Leaves hold at most `BuildOptions::max_leaf` (≤ 16) triangles.
@@ -120,6 +205,7 @@ fn fill(
             out.push(empty());
         }
     }
+    node.order = octant_orders(&centres[..n]);
     out[slot] = node;
     let mut below = 0;
     for &(slot, binary) in &pending[..inner] {
@@ -128,19 +214,110 @@ fn fill(
     1 + below
 }
 
+/// Triangles per [`Packet`].
+pub(crate) const PACKET: usize = 4;
+
+/// Four triangles of a leaf in lanes, for the first-hit traversal's 4-wide watertight
+/// test; 160 bytes.
+#[derive(Clone, Copy, Debug)]
+#[repr(C, align(32))]
+pub(crate) struct Packet {
+    /// `corners[corner][axis]`: a coordinate of one corner of each lane's triangle. An
+    /// unused lane holds NaN corners, which no ray hits.
+    corners: [[Vec4; 3]; 3],
+    /// Leaf position of each lane's triangle (`u32::MAX` for an unused lane).
+    pub pos: [u32; 4],
+}
+
+/// The triangles at leaf positions `first..` (at most four) as a packet.
+pub(crate) fn packet(first: usize, tris: &[[Vec3; 3]]) -> Packet {
+    let mut p = Packet {
+        corners: [[Vec4::NAN; 3]; 3],
+        pos: [u32::MAX; 4],
+    };
+    for (lane, tri) in tris.iter().take(PACKET).enumerate() {
+        for (corner, v) in tri.iter().enumerate() {
+            for axis in 0..3 {
+                p.corners[corner][axis][lane] = v[axis];
+            }
+        }
+        p.pos[lane] = (first + lane) as u32;
+    }
+    p
+}
+
+impl Packet {
+    /// The watertight test of [`triangle::cross`](crate::triangle::cross) on four
+    /// triangles at once, with the same f32 operations in the same order, so a lane's
+    /// `t` is bit for bit the scalar test's. Returns each lane's `t`, the mask of lanes
+    /// hit within `[0, max_t]`, and the mask of lanes the lanes cannot decide: those with
+    /// an edge function exactly zero (the ray through an edge or vertex, or an edge-on
+    /// triangle), which need the scalar test's f64 recomputation and tie rules.
+    #[inline(always)]
+    pub fn hits(&self, ray: &WideRay, max_t: f32) -> (Vec4, u32, u32) {
+        let [kx, ky, kz] = ray.k;
+        let [sx, sy, sz] = ray.shear;
+        let o = &ray.origin;
+        let project = |c: &[Vec4; 3]| {
+            let z = c[kz] - o[kz];
+            ((c[kx] - o[kx]) - sx * z, (c[ky] - o[ky]) - sy * z, sz * z)
+        };
+        let (ax, ay, az) = project(&self.corners[0]);
+        let (bx, by, bz) = project(&self.corners[1]);
+        let (cx, cy, cz) = project(&self.corners[2]);
+        let u = cx * by - cy * bx;
+        let v = ax * cy - ay * cx;
+        let w = bx * ay - by * ax;
+        let zero = Vec4::ZERO;
+        let exact = u.cmpeq(zero) | v.cmpeq(zero) | w.cmpeq(zero);
+        let inside = (u.cmpgt(zero) & v.cmpgt(zero) & w.cmpgt(zero))
+            | (u.cmplt(zero) & v.cmplt(zero) & w.cmplt(zero));
+        let det = u + v + w;
+        let flip = Vec4::select(det.cmplt(zero), Vec4::NEG_ONE, Vec4::ONE);
+        let t_scaled = (u * az + v * bz + w * cz) * flip;
+        let det_abs = det * flip;
+        let max = Vec4::splat(max_t);
+        let t = t_scaled / det_abs;
+        let hit = inside
+            & t_scaled.cmpge(zero)
+            & t_scaled.cmple(max * det_abs)
+            & t.cmpge(zero)
+            & t.cmple(max);
+        (t, hit.bitmask(), exact.bitmask())
+    }
+}
+
 /// The ray in lane form.
 pub(crate) struct WideRay {
     origin: [Vec4; 3],
     inv: [Vec4; 3],
+    /// [`PreparedRay`]'s component permutation and shear, for [`Packet::hits`].
+    k: [usize; 3],
+    shear: [Vec4; 3],
+    /// Per axis, the plane the ray enters the slab through (`2·axis`, the minimum, for a
+    /// positive direction; `2·axis + 1` otherwise); the exit plane is the other one.
+    entry: [usize; 3],
+    /// The direction's octant, as [`Node4::order`] is indexed.
+    pub octant: usize,
 }
 
 impl WideRay {
     #[inline(always)]
     pub fn new(ray: &PreparedRay) -> WideRay {
         let (o, i): (Vec3, Vec3) = (ray.ray.origin, ray.inv_dir);
+        // The sign of `inv_dir`, which keeps the sign of a zero component of `dir`.
+        let neg = i.is_negative_bitmask() as usize;
         WideRay {
             origin: [Vec4::splat(o.x), Vec4::splat(o.y), Vec4::splat(o.z)],
             inv: [Vec4::splat(i.x), Vec4::splat(i.y), Vec4::splat(i.z)],
+            entry: [neg & 1, 2 + ((neg >> 1) & 1), 4 + ((neg >> 2) & 1)],
+            k: ray.k.map(|k| k % 3),
+            shear: [
+                Vec4::splat(ray.shear.x),
+                Vec4::splat(ray.shear.y),
+                Vec4::splat(ray.shear.z),
+            ],
+            octant: neg & 7,
         }
     }
 }
@@ -149,20 +326,20 @@ impl Node4 {
     /// The entry distance of each lane and the mask of lanes entered within `max_t`.
     #[inline(always)]
     pub fn entries(&self, ray: &WideRay, max_t: f32) -> (Vec4, u32) {
-        let t0x = (self.min[0] - ray.origin[0]) * ray.inv[0];
-        let t1x = (self.max[0] - ray.origin[0]) * ray.inv[0];
-        let t0y = (self.min[1] - ray.origin[1]) * ray.inv[1];
-        let t1y = (self.max[1] - ray.origin[1]) * ray.inv[1];
-        let t0z = (self.min[2] - ray.origin[2]) * ray.inv[2];
-        let t1z = (self.max[2] - ray.origin[2]) * ray.inv[2];
-        let near = t0x
-            .min(t1x)
-            .max(t0y.min(t1y))
-            .max(t0z.min(t1z))
-            .max(Vec4::ZERO);
-        let far = (t0x.max(t1x).min(t0y.max(t1y)).min(t0z.max(t1z)) * SLAB_FAR_SCALE)
-            .min(Vec4::splat(max_t));
-        (near, near.cmple(far).bitmask() & self.valid)
+        let p = &self.planes;
+        let [ex, ey, ez] = ray.entry;
+        // `^ 1` turns an entry plane into the exit plane of its axis.
+        let slab = |entry: usize, axis: usize| {
+            let near = (p[entry] - ray.origin[axis]) * ray.inv[axis];
+            let far = (p[entry ^ 1] - ray.origin[axis]) * ray.inv[axis];
+            (near, far)
+        };
+        let (nx, fx) = slab(ex, 0);
+        let (ny, fy) = slab(ey, 1);
+        let (nz, fz) = slab(ez, 2);
+        let near = nx.max(ny).max(nz).max(Vec4::ZERO);
+        let far = (fx.min(fy).min(fz) * SLAB_FAR_SCALE).min(Vec4::splat(max_t));
+        (near, near.cmple(far).bitmask())
     }
 }
 
