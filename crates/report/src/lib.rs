@@ -9,7 +9,9 @@
 //! 2. the cost model T = N_v·C_v + N_p·C_p on a BVH over a triangle mesh, per volume;
 //! 3. broad phases: ms per frame against N, grid cell size and BVH margin sweeps;
 //! 4. simulation: substeps and iterations against penetration, drift and ms per step,
-//!    contact reduction, f32 error against distance from the origin.
+//!    contact reduction, f32 error against distance from the origin;
+//! 5. the BVH over each volume kind on the ray benchmarks' meshes: build, memory, nodes
+//!    and triangles per ray, ns per ray against the cost model.
 //!
 //! Every timing comes from a small harness (median of batches, `black_box`): the numbers
 //! are measurements, and nothing asserts on them. [`ReportConfig::quick`] runs the same
@@ -17,6 +19,7 @@
 #![warn(missing_docs)]
 
 mod broad;
+mod bvh_volumes;
 mod cost_model;
 mod machine;
 mod plot;
@@ -27,7 +30,8 @@ mod timing;
 mod volumes;
 
 pub use broad::{BroadRow, SweepRow};
-pub use cost_model::CostRow;
+pub use bvh_volumes::BvhVolumeRow;
+pub use cost_model::{CostRow, BVH_KINDS};
 pub use machine::Machine;
 pub use progress::Progress;
 pub use sim::{ReductionRow, ShiftRow, SolverRow};
@@ -171,6 +175,8 @@ pub struct Report {
     pub rebound: Vec<ReboundRow>,
     /// One row per volume kind: the BVH cost model.
     pub cost: Vec<CostRow>,
+    /// One row per mesh and volume kind: BVH first-hit rays.
+    pub bvh_volumes: Vec<BvhVolumeRow>,
     /// ms per frame per broad phase and body count.
     pub broad: Vec<BroadRow>,
     /// The uniform grid's cell-size sweep.
@@ -207,7 +213,8 @@ pub fn run(
         volumes::work_units(config)
             + cost_model::work_units(config)
             + broad::work_units(config)
-            + sim::work_units(config),
+            + sim::work_units(config)
+            + bvh_volumes::work_units(config),
     );
     let mut plots = Vec::new();
 
@@ -218,6 +225,8 @@ pub fn run(
     plots.extend(broad::plots(&br, out_dir)?);
     let sm = sim::measure(config, progress)?;
     plots.extend(sim::plots(&sm, out_dir)?);
+    let bvh_rows = bvh_volumes::measure(config, progress)?;
+    let bvh_plot = bvh_volumes::plot(&bvh_rows, out_dir)?;
 
     let mut report = Report {
         machine,
@@ -225,6 +234,7 @@ pub fn run(
         shapes: bv.shapes,
         rebound: bv.rebound,
         cost,
+        bvh_volumes: bvh_rows,
         broad: br.scaling,
         grid_sweep: br.grid,
         bvh_sweep: br.bvh,
@@ -236,7 +246,11 @@ pub fn run(
         elapsed: Duration::ZERO,
     };
     report.elapsed = start.elapsed();
-    report.markdown = markdown(config, &report, &bv.notes, &sm.notes);
+    let bvh_plot_name = bvh_plot
+        .file_name()
+        .map_or_else(String::new, |n| n.to_string_lossy().into_owned());
+    plots.push(bvh_plot);
+    report.markdown = markdown(config, &report, &bv.notes, &sm.notes, &bvh_plot_name);
     let md = out_dir.join("report.md");
     std::fs::write(&md, &report.markdown).map_err(|e| ReportError::Io(md.clone(), e))?;
     report.files.push(md);
@@ -250,6 +264,7 @@ fn markdown(
     r: &Report,
     volume_notes: &volumes::Notes,
     sim_notes: &sim::Notes,
+    bvh_plot: &str,
 ) -> String {
     let mut s = String::new();
     let push = |s: &mut String, text: &str| {
@@ -284,5 +299,6 @@ fn markdown(
     s.push_str(&cost_model::section(config, &r.cost));
     s.push_str(&broad::section(config, r));
     s.push_str(&sim::section(config, r, sim_notes));
+    s.push_str(&bvh_volumes::section(config, &r.bvh_volumes, bvh_plot));
     s
 }

@@ -4,7 +4,7 @@
 //! never larger than the AABB, whose axes are among its candidates; Welzl's ball is the
 //! minimum, so never larger than Ritter's). No assertion is about time.
 
-use impact_report::{run, Kind, Progress, Report, ReportConfig};
+use impact_report::{run, Kind, Progress, Report, ReportConfig, BVH_KINDS};
 use std::sync::OnceLock;
 
 fn report() -> &'static Report {
@@ -26,7 +26,17 @@ fn every_table_has_a_row_for_every_volume() {
     let kinds: Vec<Kind> = r.volumes.iter().map(|v| v.kind).collect();
     assert_eq!(kinds, Kind::ALL.to_vec());
     let kinds: Vec<Kind> = r.cost.iter().map(|v| v.kind).collect();
-    assert_eq!(kinds, Kind::ALL.to_vec());
+    assert_eq!(kinds, BVH_KINDS.to_vec());
+    // Quick mode builds every kind on every mesh.
+    for mesh in ["teapot-in-stadium", "terrain", "torus"] {
+        let kinds: Vec<Kind> = r
+            .bvh_volumes
+            .iter()
+            .filter(|v| v.mesh == mesh)
+            .map(|v| v.kind)
+            .collect();
+        assert_eq!(kinds, BVH_KINDS.to_vec(), "{mesh}");
+    }
     assert_eq!(r.shapes.len(), 5, "one row per fixture shape");
     for s in &r.shapes {
         assert_eq!(s.rho.len(), Kind::ALL.len(), "{}", s.shape);
@@ -62,13 +72,7 @@ fn every_figure_is_finite_and_in_range() {
     }
     for c in &r.cost {
         let name = c.kind.name();
-        for x in [
-            c.node_tests,
-            c.c_v,
-            c.predicted_us,
-            c.measured_us,
-            c.update_us,
-        ] {
+        for x in [c.node_tests, c.c_v, c.predicted_us, c.measured_us] {
             assert!(x.is_finite() && x > 0.0, "{name}: {c:?}");
         }
         assert!(c.primitive_tests.is_finite() && c.overlapping_pairs.is_finite());
@@ -76,6 +80,25 @@ fn every_figure_is_finite_and_in_range() {
     // The exact answer does not depend on the volumes in the tree.
     let hits = r.cost[0].overlapping_pairs;
     assert!(r.cost.iter().all(|c| c.overlapping_pairs == hits));
+    for v in &r.bvh_volumes {
+        for x in [
+            v.build_ms,
+            v.bytes_per_triangle,
+            v.nodes,
+            v.triangles_tested,
+            v.c_v,
+            v.c_p,
+            v.predicted_ns,
+            v.measured_ns,
+            v.library_ns,
+        ] {
+            assert!(x.is_finite() && x > 0.0, "{v:?}");
+        }
+        // Every kind answers the same rays.
+        let first = r.bvh_volumes.iter().find(|w| w.mesh == v.mesh).unwrap();
+        assert_eq!(v.hits, first.hits, "{v:?}");
+        assert!(v.hits > 0, "{v:?}");
+    }
     for b in &r.broad {
         assert!(b.ms_per_frame.is_finite() && b.ms_per_frame > 0.0, "{b:?}");
     }
