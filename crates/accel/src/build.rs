@@ -323,7 +323,9 @@ fn centroid_bounds(prims: &[Prim]) -> (Vec3A, Vec3A) {
     (lo, hi)
 }
 
+/// The bin of a coordinate, converted as the binning pass does (`as_ivec3`, clamped), so
+/// the partition agrees with the counts the split was chosen on.
 #[inline]
 fn bin_of(x: f32, origin: f32, scale: f32, bins: usize) -> usize {
-    (((x - origin) * scale) as usize).min(bins - 1)
+    (((x - origin) * scale) as i32).clamp(0, bins as i32 - 1) as usize
 }

@@ -21,8 +21,8 @@ use crate::error::MeshError;
 use crate::mesh::{triangle_normal, TriMesh};
 use crate::triangle::{cross, intersect, Crossing, PreparedRay};
 use crate::wide::{
-    collapse, packet, stack_bound, with_stack, BinaryChild, Node4, Packet, WideRay, MAX_WIDE_STACK,
-    ORDERS, PACKET, SLOTS,
+    collapse, leaf_packets, stack_bound, with_stack, BinaryChild, Node4, Packet, WideRay,
+    MAX_PACKETS, MAX_WIDE_STACK, ORDERS, PACKET, SLOTS,
 };
 use glam::Vec3;
 use impact_narrow::{Aabb, Pose, Ray, Volume};
@@ -211,39 +211,35 @@ impl<V: BoundingVolume> Bvh<V> {
         };
         if V::WIDE && self.root.count == 0 {
             let (nodes, spans) = (&self.nodes, &spans);
-            let (wide, depth) = collapse(self.root.index, &|b| {
-                nodes[b as usize].children.map(|c| {
-                    // A subtree that fits one packet becomes one leaf: a 4-wide triangle
-                    // test costs about what one box test and one scalar triangle do.
-                    let (index, count) = match spans.get(c.index as usize) {
-                        Some(&(lo, hi)) if c.count == 0 && hi - lo <= PACKET as u32 => {
-                            (lo, hi - lo)
+            let (wide, packets, depth) = collapse(
+                self.root.index,
+                &|b| {
+                    nodes[b as usize].children.map(|c| {
+                        // A subtree that fits one packet becomes one leaf: a 4-wide triangle
+                        // test costs about what one box test and one scalar triangle do.
+                        let (index, count) = match spans.get(c.index as usize) {
+                            Some(&(lo, hi)) if c.count == 0 && hi - lo <= PACKET as u32 => {
+                                (lo, hi - lo)
+                            }
+                            _ => (c.index, c.count),
+                        };
+                        BinaryChild {
+                            bounds: c.volume.bounds(),
+                            index,
+                            count,
                         }
-                        _ => (c.index, c.count),
-                    };
-                    BinaryChild {
-                        bounds: c.volume.bounds(),
-                        index,
-                        count,
-                    }
-                })
-            });
+                    })
+                },
+                &self.tris,
+            );
             self.wide = wide;
             self.wide_stack = stack_bound(depth);
-            self.packets.clear();
-            for node in &mut self.wide {
-                for lane in 0..4 {
-                    let count = node.count[lane] as usize;
-                    if count == 0 {
-                        continue;
-                    }
-                    let first = node.child[lane] as usize;
-                    node.child[lane] = self.packets.len() as u32;
-                    for lo in (first..first + count).step_by(PACKET) {
-                        let hi = (lo + PACKET).min(first + count);
-                        self.packets.push(packet(lo, &self.tris[lo..hi]));
-                    }
-                }
+            self.packets = packets;
+            // Links address at most `MAX_PACKETS` packets; past that (meshes of over
+            // 2²⁹ triangles) first hits take the binary descent.
+            if self.packets.len() > MAX_PACKETS {
+                self.wide = Vec::new();
+                self.packets = Vec::new();
             }
         }
         Ok(())
@@ -413,39 +409,40 @@ impl<V: BoundingVolume> Bvh<V> {
         // The stack is sized to the tree (zeroing one sized for the deepest possible
         // tree costs more than a shallow tree's whole traversal), a power of two so that
         // masking the index stands in for bounds checks.
-        let zero = (0u32, 0u32, 0f32);
+        let zero = (0u32, 0f32);
         match self.wide_stack {
             0..=32 => self.ray_first_wide_in(pr, max_t, stats, &mut [zero; 32]),
-            33..=128 => self.ray_first_wide_in(pr, max_t, stats, &mut [zero; 128]),
+            33..=64 => self.ray_first_wide_in(pr, max_t, stats, &mut [zero; 64]),
+            65..=128 => self.ray_first_wide_in(pr, max_t, stats, &mut [zero; 128]),
             _ => self.ray_first_wide_in(pr, max_t, stats, &mut Box::new([zero; MAX_WIDE_STACK])),
         }
     }
 
     /// [`ray_first_wide`](Self::ray_first_wide) on a zeroed stack of at least
-    /// `wide_stack` entries.
+    /// `wide_stack` entries: (wide link, entry `t`).
     #[inline(always)]
     fn ray_first_wide_in<const N: usize>(
         &self,
         pr: &PreparedRay,
         max_t: f32,
         stats: &mut TraversalStats,
-        stack: &mut [(u32, u32, f32); N],
+        stack: &mut [(u32, f32); N],
     ) -> Option<MeshHit> {
         let mut best_t = max_t;
         let mut best: Option<usize> = None;
         let mut best_id = u32::MAX;
         let ray = WideRay::new(pr);
+        // Counted in registers, stored once.
+        let (mut nodes, mut triangles) = (0u64, 0u64);
         let mut sp = 0;
-        // The entry being visited: the nearest child of the last node goes here directly
-        // instead of through the stack.
+        // The entry being visited; the root first.
         let mut current = stack[0];
         loop {
-            let (index, count, entry) = current;
+            let (link, entry) = current;
             if entry <= best_t {
-                if count > 0 {
-                    stats.triangles += count as u64;
-                    let first = index as usize;
-                    for p in &self.packets[first..first + (count as usize).div_ceil(PACKET)] {
+                if let Some(packets) = leaf_packets(link) {
+                    for p in &self.packets[packets] {
+                        triangles += p.len() as u64;
                         let (t, mut hit, mut exact) = p.hits(&ray, best_t);
                         // Rays through an edge or a vertex: the scalar test decides.
                         while exact != 0 {
@@ -470,8 +467,8 @@ impl<V: BoundingVolume> Bvh<V> {
                         }
                     }
                 } else {
-                    stats.nodes += 1;
-                    let node = &self.wide[index as usize];
+                    nodes += 1;
+                    let node = &self.wide[link as usize];
                     let (near, mask) = node.entries(&ray, best_t);
                     let near = near.to_array();
                     // The hit lanes pushed far to near in the ray's octant: the nearest
@@ -479,10 +476,9 @@ impl<V: BoundingVolume> Bvh<V> {
                     let order = node.order[ray.octant & 7] as usize & 31;
                     let mut slots = SLOTS[order][mask as usize & 15];
                     while slots != 0 {
-                        let lane = ORDERS[order][slots.trailing_zeros() as usize & 3] as usize;
+                        let lane = ORDERS[order][slots.trailing_zeros() as usize & 3] as usize & 3;
                         slots &= slots - 1;
-                        stack[sp & (N - 1)] =
-                            (node.child[lane], node.count[lane] as u32, near[lane & 3]);
+                        stack[sp & (N - 1)] = (node.link[lane], near[lane]);
                         sp += 1;
                     }
                 }
@@ -493,6 +489,8 @@ impl<V: BoundingVolume> Bvh<V> {
             sp -= 1;
             current = stack[sp & (N - 1)];
         }
+        stats.nodes += nodes;
+        stats.triangles += triangles;
         // The lanes give `t` bit for bit as the scalar test, which also gives the
         // barycentrics: run once on the winner.
         let pos = best?;
@@ -509,24 +507,27 @@ impl<V: BoundingVolume> Bvh<V> {
                 return;
             }
             let ray = WideRay::new(pr);
-            with_stack(self.wide_stack, (0u32, 0u32), |stack| {
+            with_stack(self.wide_stack, 0u32, |stack| {
                 let mut sp = 1;
                 while sp > 0 {
                     sp -= 1;
-                    let (index, count) = stack[sp];
-                    if count > 0 {
-                        let lo = self.packets[index as usize].pos[0] as usize;
-                        if leaf(lo, lo + count as usize) {
+                    let link = stack[sp];
+                    if let Some(packets) = leaf_packets(link) {
+                        // A leaf's positions are contiguous, in its packets' lanes.
+                        let packets = &self.packets[packets];
+                        let lo = packets[0].pos[0] as usize;
+                        let hi = packets.iter().map(|p| p.len()).sum::<usize>() + lo;
+                        if leaf(lo, hi) {
                             return;
                         }
                         continue;
                     }
-                    let node = &self.wide[index as usize];
+                    let node = &self.wide[link as usize];
                     let (_, mut mask) = node.entries(&ray, max_t);
                     while mask != 0 {
-                        let lane = mask.trailing_zeros() as usize;
+                        let lane = mask.trailing_zeros() as usize & 3;
                         mask &= mask - 1;
-                        stack[sp] = (node.child[lane], node.count[lane] as u32);
+                        stack[sp] = node.link[lane];
                         sp += 1;
                     }
                 }

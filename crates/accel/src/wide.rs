@@ -24,13 +24,11 @@ use impact_narrow::Aabb;
 pub(crate) struct Node4 {
     /// Slab planes `[min x, max x, min y, max y, min z, max z]`, four lanes each. An
     /// unused lane holds the inverted empty box (`+∞` minima, `−∞` maxima), which no
-    /// ray enters.
+    /// ray enters through the sign-ordered test (a min/max slab test would take it for
+    /// the whole space).
     planes: [Vec4; 6],
-    /// Wide-node index (`count == 0`) or first leaf position.
-    pub child: [u32; 4],
-    /// Triangles of a leaf lane (at most 16, the largest leaf the builder makes), 0 for
-    /// an inner lane.
-    pub count: [u8; 4],
+    /// Each lane's link: a wide-node index, or a [`leaf_link`].
+    pub link: [u32; 4],
     /// Per direction octant (bit `a` set when the direction's component `a` is
     /// negative), the lanes' order from far to near, as an index into [`ORDERS`].
     pub order: [u8; 8],
@@ -93,15 +91,29 @@ pub(crate) struct BinaryChild {
 }
 
 /// Collapses the binary tree (children of each node via `children`) below the inner root
-/// node `root` into wide nodes; the root is wide node 0. Also returns the number of wide
-/// levels, which bounds the traversal stacks.
+/// node `root` into wide nodes, the root wide node 0, and its leaves into packets of the
+/// triangles `tris` (in leaf order). Also returns the number of wide levels, which
+/// bounds the traversal stacks.
 pub(crate) fn collapse(
     root: u32,
     children: &dyn Fn(u32) -> [BinaryChild; 2],
-) -> (Vec<Node4>, usize) {
-    let mut out = vec![empty()];
-    let depth = fill(&mut out, 0, root, children);
-    (out, depth)
+    tris: &[[Vec3; 3]],
+) -> (Vec<Node4>, Vec<Packet>, usize) {
+    let mut out = Collapsed {
+        nodes: vec![empty()],
+        packets: Vec::new(),
+        children,
+        tris,
+    };
+    let depth = out.fill(0, root);
+    (out.nodes, out.packets, depth)
+}
+
+struct Collapsed<'a> {
+    nodes: Vec<Node4>,
+    packets: Vec<Packet>,
+    children: &'a dyn Fn(u32) -> [BinaryChild; 2],
+    tris: &'a [[Vec3; 3]],
 }
 
 /// The most entries a depth-first traversal of a wide tree of `depth` levels keeps on its
@@ -133,89 +145,141 @@ fn empty() -> Node4 {
     let (lo, hi) = (Vec4::INFINITY, Vec4::NEG_INFINITY);
     Node4 {
         planes: [lo, hi, lo, hi, lo, hi],
-        child: [0; 4],
-        count: [0; 4],
+        link: [0; 4],
         order: [0; 8],
     }
 }
 
 /// The lanes' order, far to near, along each octant's diagonal: by the projection of the
-/// box centres on it (ties by lane, so the order is deterministic).
+/// box centres on it (ties by lane, so the order is deterministic). An octant's order is
+/// the reverse of its opposite's, up to ties.
 fn octant_orders(centres: &[Vec3]) -> [u8; 8] {
-    std::array::from_fn(|octant| {
+    let mut out = [0u8; 8];
+    for (octant, slot) in out.iter_mut().enumerate() {
         let dir = Vec3::new(
             if octant & 1 != 0 { -1.0 } else { 1.0 },
             if octant & 2 != 0 { -1.0 } else { 1.0 },
             if octant & 4 != 0 { -1.0 } else { 1.0 },
         );
         // Unused lanes go first (farthest): they are never entered anyway.
-        let key = |lane: u8| {
-            centres
-                .get(lane as usize)
-                .map_or(f32::INFINITY, |c| c.dot(dir))
-        };
-        let mut lanes = [0u8, 1, 2, 3];
-        lanes.sort_by(|&a, &b| key(b).total_cmp(&key(a)).then(a.cmp(&b)));
-        ORDERS.iter().position(|o| *o == lanes).unwrap_or(0) as u8
-    })
+        let keys: [f32; 4] =
+            std::array::from_fn(|lane| centres.get(lane).map_or(f32::INFINITY, |c| c.dot(dir)));
+        // Farther (larger key, then smaller lane) first: each lane's slot is the number of
+        // lanes ahead of it.
+        let mut code = 0usize;
+        for lane in 0..4 {
+            let ahead = (0..4)
+                .filter(|&other| {
+                    other != lane
+                        && match keys[other].total_cmp(&keys[lane]) {
+                            std::cmp::Ordering::Greater => true,
+                            std::cmp::Ordering::Equal => other < lane,
+                            std::cmp::Ordering::Less => false,
+                        }
+                })
+                .count();
+            code |= lane << (2 * ahead);
+        }
+        *slot = ORDER_OF_CODE[code & 255];
+    }
+    out
 }
 
-fn fill(
-    out: &mut Vec<Node4>,
-    slot: usize,
-    binary: u32,
-    children: &dyn Fn(u32) -> [BinaryChild; 2],
-) -> usize {
-    let [first, second] = children(binary);
-    let mut kids = [first, second, first, first];
-    let mut n = 2;
-    // Open the inner child with the largest box until there are four.
-    while n < 4 {
-        let open = kids[..n]
-            .iter()
-            .enumerate()
-            .filter(|(_, k)| k.count == 0)
-            .max_by(|a, b| a.1.bounds.half_area().total_cmp(&b.1.bounds.half_area()))
-            .map(|(i, _)| i);
-        let Some(i) = open else { break };
-        let [a, b] = children(kids[i].index);
-        kids.copy_within(i + 1..n, i + 2);
-        kids[i] = a;
-        kids[i + 1] = b;
-        n += 1;
+/// The index in [`ORDERS`] of the order packed as two bits per slot (0 for codes that
+/// are no permutation).
+const ORDER_OF_CODE: [u8; 256] = order_of_code();
+
+const fn order_of_code() -> [u8; 256] {
+    let mut out = [0u8; 256];
+    let mut i = 0;
+    while i < 24 {
+        let o = ORDERS[i];
+        let code =
+            o[0] as usize | (o[1] as usize) << 2 | (o[2] as usize) << 4 | (o[3] as usize) << 6;
+        out[code] = i as u8;
+        i += 1;
     }
-    let mut node = empty();
-    let mut pending = [(0usize, 0u32); 4];
-    let mut inner = 0;
-    let mut centres = [Vec3::ZERO; 4];
-    for (lane, k) in kids[..n].iter().enumerate() {
-        for axis in 0..3 {
-            node.planes[2 * axis][lane] = k.bounds.min[axis];
-            node.planes[2 * axis + 1][lane] = k.bounds.max[axis];
+    out
+}
+
+impl Collapsed<'_> {
+    fn fill(&mut self, slot: usize, binary: u32) -> usize {
+        let children = self.children;
+        let [first, second] = children(binary);
+        let mut kids = [first, second, first, first];
+        let mut n = 2;
+        // Open the inner child with the largest box until there are four.
+        while n < 4 {
+            let open = kids[..n]
+                .iter()
+                .enumerate()
+                .filter(|(_, k)| k.count == 0)
+                .max_by(|a, b| a.1.bounds.half_area().total_cmp(&b.1.bounds.half_area()))
+                .map(|(i, _)| i);
+            let Some(i) = open else { break };
+            let [a, b] = children(kids[i].index);
+            kids.copy_within(i + 1..n, i + 2);
+            kids[i] = a;
+            kids[i + 1] = b;
+            n += 1;
         }
-        centres[lane] = k.bounds.center();
-        if k.count > 0 {
-            node.child[lane] = k.index;
-            // Leaves hold at most `BuildOptions::max_leaf` (≤ 16) triangles.
-            node.count[lane] = k.count.min(u8::MAX as u32) as u8;
-        } else {
-            node.child[lane] = out.len() as u32;
-            pending[inner] = (out.len(), k.index);
-            inner += 1;
-            out.push(empty());
+        let mut node = empty();
+        let mut pending = [(0usize, 0u32); 4];
+        let mut inner = 0;
+        let mut centres = [Vec3::ZERO; 4];
+        for (lane, k) in kids[..n].iter().enumerate() {
+            for axis in 0..3 {
+                node.planes[2 * axis][lane] = k.bounds.min[axis];
+                node.planes[2 * axis + 1][lane] = k.bounds.max[axis];
+            }
+            centres[lane] = k.bounds.center();
+            if k.count > 0 {
+                let (lo, hi) = (k.index as usize, (k.index + k.count) as usize);
+                node.link[lane] = leaf_link(self.packets.len(), hi - lo);
+                for start in (lo..hi).step_by(PACKET) {
+                    let end = (start + PACKET).min(hi);
+                    self.packets.push(packet(start, &self.tris[start..end]));
+                }
+            } else {
+                node.link[lane] = self.nodes.len() as u32;
+                pending[inner] = (self.nodes.len(), k.index);
+                inner += 1;
+                self.nodes.push(empty());
+            }
         }
+        node.order = octant_orders(&centres[..n]);
+        self.nodes[slot] = node;
+        let mut below = 0;
+        for &(slot, binary) in &pending[..inner] {
+            below = below.max(self.fill(slot, binary));
+        }
+        1 + below
     }
-    node.order = octant_orders(&centres[..n]);
-    out[slot] = node;
-    let mut below = 0;
-    for &(slot, binary) in &pending[..inner] {
-        below = below.max(fill(out, slot, binary, children));
-    }
-    1 + below
 }
 
 /// Triangles per [`Packet`].
 pub(crate) const PACKET: usize = 4;
+
+/// Marks a leaf link.
+const LEAF: u32 = 1 << 31;
+
+/// The most packets a leaf link can address.
+pub(crate) const MAX_PACKETS: usize = 1 << 29;
+
+/// The link of a leaf of `count` triangles (1 to 16) in the packets from `first`: the
+/// leaf bit, the first packet, and the packet count less one in the low two bits.
+pub(crate) fn leaf_link(first: usize, count: usize) -> u32 {
+    LEAF | (first as u32) << 2 | (count.div_ceil(PACKET).clamp(1, 4) - 1) as u32
+}
+
+/// The packets of a leaf link; `None` for a wide-node link.
+#[inline(always)]
+pub(crate) fn leaf_packets(link: u32) -> Option<std::ops::Range<usize>> {
+    (link & LEAF != 0).then(|| {
+        let first = ((link & !LEAF) >> 2) as usize;
+        first..first + (link & 3) as usize + 1
+    })
+}
 
 /// Four triangles of a leaf in lanes, for the first-hit traversal's 4-wide watertight
 /// test; 160 bytes.
@@ -247,6 +311,12 @@ pub(crate) fn packet(first: usize, tris: &[[Vec3; 3]]) -> Packet {
 }
 
 impl Packet {
+    /// Triangles in use.
+    #[inline(always)]
+    pub fn len(&self) -> usize {
+        self.pos.iter().filter(|&&p| p != u32::MAX).count()
+    }
+
     /// The watertight test of [`triangle::cross`](crate::triangle::cross) on four
     /// triangles at once, with the same f32 operations in the same order, so a lane's
     /// `t` is bit for bit the scalar test's. Returns each lane's `t`, the mask of lanes
@@ -348,7 +418,17 @@ mod tests {
     use super::*;
 
     #[test]
-    fn node4_fills_two_cache_lines() {
+    fn node4_fills_two_cache_lines_and_packets_two_and_a_half() {
         assert_eq!(std::mem::size_of::<Node4>(), 128);
+        assert_eq!(std::mem::size_of::<Packet>(), 160);
+    }
+
+    #[test]
+    fn leaf_links_round_trip() {
+        for (first, count) in [(0, 1), (7, 4), (9, 5), (MAX_PACKETS - 4, 16)] {
+            let packets = leaf_packets(leaf_link(first, count)).unwrap();
+            assert_eq!(packets, first..first + count.div_ceil(PACKET));
+        }
+        assert_eq!(leaf_packets(12), None);
     }
 }
