@@ -17,6 +17,16 @@ pub(crate) enum ReportCommand {
         #[arg(long)]
         quick: bool,
     },
+    /// The BVH over each volume kind on the ray benchmarks' meshes (section 5 of
+    /// `accuracy` alone): writes bvh-volumes.md and its plot.
+    BvhVolumes {
+        /// Output directory (created if missing; its files are replaced).
+        #[arg(short, long, default_value = "benches/report")]
+        out: PathBuf,
+        /// Small meshes (seconds): a smoke test, not numbers to quote.
+        #[arg(long)]
+        quick: bool,
+    },
 }
 
 /// Runs the report and prints where it went.
@@ -39,6 +49,19 @@ pub(crate) fn report(command: &ReportCommand) -> Result<(), String> {
             for f in &report.files {
                 println!("  {}", f.display());
             }
+            Ok(())
+        }
+        ReportCommand::BvhVolumes { out, quick } => {
+            let config = if *quick {
+                ReportConfig::quick()
+            } else {
+                ReportConfig::full()
+            };
+            let (_, text) = impact_report::bvh_volumes(&config, out, &Progress::bar())
+                .map_err(|e| e.to_string())?;
+            let md = out.join("bvh-volumes.md");
+            std::fs::write(&md, text).map_err(|e| format!("{}: {e}", md.display()))?;
+            println!("wrote {}", md.display());
             Ok(())
         }
     }

@@ -259,6 +259,26 @@ pub fn run(
     Ok(report)
 }
 
+/// Section 5 alone, the BVH over each volume kind on the ray benchmarks' meshes (the
+/// table in `docs/bvh-volumes.md`): measures it, writes its plot into `out_dir` and
+/// returns the rows and the section's markdown.
+pub fn bvh_volumes(
+    config: &ReportConfig,
+    out_dir: &Path,
+    progress: &Progress,
+) -> Result<(Vec<BvhVolumeRow>, String), ReportError> {
+    std::fs::create_dir_all(out_dir).map_err(|e| ReportError::Io(out_dir.to_path_buf(), e))?;
+    progress.set_length(bvh_volumes::work_units(config));
+    let rows = bvh_volumes::measure(config, progress)?;
+    let plot = bvh_volumes::plot(&rows, out_dir)?;
+    let name = plot
+        .file_name()
+        .map_or_else(String::new, |n| n.to_string_lossy().into_owned());
+    let text = bvh_volumes::section(config, &rows, &name);
+    progress.finish();
+    Ok((rows, text))
+}
+
 fn markdown(
     config: &ReportConfig,
     r: &Report,
