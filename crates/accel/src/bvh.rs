@@ -304,14 +304,7 @@ impl<V: BoundingVolume> Bvh<V> {
         max_t: f32,
         stats: &mut TraversalStats,
     ) -> Option<MeshHit> {
-        let pr = PreparedRay::new(ray);
-        if !pr.valid || max_t.is_nan() || max_t < 0.0 {
-            return None;
-        }
-        if !self.wide.is_empty() {
-            return self.ray_first_wide(&pr, max_t, stats);
-        }
-        self.ray_first_binary_in(&pr, max_t, stats)
+        self.first_hit(ray, max_t, stats, true)
     }
 
     /// [`ray_first_counted`](Self::ray_first_counted) through the binary tree for every
@@ -324,9 +317,23 @@ impl<V: BoundingVolume> Bvh<V> {
         max_t: f32,
         stats: &mut TraversalStats,
     ) -> Option<MeshHit> {
+        self.first_hit(ray, max_t, stats, false)
+    }
+
+    #[inline]
+    fn first_hit(
+        &self,
+        ray: &Ray,
+        max_t: f32,
+        stats: &mut TraversalStats,
+        wide: bool,
+    ) -> Option<MeshHit> {
         let pr = PreparedRay::new(ray);
         if !pr.valid || max_t.is_nan() || max_t < 0.0 {
             return None;
+        }
+        if wide && !self.wide.is_empty() {
+            return self.ray_first_wide(&pr, max_t, stats);
         }
         self.ray_first_binary_in(&pr, max_t, stats)
     }
