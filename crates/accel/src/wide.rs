@@ -5,8 +5,8 @@
 //! The ray picks each axis's entry and exit plane by the sign of its direction once, so
 //! the slab test needs no per-lane min/max of the two plane distances; and each node
 //! stores, per direction octant, its lanes ordered along that octant's diagonal, so the
-//! traversal pushes hit lanes far to near without sorting distances (Garanzha and
-//! Loop 2010 use the same octant order; a wrong guess costs a visit, never an answer).
+//! traversal pushes hit lanes far to near without sorting distances (a wrong guess costs
+//! a visit, never an answer: the first hit is the smallest over every leaf entered).
 //!
 //! The lanes hold the binary tree's own (padded) boxes, and the slab test is the same
 //! conservative one (Ize 2013), so the wide traversal visits a superset of the leaves the
