@@ -1,4 +1,5 @@
-//! `impact report accuracy --quick -o DIR` writes the report and its plots.
+//! `impact report accuracy --quick -o DIR` writes the report and its plots;
+//! `impact report bvh-volumes --quick -o DIR` its section 5 alone.
 
 use std::process::Command;
 
@@ -25,11 +26,34 @@ fn report_accuracy_quick_writes_markdown_and_plots() {
         "broad_sweeps.svg",
         "sim_solver.svg",
         "sim_shift.svg",
+        "bvh_volumes_model.svg",
     ] {
         let text = std::fs::read_to_string(dir.join(svg)).unwrap();
         assert!(text.contains("<svg"), "{svg}");
         assert!(md.contains(&format!("]({svg})")), "{svg} not embedded");
     }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn report_bvh_volumes_quick_writes_its_table_and_plot() {
+    let dir = std::env::temp_dir().join(format!("impact-cli-bvh-volumes-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let out = Command::new(env!("CARGO_BIN_EXE_impact"))
+        .args(["report", "bvh-volumes", "--quick", "-o"])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let md = std::fs::read_to_string(dir.join("bvh-volumes.md")).unwrap();
+    assert!(md.contains("| teapot-in-stadium ("), "{md}");
+    assert!(md.contains("](bvh_volumes_model.svg)"));
+    let svg = std::fs::read_to_string(dir.join("bvh_volumes_model.svg")).unwrap();
+    assert!(svg.contains("<svg"));
     let _ = std::fs::remove_dir_all(&dir);
 }
 
