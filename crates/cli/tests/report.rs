@@ -1,14 +1,15 @@
 //! `impact report accuracy --quick -o DIR` writes the report and its plots;
 //! `impact report bvh-volumes --quick -o DIR` its section 5 alone.
 
+use std::path::PathBuf;
 use std::process::Command;
 
-#[test]
-fn report_accuracy_quick_writes_markdown_and_plots() {
-    let dir = std::env::temp_dir().join(format!("impact-cli-report-{}", std::process::id()));
+/// Runs `impact report KIND --quick -o DIR` into a fresh temporary DIR, which it returns.
+fn quick_report(kind: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("impact-cli-{kind}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     let out = Command::new(env!("CARGO_BIN_EXE_impact"))
-        .args(["report", "accuracy", "--quick", "-o"])
+        .args(["report", kind, "--quick", "-o"])
         .arg(&dir)
         .output()
         .unwrap();
@@ -17,6 +18,12 @@ fn report_accuracy_quick_writes_markdown_and_plots() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
+    dir
+}
+
+#[test]
+fn report_accuracy_quick_writes_markdown_and_plots() {
+    let dir = quick_report("accuracy");
     let md = std::fs::read_to_string(dir.join("report.md")).unwrap();
     assert!(md.starts_with("# What accuracy costs"));
     assert!(md.contains("--quick"));
@@ -37,18 +44,7 @@ fn report_accuracy_quick_writes_markdown_and_plots() {
 
 #[test]
 fn report_bvh_volumes_quick_writes_its_table_and_plot() {
-    let dir = std::env::temp_dir().join(format!("impact-cli-bvh-volumes-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    let out = Command::new(env!("CARGO_BIN_EXE_impact"))
-        .args(["report", "bvh-volumes", "--quick", "-o"])
-        .arg(&dir)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let dir = quick_report("bvh-volumes");
     let md = std::fs::read_to_string(dir.join("bvh-volumes.md")).unwrap();
     assert!(md.contains("| teapot-in-stadium ("), "{md}");
     assert!(md.contains("](bvh_volumes_model.svg)"));
