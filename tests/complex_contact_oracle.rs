@@ -53,7 +53,7 @@ struct Tally {
 
 /// The surface a case is drawn against.
 enum Surface {
-    Mesh(MeshShape),
+    Mesh(Box<MeshShape>),
     Field(HeightField),
 }
 
@@ -129,7 +129,9 @@ impl Surface {
 }
 
 fn terrain_mesh(seed: u64) -> Surface {
-    Surface::Mesh(MeshShape::new(generate::terrain(16, 16, 16.0, 1.5, seed).unwrap()).unwrap())
+    Surface::Mesh(Box::new(
+        MeshShape::new(generate::terrain(16, 16, 16.0, 1.5, seed).unwrap()).unwrap(),
+    ))
 }
 
 fn terrain_field(seed: u64) -> Surface {

@@ -20,7 +20,10 @@ use crate::closest::{
 use crate::error::MeshError;
 use crate::mesh::{triangle_normal, TriMesh};
 use crate::triangle::{cross, intersect, Crossing, PreparedRay};
-use crate::wide::{collapse, stack_bound, with_stack, BinaryChild, Node4, WideRay};
+use crate::wide::{
+    collapse, leaf_packets, stack_bound, with_stack, BinaryChild, Node4, Packet, WideRay,
+    MAX_PACKETS, MAX_WIDE_STACK, ORDERS, PACKET, SLOTS,
+};
 use glam::Vec3;
 use impact_narrow::{Aabb, Pose, Ray, Volume};
 
@@ -86,8 +89,11 @@ pub struct Bvh<V> {
     root: Child<V>,
     order: Vec<u32>,
     tris: Vec<[Vec3; 3]>,
-    /// The 4-wide copy of the tree for first-hit rays, for kinds with `WIDE`.
+    /// The 4-wide copy of the tree for first-hit rays, for kinds with `WIDE`; its leaf
+    /// lanes index `packets`.
     wide: Vec<Node4>,
+    /// The wide tree's leaves, four triangles to a packet.
+    packets: Vec<Packet>,
     /// Entries a traversal of `wide` may keep on its stack.
     wide_stack: usize,
     pad: f32,
@@ -136,6 +142,7 @@ impl<V: BoundingVolume> Bvh<V> {
             order: topology.order,
             tris,
             wide: Vec::new(),
+            packets: Vec::new(),
             wide_stack: 0,
             pad: 0.0,
             scale: 0.0,
@@ -203,16 +210,37 @@ impl<V: BoundingVolume> Bvh<V> {
             fitted[0].ok_or(MeshError::InvalidParameter("corrupt hierarchy"))?
         };
         if V::WIDE && self.root.count == 0 {
-            let nodes = &self.nodes;
-            let (wide, depth) = collapse(self.root.index, &|b| {
-                nodes[b as usize].children.map(|c| BinaryChild {
-                    bounds: c.volume.bounds(),
-                    index: c.index,
-                    count: c.count,
-                })
-            });
+            let (nodes, spans) = (&self.nodes, &spans);
+            let (wide, packets, depth) = collapse(
+                self.root.index,
+                &|b| {
+                    nodes[b as usize].children.map(|c| {
+                        // A subtree that fits one packet becomes one leaf: a 4-wide triangle
+                        // test costs about what one box test and one scalar triangle do.
+                        let (index, count) = match spans.get(c.index as usize) {
+                            Some(&(lo, hi)) if c.count == 0 && hi - lo <= PACKET as u32 => {
+                                (lo, hi - lo)
+                            }
+                            _ => (c.index, c.count),
+                        };
+                        BinaryChild {
+                            bounds: c.volume.bounds(),
+                            index,
+                            count,
+                        }
+                    })
+                },
+                &self.tris,
+            );
             self.wide = wide;
             self.wide_stack = stack_bound(depth);
+            self.packets = packets;
+            // Links address at most `MAX_PACKETS` packets; past that (meshes of over
+            // 2²⁹ triangles) first hits take the binary descent.
+            if self.packets.len() > MAX_PACKETS {
+                self.wide = Vec::new();
+                self.packets = Vec::new();
+            }
         }
         Ok(())
     }
@@ -231,6 +259,7 @@ impl<V: BoundingVolume> Bvh<V> {
     pub fn memory_bytes(&self) -> usize {
         self.nodes.len() * std::mem::size_of::<Node<V>>()
             + self.wide.len() * std::mem::size_of::<Node4>()
+            + self.packets.len() * std::mem::size_of::<Packet>()
             + self.tris.len() * std::mem::size_of::<[Vec3; 3]>()
             + self.order.len() * 4
             + std::mem::size_of::<Self>()
@@ -275,13 +304,47 @@ impl<V: BoundingVolume> Bvh<V> {
         max_t: f32,
         stats: &mut TraversalStats,
     ) -> Option<MeshHit> {
+        self.first_hit(ray, max_t, stats, true)
+    }
+
+    /// [`ray_first_counted`](Self::ray_first_counted) through the binary tree for every
+    /// kind (the AABB's first hits otherwise go through its 4-wide layout, whose nodes
+    /// test four boxes each): the same answers, and counts that compare volume kinds on
+    /// one traversal.
+    pub fn ray_first_binary(
+        &self,
+        ray: &Ray,
+        max_t: f32,
+        stats: &mut TraversalStats,
+    ) -> Option<MeshHit> {
+        self.first_hit(ray, max_t, stats, false)
+    }
+
+    #[inline]
+    fn first_hit(
+        &self,
+        ray: &Ray,
+        max_t: f32,
+        stats: &mut TraversalStats,
+        wide: bool,
+    ) -> Option<MeshHit> {
         let pr = PreparedRay::new(ray);
         if !pr.valid || max_t.is_nan() || max_t < 0.0 {
             return None;
         }
-        if !self.wide.is_empty() {
+        if wide && !self.wide.is_empty() {
             return self.ray_first_wide(&pr, max_t, stats);
         }
+        self.ray_first_binary_in(&pr, max_t, stats)
+    }
+
+    fn ray_first_binary_in(
+        &self,
+        pr: &PreparedRay,
+        max_t: f32,
+        stats: &mut TraversalStats,
+    ) -> Option<MeshHit> {
+        let pr = *pr;
         let mut best_t = max_t;
         let mut best: Option<(usize, f32, Vec3)> = None;
         let mut best_id = u32::MAX;
@@ -350,73 +413,80 @@ impl<V: BoundingVolume> Bvh<V> {
         stats: &mut TraversalStats,
     ) -> Option<MeshHit> {
         self.root.volume.ray_entry(pr, max_t)?;
-        with_stack(self.wide_stack, (0u32, 0u32, 0f32), |stack| {
-            self.ray_first_wide_in(pr, max_t, stats, stack)
-        })
+        // The stack is sized to the tree (zeroing one sized for the deepest possible
+        // tree costs more than a shallow tree's whole traversal), a power of two so that
+        // masking the index stands in for bounds checks.
+        let zero = (0u32, 0f32);
+        match self.wide_stack {
+            0..=32 => self.ray_first_wide_in(pr, max_t, stats, &mut [zero; 32]),
+            33..=64 => self.ray_first_wide_in(pr, max_t, stats, &mut [zero; 64]),
+            65..=128 => self.ray_first_wide_in(pr, max_t, stats, &mut [zero; 128]),
+            _ => self.ray_first_wide_in(pr, max_t, stats, &mut Box::new([zero; MAX_WIDE_STACK])),
+        }
     }
 
     /// [`ray_first_wide`](Self::ray_first_wide) on a zeroed stack of at least
-    /// `wide_stack` entries.
+    /// `wide_stack` entries: (wide link, entry `t`).
     #[inline(always)]
-    fn ray_first_wide_in(
+    fn ray_first_wide_in<const N: usize>(
         &self,
         pr: &PreparedRay,
         max_t: f32,
         stats: &mut TraversalStats,
-        stack: &mut [(u32, u32, f32)],
+        stack: &mut [(u32, f32); N],
     ) -> Option<MeshHit> {
         let mut best_t = max_t;
-        let mut best: Option<(usize, f32, Vec3)> = None;
+        let mut best: Option<usize> = None;
         let mut best_id = u32::MAX;
         let ray = WideRay::new(pr);
+        // Counted in registers, stored once.
+        let (mut nodes, mut triangles) = (0u64, 0u64);
         let mut sp = 0;
-        // The entry being visited: the nearest child of the last node goes here directly
-        // instead of through the stack.
+        // The entry being visited; the root first.
         let mut current = stack[0];
         loop {
-            let (index, count, entry) = current;
+            let (link, entry) = current;
             if entry <= best_t {
-                if count > 0 {
-                    stats.triangles += count as u64;
-                    let (lo, hi) = (index as usize, (index + count) as usize);
-                    for (pos, (&[a, b, c], &id)) in
-                        (lo..).zip(self.tris[lo..hi].iter().zip(&self.order[lo..hi]))
-                    {
-                        if let Some(h) = intersect(pr, a, b, c, best_t) {
-                            if before(h.t, id, best_t, best_id) {
-                                best_t = h.t;
-                                best_id = id;
-                                best = Some((pos, h.t, h.barycentric));
+                if let Some(packets) = leaf_packets(link) {
+                    for p in &self.packets[packets] {
+                        triangles += p.len() as u64;
+                        let (t, mut hit, mut exact) = p.hits(&ray, best_t);
+                        // Rays through an edge or a vertex: the scalar test decides.
+                        while exact != 0 {
+                            let pos = p.pos[exact.trailing_zeros() as usize & 3] as usize;
+                            exact &= exact - 1;
+                            let [a, b, c] = self.tris[pos];
+                            if let Some(h) = intersect(pr, a, b, c, best_t) {
+                                let id = self.order[pos];
+                                if before(h.t, id, best_t, best_id) {
+                                    (best_t, best_id, best) = (h.t, id, Some(pos));
+                                }
+                            }
+                        }
+                        while hit != 0 {
+                            let lane = hit.trailing_zeros() as usize & 3;
+                            hit &= hit - 1;
+                            let pos = p.pos[lane] as usize;
+                            let id = self.order[pos];
+                            if before(t[lane], id, best_t, best_id) {
+                                (best_t, best_id, best) = (t[lane], id, Some(pos));
                             }
                         }
                     }
                 } else {
-                    stats.nodes += 1;
-                    let node = &self.wide[index as usize];
-                    let (near, mut mask) = node.entries(&ray, best_t);
-                    // Hit lanes sorted far to near: the far ones are pushed, the nearest
-                    // is visited next.
-                    let mut hits = [(0f32, 0usize); 4];
-                    let mut n = 0;
-                    while mask != 0 {
-                        let lane = mask.trailing_zeros() as usize;
-                        mask &= mask - 1;
-                        let t = near[lane];
-                        let mut k = n;
-                        while k > 0 && hits[k - 1].0 < t {
-                            hits[k] = hits[k - 1];
-                            k -= 1;
-                        }
-                        hits[k] = (t, lane);
-                        n += 1;
-                    }
-                    if let Some((&(t, lane), far)) = hits[..n].split_last() {
-                        for &(t, lane) in far {
-                            stack[sp] = (node.child[lane], node.count[lane] as u32, t);
-                            sp += 1;
-                        }
-                        current = (node.child[lane], node.count[lane] as u32, t);
-                        continue;
+                    nodes += 1;
+                    let node = &self.wide[link as usize];
+                    let (near, mask) = node.entries(&ray, best_t);
+                    let near = near.to_array();
+                    // The hit lanes pushed far to near in the ray's octant: the nearest
+                    // ends on top, with no sorting of distances.
+                    let order = node.order[ray.octant & 7] as usize & 31;
+                    let mut slots = SLOTS[order][mask as usize & 15];
+                    while slots != 0 {
+                        let lane = ORDERS[order][slots.trailing_zeros() as usize & 3] as usize & 3;
+                        slots &= slots - 1;
+                        stack[sp & (N - 1)] = (node.link[lane], near[lane]);
+                        sp += 1;
                     }
                 }
             }
@@ -424,9 +494,15 @@ impl<V: BoundingVolume> Bvh<V> {
                 break;
             }
             sp -= 1;
-            current = stack[sp];
+            current = stack[sp & (N - 1)];
         }
-        best.map(|(pos, t, bary)| self.hit_at(pos, t, bary))
+        stats.nodes += nodes;
+        stats.triangles += triangles;
+        // The lanes give `t` bit for bit as the scalar test, which also gives the
+        // barycentrics: run once on the winner.
+        let pos = best?;
+        let [a, b, c] = self.tris[pos];
+        intersect(pr, a, b, c, f32::INFINITY).map(|h| self.hit_at(pos, h.t, h.barycentric))
     }
 
     /// Visits every leaf the ray's segment `[0, max_t]` may touch; `leaf` returns `true`
@@ -438,23 +514,27 @@ impl<V: BoundingVolume> Bvh<V> {
                 return;
             }
             let ray = WideRay::new(pr);
-            with_stack(self.wide_stack, (0u32, 0u32), |stack| {
+            with_stack(self.wide_stack, 0u32, |stack| {
                 let mut sp = 1;
                 while sp > 0 {
                     sp -= 1;
-                    let (index, count) = stack[sp];
-                    if count > 0 {
-                        if leaf(index as usize, (index + count) as usize) {
+                    let link = stack[sp];
+                    if let Some(packets) = leaf_packets(link) {
+                        // A leaf's positions are contiguous, in its packets' lanes.
+                        let packets = &self.packets[packets];
+                        let lo = packets[0].pos[0] as usize;
+                        let hi = packets.iter().map(|p| p.len()).sum::<usize>() + lo;
+                        if leaf(lo, hi) {
                             return;
                         }
                         continue;
                     }
-                    let node = &self.wide[index as usize];
+                    let node = &self.wide[link as usize];
                     let (_, mut mask) = node.entries(&ray, max_t);
                     while mask != 0 {
-                        let lane = mask.trailing_zeros() as usize;
+                        let lane = mask.trailing_zeros() as usize & 3;
                         mask &= mask - 1;
-                        stack[sp] = (node.child[lane], node.count[lane] as u32);
+                        stack[sp] = node.link[lane];
                         sp += 1;
                     }
                 }
@@ -661,13 +741,41 @@ impl<V: BoundingVolume> Bvh<V> {
         (d.sqrt() as f32, pair)
     }
 
+    /// The volumes of every inner node's two children, parents before children.
+    pub fn node_volumes(&self) -> impl Iterator<Item = &V> + '_ {
+        self.nodes
+            .iter()
+            .flat_map(|n| n.children.iter().map(|c| &c.volume))
+    }
+
+    /// The simultaneous descent of [`overlapping_pairs`](Self::overlapping_pairs) and
+    /// [`closest`](Self::closest), for pair queries of one's own: `keep(a, b)` gets a
+    /// volume of `self` and one of `other`, each in its own frame, and says whether the
+    /// pair goes on; the pairs of leaves it keeps go to `leaves` as `(triangles of self,
+    /// their mesh indices, triangles of other, their mesh indices)`.
+    pub fn descend_pairs(
+        &self,
+        other: &Bvh<V>,
+        keep: impl FnMut(&V, &V) -> bool,
+        mut leaves: impl FnMut(&[[Vec3; 3]], &[u32], &[[Vec3; 3]], &[u32]),
+    ) {
+        self.node_pairs(other, keep, |a_lo, a_hi, b_lo, b_hi| {
+            leaves(
+                &self.tris[a_lo..a_hi],
+                &self.order[a_lo..a_hi],
+                &other.tris[b_lo..b_hi],
+                &other.order[b_lo..b_hi],
+            )
+        });
+    }
+
     /// Descends both hierarchies together: pairs whose volumes pass `keep` are split
     /// (the one with the larger box, or the inner one) until both are leaves, which go to
     /// `leaves` with their leaf-position ranges.
     fn node_pairs(
         &self,
         other: &Bvh<V>,
-        keep: impl Fn(&V, &V) -> bool,
+        mut keep: impl FnMut(&V, &V) -> bool,
         mut leaves: impl FnMut(usize, usize, usize, usize),
     ) {
         let mut stack = [(self.root, other.root); 4 * STACK];

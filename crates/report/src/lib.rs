@@ -10,9 +10,11 @@
 //! 3. broad phases: ms per frame against N, grid cell size and BVH margin sweeps;
 //! 4. simulation: substeps and iterations against penetration, drift and ms per step,
 //!    contact reduction, f32 error against distance from the origin;
-//! 5. object or space partitioning: the BVH against grid, octrees, kd-tree and BSP tree
+//! 5. the BVH over each volume kind on the ray benchmarks' meshes: build, memory, nodes
+//!    and triangles per ray, ns per ray against the cost model.
+//! 6. object or space partitioning: the BVH against grid, octrees, kd-tree and BSP tree
 //!    on the same meshes;
-//! 6. low-level optimisation: circle points by `sin`/`cos` or a rotation recurrence
+//! 7. low-level optimisation: circle points by `sin`/`cos` or a rotation recurrence
 //!    (and its drift), ray–sphere in its algebraic and geometric forms.
 //!
 //! Every timing comes from a small harness (median of batches, `black_box`): the numbers
@@ -21,6 +23,7 @@
 #![warn(missing_docs)]
 
 mod broad;
+mod bvh_volumes;
 mod cost_model;
 mod low_level;
 mod machine;
@@ -33,7 +36,8 @@ mod timing;
 mod volumes;
 
 pub use broad::{BroadRow, SweepRow};
-pub use cost_model::CostRow;
+pub use bvh_volumes::BvhVolumeRow;
+pub use cost_model::{CostRow, BVH_KINDS};
 pub use low_level::{CircleRow, Grazing, LowLevel};
 pub use machine::Machine;
 pub use partitions::PartitionRow;
@@ -179,6 +183,8 @@ pub struct Report {
     pub rebound: Vec<ReboundRow>,
     /// One row per volume kind: the BVH cost model.
     pub cost: Vec<CostRow>,
+    /// One row per mesh and volume kind: BVH first-hit rays.
+    pub bvh_volumes: Vec<BvhVolumeRow>,
     /// ms per frame per broad phase and body count.
     pub broad: Vec<BroadRow>,
     /// The uniform grid's cell-size sweep.
@@ -220,7 +226,8 @@ pub fn run(
         volumes::work_units(config)
             + cost_model::work_units(config)
             + broad::work_units(config)
-            + sim::work_units(config),
+            + sim::work_units(config)
+            + bvh_volumes::work_units(config),
     );
     let mut plots = Vec::new();
 
@@ -231,6 +238,8 @@ pub fn run(
     plots.extend(broad::plots(&br, out_dir)?);
     let sm = sim::measure(config, progress)?;
     plots.extend(sim::plots(&sm, out_dir)?);
+    let bvh_rows = bvh_volumes::measure(config, progress)?;
+    let bvh_plot = bvh_volumes::plot(&bvh_rows, out_dir)?;
 
     let mut report = Report {
         machine,
@@ -238,6 +247,7 @@ pub fn run(
         shapes: bv.shapes,
         rebound: bv.rebound,
         cost,
+        bvh_volumes: bvh_rows,
         broad: br.scaling,
         grid_sweep: br.grid,
         bvh_sweep: br.bvh,
@@ -249,7 +259,11 @@ pub fn run(
         elapsed: Duration::ZERO,
     };
     report.elapsed = start.elapsed();
-    report.markdown = markdown(config, &report, &bv.notes, &sm.notes);
+    let bvh_plot_name = bvh_plot
+        .file_name()
+        .map_or_else(String::new, |n| n.to_string_lossy().into_owned());
+    plots.push(bvh_plot);
+    report.markdown = markdown(config, &report, &bv.notes, &sm.notes, &bvh_plot_name);
     let parts = partitions::measure(config)?;
     plots.push(partitions::plot(&parts, out_dir)?);
     report
@@ -264,11 +278,32 @@ pub fn run(
     Ok(report)
 }
 
+/// Section 5 alone, the BVH over each volume kind on the ray benchmarks' meshes (the
+/// table in `docs/bvh-volumes.md`): measures it, writes its plot into `out_dir` and
+/// returns the rows and the section's markdown.
+pub fn bvh_volumes(
+    config: &ReportConfig,
+    out_dir: &Path,
+    progress: &Progress,
+) -> Result<(Vec<BvhVolumeRow>, String), ReportError> {
+    std::fs::create_dir_all(out_dir).map_err(|e| ReportError::Io(out_dir.to_path_buf(), e))?;
+    progress.set_length(bvh_volumes::work_units(config));
+    let rows = bvh_volumes::measure(config, progress)?;
+    let plot = bvh_volumes::plot(&rows, out_dir)?;
+    let name = plot
+        .file_name()
+        .map_or_else(String::new, |n| n.to_string_lossy().into_owned());
+    let text = bvh_volumes::section(config, &rows, &name);
+    progress.finish();
+    Ok((rows, text))
+}
+
 fn markdown(
     config: &ReportConfig,
     r: &Report,
     volume_notes: &volumes::Notes,
     sim_notes: &sim::Notes,
+    bvh_plot: &str,
 ) -> String {
     let mut s = String::new();
     let push = |s: &mut String, text: &str| {
@@ -303,5 +338,6 @@ fn markdown(
     s.push_str(&cost_model::section(config, &r.cost));
     s.push_str(&broad::section(config, r));
     s.push_str(&sim::section(config, r, sim_notes));
+    s.push_str(&bvh_volumes::section(config, &r.bvh_volumes, bvh_plot));
     s
 }

@@ -346,7 +346,7 @@ pub(crate) fn measure(config: &ReportConfig) -> LowLevel {
 
 /// The markdown of the section.
 pub(crate) fn section(config: &ReportConfig, m: &LowLevel) -> String {
-    let mut s = String::from("## Low-level optimisation\n\n");
+    let mut s = String::from("## 7. Low-level optimisation\n\n");
     s.push_str(&format!(
         "`n` points on a unit circle (f32). *sin/cos*: `sin_cos(k·θ)` per point; \
          *recurrence*: `p ← R(θ)·p` with `R` from one `sin_cos`; *renormalised*: the same, \

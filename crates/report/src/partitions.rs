@@ -264,7 +264,7 @@ fn find<'a>(rows: &'a [PartitionRow], mesh: &str, structure: &str) -> Option<&'a
 
 /// The markdown of the section.
 pub(crate) fn section(config: &ReportConfig, rows: &[PartitionRow]) -> String {
-    let mut s = String::from("## Object or space partitioning\n\n");
+    let mut s = String::from("## 6. Object or space partitioning\n\n");
     s.push_str(
         "The BVH (`bvh-aabb`, object partitioning) against the space partitions on the same \
          meshes: `kdtree` (SAH, clipped candidates), `octree` and `loose-octree`, `grid` \
