@@ -103,7 +103,7 @@ impl Game {
             self.platform,
             Pose::from_translation(Vec3::new(x, 1.0, 0.0)),
         )?;
-        if step % 45 == 0 {
+        if step.is_multiple_of(45) {
             // A ball dropped to roll towards the trigger.
             let lane = (step / 45 % 5) as f32 - 2.0;
             let ball = BodyDesc {
