@@ -30,6 +30,7 @@ pub mod pipeline;
 pub mod query;
 pub mod record;
 pub mod scene;
+mod snapshot;
 mod solver;
 mod stages;
 mod world;

@@ -5,7 +5,9 @@ use crate::contacts::{ContactEvent, ContactEventKind, ContactPair};
 use crate::error::WorldError;
 use crate::filter::CollisionGroups;
 use crate::pipeline::{Effects, Pipeline, Stage, StepReport};
-use crate::scene::{BodyDesc, BodyError, BodyKind, BroadPhaseKind, Scene, SceneError, MAX_SIZE};
+use crate::scene::{
+    BodyDesc, BodyError, BodyKind, BroadPhaseKind, Scene, SceneError, ShapeDesc, MAX_SIZE,
+};
 use crate::solver::Solver;
 use crate::stages;
 use glam::Vec3;
@@ -190,9 +192,12 @@ impl WorldConfig {
 /// A simulation world. Build it from a [`Scene`], then call [`World::step`] from a game
 /// loop: steps allocate nothing once buffers have grown to the scene's size.
 pub struct World {
-    config: WorldConfig,
+    pub(crate) config: WorldConfig,
     pipeline: Pipeline,
-    bodies: Vec<Body>,
+    pub(crate) bodies: Vec<Body>,
+    /// Each slot's shape as described, kept so that the world can be written back as a
+    /// scene (a k-DOP's slabs, a plane's normal as given, before normalising).
+    pub(crate) shapes: Vec<ShapeDesc>,
     free: Vec<u32>,
     live: usize,
     pub(crate) broad: Box<dyn BroadPhase + Send>,
@@ -225,6 +230,7 @@ impl World {
             config,
             pipeline: Pipeline::new(&config.effects, false),
             bodies: Vec::new(),
+            shapes: Vec::new(),
             free: Vec::new(),
             live: 0,
             broad: crate::adapter::make_broad_phase(config.broad_phase, config.margin),
@@ -252,6 +258,7 @@ impl World {
         let bodies = scene.resolve()?;
         let mut world = World::new(scene.config()).map_err(SceneError::Config)?;
         world.bodies.reserve(bodies.len());
+        world.shapes.reserve(bodies.len());
         for (i, desc) in bodies.iter().enumerate() {
             world.add_body(desc).map_err(|error| SceneError::Body {
                 body: format!("body {i} (after generators)"),
@@ -276,10 +283,12 @@ impl World {
             Some(index) => {
                 body.generation = self.bodies[index as usize].generation;
                 self.bodies[index as usize] = body;
+                self.shapes[index as usize] = desc.shape.clone();
                 index
             }
             None => {
                 self.bodies.push(body);
+                self.shapes.push(desc.shape.clone());
                 (self.bodies.len() - 1) as u32
             }
         };
