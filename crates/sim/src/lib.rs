@@ -31,6 +31,7 @@ pub mod query;
 pub mod record;
 pub mod scene;
 mod snapshot;
+pub use snapshot::{SnapshotError, SNAPSHOT_MAGIC, SNAPSHOT_VERSION};
 mod solver;
 mod stages;
 mod world;

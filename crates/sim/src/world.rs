@@ -198,28 +198,28 @@ pub struct World {
     /// Each slot's shape as described, kept so that the world can be written back as a
     /// scene (a k-DOP's slabs, a plane's normal as given, before normalising).
     pub(crate) shapes: Vec<ShapeDesc>,
-    free: Vec<u32>,
-    live: usize,
+    pub(crate) free: Vec<u32>,
+    pub(crate) live: usize,
     pub(crate) broad: Box<dyn BroadPhase + Send>,
     /// Slots of the live plane bodies, ascending: queries test them directly, since a
     /// plane's broad-phase box reaches only so far.
     pub(crate) planes: Vec<u32>,
     pairs: Vec<Pair>,
-    contacts: Vec<ContactPair>,
+    pub(crate) contacts: Vec<ContactPair>,
     previous: Vec<ContactPair>,
-    events: Vec<ContactEvent>,
-    pending_events: Vec<ContactEvent>,
+    pub(crate) events: Vec<ContactEvent>,
+    pub(crate) pending_events: Vec<ContactEvent>,
     states: Vec<BodyState>,
     awake: Vec<u32>,
     kinematic: Vec<u32>,
     solver: Solver,
     sleep_scratch: stages::sleep::Scratch,
     report: StepReport,
-    steps: u64,
+    pub(crate) steps: u64,
     /// Whether some body has ever had its own friction or restitution, or groups other
     /// than all: until then the solver and the broad phase read no body for them.
-    custom_materials: bool,
-    custom_groups: bool,
+    pub(crate) custom_materials: bool,
+    pub(crate) custom_groups: bool,
 }
 
 impl World {
@@ -713,7 +713,7 @@ impl World {
         Ok(self.state_hash())
     }
 
-    fn refresh_pipeline(&mut self) {
+    pub(crate) fn refresh_pipeline(&mut self) {
         let moving = self
             .bodies
             .iter()
