@@ -285,10 +285,11 @@ impl World {
         }
         let n = world.bodies.len();
         let free = r.count(4, "the free list length")?;
+        let mut listed = vec![false; n];
         for _ in 0..free {
             let index = r.u32("a free slot")?;
             let dead = world.bodies.get(index as usize).is_some_and(|b| !b.alive);
-            if !dead || world.free.contains(&index) {
+            if !dead || std::mem::replace(&mut listed[index as usize], true) {
                 return Err(r.invalid("free slot (out of range, live, or listed twice)"));
             }
             world.free.push(index);
