@@ -27,9 +27,9 @@ impl World {
     ///
     /// The bodies are listed in slot order with the slots of removed bodies closed up:
     /// the `k`-th live body in [`World::bodies`] becomes body `k` of the scene, so the
-    /// rebuilt world's handles are `BodyId` index `k`, generation 0. Where no body was
-    /// removed (or every freed slot was reused) the indices are unchanged and the
-    /// rebuilt world has the same [`World::state_hash`].
+    /// rebuilt world's handles are `BodyId` index `k`, generation 0. Where no slot is
+    /// left free (none was, or every freed one was reused) the indices are unchanged,
+    /// and with no body asleep the rebuilt world has the same [`World::state_hash`].
     ///
     /// Not carried, since a scene has no place for them: contact manifolds and their
     /// warm-start impulses, sleep state and sleep timers (every body starts awake),
