@@ -5,7 +5,10 @@
 
 use glam::{Quat, Vec3};
 use impact_narrow::Pose;
-use impact_sim::scene::{BodyDesc, BodyKind, Scene, ShapeDesc};
+use impact_sim::scene::{
+    BodyDesc, BodyKind, BroadPhaseKind, ContinuousParams, DampingParams, Effect, Scene, ShapeDesc,
+    SleepParams,
+};
 use impact_sim::{
     ContactEvent, SnapshotError, World, WorldError, SNAPSHOT_MAGIC, SNAPSHOT_VERSION,
 };
@@ -190,6 +193,8 @@ fn a_world_edited_in_code_restores_with_its_sleep_state_free_list_and_pending_ed
         assert_eq!(restored.events(), world.events(), "step {step}");
     }
     assert!(restored.snapshot() == world.snapshot());
+    // Once more from mid-run, the kinematic platform still carrying its velocities.
+    assert_resumes(&mut world, 30, "edited, mid-run");
 }
 
 fn small_snapshot() -> Vec<u8> {
@@ -279,4 +284,70 @@ fn corrupt_bytes_never_panic_and_what_restores_steps_or_errs() {
         }
     }
     assert!(refused > 0, "some flips hit a checked value");
+}
+
+/// Snapshots `world`, restores it, and steps both `steps` steps, comparing hashes and
+/// events after each and the whole state at the end.
+fn assert_resumes(world: &mut World, steps: usize, what: &str) {
+    let mut restored = World::restore(&world.snapshot()).unwrap_or_else(|e| panic!("{what}: {e}"));
+    for step in 0..steps {
+        world.step().unwrap();
+        restored.step().unwrap();
+        assert_eq!(
+            restored.state_hash(),
+            world.state_hash(),
+            "{what}: step {step}"
+        );
+        assert_eq!(restored.events(), world.events(), "{what}: step {step}");
+    }
+    assert!(
+        restored.snapshot() == world.snapshot(),
+        "{what}: the whole state"
+    );
+}
+
+#[test]
+fn mixed_shapes_resumes_under_every_broad_phase_with_every_effect_on() {
+    let path = fixtures()
+        .into_iter()
+        .find(|p| p.ends_with("mixed_shapes.ron"))
+        .unwrap();
+    let mut scene = Scene::load(&path).unwrap();
+    scene.effects.extend([
+        Effect::Damping(DampingParams {
+            linear: 0.1,
+            angular: 0.2,
+        }),
+        Effect::Continuous(ContinuousParams::default()),
+        Effect::Sleeping(SleepParams {
+            time: 0.1,
+            ..SleepParams::default()
+        }),
+    ]);
+    let mut bullet = BodyDesc::new(ShapeDesc::Sphere { radius: 0.1 }, Vec3::new(0.0, 6.0, 0.0));
+    bullet.bullet = true;
+    bullet.velocity = Vec3::new(0.0, -40.0, 0.0);
+    let mut sensor = BodyDesc::new(
+        ShapeDesc::Box {
+            half_extents: Vec3::splat(2.0),
+        },
+        Vec3::new(0.0, 1.0, 0.0),
+    );
+    sensor.kind = BodyKind::Static;
+    sensor.sensor = true;
+    scene.bodies.extend([bullet, sensor]);
+    for broad_phase in [
+        BroadPhaseKind::BruteForce,
+        BroadPhaseKind::SweepAndPrune,
+        BroadPhaseKind::UniformGrid(1.5),
+        BroadPhaseKind::DynamicBvh,
+    ] {
+        scene.broad_phase = broad_phase;
+        let mut world = World::from_scene(&scene).unwrap();
+        for _ in 0..45 {
+            world.step().unwrap();
+        }
+        assert_resumes(&mut world, 60, &format!("{broad_phase:?}"));
+        assert!(world.contacts().next().is_some());
+    }
 }
