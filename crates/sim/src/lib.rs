@@ -2,7 +2,8 @@
 //!
 //! The simulation driver: [`scene`]s read from RON, a [`World`] whose pipeline holds only
 //! the stages its scene's effects need, a soft-step contact solver, per-step reports,
-//! contact events, and [`record`]ings that replay bit for bit.
+//! contact events, [`record`]ings that replay bit for bit, and a world written back as a
+//! scene ([`World::to_scene`]) or as a snapshot of its whole state ([`World::snapshot`]).
 //!
 //! ```
 //! use impact_sim::{scene::Scene, pipeline::Stage, World};
