@@ -24,6 +24,7 @@
 mod adapter;
 mod body;
 mod contacts;
+pub mod edit;
 mod error;
 pub mod filter;
 mod hash;

@@ -61,6 +61,7 @@
 //! ```
 
 use crate::body::BodyId;
+pub use crate::edit::{Edit, EditError};
 use crate::scene::{Scene, SceneError};
 use crate::{World, WorldError};
 use glam::{Quat, Vec3};
@@ -73,8 +74,11 @@ use std::path::Path;
 pub const MAGIC: [u8; 8] = *b"IMPACTRC";
 /// The 8 bytes that close a finished recording (before the step count).
 pub const END_MAGIC: [u8; 8] = *b"IMPACTND";
-/// The file format version this build writes and reads.
+/// The format version of a scene's recording ([`Recorder::new`]); still read.
 pub const VERSION: u32 = 1;
+/// The format version of a live session's recording ([`Recorder::from_world`]): every
+/// edit between steps, and per step the bodies' handles with their poses.
+pub const VERSION_LIVE: u32 = 2;
 
 /// Bytes of one body's initial state.
 const INITIAL_BYTES: usize = 4 + 13 * 4 + 4;
@@ -123,6 +127,14 @@ pub enum RecordError {
     Format(String),
     /// The recorded scene does not load (or builds a different number of bodies).
     Scene(SceneError),
+    /// An edit could not be made: refused by the world while recording (nothing is
+    /// recorded), or refused on replay, or not readable.
+    Edit {
+        /// The step the edit came before (1 = before the first step).
+        step: u64,
+        /// What went wrong.
+        error: EditError,
+    },
 }
 
 impl fmt::Display for RecordError {
@@ -142,6 +154,7 @@ impl fmt::Display for RecordError {
             ),
             RecordError::Format(message) => write!(f, "{message}"),
             RecordError::Scene(e) => write!(f, "recorded scene: {e}"),
+            RecordError::Edit { step, error } => write!(f, "edit before step {step}: {error}"),
         }
     }
 }
@@ -178,6 +191,10 @@ pub struct Recorder<W: Write> {
     steps: u64,
     flush_every: u64,
     buf: Vec<u8>,
+    version: u32,
+    /// The edits made since the last step, encoded, and their count.
+    pending: Vec<u8>,
+    pending_count: u32,
 }
 
 impl<W: Write> Recorder<W> {
@@ -186,21 +203,50 @@ impl<W: Write> Recorder<W> {
     /// other way is not detected here; its replay reports the initial state as differing.)
     ///
     /// Errors: the world has stepped, a body holds a non-finite number, or writing fails.
-    pub fn new(mut out: W, scene: &Scene, world: &World) -> Result<Recorder<W>, RecordError> {
+    pub fn new(out: W, scene: &Scene, world: &World) -> Result<Recorder<W>, RecordError> {
+        Recorder::start(out, &scene.to_ron_string(), world, VERSION)
+    }
+
+    /// Starts a recording of a live session ([`VERSION_LIVE`]) on a world built in any
+    /// way, before any step: the header holds [`World::to_scene`]. Make every change
+    /// between steps through [`Recorder::apply`], which records it; a replay makes the
+    /// same calls before the same steps.
+    ///
+    /// Errors: the world has stepped, it does not rebuild from its scene with the same
+    /// handles and state hash (it has removed bodies: their slots are not in a scene), a
+    /// body holds a non-finite number, or writing fails.
+    pub fn from_world(out: W, world: &World) -> Result<Recorder<W>, RecordError> {
+        let scene = world.to_scene();
+        let rebuilt = World::from_scene(&scene).map_err(RecordError::Scene)?;
+        let ids = |w: &World| w.bodies().map(|(id, _)| id).collect::<Vec<_>>();
+        if ids(&rebuilt) != ids(world) || rebuilt.state_hash() != world.state_hash() {
+            return Err(RecordError::WorldChanged {
+                step: 0,
+                message: "the world does not rebuild from its scene with the same handles and state (record before removing bodies)".into(),
+            });
+        }
+        Recorder::start(out, &scene.to_ron_string(), world, VERSION_LIVE)
+    }
+
+    fn start(
+        mut out: W,
+        ron: &str,
+        world: &World,
+        version: u32,
+    ) -> Result<Recorder<W>, RecordError> {
         if world.steps() != 0 {
             return Err(RecordError::NotFresh {
                 steps: world.steps(),
             });
         }
         let hash = world.checked_state_hash().map_err(RecordError::NonFinite)?;
-        let ron = scene.to_ron_string();
         let n = world.body_count();
         let too_big = |what: &str| RecordError::Format(format!("{what} does not fit in 32 bits"));
         let n32 = u32::try_from(n).map_err(|_| too_big("the body count"))?;
         let len32 = u32::try_from(ron.len()).map_err(|_| too_big("the scene's length"))?;
         let mut buf = Vec::with_capacity(20 + ron.len() + n * INITIAL_BYTES + 8);
         buf.extend_from_slice(&MAGIC);
-        for word in [VERSION, n32, len32] {
+        for word in [version, n32, len32] {
             buf.extend_from_slice(&word.to_le_bytes());
         }
         buf.extend_from_slice(ron.as_bytes());
@@ -222,7 +268,45 @@ impl<W: Write> Recorder<W> {
             steps: 0,
             flush_every: 1,
             buf,
+            version,
+            pending: Vec::new(),
+            pending_count: 0,
         })
+    }
+
+    /// Makes `edit` on `world` and records it (only if the world accepts it) to be
+    /// written with the next step; returns what [`Edit::apply`] returns.
+    ///
+    /// Errors: a scene's recording ([`Recorder::new`]) holds no edits; the world has
+    /// stepped without [`Recorder::record`]; the world refuses the edit.
+    pub fn apply(&mut self, world: &mut World, edit: &Edit) -> Result<Option<BodyId>, RecordError> {
+        let step = self.steps + 1;
+        if self.version != VERSION_LIVE {
+            return Err(RecordError::WorldChanged {
+                step,
+                message: format!(
+                    "{}: a scene's recording holds no edits (start it with Recorder::from_world)",
+                    edit.name()
+                ),
+            });
+        }
+        if world.steps() != self.steps {
+            return Err(RecordError::WorldChanged {
+                step,
+                message: format!(
+                    "{}: the world has taken {} steps, {} were recorded",
+                    edit.name(),
+                    world.steps(),
+                    self.steps
+                ),
+            });
+        }
+        let out = edit
+            .apply(world)
+            .map_err(|error| RecordError::Edit { step, error })?;
+        edit.encode(&mut self.pending);
+        self.pending_count += 1;
+        Ok(out)
     }
 
     /// Flushes the writer after every `k` recorded steps (default 1; 0: only in
@@ -247,6 +331,9 @@ impl<W: Write> Recorder<W> {
                 ),
             });
         }
+        if self.version == VERSION_LIVE {
+            return self.record_live(world, step);
+        }
         if world.body_count() != self.bodies {
             return Err(RecordError::WorldChanged {
                 step,
@@ -269,12 +356,37 @@ impl<W: Write> Recorder<W> {
             }
             put_f32s(&mut self.buf, &pose_floats(&body.pose()));
         }
+        self.write_step(step)
+    }
+
+    fn write_step(&mut self, step: u64) -> Result<(), RecordError> {
         self.out.write_all(&self.buf)?;
         self.steps = step;
         if self.flush_every != 0 && step.is_multiple_of(self.flush_every) {
             self.out.flush()?;
         }
         Ok(())
+    }
+
+    /// A live step record: the edits before it, the hash, the bodies' handles and poses.
+    fn record_live(&mut self, world: &World, step: u64) -> Result<(), RecordError> {
+        let hash = world.checked_state_hash().map_err(RecordError::NonFinite)?;
+        let too_big = || RecordError::Format("the body count does not fit in 32 bits".into());
+        let n = u32::try_from(world.body_count()).map_err(|_| too_big())?;
+        self.buf.clear();
+        self.buf
+            .extend_from_slice(&self.pending_count.to_le_bytes());
+        self.buf.extend_from_slice(&self.pending);
+        self.buf.extend_from_slice(&hash.to_le_bytes());
+        self.buf.extend_from_slice(&n.to_le_bytes());
+        for (id, body) in world.bodies() {
+            self.buf.extend_from_slice(&id.index().to_le_bytes());
+            self.buf.extend_from_slice(&id.generation().to_le_bytes());
+            put_f32s(&mut self.buf, &pose_floats(&body.pose()));
+        }
+        self.pending.clear();
+        self.pending_count = 0;
+        self.write_step(step)
     }
 
     /// Steps recorded so far.
@@ -317,12 +429,31 @@ pub struct Recording {
     initial: Vec<InitialBody>,
     /// One per frame.
     hashes: Vec<u64>,
-    /// `frames × bodies` poses, frame-major.
+    /// Every frame's poses, frame-major, and the body each belongs to.
     poses: Vec<[f32; 7]>,
+    ids: Vec<BodyId>,
+    /// Where each frame's poses start in `poses`; one more than the frames.
+    frame_start: Vec<usize>,
+    /// The edits of a live session, in order.
+    edits: Vec<RecordedEdit>,
+    version: u32,
     /// Byte offset of step 1's record in the file.
     steps_offset: usize,
     /// Whether the file ended with its end marker.
     finished: bool,
+}
+
+/// An edit read from a live session's recording.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RecordedEdit {
+    /// The step it came before (1: before the first step).
+    pub step: usize,
+    /// Its place among that step's edits, from 0.
+    pub index: usize,
+    /// The byte offset of its tag in the file (for tools and tests that edit files).
+    pub offset: usize,
+    /// The call.
+    pub edit: Edit,
 }
 
 /// Reads a file front to back, naming what is missing when it ends too soon.
@@ -432,9 +563,9 @@ impl Recording {
         }
         let mut c = Cursor { bytes, at: 8 };
         let version = c.u32("the format version")?;
-        if version != VERSION {
+        if version != VERSION && version != VERSION_LIVE {
             return Err(RecordError::Format(format!(
-                "recording format version {version}; this build reads version {VERSION}"
+                "recording format version {version}; this build reads versions {VERSION} and {VERSION_LIVE}"
             )));
         }
         let n = c.u32("the body count")? as usize;
@@ -471,6 +602,29 @@ impl Recording {
         }
         let hash0 = u64_at(c.take(8, "the initial state hash")?);
         let steps_offset = c.at;
+        let mut recording = Recording {
+            scene,
+            scene_ron,
+            hashes: vec![hash0],
+            poses: initial.iter().map(|b| b.pose).collect(),
+            ids: initial.iter().map(|b| b.id).collect(),
+            frame_start: vec![0, n],
+            initial,
+            edits: Vec::new(),
+            steps_offset,
+            finished: false,
+            version,
+        };
+        if version == VERSION_LIVE {
+            recording.parse_live(bytes, partial)?;
+            return Ok(recording);
+        }
+        let Recording {
+            scene,
+            scene_ron,
+            initial,
+            ..
+        } = recording;
 
         let rest = &bytes[steps_offset..];
         let record = 8 + n * POSE_BYTES;
@@ -510,15 +664,130 @@ impl Recording {
                 poses.push(pose);
             }
         }
+        let frame_start = (0..=steps + 1).map(|k| k * n).collect();
+        let ids = (0..=steps)
+            .flat_map(|_| initial.iter().map(|b| b.id))
+            .collect();
         Ok(Recording {
             scene,
             scene_ron,
             initial,
             hashes,
             poses,
+            ids,
+            frame_start,
+            edits: Vec::new(),
             steps_offset,
             finished,
+            version,
         })
+    }
+
+    /// Reads a live session's step records (variable in size: edits, then bodies).
+    fn parse_live(&mut self, bytes: &[u8], partial: bool) -> Result<(), RecordError> {
+        let has_end = bytes.len() >= self.steps_offset + 16
+            && bytes[bytes.len() - 16..bytes.len() - 8] == END_MAGIC;
+        let end = if has_end {
+            bytes.len() - 16
+        } else {
+            bytes.len()
+        };
+        let mut c = Cursor {
+            bytes: &bytes[..end],
+            at: self.steps_offset,
+        };
+        while c.at < end {
+            let step = self.steps() + 1;
+            match self.parse_live_step(&mut c, step) {
+                Ok(()) => {}
+                Err(_) if partial && !has_end => break,
+                Err(e) => return Err(e),
+            }
+        }
+        if has_end {
+            let steps = u64_at(&bytes[bytes.len() - 8..]);
+            if steps != self.steps() as u64 {
+                return Err(RecordError::Format(format!(
+                    "corrupt recording: the end marker says {steps} steps, the file holds {}",
+                    self.steps()
+                )));
+            }
+        } else if !partial {
+            return Err(RecordError::Unfinished {
+                steps: self.steps(),
+                bodies: self.body_count(),
+            });
+        }
+        self.finished = has_end;
+        Ok(())
+    }
+
+    /// Reads one live step record; on an error nothing of it is kept.
+    fn parse_live_step(&mut self, c: &mut Cursor, step: usize) -> Result<(), RecordError> {
+        let at = c.at;
+        let edits = self.edits.len();
+        let result = (|| {
+            let count = c.u32("the edit count")?;
+            for index in 0..count as usize {
+                let offset = c.at;
+                let (edit, len) =
+                    Edit::decode(&c.bytes[offset..]).map_err(|error| RecordError::Edit {
+                        step: step as u64,
+                        error,
+                    })?;
+                c.take(len, "an edit")?;
+                self.edits.push(RecordedEdit {
+                    step,
+                    index,
+                    offset,
+                    edit,
+                });
+            }
+            let hash = u64_at(c.take(8, "the state hash")?);
+            let n = c.u32("the body count")? as usize;
+            let mut poses = Vec::with_capacity(n.min(1 << 20));
+            let mut ids = Vec::with_capacity(n.min(1 << 20));
+            for i in 0..n {
+                let index = c.u32("a body's index")?;
+                let generation = c.u32("a body's generation")?;
+                let pose = c.f32s::<7>("a body's pose")?;
+                check_finite(step, i, "pose", &pose)?;
+                ids.push(BodyId::new(index, generation));
+                poses.push(pose);
+            }
+            Ok((hash, ids, poses))
+        })();
+        match result {
+            Ok((hash, ids, poses)) => {
+                self.hashes.push(hash);
+                self.ids.extend(ids);
+                self.poses.extend(poses);
+                self.frame_start.push(self.poses.len());
+                Ok(())
+            }
+            Err(e) => {
+                c.at = at;
+                self.edits.truncate(edits);
+                Err(e)
+            }
+        }
+    }
+
+    /// The format version: [`VERSION`] (a scene's) or [`VERSION_LIVE`] (a live session's).
+    pub fn version(&self) -> u32 {
+        self.version
+    }
+
+    /// A live session's edits, in order (none in a scene's recording).
+    pub fn edits(&self) -> &[RecordedEdit] {
+        &self.edits
+    }
+
+    /// The bodies of a frame, in the order of [`Recording::frame`].
+    ///
+    /// Panics if `frame > steps()`.
+    pub fn frame_ids(&self, frame: usize) -> &[BodyId] {
+        &self.ids[self.frame_start[frame]..self.frame_start[frame + 1]]
     }
 
     /// Whether the file had its end marker (false only from
@@ -537,7 +806,7 @@ impl Recording {
         &self.scene_ron
     }
 
-    /// Bodies in every frame.
+    /// Bodies in the initial state (in every frame of a scene's recording).
     pub fn body_count(&self) -> usize {
         self.initial.len()
     }
@@ -563,8 +832,7 @@ impl Recording {
     ///
     /// Panics if `frame > steps()`.
     pub fn frame(&self, frame: usize) -> &[[f32; 7]] {
-        let n = self.body_count();
-        &self.poses[frame * n..(frame + 1) * n]
+        &self.poses[self.frame_start[frame]..self.frame_start[frame + 1]]
     }
 
     /// A body's pose in a frame as a [`Pose`], exactly as simulated (not renormalised).
@@ -586,7 +854,8 @@ impl Recording {
     }
 
     /// Byte offset in the file of a body's pose in a step's record, for tools and tests
-    /// that edit files. Panics if `step` is 0 (the initial state is not a step record).
+    /// that edit files; a scene's recording only (a live session's records vary in
+    /// size). Panics if `step` is 0 (the initial state is not a step record).
     pub fn pose_offset(&self, step: usize, body: usize) -> usize {
         self.steps_offset
             + (step - 1) * (8 + self.body_count() * POSE_BYTES)
@@ -655,13 +924,30 @@ impl Recording {
         if let Some(d) = self.divergence(0, &world, bodies) {
             return Ok(Verdict::Diverged(d));
         }
+        let mut edits = self.edits.iter().peekable();
         for step in 1..=self.steps() {
+            while let Some(e) = edits.next_if(|e| e.step == step) {
+                e.edit
+                    .apply(&mut world)
+                    .map_err(|error| RecordError::Edit {
+                        step: step as u64,
+                        error,
+                    })?;
+            }
             if let Err(e) = world.step() {
                 return Err(RecordError::Step(e));
             }
             let mut bodies = Vec::new();
-            for ((id, body), recorded) in world.bodies().zip(self.frame(step)) {
+            let recorded = self.frame_ids(step).iter().zip(self.frame(step));
+            for ((id, body), (&recorded_id, recorded)) in world.bodies().zip(recorded) {
                 let mut fields = Vec::new();
+                if id != recorded_id {
+                    fields.push(FieldDiff {
+                        field: "id",
+                        recorded: recorded_id.index() as f32,
+                        replayed: id.index() as f32,
+                    });
+                }
                 diff_floats(
                     &pose_floats(&body.pose()),
                     recorded,
@@ -685,11 +971,13 @@ impl Recording {
     fn divergence(&self, step: usize, world: &World, bodies: Vec<BodyDiff>) -> Option<Divergence> {
         let replayed_hash = world.state_hash();
         let recorded_hash = self.hashes[step];
-        (replayed_hash != recorded_hash || !bodies.is_empty()).then_some(Divergence {
+        let before = self.edits.partition_point(|e| e.step <= step);
+        (replayed_hash != recorded_hash || !bodies.is_empty()).then(|| Divergence {
             step,
             recorded_hash,
             replayed_hash,
             bodies,
+            last_edit: before.checked_sub(1).map(|i| self.edits[i].clone()),
         })
     }
 
@@ -697,7 +985,15 @@ impl Recording {
     /// on the recorded poses; nothing is integrated or solved) and calls `each` with the
     /// frame and the world, whose [`World::contacts`] and [`World::report`] then describe
     /// that frame. Frame `k`'s contacts are the ones step `k + 1` started from.
+    ///
+    /// Errors: a live session's recording ([`VERSION_LIVE`]): its bodies change between
+    /// frames through edits that detection alone does not make.
     pub fn detect(&self, mut each: impl FnMut(usize, &World)) -> Result<(), RecordError> {
+        if self.version == VERSION_LIVE {
+            return Err(RecordError::Format(format!(
+                "detection alone reads a scene's recording (version {VERSION}); this is a live session's (version {VERSION_LIVE}), whose bodies change by edits: replay it in full"
+            )));
+        }
         let mut world = self.world()?;
         for frame in 0..=self.steps() {
             for body in 0..self.body_count() {
@@ -755,6 +1051,8 @@ pub struct Divergence {
     /// differs: then a velocity or a sleep flag differs (velocities are recorded only in
     /// the initial state), or the hash itself was altered.
     pub bodies: Vec<BodyDiff>,
+    /// In a live session's recording, the last edit made before (or at) this step.
+    pub last_edit: Option<RecordedEdit>,
 }
 
 /// A body whose recorded and replayed numbers differ.

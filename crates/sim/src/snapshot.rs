@@ -52,7 +52,21 @@ impl World {
     /// assert_eq!(copy.state_hash(), world.state_hash());
     /// ```
     pub fn to_scene(&self) -> Scene {
-        let config = &self.config;
+        let mut scene = Scene::of_config(&self.config);
+        scene.bodies = self
+            .bodies
+            .iter()
+            .zip(&self.shapes)
+            .filter(|(body, _)| body.alive)
+            .map(|(body, shape)| body_desc(body, shape))
+            .collect();
+        scene
+    }
+}
+
+impl Scene {
+    /// A scene with no bodies whose [`Scene::config`] is `config`, bit for bit.
+    pub fn of_config(config: &WorldConfig) -> Scene {
         let e = &config.effects;
         let effects = [
             e.gravity.map(Effect::Gravity),
@@ -66,13 +80,6 @@ impl World {
         .into_iter()
         .flatten()
         .collect();
-        let bodies = self
-            .bodies
-            .iter()
-            .zip(&self.shapes)
-            .filter(|(body, _)| body.alive)
-            .map(|(body, shape)| body_desc(body, shape))
-            .collect();
         Scene {
             name: String::new(),
             dt: config.dt,
@@ -84,7 +91,7 @@ impl World {
             recycle_distance: config.recycle_distance,
             reduce_contacts: config.reduce_contacts,
             effects,
-            bodies,
+            bodies: Vec::new(),
             generators: Vec::new(),
         }
     }
