@@ -19,6 +19,7 @@ step "README commands (the main job, short; the report in quick mode)"
 cargo run --release --bin impact -- run fixtures/scenes/pyramid.ron --steps 60
 cargo run --release --bin impact -- report accuracy --quick -o target/report-quick
 step "the game-loop example (10 s of play: platform, trigger, picking, spawns, removals)"
-cargo run --release -p impact-sim --example game_loop -- --frames 600
+cargo run --release -p impact-sim --example game_loop -- --frames 600 --record target/game_loop.rec
+cargo run --release --bin impact -- replay target/game_loop.rec
 step "benchmarks compile"
 cargo bench --workspace --no-run

@@ -61,8 +61,12 @@ pub fn replay(args: &Args) -> Result<(), String> {
     bar.finish_and_clear();
     match verdict {
         Verdict::Match { steps } => {
+            let edits = match recording.edits().len() {
+                0 => String::new(),
+                n => format!(" with {n} edits"),
+            };
             println!(
-                "OK: {steps} steps of {} bodies replayed bit for bit ({name})",
+                "OK: {steps} steps of {} bodies{edits} replayed bit for bit ({name})",
                 recording.body_count()
             );
             Ok(())
@@ -107,6 +111,16 @@ fn describe(d: &Divergence) -> String {
                 f.replayed.to_bits()
             );
         }
+    }
+    if let Some(e) = &d.last_edit {
+        let _ = writeln!(
+            out,
+            "  last edit before it: {} (edit {} before step {}) {:?}",
+            e.edit.name(),
+            e.index,
+            e.step,
+            e.edit
+        );
     }
     if d.bodies.len() > SHOWN_BODIES {
         let _ = writeln!(

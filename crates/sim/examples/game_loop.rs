@@ -5,8 +5,12 @@
 //! the body picked; contact events sized by their impulse.
 //!
 //! ```sh
-//! cargo run --release -p impact-sim --example game_loop -- --frames 600
+//! cargo run --release -p impact-sim --example game_loop -- --frames 600 --record target/game_loop.rec
+//! cargo run --release --bin impact -- replay target/game_loop.rec
 //! ```
+//!
+//! With `--record FILE` every change the game makes between steps goes through a
+//! [`Recorder`], which records it, so `impact replay FILE` replays the session bit for bit.
 //!
 //! The run checks what a player would see (the crate rides the platform, the trigger
 //! fires, nothing falls through the floor, stale handles are refused) and exits non-zero
@@ -15,9 +19,13 @@
 use clap::Parser;
 use glam::Vec3;
 use impact_narrow::{Pose, Ray};
+use impact_sim::record::{Edit, Recorder};
 use impact_sim::scene::{BodyDesc, BodyKind, Scene, ShapeDesc};
 use impact_sim::{BodyId, ContactEventKind, QueryFilter, World, WorldError};
 use std::error::Error;
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::PathBuf;
 
 /// The level: the settings and the static geometry a level file would hold.
 const LEVEL: &str = r#"Scene(
@@ -32,6 +40,9 @@ struct Args {
     /// Rendered frames to run (at an uneven 50–144 Hz frame rate).
     #[arg(long, default_value_t = 900)]
     frames: u32,
+    /// Record the session (every edit and step) to this file, for `impact replay`.
+    #[arg(long)]
+    record: Option<PathBuf>,
 }
 
 /// The rendered frame times the loop sees, in seconds: an uneven display, cycled.
@@ -50,6 +61,7 @@ struct Game {
     loudest: f32,
     picked: u32,
     removed: Vec<BodyId>,
+    recorder: Option<Recorder<BufWriter<File>>>,
 }
 
 impl Game {
@@ -89,20 +101,29 @@ impl Game {
             loudest: 0.0,
             picked: 0,
             removed: Vec::new(),
+            recorder: None,
         })
     }
 
     /// The game's update for one fixed step: drive the platform, spawn, then step and
     /// read the events.
+    /// Makes a change to the world, through the recorder when there is one.
+    fn edit(&mut self, edit: Edit) -> Result<Option<BodyId>, Box<dyn Error>> {
+        Ok(match &mut self.recorder {
+            Some(recorder) => recorder.apply(&mut self.world, &edit)?,
+            None => edit.apply(&mut self.world)?,
+        })
+    }
+
     fn fixed_update(&mut self) -> Result<(), Box<dyn Error>> {
         let step = self.world.steps();
         let t = (step + 1) as f32 * self.world.config().dt;
         // The platform slides along x, 1.5 m either way, once every 4 s.
         let x = 1.5 * (std::f32::consts::TAU * t / 4.0).sin();
-        self.world.set_kinematic_target(
+        self.edit(Edit::SetKinematicTarget(
             self.platform,
             Pose::from_translation(Vec3::new(x, 1.0, 0.0)),
-        )?;
+        ))?;
         if step.is_multiple_of(45) {
             // A ball dropped to roll towards the trigger.
             let lane = (step / 45 % 5) as f32 - 2.0;
@@ -113,9 +134,14 @@ impl Game {
                     Vec3::new(4.0, 0.6, lane * 0.5),
                 )
             };
-            self.balls.push((self.world.add_body(&ball)?, step));
+            if let Some(id) = self.edit(Edit::AddBody(Box::new(ball)))? {
+                self.balls.push((id, step));
+            }
         }
         self.world.step()?;
+        if let Some(recorder) = &mut self.recorder {
+            recorder.record(&self.world)?;
+        }
         for e in self.world.events() {
             let touches_trigger = e.a == self.trigger || e.b == self.trigger;
             match e.kind {
@@ -126,8 +152,8 @@ impl Game {
             }
         }
         // Balls in the trigger for a while, or older than 6 s, are removed.
-        let (world, trigger, removed) = (&mut self.world, self.trigger, &mut self.removed);
-        let mut error = None;
+        let (world, trigger) = (&self.world, self.trigger);
+        let mut gone = Vec::new();
         self.balls.retain(|&(id, born)| {
             let old = step - born > 360;
             let collected = world
@@ -135,22 +161,20 @@ impl Game {
                 .any(|(a, b, _)| (a == trigger && b == id) || (a == id && b == trigger))
                 && step - born > 120;
             if old || collected {
-                if let Err(e) = world.remove_body(id) {
-                    error = Some(e);
-                }
-                removed.push(id);
+                gone.push(id);
             }
             !(old || collected)
         });
-        match error {
-            Some(e) => Err(e.into()),
-            None => Ok(()),
+        for id in gone {
+            self.edit(Edit::RemoveBody(id))?;
+            self.removed.push(id);
         }
+        Ok(())
     }
 
     /// A click: a ray from the camera through the cursor; a dynamic body hit gets an
     /// upward push at the hit point (a 1 m/s hop).
-    fn click(&mut self, cursor: Vec3) -> Result<(), WorldError> {
+    fn click(&mut self, cursor: Vec3) -> Result<(), Box<dyn Error>> {
         let eye = Vec3::new(0.0, 8.0, 12.0);
         let ray = Ray::new(eye, cursor - eye);
         // The sensor is not something a player can click.
@@ -163,7 +187,7 @@ impl Game {
             let body = self.world.get(hit.body)?;
             if body.kind() == BodyKind::Dynamic {
                 let push = Vec3::Y * 1.0 * body.mass();
-                self.world.apply_impulse(hit.body, push, hit.point)?;
+                self.edit(Edit::ApplyImpulse(hit.body, push, hit.point))?;
                 self.picked += 1;
             }
         }
@@ -174,6 +198,10 @@ impl Game {
 fn main() -> Result<(), Box<dyn Error>> {
     let args = Args::parse();
     let mut game = Game::new()?;
+    if let Some(path) = &args.record {
+        let out = BufWriter::new(File::create(path)?);
+        game.recorder = Some(Recorder::from_world(out, &game.world)?);
+    }
     let dt = game.world.config().dt;
     let mut accumulator = 0.0f32;
     let mut crate_travel = (f32::INFINITY, f32::NEG_INFINITY);
@@ -205,6 +233,9 @@ fn main() -> Result<(), Box<dyn Error>> {
                 lowest = lowest.min(body.pose().translation.y);
             }
         }
+    }
+    if let Some(recorder) = game.recorder.take() {
+        recorder.finish()?;
     }
     let world = &game.world;
     println!(

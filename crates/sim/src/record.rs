@@ -616,7 +616,12 @@ impl Recording {
             version,
         };
         if version == VERSION_LIVE {
-            recording.parse_live(bytes, partial)?;
+            recording.parse_live(bytes, partial).map_err(|e| match e {
+                RecordError::Unfinished { .. } => e,
+                e => RecordError::Format(format!(
+                    "recording format version {VERSION_LIVE} (a live session): {e}"
+                )),
+            })?;
             return Ok(recording);
         }
         let Recording {
