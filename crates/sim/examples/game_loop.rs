@@ -200,7 +200,11 @@ fn main() -> Result<(), Box<dyn Error>> {
     let mut game = Game::new()?;
     if let Some(path) = &args.record {
         let out = BufWriter::new(File::create(path)?);
-        game.recorder = Some(Recorder::from_world(out, &game.world)?);
+        let mut recorder = Recorder::from_world(out, &game.world)?;
+        // Once a second of play: a flush per step would cost more than the step, and a
+        // crash loses at most the last second.
+        recorder.set_flush_interval(60);
+        game.recorder = Some(recorder);
     }
     let dt = game.world.config().dt;
     let mut accumulator = 0.0f32;
