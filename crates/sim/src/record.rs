@@ -18,6 +18,16 @@
 //!
 //! Floats are stored as their bits (`f32::to_bits`), so a replay compares bit for bit.
 //!
+//! # Live sessions (version 2)
+//!
+//! [`Recorder::from_world`] records a world built in code (its header scene is
+//! [`World::to_scene`]); every change between steps goes through [`Recorder::apply`] as an
+//! [`Edit`], and each step record starts with that step's edits (count, then tag and
+//! bit-exact payload each) and holds the bodies' handles with their poses, since bodies
+//! come and go. [`Recording::replay`] makes the same edits before the same steps; a
+//! [`Divergence`] then also names the last edit before it. `docs/recording.md` has the
+//! layout and the tags.
+//!
 //! # Crash safety
 //!
 //! Step records have a fixed size, so every prefix of a file holds whole steps followed by
