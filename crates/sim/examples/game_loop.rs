@@ -105,8 +105,6 @@ impl Game {
         })
     }
 
-    /// The game's update for one fixed step: drive the platform, spawn, then step and
-    /// read the events.
     /// Makes a change to the world, through the recorder when there is one.
     fn edit(&mut self, edit: Edit) -> Result<Option<BodyId>, Box<dyn Error>> {
         Ok(match &mut self.recorder {
@@ -115,6 +113,8 @@ impl Game {
         })
     }
 
+    /// The game's update for one fixed step: drive the platform, spawn, then step and
+    /// read the events.
     fn fixed_update(&mut self) -> Result<(), Box<dyn Error>> {
         let step = self.world.steps();
         let t = (step + 1) as f32 * self.world.config().dt;
