@@ -3,6 +3,8 @@
 //! edited in code (removals, pending forces, kinematic targets, sleeping islands); and
 //! corrupt bytes are refused with a typed error, never a panic.
 
+mod common;
+
 use glam::{Quat, Vec3};
 use impact_narrow::Pose;
 use impact_sim::scene::{
@@ -12,18 +14,6 @@ use impact_sim::scene::{
 use impact_sim::{
     ContactEvent, SnapshotError, World, WorldError, SNAPSHOT_MAGIC, SNAPSHOT_VERSION,
 };
-use std::path::PathBuf;
-
-fn fixtures() -> Vec<PathBuf> {
-    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/scenes");
-    let mut paths: Vec<_> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|e| e == "ron"))
-        .collect();
-    paths.sort();
-    paths
-}
 
 const CHECKPOINTS: [u64; 3] = [0, 10, 60];
 const FURTHER: u64 = 60;
@@ -52,7 +42,7 @@ fn check_against(
 
 #[test]
 fn every_fixture_scene_restored_at_steps_0_10_and_60_steps_on_bit_for_bit() {
-    let paths = fixtures();
+    let paths = common::fixture_scene_paths();
     assert!(paths.len() >= 10, "{paths:?}");
     let mut checked = 0;
     for path in paths {
@@ -308,7 +298,7 @@ fn assert_resumes(world: &mut World, steps: usize, what: &str) {
 
 #[test]
 fn mixed_shapes_resumes_under_every_broad_phase_with_every_effect_on() {
-    let path = fixtures()
+    let path = common::fixture_scene_paths()
         .into_iter()
         .find(|p| p.ends_with("mixed_shapes.ron"))
         .unwrap();

@@ -2,22 +2,12 @@
 //! world built in code rebuild bit for bit, step to the same hashes, and write RON that
 //! reads back.
 
+mod common;
+
 use glam::{Quat, Vec3};
 use impact_narrow::Pose;
 use impact_sim::scene::{BodyDesc, BodyKind, MassDesc, Scene, ShapeDesc};
 use impact_sim::{Body, CollisionGroups, World};
-use std::path::PathBuf;
-
-fn fixtures() -> Vec<PathBuf> {
-    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/scenes");
-    let mut paths: Vec<_> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|e| e == "ron"))
-        .collect();
-    paths.sort();
-    paths
-}
 
 /// Every number and flag a rebuilt body must repeat, as bits.
 fn body_bits(body: &Body) -> Vec<u64> {
@@ -78,7 +68,7 @@ fn assert_ron_reads_back(scene: &Scene, what: &str) {
 
 #[test]
 fn every_fixture_scene_rebuilds_from_to_scene_and_steps_to_the_same_hashes() {
-    let paths = fixtures();
+    let paths = common::fixture_scene_paths();
     assert!(paths.len() >= 10, "{paths:?}");
     let mut checked = 0;
     for path in paths {
