@@ -1,6 +1,6 @@
-//! `impact replay FILE [--partial] [--detect-only [--pairs] [--json]]`.
+//! `impact replay FILE [--partial] [--from-step N] [--detect-only [--pairs] [--json]]`.
 
-use impact_sim::record::{Divergence, RecordError, Recording, Verdict};
+use impact_sim::record::{Answer, Divergence, RecordError, Recording, Verdict};
 use impact_sim::World;
 use serde::Serialize;
 use std::fmt::Write;
@@ -25,6 +25,10 @@ pub struct Args {
     /// to its last complete step.
     #[arg(long)]
     partial: bool,
+    /// Start from the last keyframe at or before this step (a live session recorded
+    /// with keyframes; from the start where there is none) and check every step after it.
+    #[arg(long, conflicts_with = "detect_only")]
+    from_step: Option<usize>,
 }
 
 /// Bodies listed in a divergence report before the rest are counted.
@@ -53,20 +57,41 @@ pub fn replay(args: &Args) -> Result<(), String> {
     if args.detect_only {
         return detect_only(&recording, args, &name);
     }
-    let steps = recording.steps();
+    let from = args.from_step.unwrap_or(0);
+    let start = recording.start_frame(from);
+    let steps = recording.steps().saturating_sub(start);
     let bar = crate::progress(steps as u32, &recording.scene().name);
     let verdict = recording
-        .replay(|_| bar.inc(1))
+        .replay_from(from, |_| bar.inc(1))
         .map_err(|e| format!("{name}: {e}"))?;
     bar.finish_and_clear();
     match verdict {
         Verdict::Match { steps } => {
-            let edits = match recording.edits().len() {
+            let mut calls = Vec::new();
+            if !recording.edits().is_empty() {
+                calls.push(format!("{} edits", recording.edits().len()));
+            }
+            let queries = recording.queries().len();
+            if queries > 0 {
+                let unchecked = match recording.unchecked_queries() {
+                    0 => String::new(),
+                    n => format!(
+                        " ({n} not checked: their filter had a predicate, or their shape is not stored)"
+                    ),
+                };
+                calls.push(format!("{queries} queries{unchecked}"));
+            }
+            let calls = match calls.len() {
                 0 => String::new(),
-                n => format!(" with {n} edits"),
+                _ => format!(" with {}", calls.join(" and ")),
+            };
+            let origin = match (args.from_step, start) {
+                (None, _) => String::new(),
+                (Some(_), 0) => " from the start (no keyframe before that step)".into(),
+                (Some(_), k) => format!(" from the keyframe at step {k}"),
             };
             println!(
-                "OK: {steps} steps of {} bodies{edits} replayed bit for bit ({name})",
+                "OK: {steps} steps of {} bodies{calls}{origin} replayed bit for bit ({name})",
                 recording.body_count()
             );
             Ok(())
@@ -81,6 +106,22 @@ pub fn replay(args: &Args) -> Result<(), String> {
 /// The report of a divergence: the step, the hashes, then each body and field.
 fn describe(d: &Divergence) -> String {
     let mut out = String::new();
+    if let Some(q) = &d.query {
+        let r = &q.recorded;
+        let _ = writeln!(
+            out,
+            "DIFFERS at query {} before step {}: {} answered differently on the same state (hash {:016x})",
+            r.index,
+            d.step,
+            r.call.name(),
+            d.replayed_hash
+        );
+        let _ = writeln!(out, "  query     {:?}", r.call.query);
+        let _ = writeln!(out, "  recorded  {}", answer(&r.call.answer));
+        let _ = writeln!(out, "  replayed  {}", answer(&q.replayed));
+        last_edit(&mut out, d);
+        return out;
+    }
     let what = if d.step == 0 {
         "the initial state".to_string()
     } else {
@@ -112,16 +153,7 @@ fn describe(d: &Divergence) -> String {
             );
         }
     }
-    if let Some(e) = &d.last_edit {
-        let _ = writeln!(
-            out,
-            "  last edit before it: {} (edit {} before step {}) {:?}",
-            e.edit.name(),
-            e.index,
-            e.step,
-            e.edit
-        );
-    }
+    last_edit(&mut out, d);
     if d.bodies.len() > SHOWN_BODIES {
         let _ = writeln!(
             out,
@@ -130,6 +162,46 @@ fn describe(d: &Divergence) -> String {
         );
     }
     out
+}
+
+fn last_edit(out: &mut String, d: &Divergence) {
+    if let Some(e) = &d.last_edit {
+        let _ = writeln!(
+            out,
+            "  last edit before it: {} (call {} before step {}) {:?}",
+            e.edit.name(),
+            e.index,
+            e.step,
+            e.edit
+        );
+    }
+}
+
+/// A query's answer with every float's bits: the bodies, `t`, points and normals.
+fn answer(a: &Answer) -> String {
+    let hit = |body: impact_sim::BodyId, t: f32, p: glam::Vec3, n: glam::Vec3| {
+        let bits = |v: glam::Vec3| v.to_array().map(f32::to_bits);
+        format!(
+            "body {body} t {t:e} ({:08x}) point {p} {:08x?} normal {n} {:08x?}",
+            t.to_bits(),
+            bits(p),
+            bits(n)
+        )
+    };
+    match a {
+        Answer::Hit(None) | Answer::ShapeHit(None) => "no hit".into(),
+        Answer::Hit(Some(h)) => hit(h.body, h.t, h.point, h.normal),
+        Answer::ShapeHit(Some(h)) => hit(h.body, h.t, h.point, h.normal),
+        Answer::Hits(hits) => format!(
+            "{} hits: {}",
+            hits.len(),
+            hits.iter()
+                .map(|h| hit(h.body, h.t, h.point, h.normal))
+                .collect::<Vec<_>>()
+                .join("; ")
+        ),
+        Answer::Bodies(ids) => format!("{} bodies: {ids:?}", ids.len()),
+    }
 }
 
 /// One pair with a manifold in a detect-only frame.

@@ -389,3 +389,118 @@ fn contacts_reads_scenes_it_did_not_write_and_matches_the_library() {
     let _ = std::fs::remove_file(&input);
     let _ = std::fs::remove_file(&out);
 }
+
+/// A live session written through the library: balls dropped on a plane, an impulse and
+/// a ray cast before every step, a keyframe every 10 steps.
+fn live_session(tag: &str) -> (PathBuf, impact_sim::record::Recording) {
+    use impact_sim::record::{Edit, Recorder, Recording};
+    use impact_sim::scene::{BodyDesc, Scene, ShapeDesc};
+    let scene = Scene::from_ron_str(
+        "Scene(dt: 0.01, steps: 0, broad_phase: DynamicBvh,
+            effects: [Gravity(0.0, -9.81, 0.0), Contact(), Friction(0.5)],
+            bodies: [Body(shape: Plane(normal: (0.0, 1.0, 0.0), offset: 0.0), kind: Static)])",
+        "inline",
+    )
+    .unwrap();
+    let mut world = impact_sim::World::from_scene(&scene).unwrap();
+    let mut recorder = Recorder::from_world(Vec::new(), &world).unwrap();
+    recorder.set_keyframe_interval(10);
+    for step in 0..30u32 {
+        if step % 5 == 0 {
+            let at = glam::Vec3::new(step as f32 * 0.3, 0.6, 0.0);
+            let ball = BodyDesc::new(ShapeDesc::Sphere { radius: 0.5 }, at);
+            recorder
+                .apply(&mut world, &Edit::AddBody(Box::new(ball)))
+                .unwrap();
+        }
+        let ray = impact_narrow::Ray::new(glam::Vec3::new(0.0, 5.0, 0.0), -glam::Vec3::Y);
+        let filter = impact_sim::QueryFilter::default();
+        recorder.cast_ray(&world, &ray, 10.0, &filter).unwrap();
+        world.step().unwrap();
+        recorder.record(&world).unwrap();
+    }
+    let bytes = recorder.finish().unwrap();
+    let file = temp(tag);
+    std::fs::write(&file, &bytes).unwrap();
+    (file, Recording::from_bytes(&bytes).unwrap())
+}
+
+#[test]
+fn replay_of_a_live_session_checks_queries_and_starts_from_a_keyframe() {
+    let (file, rec) = live_session("live.rec");
+    let (ok, out, err) = impact(&["replay", &arg(&file)]);
+    assert!(ok, "{out}{err}");
+    assert!(
+        out.starts_with("OK: 30 steps of 1 bodies with 6 edits and 30 queries replayed"),
+        "{out}"
+    );
+    let (ok, out, err) = impact(&["replay", &arg(&file), "--from-step", "25"]);
+    assert!(ok, "{out}{err}");
+    assert!(
+        out.starts_with("OK: 10 steps") && out.contains("from the keyframe at step 20"),
+        "{out}"
+    );
+    let (ok, out, err) = impact(&["replay", &arg(&file), "--from-step", "31"]);
+    assert!(
+        !ok && err.contains("the recording has 30 steps"),
+        "{out}{err}"
+    );
+
+    // The 8th ray's hit `t`, one ulp further.
+    let q = &rec.queries()[7];
+    let mut bytes = std::fs::read(&file).unwrap();
+    let at = q.answer_offset + 4 + 8;
+    let bits = u32::from_le_bytes(bytes[at..at + 4].try_into().unwrap()) + 1;
+    bytes[at..at + 4].copy_from_slice(&bits.to_le_bytes());
+    std::fs::write(&file, &bytes).unwrap();
+    let (ok, out, err) = impact(&["replay", &arg(&file)]);
+    let _ = std::fs::remove_file(&file);
+    assert!(!ok, "a changed answer replayed OK:\n{out}");
+    let first = format!(
+        "DIFFERS at query {} before step {}: cast_ray",
+        q.index, q.step
+    );
+    assert!(out.starts_with(&first), "{out}");
+    assert!(
+        out.contains("recorded  body") && out.contains("replayed  body"),
+        "{out}"
+    );
+    assert!(
+        err.contains(&format!("differs from step {}", q.step)),
+        "{err}"
+    );
+}
+
+#[test]
+fn replay_detect_only_reads_live_sessions() {
+    let (file, rec) = live_session("live-detect.rec");
+    let (ok, out, err) = impact(&["replay", &arg(&file), "--detect-only"]);
+    let _ = std::fs::remove_file(&file);
+    assert!(ok, "{err}");
+    let rows: Vec<&str> = out.lines().skip(1).collect();
+    assert_eq!(rows.len(), 31, "a row per frame 0..=30:\n{out}");
+    // Frame k holds the balls added before step k, each over the plane; they are
+    // 0.3 · 5 m apart, further than their diameter, so at most each touches the plane.
+    for (frame, row) in rows.iter().enumerate() {
+        let cells: Vec<&str> = row.split_whitespace().collect();
+        let balls = rec.frame_ids(frame).len() - 1;
+        assert_eq!(cells[0], frame.to_string(), "{row}");
+        assert!(
+            cells[3].parse::<usize>().unwrap() <= balls,
+            "frame {frame}: {row}"
+        );
+    }
+    let last: Vec<&str> = rows[30].split_whitespace().collect();
+    assert!(
+        last[3] != "0",
+        "the first balls have landed by step 30: {}",
+        rows[30]
+    );
+    let v2 = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../fixtures/recordings/live-v2-game-loop.rec");
+    let (ok, out, err) = impact(&["replay", &arg(&v2), "--detect-only"]);
+    assert!(ok, "{err}");
+    assert_eq!(out.lines().count(), 1 + 36, "{out}");
+    let (ok, out, err) = impact(&["replay", &arg(&v2)]);
+    assert!(ok && out.starts_with("OK: 35 steps"), "{out}{err}");
+}

@@ -54,15 +54,21 @@ fn floats(body: &Body) -> [f32; 13] {
 }
 
 pub(crate) fn state_hash<'a>(bodies: impl Iterator<Item = (BodyId, &'a Body)>) -> u64 {
+    hash_states(bodies.map(|(id, body)| (id, floats(body), body.sleeping)))
+}
+
+/// The state hash of bodies given as their handle, [`FIELDS`] values and sleep flag:
+/// what a recording that stores them computes the hash from.
+pub(crate) fn hash_states(bodies: impl Iterator<Item = (BodyId, [f32; 13], bool)>) -> u64 {
     let mut h = Fnv(0xCBF2_9CE4_8422_2325);
-    for (id, body) in bodies {
+    for (id, floats, sleeping) in bodies {
         // The slot index alone: a world built from a scene has generation 0 throughout,
         // and the golden hashes of recordings predate generations.
         h.word(id.index());
-        for x in floats(body) {
+        for x in floats {
             h.float(x);
         }
-        h.word(body.sleeping as u32);
+        h.word(sleeping as u32);
     }
     h.0
 }
