@@ -1,9 +1,21 @@
-//! What crash-safe recording costs: the pyramid scene stepped alone, stepped and recorded
-//! to a file flushed after every step (what `impact run --record` does), and recorded with
-//! the file flushed only at the end.
+//! What recording costs.
 //!
-//! A measured iteration is a run of `STEPS` steps from the scene's initial state (world
-//! and file made outside the timing); the recording is written to a temporary file.
+//! `record/pyramid`: crash-safe recording of a scene, the pyramid stepped alone, stepped
+//! and recorded to a file flushed after every step (what `impact run --record` does), and
+//! recorded with the file flushed only at the end.
+//!
+//! `record/game_loop`: a live session, the game-loop example's 600 frames (529 steps of
+//! 4 to 12 bodies, an edit or more before every step, a pick every 90 frames) played
+//! alone and played while recorded as the example records it (every edit and pick
+//! through the recorder, flushed once a second of play, a keyframe every 300 steps).
+//!
+//! A measured iteration is a run from the initial state (world and file made outside the
+//! timing); the recording is written to a temporary file.
+
+// The game of the example: its pub fields are read by the example, not here.
+#[allow(dead_code)]
+#[path = "../crates/sim/examples/game_loop/game.rs"]
+mod game;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use impact_sim::record::Recorder;
@@ -62,5 +74,48 @@ fn record(c: &mut Criterion) {
     let _ = std::fs::remove_file(&file);
 }
 
-criterion_group!(benches, record);
+/// Frames of the game loop per measured iteration (as the test command runs it).
+const FRAMES: u32 = 600;
+
+fn game_loop(c: &mut Criterion) {
+    let file = std::env::temp_dir().join(format!("impact-bench-game-{}.rec", std::process::id()));
+    let mut group = c.benchmark_group("record/game_loop");
+    group.sample_size(20);
+    group.warm_up_time(Duration::from_secs(2));
+    group.measurement_time(Duration::from_secs(10));
+    for (label, sink) in [
+        ("play only", None),
+        ("play and record to memory", Some(false)),
+        ("play and record to a file", Some(true)),
+    ] {
+        group.bench_function(label, |b| {
+            b.iter_custom(|iters| {
+                let mut total = Duration::ZERO;
+                for _ in 0..iters {
+                    let mut game = game::Game::new().unwrap();
+                    // A new file each time, as a game writes: ext4 writes back a file that
+                    // is truncated and rewritten when it is closed, which is not the cost
+                    // of recording.
+                    let _ = std::fs::remove_file(&file);
+                    let start = Instant::now();
+                    match sink {
+                        Some(true) => game.record_to(&file, 300).unwrap(),
+                        Some(false) => game.record_into(Box::new(Vec::new()), 300).unwrap(),
+                        None => {}
+                    }
+                    for frame in 0..FRAMES {
+                        game.frame(frame).unwrap();
+                    }
+                    game.finish_recording().unwrap();
+                    total += start.elapsed();
+                }
+                total
+            })
+        });
+    }
+    group.finish();
+    let _ = std::fs::remove_file(&file);
+}
+
+criterion_group!(benches, record, game_loop);
 criterion_main!(benches);

@@ -18,15 +18,22 @@
 //!
 //! Floats are stored as their bits (`f32::to_bits`), so a replay compares bit for bit.
 //!
-//! # Live sessions (version 2)
+//! # Live sessions (version 3)
 //!
-//! [`Recorder::from_world`] records a world built in code (its header scene is
-//! [`World::to_scene`]); every change between steps goes through [`Recorder::apply`] as an
-//! [`Edit`], and each step record starts with that step's edits (count, then tag and
-//! bit-exact payload each) and holds the bodies' handles with their poses, since bodies
-//! come and go. [`Recording::replay`] makes the same edits before the same steps; a
-//! [`Divergence`] then also names the last edit before it. `docs/recording.md` has the
-//! layout and the tags.
+//! [`Recorder::from_world`] records a world built in code, from any moment: its header
+//! holds the world's [`World::snapshot`], which a replay restores (and [`World::to_scene`]
+//! for tools). Every change between steps goes through [`Recorder::apply`] as an
+//! [`Edit`] and every query through the recorder's query methods
+//! ([`Recorder::cast_ray`], [`Recorder::cast_ray_all`], [`Recorder::overlap_shape`],
+//! [`Recorder::cast_shape`]) as a [`QueryCall`] with its answer; each step record starts
+//! with that step's calls (count, then tag and bit-exact payload each) and holds every
+//! body's handle and whole state, and every `k`-th one a keyframe snapshot
+//! ([`Recorder::set_keyframe_interval`]). [`Recording::replay`] makes the same edits and
+//! asks the same queries before the same steps, checking each answer (except where a
+//! query's filter had a predicate, which cannot be stored); [`Recording::replay_from`]
+//! starts at a keyframe. A [`Divergence`] names the last edit before it, or the query
+//! that answered differently. Version 2 files (edits only, poses only, from the scene)
+//! still replay. `docs/recording.md` has the layout and the tags.
 //!
 //! # Crash safety
 //!
