@@ -89,8 +89,9 @@ pub fn recording(data: &[u8]) {
         };
         let Ok(rec) = read else { continue };
         for frame in 0..=rec.steps() {
-            assert_eq!(rec.frame(frame).len(), rec.body_count());
-            for body in 0..rec.body_count() {
+            // A live session's bodies come and go: each frame lists its own.
+            assert_eq!(rec.frame(frame).len(), rec.frame_ids(frame).len());
+            for body in 0..rec.frame(frame).len() {
                 let _ = rec.pose(frame, body);
             }
         }

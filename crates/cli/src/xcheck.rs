@@ -37,6 +37,11 @@ pub fn export_mujoco(args: &ExportArgs) -> Result<(), String> {
     let (label, shapes, frames) = if Recording::is_recording(&bytes) {
         let rec = Recording::from_bytes(&bytes).map_err(|e| format!("{name}: {e}"))?;
         let world = rec.world().map_err(|e| format!("{name}: {e}"))?;
+        if (1..=rec.steps()).any(|f| rec.frame_ids(f) != rec.frame_ids(0)) {
+            return Err(format!(
+                "{name}: bodies were added or removed during this live session; an xcheck scene has a fixed set of bodies"
+            ));
+        }
         let count = args
             .frames
             .map_or(rec.steps() + 1, |n| (n as usize).min(rec.steps() + 1));
