@@ -453,8 +453,8 @@ impl QueryCall {
     }
 
     /// Appends the tag, the filter (memberships and filter u32, predicate flag u32,
-    /// excluded count u32 and handles), the inputs and the answer; see
-    /// [`QueryCall::write`].
+    /// excluded count u32 and handles), the inputs (floats as bits; a shape as a u32
+    /// kind, 0 for one not stored, and its numbers) and the answer ([`Answer::encode`]).
     pub fn encode(&self, out: &mut Vec<u8>) {
         let filter = QueryFilter {
             groups: self.groups,

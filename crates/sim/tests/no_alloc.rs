@@ -1,9 +1,10 @@
 //! `World::step` allocates nothing in steady state: a counting global allocator sees no
-//! allocation over many steps once the buffers have grown; neither does recording them.
+//! allocation over many steps once the buffers have grown; neither does recording them,
+//! as a scene's recording or as a live session with edits and queries.
 //! (Its own test binary with one test, so the counter sees only this test.)
 
 use impact_narrow::Pose;
-use impact_sim::record::Recorder;
+use impact_sim::record::{Edit, Recorder};
 use impact_sim::{scene::Scene, World};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -117,5 +118,50 @@ fn check(sleeping: &str) {
     assert_eq!(
         during, 0,
         "{during} allocations in 300 recorded steady-state steps ({sleeping:?})"
+    );
+
+    // A live session recorded from this moment: the game loop's edits and its queries
+    // (a ray, all hits of a ray, an overlap) through the recorder every step.
+    let mut recorder = Recorder::from_world(std::io::sink(), &world).unwrap();
+    let (mut hits, mut overlapping) = (Vec::new(), Vec::new());
+    let ray = impact_narrow::Ray::new(glam::Vec3::new(0.0, 5.0, 0.0), -glam::Vec3::Y);
+    let ball = impact_narrow::contact::Shape::Sphere(impact_narrow::Sphere {
+        center: glam::Vec3::ZERO,
+        radius: 0.6,
+    });
+    let filter = impact_sim::QueryFilter::default();
+    let mut live = |world: &mut World, k: usize| {
+        let offset = glam::Vec3::new(0.0, 0.0, 0.5 * (k as f32 * 0.02).sin());
+        let target = Pose::from_translation(start.translation + offset);
+        let edits = [
+            Edit::SetKinematicTarget(platform, target),
+            Edit::ApplyForce(load, glam::Vec3::new(0.1, 0.0, 0.0)),
+        ];
+        for edit in &edits {
+            recorder.apply(world, edit).unwrap();
+        }
+        recorder.cast_ray(world, &ray, 10.0, &filter).unwrap();
+        recorder
+            .cast_ray_all(world, &ray, 10.0, &filter, &mut hits)
+            .unwrap();
+        let at = Pose::from_translation(glam::Vec3::new(0.0, 0.5, 0.0));
+        recorder
+            .overlap_shape(world, &ball, &at, &filter, &mut overlapping)
+            .unwrap();
+        world.step().unwrap();
+        recorder.record(world).unwrap();
+    };
+    for k in 0..60 {
+        live(&mut world, k);
+    }
+    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    for k in 60..360 {
+        live(&mut world, k);
+    }
+    let during = ALLOCATIONS.load(Ordering::Relaxed) - before;
+    assert!(!hits.is_empty() && !overlapping.is_empty());
+    assert_eq!(
+        during, 0,
+        "{during} allocations in 300 steady-state steps of a recorded live session ({sleeping:?})"
     );
 }
