@@ -67,6 +67,8 @@ pub struct Effects {
     pub friction: Option<f32>,
     /// Restitution coefficient, if named.
     pub restitution: Option<f32>,
+    /// Rolling resistance coefficient, if named.
+    pub rolling_resistance: Option<f32>,
     /// Sleeping, if named.
     pub sleeping: Option<SleepParams>,
     /// Continuous collision, if named.
@@ -82,6 +84,7 @@ impl Effects {
             contact: None,
             friction: None,
             restitution: None,
+            rolling_resistance: None,
             sleeping: None,
             continuous: None,
         };
@@ -91,6 +94,7 @@ impl Effects {
                 Effect::Contact(c) => e.contact = Some(c),
                 Effect::Friction(mu) => e.friction = Some(mu),
                 Effect::Restitution(r) => e.restitution = Some(r),
+                Effect::RollingResistance(c) => e.rolling_resistance = Some(c),
                 Effect::Sleeping(s) => e.sleeping = Some(s),
                 Effect::Damping(d) => e.damping = Some(d),
                 Effect::Continuous(c) => e.continuous = Some(c),

@@ -73,6 +73,7 @@ impl Scene {
             e.contact.map(Effect::Contact),
             e.friction.map(Effect::Friction),
             e.restitution.map(Effect::Restitution),
+            e.rolling_resistance.map(Effect::RollingResistance),
             e.sleeping.map(Effect::Sleeping),
             e.damping.map(Effect::Damping),
             e.continuous.map(Effect::Continuous),
@@ -139,7 +140,7 @@ fn scene_rotation(q: Quat) -> Quat {
 pub const SNAPSHOT_MAGIC: [u8; 8] = *b"IMPSNAP\0";
 
 /// The snapshot format [`World::snapshot`] writes; [`World::restore`] reads this one.
-pub const SNAPSHOT_VERSION: u32 = 1;
+pub const SNAPSHOT_VERSION: u32 = 2;
 
 /// Why [`World::restore`] refused some bytes. Nothing in a snapshot is trusted: every
 /// count, index and tag is checked before it is used, so a corrupt snapshot is one of
@@ -511,7 +512,7 @@ fn write_config(w: &mut Writer, c: &WorldConfig) {
     }
     w.bool(c.reduce_contacts);
     let e = &c.effects;
-    let floats: [Option<Vec<f32>>; 7] = [
+    let floats: [Option<Vec<f32>>; 8] = [
         e.gravity.map(|g| g.to_array().to_vec()),
         e.damping.map(|d| vec![d.linear, d.angular]),
         e.contact
@@ -520,6 +521,7 @@ fn write_config(w: &mut Writer, c: &WorldConfig) {
         e.restitution.map(|r| vec![r]),
         e.sleeping.map(|s| vec![s.linear, s.angular, s.time]),
         e.continuous.map(|c| vec![c.threshold]),
+        e.rolling_resistance.map(|c| vec![c]),
     ];
     for effect in floats {
         w.bool(effect.is_some());
@@ -569,6 +571,7 @@ fn read_config(r: &mut Reader) -> Result<WorldConfig, SnapshotError> {
         time: s[2],
     });
     let continuous = effect(1, "continuous")?.map(|c| ContinuousParams { threshold: c[0] });
+    let rolling_resistance = effect(1, "rolling resistance")?.map(|c| c[0]);
     let config = WorldConfig {
         dt,
         substeps,
@@ -582,6 +585,7 @@ fn read_config(r: &mut Reader) -> Result<WorldConfig, SnapshotError> {
             contact,
             friction,
             restitution,
+            rolling_resistance,
             sleeping,
             continuous,
         },

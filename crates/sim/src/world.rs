@@ -84,8 +84,9 @@ impl WorldConfig {
     /// `margin` and `recycle_distance` finite in [0, [`MAX_SIZE`]]; a uniform grid's cell
     /// finite in (0, `MAX_SIZE`]; gravity finite with every component within
     /// ±[`MAX_GRAVITY`]; contact `hertz` finite > 0, its other parameters finite >= 0;
-    /// friction finite >= 0; restitution in [0, 1]; sleeping and damping parameters
-    /// finite >= 0; friction and restitution only with the contact effect.
+    /// friction and rolling resistance finite >= 0; restitution in [0, 1]; sleeping and
+    /// damping parameters finite >= 0; friction, restitution and rolling resistance only
+    /// with the contact effect.
     ///
     /// ```
     /// use impact_sim::{scene::Scene, WorldError};
@@ -160,6 +161,9 @@ impl WorldConfig {
                 return Err(config_error("Restitution", "in [0, 1]", r as f64));
             }
         }
+        if let Some(c) = e.rolling_resistance {
+            check_non_negative("RollingResistance", c)?;
+        }
         if let Some(s) = e.sleeping {
             check_non_negative("Sleeping.linear", s.linear)?;
             check_non_negative("Sleeping.angular", s.angular)?;
@@ -176,6 +180,7 @@ impl WorldConfig {
             for (name, on) in [
                 ("Friction", e.friction.is_some()),
                 ("Restitution", e.restitution.is_some()),
+                ("RollingResistance", e.rolling_resistance.is_some()),
             ] {
                 if on {
                     return Err(WorldError::MissingEffect {

@@ -240,12 +240,13 @@ fn a_wrong_magic_or_version_is_refused_by_name() {
 }
 
 /// Where the first body's position starts: after the header, the configuration (the
-/// edited world's: gravity, contact, friction, restitution and sleeping on), the step
-/// counter, the two flags, the body count and the ground's box shape.
+/// edited world's: gravity, contact, friction, restitution and sleeping on, continuous
+/// and rolling resistance off), the step counter, the two flags, the body count and the
+/// ground's box shape.
 fn first_pose_offset(bytes: &[u8]) -> usize {
     let header = 8 + 4;
     let config =
-        4 + 4 + 4 + 4 + 4 + 1 + 1 + (1 + 12) + 1 + (1 + 16) + (1 + 4) + (1 + 4) + (1 + 12) + 1;
+        4 + 4 + 4 + 4 + 4 + 1 + 1 + (1 + 12) + 1 + (1 + 16) + (1 + 4) + (1 + 4) + (1 + 12) + 1 + 1;
     let at = header + config + 8 + 2 + 4 + (1 + 12);
     assert!(at + 4 <= bytes.len());
     at

@@ -117,6 +117,13 @@ pub enum Effect {
     Friction(f32),
     /// Bounce with this coefficient of restitution in [0, 1]; needs `Contact`.
     Restitution(f32),
+    /// Rolling resistance with this coefficient (>= 0; needs `Contact`): at each contact
+    /// an angular impulse opposes the bodies' relative rolling, up to the coefficient
+    /// times the normal impulse times the larger rolling radius of the two (a sphere's
+    /// or capsule's radius; boxes, k-DOPs and planes have none), as Box2D v3's
+    /// `rollingResistance`. A ball rolling at `v` on flat ground stops within
+    /// `7 v² / (10 c g)`.
+    RollingResistance(f32),
     /// Islands of slow bodies stop being simulated (brings in the sleep stage).
     Sleeping(#[serde(default)] SleepParams),
     /// Velocity damping (brings in the integrate-velocities stage).

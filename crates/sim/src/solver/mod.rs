@@ -24,6 +24,7 @@ use crate::body::{Body, BodyState};
 use crate::contacts::{CachedFriction, CachedImpulse, ContactPair};
 use crate::pipeline::Effects;
 use glam::{Mat3A, Vec3, Vec3A};
+use impact_narrow::contact::Shape;
 
 mod wide;
 
@@ -80,6 +81,55 @@ struct Friction {
     twist_impulse: f32,
 }
 
+/// Rolling resistance of one manifold (Box2D v3's `rollingResistance`, in 3D): a 2D
+/// angular row about the two tangents opposing the bodies' relative angular velocity
+/// across the normal, its impulse within a circle of `resistance` times the manifold's
+/// total normal impulse. Spin about the normal is the twist row's.
+///
+/// Why an angular row and not a force at the contact: a ball rolling without slipping
+/// has no sliding velocity for friction to act on, so only a torque slows it, and one
+/// proportional to the load (Box2D's and MuJoCo's rolling friction) stops it in a
+/// distance that grows with the square of its speed.
+#[derive(Clone, Copy, Debug, Default)]
+struct Rolling {
+    /// The coefficient times the larger rolling radius of the two bodies, metres; zero
+    /// leaves the row out.
+    resistance: f32,
+    mass: [f32; 2],
+    impulse: [f32; 2],
+}
+
+impl Rolling {
+    /// The row of a contact with `resistance` between bodies of inverse inertias `ia`,
+    /// `ib` about the tangents `t`.
+    fn new(resistance: f32, ia: &Mat3A, ib: &Mat3A, t: [Vec3A; 2]) -> Rolling {
+        let mass = t.map(|t| {
+            let k = t.dot(*ia * t) + t.dot(*ib * t);
+            if k > 0.0 {
+                1.0 / k
+            } else {
+                0.0
+            }
+        });
+        Rolling {
+            resistance,
+            mass,
+            impulse: [0.0; 2],
+        }
+    }
+}
+
+/// The radius about which a shape rolls: a ball's or capsule's; flat-faced shapes (and
+/// shapes without a rounding radius) have none, so they never feel rolling resistance.
+#[inline]
+fn rolling_radius(shape: &Shape) -> f32 {
+    match shape {
+        Shape::Sphere(s) => s.radius,
+        Shape::Capsule(c) => c.radius,
+        _ => 0.0,
+    }
+}
+
 #[derive(Clone, Copy, Debug)]
 struct Constraint {
     a: u32,
@@ -103,6 +153,7 @@ struct Constraint {
     restitution: f32,
     /// The normal impulse applied over the step so far (see `ContactPair::step_impulse`).
     step_impulse: f32,
+    rolling: Rolling,
 }
 
 impl Constraint {
@@ -173,6 +224,8 @@ impl MassClamp {
 pub(crate) struct Materials {
     pub friction: Option<f32>,
     pub restitution: Option<f32>,
+    /// The rolling resistance coefficient, if the effect is on and above zero.
+    pub rolling: Option<f32>,
     /// Whether any body has ever had its own coefficient: if not, a pair's are the
     /// effects' and no body is read (a cache miss per lane in a large world).
     pub per_body: bool,
@@ -201,6 +254,15 @@ impl Materials {
             a.restitution.unwrap_or(e).max(b.restitution.unwrap_or(e))
         });
         (friction, restitution)
+    }
+
+    /// The pair's rolling resistance: the coefficient times the larger rolling radius
+    /// of the two (Box2D takes the larger too: a ball on a box rolls on its own radius).
+    #[inline]
+    pub(crate) fn rolling(self, a: &Body, b: &Body) -> f32 {
+        self.rolling.map_or(0.0, |c| {
+            c * rolling_radius(&a.shape).max(rolling_radius(&b.shape))
+        })
     }
 
     /// Whether any pair can bounce.
@@ -255,6 +317,8 @@ pub(crate) struct Solver {
     chunks: Vec<wide::Chunk>,
     /// Beside each chunk when restitution is on.
     bounces: Vec<wide::Bounce>,
+    /// Beside each chunk when rolling resistance is on.
+    rollings: Vec<wide::Rolling>,
     /// Contacts that found no colour, solved one at a time after the chunks.
     constraints: Vec<Constraint>,
     // Scratch for the colouring.
@@ -306,6 +370,13 @@ impl Motion {
         self.wb += *ib * n * lambda;
     }
 
+    /// Applies the angular impulse vector `lambda` to b and its opposite to a.
+    #[inline(always)]
+    fn turn(&mut self, ia: &Mat3A, ib: &Mat3A, lambda: Vec3A) {
+        self.wa -= *ia * lambda;
+        self.wb += *ib * lambda;
+    }
+
     /// Applies `lambda` along `dir` to b and its opposite to a; `angular` holds
     /// `I⁻¹ (r × dir)` of a and b.
     #[inline(always)]
@@ -352,6 +423,18 @@ fn prefetch<T>(x: &T) {
     }
     #[cfg(not(target_arch = "x86_64"))]
     let _ = x;
+}
+
+/// `v` scaled back onto the circle of radius `limit` if it lies outside.
+#[inline(always)]
+fn within_circle(v: [f32; 2], limit: f32) -> [f32; 2] {
+    let len2 = v[0] * v[0] + v[1] * v[1];
+    if len2 > limit * limit {
+        let scale = limit / len2.sqrt();
+        [v[0] * scale, v[1] * scale]
+    } else {
+        v
+    }
 }
 
 /// `I⁻¹ (r × n)` of both bodies: recomputed rather than stored, like the tangents'.
@@ -408,6 +491,7 @@ impl Solver {
         self.materials = Materials {
             friction: effects.friction,
             restitution: effects.restitution,
+            rolling: effects.rolling_resistance.filter(|&c| c > 0.0),
             per_body: per_body_materials,
         };
         self.bouncy = self.materials.bouncy(bodies);
@@ -428,6 +512,7 @@ impl Solver {
         c: &ContactPair,
         states: &[BodyState],
         (mu, restitution): (f32, f32),
+        rolling: f32,
         friction: bool,
     ) -> Constraint {
         let (ia, ib) = (c.pair.lo as usize, c.pair.hi as usize);
@@ -453,7 +538,11 @@ impl Solver {
             mu,
             restitution,
             step_impulse: 0.0,
+            rolling: Rolling::default(),
         };
+        if rolling > 0.0 {
+            constraint.rolling = Rolling::new(rolling, &inv_ia, &inv_ib, [t1, t2]);
+        }
         // The lever arms are the ones frozen when the manifold was computed (see
         // `stages::narrow_phase::recyclable`), not re-derived from today's points.
         let (mut centre_a, mut centre_b) = (Vec3A::ZERO, Vec3A::ZERO);
@@ -501,8 +590,9 @@ impl Solver {
     /// guess.
     pub(crate) fn warm_start(&mut self, states: &mut [BodyState]) {
         let friction = self.materials.friction.is_some();
+        let mut rollings = self.rollings.iter();
         for chunk in &self.chunks {
-            chunk.warm_start(states, friction);
+            chunk.warm_start(states, friction, rollings.next());
         }
         for c in &self.constraints {
             let mut m = Motion::load(states, c);
@@ -521,6 +611,11 @@ impl Solver {
                     m.apply(c.inv_mass, *t, aa, ab, lambda);
                 }
                 m.twist(&ia, &ib, c.normal, f.twist_impulse);
+            }
+            if c.rolling.resistance > 0.0 {
+                let [t1, t2] = c.tangents;
+                let r = &c.rolling;
+                m.turn(&ia, &ib, t1 * r.impulse[0] + t2 * r.impulse[1]);
             }
             m.store(states, c);
         }
@@ -599,16 +694,14 @@ impl Solver {
 
                     let [t1, t2] = c.tangents;
                     let old = f.tangent_impulse;
-                    let mut new = [
-                        old[0] - f.tangent_mass[0] * m.speed_along(f.ra, f.rb, t1),
-                        old[1] - f.tangent_mass[1] * m.speed_along(f.ra, f.rb, t2),
-                    ];
                     // Coulomb cone: the friction impulse stays within a circle.
-                    let len2 = new[0] * new[0] + new[1] * new[1];
-                    if len2 > limit * limit {
-                        let scale = limit / len2.sqrt();
-                        new = [new[0] * scale, new[1] * scale];
-                    }
+                    let new = within_circle(
+                        [
+                            old[0] - f.tangent_mass[0] * m.speed_along(f.ra, f.rb, t1),
+                            old[1] - f.tangent_mass[1] * m.speed_along(f.ra, f.rb, t2),
+                        ],
+                        limit,
+                    );
                     f.tangent_impulse = new;
                     let (a1, b1) = (ia * f.ra.cross(t1), ib * f.rb.cross(t1));
                     let (a2, b2) = (ia * f.ra.cross(t2), ib * f.rb.cross(t2));
@@ -616,9 +709,26 @@ impl Solver {
                     m.apply(c.inv_mass, t2, a2, b2, new[1] - old[1]);
                 }
             }
+            // With friction, in the relaxation pass only, for the same reason.
+            if !use_bias && c.rolling.resistance > 0.0 {
+                let [t1, t2] = c.tangents;
+                let r = &mut c.rolling;
+                let spin = m.wb - m.wa;
+                let old = r.impulse;
+                let new = within_circle(
+                    [
+                        old[0] - r.mass[0] * t1.dot(spin),
+                        old[1] - r.mass[1] * t2.dot(spin),
+                    ],
+                    r.resistance * total,
+                );
+                r.impulse = new;
+                m.turn(&ia, &ib, t1 * (new[0] - old[0]) + t2 * (new[1] - old[1]));
+            }
             m.store(states, c);
         };
         let mut bounces = self.bounces.iter_mut();
+        let mut rollings = self.rollings.iter_mut();
         for chunk in &mut self.chunks {
             chunk.solve(
                 states,
@@ -630,6 +740,7 @@ impl Solver {
                 friction,
                 use_bias,
                 bounces.next(),
+                rollings.next(),
             );
         }
         for c in &mut self.constraints {
@@ -669,11 +780,15 @@ impl Solver {
                 }
                 None => {
                     let c = &contacts[i as usize];
-                    let material = self
-                        .materials
-                        .pair(&bodies[c.pair.lo as usize], &bodies[c.pair.hi as usize]);
+                    let (a, b) = (&bodies[c.pair.lo as usize], &bodies[c.pair.hi as usize]);
                     self.constraints.push(Self::constraint(
-                        self.clamp, i as usize, c, states, material, friction,
+                        self.clamp,
+                        i as usize,
+                        c,
+                        states,
+                        self.materials.pair(a, b),
+                        self.materials.rolling(a, b),
+                        friction,
                     ))
                 }
             }
@@ -686,8 +801,12 @@ impl Solver {
         let bouncy = self.bouncy;
         self.bounces
             .resize(if bouncy { count } else { 0 }, wide::Bounce::default());
+        let rolling = self.materials.rolling.is_some();
+        self.rollings
+            .resize(if rolling { count } else { 0 }, wide::Rolling::default());
         let mut chunks = self.chunks.iter_mut();
         let mut bounces = self.bounces.iter_mut();
+        let mut rollings = self.rollings.iter_mut();
         for k in 0..wide::COLORS {
             for (j, group) in self.by_color[starts[k]..starts[k + 1]]
                 .chunks(4)
@@ -709,6 +828,7 @@ impl Solver {
                     self.materials,
                     self.clamp,
                     bounces.next(),
+                    rollings.next(),
                 );
             }
         }

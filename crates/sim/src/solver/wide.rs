@@ -69,6 +69,16 @@ impl V4 {
         }
     }
 
+    /// `self` in the lanes where `pick` is true, `other` elsewhere.
+    #[inline(always)]
+    fn select(self, pick: BVec4A, other: V4) -> V4 {
+        V4 {
+            x: Vec4::select(pick, self.x, other.x),
+            y: Vec4::select(pick, self.y, other.y),
+            z: Vec4::select(pick, self.z, other.z),
+        }
+    }
+
     /// Zero in the lanes where `keep` is false.
     #[inline(always)]
     fn masked(self, keep: BVec4A) -> V4 {
@@ -162,6 +172,71 @@ pub(super) struct Bounce {
     restitution: Vec4,
 }
 
+/// The rolling resistance rows of a chunk (the scalar `Rolling`, four lanes), kept beside
+/// it only when the scene has that effect.
+#[derive(Clone, Copy, Debug, Default)]
+pub(super) struct Rolling {
+    /// Each lane's coefficient times its larger rolling radius; lanes at zero (boxes on
+    /// boxes, padding) are left untouched bit for bit.
+    resistance: Vec4,
+    /// `I⁻¹ t` of a and b for each tangent.
+    t1_ang_a: V4,
+    t1_ang_b: V4,
+    t2_ang_a: V4,
+    t2_ang_b: V4,
+    mass: [Vec4; 2],
+    impulse: [Vec4; 2],
+}
+
+impl Rolling {
+    /// Applies the angular impulses `d1` about t1 and `d2` about t2 to b (their opposite
+    /// to a) in the lanes with a resistance.
+    #[inline(always)]
+    fn turn(&self, g: &mut Bodies, d1: Vec4, d2: Vec4) {
+        let active = self.resistance.cmpgt(Vec4::ZERO);
+        let wa =
+            g.wa.sub(self.t1_ang_a.scale(d1))
+                .sub(self.t2_ang_a.scale(d2));
+        let wb =
+            g.wb.add(self.t1_ang_b.scale(d1))
+                .add(self.t2_ang_b.scale(d2));
+        g.wa = wa.select(active, g.wa);
+        g.wb = wb.select(active, g.wb);
+    }
+
+    /// One relaxation pass of the rows, limited by the lanes' total normal impulses.
+    #[inline(always)]
+    fn solve(&mut self, g: &mut Bodies, t1: V4, t2: V4, total: Vec4) {
+        if !self.resistance.cmpgt(Vec4::ZERO).any() {
+            return;
+        }
+        let spin = g.wb.sub(g.wa);
+        let old = self.impulse;
+        let new = within_circle(
+            [
+                old[0] - self.mass[0] * t1.dot(spin),
+                old[1] - self.mass[1] * t2.dot(spin),
+            ],
+            self.resistance * total,
+        );
+        self.impulse = new;
+        self.turn(g, new[0] - old[0], new[1] - old[1]);
+    }
+}
+
+/// `v` scaled back onto the circle of radius `limit` in the lanes where it lies outside.
+#[inline(always)]
+fn within_circle(v: [Vec4; 2], limit: Vec4) -> [Vec4; 2] {
+    let len2 = v[0] * v[0] + v[1] * v[1];
+    let over = len2.cmpgt(limit * limit);
+    let scale = Vec4::select(
+        over,
+        limit / len2.max(Vec4::splat(f32::MIN_POSITIVE)).sqrt(),
+        Vec4::ONE,
+    );
+    [v[0] * scale, v[1] * scale]
+}
+
 /// Four constraints of one colour.
 #[derive(Clone, Copy, Debug, Default)]
 pub(super) struct Chunk {
@@ -227,6 +302,7 @@ impl Chunk {
         materials: Materials,
         clamp: MassClamp,
         mut bounce: Option<&mut Bounce>,
+        rolling: Option<&mut Rolling>,
     ) {
         let lanes = indices.len();
         // Padding lanes repeat the first contact; every mass and impulse of theirs is
@@ -327,6 +403,30 @@ impl Chunk {
         self.step_impulse = Vec4::ZERO;
         if let Some(bounce) = bounce {
             bounce.restitution = Vec4::from_array(pair_materials.map(|m| m.1));
+        }
+        if let Some(rolling) = rolling {
+            let resistance = std::array::from_fn(|i| {
+                if i < lanes {
+                    materials.rolling(&bodies[a[i] as usize], &bodies[b[i] as usize])
+                } else {
+                    0.0
+                }
+            });
+            let row = |t: V4| {
+                let (ang_a, ang_b) = (ia.mul(t), ib.mul(t));
+                (ang_a, ang_b, inverse(t.dot(ang_a) + t.dot(ang_b), live))
+            };
+            let (t1_ang_a, t1_ang_b, t1_mass) = row(t1);
+            let (t2_ang_a, t2_ang_b, t2_mass) = row(t2);
+            *rolling = Rolling {
+                resistance: Vec4::from_array(resistance),
+                t1_ang_a,
+                t1_ang_b,
+                t2_ang_a,
+                t2_ang_b,
+                mass: [t1_mass, t2_mass],
+                impulse: [zero; 2],
+            };
         }
         self.contacts = std::array::from_fn(index);
         self.a = a;
@@ -467,7 +567,12 @@ impl Chunk {
     }
 
     /// Applies the stored impulses (warm start).
-    pub(super) fn warm_start(&self, states: &mut [BodyState], friction: bool) {
+    pub(super) fn warm_start(
+        &self,
+        states: &mut [BodyState],
+        friction: bool,
+        rolling: Option<&Rolling>,
+    ) {
         let mut g = self.gather(states, false);
         for p in &self.points {
             self.apply(&mut g, self.normal, p.ang_a, p.ang_b, p.normal_impulse);
@@ -490,6 +595,9 @@ impl Chunk {
             g.wa = g.wa.sub(self.twist_ang_a.scale(self.twist_impulse));
             g.wb = g.wb.add(self.twist_ang_b.scale(self.twist_impulse));
         }
+        if let Some(r) = rolling {
+            r.turn(&mut g, r.impulse[0], r.impulse[1]);
+        }
         self.scatter(states, &g);
     }
 
@@ -506,6 +614,7 @@ impl Chunk {
         friction: bool,
         use_bias: bool,
         mut bounce: Option<&mut Bounce>,
+        rolling: Option<&mut Rolling>,
     ) {
         let mut g = self.gather(states, true);
         let n = self.normal;
@@ -572,19 +681,14 @@ impl Chunk {
             let old = self.tangent_impulse;
             let s1 = Self::speed(&g, self.fra, self.frb, self.t1);
             let s2 = Self::speed(&g, self.fra, self.frb, self.t2);
-            let mut new = [
-                old[0] - self.tangent_mass[0] * s1,
-                old[1] - self.tangent_mass[1] * s2,
-            ];
             // Coulomb cone: the friction impulse stays within a circle.
-            let len2 = new[0] * new[0] + new[1] * new[1];
-            let over = len2.cmpgt(limit * limit);
-            let scale = Vec4::select(
-                over,
-                limit / len2.max(Vec4::splat(f32::MIN_POSITIVE)).sqrt(),
-                Vec4::ONE,
+            let new = within_circle(
+                [
+                    old[0] - self.tangent_mass[0] * s1,
+                    old[1] - self.tangent_mass[1] * s2,
+                ],
+                limit,
             );
-            new = [new[0] * scale, new[1] * scale];
             self.tangent_impulse = new;
             self.apply(
                 &mut g,
@@ -600,6 +704,10 @@ impl Chunk {
                 self.t2_ang_b,
                 new[1] - old[1],
             );
+        }
+        if let (false, Some(r)) = (use_bias, rolling) {
+            // With friction, in the relaxation pass only.
+            r.solve(&mut g, self.t1, self.t2, total);
         }
         self.scatter(states, &g);
     }
