@@ -63,6 +63,7 @@ pub struct Body {
     pub(crate) sensor: bool,
     pub(crate) friction: Option<f32>,
     pub(crate) restitution: Option<f32>,
+    pub(crate) rolling_resistance: Option<f32>,
     pub(crate) groups: CollisionGroups,
     pub(crate) user_data: u64,
     /// Force and torque accumulated for the next step, world frame.
@@ -104,6 +105,7 @@ impl Body {
             sensor: desc.sensor,
             friction: desc.friction,
             restitution: desc.restitution,
+            rolling_resistance: desc.rolling_resistance,
             groups: desc.groups,
             user_data: desc.user_data,
             force: Vec3::ZERO,
@@ -214,6 +216,12 @@ impl Body {
     /// applies).
     pub fn restitution(&self) -> Option<f32> {
         self.restitution
+    }
+
+    /// The body's own rolling resistance, if it has one (otherwise the
+    /// `RollingResistance` effect's applies).
+    pub fn rolling_resistance(&self) -> Option<f32> {
+        self.rolling_resistance
     }
 
     /// The collision groups.

@@ -6,9 +6,9 @@ use crate::contacts::{Anchor, CachedFriction, CachedImpulse, ContactPair, Frozen
 use crate::filter::CollisionGroups;
 use crate::pipeline::Effects;
 use crate::scene::{
-    check_friction, check_restitution, BodyDesc, BodyError, BodyKind, BroadPhaseKind,
-    ContactParams, ContinuousParams, DampingParams, Effect, MassDesc, Scene, ShapeDesc,
-    SleepParams,
+    check_friction, check_restitution, check_rolling_resistance, BodyDesc, BodyError, BodyKind,
+    BroadPhaseKind, ContactParams, ContinuousParams, DampingParams, Effect, MassDesc, Scene,
+    ShapeDesc, SleepParams,
 };
 use crate::{ContactEvent, ContactEventKind, World, WorldConfig, WorldError};
 use glam::{Quat, Vec3};
@@ -111,6 +111,7 @@ fn body_desc(body: &Body, shape: &ShapeDesc) -> BodyDesc {
         sensor: body.sensor,
         friction: body.friction,
         restitution: body.restitution,
+        rolling_resistance: body.rolling_resistance,
         groups: body.groups,
         user_data: body.user_data,
         bullet: body.bullet,
@@ -674,6 +675,7 @@ fn write_body(w: &mut Writer, b: &Body) {
     w.bool(b.sensor);
     w.option_f32(b.friction);
     w.option_f32(b.restitution);
+    w.option_f32(b.rolling_resistance);
     w.u32(b.groups.memberships);
     w.u32(b.groups.filter);
     w.u64(b.user_data);
@@ -712,8 +714,10 @@ fn read_body(r: &mut Reader, shape: Shape, half: Vec3) -> Result<Body, SnapshotE
     let sensor = r.bool("a sensor flag")?;
     let friction = r.option_f32("a friction")?;
     let restitution = r.option_f32("a restitution")?;
+    let rolling_resistance = r.option_f32("a rolling resistance")?;
     let materials_ok = friction.is_none_or(|mu| check_friction(mu).is_ok())
-        && restitution.is_none_or(|e| check_restitution(e).is_ok());
+        && restitution.is_none_or(|e| check_restitution(e).is_ok())
+        && rolling_resistance.is_none_or(|c| check_rolling_resistance(c).is_ok());
     if !materials_ok {
         return Err(r.invalid("a body material"));
     }
@@ -751,6 +755,7 @@ fn read_body(r: &mut Reader, shape: Shape, half: Vec3) -> Result<Body, SnapshotE
         sensor,
         friction,
         restitution,
+        rolling_resistance,
         groups,
         user_data,
         force,

@@ -281,7 +281,9 @@ impl World {
     pub fn add_body(&mut self, desc: &BodyDesc) -> Result<BodyId, BodyError> {
         crate::scene::check_body(desc)?;
         let mut body = Body::from_desc(desc)?;
-        self.custom_materials |= desc.friction.is_some() || desc.restitution.is_some();
+        self.custom_materials |= desc.friction.is_some()
+            || desc.restitution.is_some()
+            || desc.rolling_resistance.is_some();
         self.custom_groups |= desc.groups != CollisionGroups::ALL;
         let aabb = body.aabb(self.config.margin);
         let index = match self.free.pop() {

@@ -179,3 +179,54 @@ fn snapshot_keeps_rolling_resistance() {
     }
     assert_eq!(restored.state_hash(), world.state_hash());
 }
+
+/// A body's own coefficient replaces the effect's, and a pair takes the larger of its
+/// two: the ball with 0.2 on a ground of the default 0.05 stops at the 0.2 distance. A
+/// body's coefficient needs the effect, as a body's friction needs `Friction`.
+#[test]
+fn a_bodys_own_rolling_resistance_replaces_the_effects() {
+    let speed = 2.0;
+    let own = |effects: &str| {
+        let text = format!(
+            "Scene(dt: 0.01, substeps: 4, steps: 1, broad_phase: BruteForce,
+                effects: [Gravity(0.0, -{G}, 0.0), Contact(), Friction(0.8){effects}],
+                bodies: [
+                    Body(shape: Box(half_extents: (200.0, 0.5, 200.0)), position: (0.0, -0.5, 0.0), kind: Static),
+                    Body(shape: Sphere(radius: 0.5), position: (0.0, 0.5, 0.0), rolling_resistance: 0.2,
+                         velocity: ({speed}, 0.0, 0.0), angular_velocity: (0.0, 0.0, {}), mass: Density(500.0)),
+                ])",
+            -speed / 0.5
+        );
+        World::from_scene(&Scene::from_ron_str(&text, "own coefficient").unwrap()).unwrap()
+    };
+    let mut world = own(", RollingResistance(0.05)");
+    let expected = 7.0 * speed * speed / (10.0 * 0.2 * G);
+    let (rolled, steps) = roll_out(&mut world, 2_000);
+    assert!(steps < 2_000, "still rolling after {rolled} m");
+    assert!(
+        (rolled - expected).abs() < 0.01 * expected,
+        "stopped after {rolled} m, expected {expected} m"
+    );
+    let mut without_effect = own("");
+    for _ in 0..300 {
+        without_effect.step().unwrap();
+    }
+    let v = ball(&without_effect).velocity().x;
+    assert!(
+        (v - speed).abs() < 0.01 * speed,
+        "speed {v} without the effect"
+    );
+    // The coefficient is validated like the other materials.
+    let bad = Scene::from_ron_str(
+        "Scene(dt: 0.01, steps: 1, broad_phase: BruteForce,
+            bodies: [Body(shape: Sphere(radius: 0.5), rolling_resistance: -1.0)])",
+        "bad",
+    )
+    .unwrap();
+    let err = World::from_scene(&bad).err().map(|e| e.to_string());
+    assert!(
+        err.as_deref()
+            .is_some_and(|e| e.contains("rolling_resistance")),
+        "{err:?}"
+    );
+}

@@ -158,11 +158,11 @@ pub enum BodyError {
         /// The largest allowed.
         max: f32,
     },
-    /// A friction coefficient is negative or not finite, or a restitution is outside
-    /// [0, 1].
+    /// A friction or rolling resistance coefficient is negative or not finite, or a
+    /// restitution is outside [0, 1].
     #[error("{field} must be {expected} (got {value})")]
     Material {
-        /// `"friction"` or `"restitution"`.
+        /// `"friction"`, `"restitution"` or `"rolling_resistance"`.
         field: &'static str,
         /// The range, in words.
         expected: &'static str,

@@ -146,17 +146,27 @@ fn at_most_max_size(value: f32, field: &'static str) -> Result<(), BodyError> {
     }
 }
 
-/// A friction coefficient: finite and >= 0.
-pub(crate) fn check_friction(value: f32) -> Result<(), BodyError> {
+/// A material coefficient that is finite and >= 0.
+fn check_non_negative(field: &'static str, value: f32) -> Result<(), BodyError> {
     if value.is_finite() && value >= 0.0 {
         Ok(())
     } else {
         Err(BodyError::Material {
-            field: "friction",
+            field,
             expected: "finite and >= 0",
             value,
         })
     }
+}
+
+/// A friction coefficient: finite and >= 0.
+pub(crate) fn check_friction(value: f32) -> Result<(), BodyError> {
+    check_non_negative("friction", value)
+}
+
+/// A rolling resistance coefficient: finite and >= 0.
+pub(crate) fn check_rolling_resistance(value: f32) -> Result<(), BodyError> {
+    check_non_negative("rolling_resistance", value)
 }
 
 /// A coefficient of restitution: in [0, 1].
@@ -251,6 +261,9 @@ pub(crate) fn check_body(body: &BodyDesc) -> Result<(), BodyError> {
     }
     if let Some(e) = body.restitution {
         check_restitution(e)?;
+    }
+    if let Some(c) = body.rolling_resistance {
+        check_rolling_resistance(c)?;
     }
     check_shape(&body.shape)?;
     finite(body.position, "position")?;

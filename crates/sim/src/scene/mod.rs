@@ -14,7 +14,8 @@ pub use error::{BodyError, GeneratorError, SceneError};
 pub use mass::MassProperties;
 pub use mass::MAX_SIZE;
 pub(crate) use mass::{
-    check_body, check_friction, check_restitution, dynamic_mass as dynamic_mass_of,
+    check_body, check_friction, check_restitution, check_rolling_resistance,
+    dynamic_mass as dynamic_mass_of,
 };
 
 use crate::filter::CollisionGroups;
@@ -307,6 +308,10 @@ pub struct BodyDesc {
     /// the larger of its two. Bounce happens only with that effect on.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub restitution: Option<f32>,
+    /// Rolling resistance (finite, >= 0) in place of the `RollingResistance` effect's; a
+    /// pair takes the larger of its two (as Box2D). It acts only with that effect on.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rolling_resistance: Option<f32>,
     /// Which bodies this one may touch (default: every body).
     #[serde(default, skip_serializing_if = "is_all")]
     pub groups: CollisionGroups,
@@ -353,6 +358,7 @@ impl BodyDesc {
             sensor: false,
             friction: None,
             restitution: None,
+            rolling_resistance: None,
             groups: CollisionGroups::ALL,
             user_data: 0,
             bullet: false,

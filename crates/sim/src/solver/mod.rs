@@ -256,11 +256,19 @@ impl Materials {
         (friction, restitution)
     }
 
-    /// The pair's rolling resistance: the coefficient times the larger rolling radius
-    /// of the two (Box2D takes the larger too: a ball on a box rolls on its own radius).
+    /// The pair's rolling resistance: the larger coefficient of the two (a body's own
+    /// in place of the effect's) times the larger rolling radius, as Box2D takes both
+    /// (a ball on a box rolls on its own radius). 0 without the effect.
     #[inline]
     pub(crate) fn rolling(self, a: &Body, b: &Body) -> f32 {
         self.rolling.map_or(0.0, |c| {
+            let c = if self.per_body {
+                a.rolling_resistance
+                    .unwrap_or(c)
+                    .max(b.rolling_resistance.unwrap_or(c))
+            } else {
+                c
+            };
             c * rolling_radius(&a.shape).max(rolling_radius(&b.shape))
         })
     }
@@ -491,7 +499,10 @@ impl Solver {
         self.materials = Materials {
             friction: effects.friction,
             restitution: effects.restitution,
-            rolling: effects.rolling_resistance.filter(|&c| c > 0.0),
+            // A zero coefficient is the effect left out, unless some body has its own.
+            rolling: effects
+                .rolling_resistance
+                .filter(|&c| c > 0.0 || per_body_materials),
             per_body: per_body_materials,
         };
         self.bouncy = self.materials.bouncy(bodies);
