@@ -230,3 +230,32 @@ fn a_bodys_own_rolling_resistance_replaces_the_effects() {
         "{err:?}"
     );
 }
+
+/// The mixed soak scene (`fixtures/scenes/mixed_soak.ron`, `mixed_shapes.ron` with
+/// `RollingResistance(0.05)`): the spheres and capsules the pile sets rolling, which
+/// roll off the 400 m ground without the effect (the first after 2,709 steps), have all
+/// stopped on it within 4,000 steps.
+#[test]
+fn mixed_soak_scene_keeps_its_rolling_bodies_on_the_ground() {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../fixtures/scenes/mixed_soak.ron"
+    );
+    let mut world = World::from_scene(&Scene::load(path).unwrap()).unwrap();
+    for _ in 0..4_000 {
+        world.step().unwrap();
+    }
+    let mut fastest = 0.0f32;
+    for (id, b) in world
+        .bodies()
+        .filter(|(_, b)| b.kind() == BodyKind::Dynamic)
+    {
+        let p = b.pose().translation;
+        assert!(
+            p.x.abs() < 200.0 && p.z.abs() < 200.0 && p.y > 0.0,
+            "body {id} at {p}"
+        );
+        fastest = fastest.max(b.velocity().length());
+    }
+    assert!(fastest < 0.01, "a body still moves at {fastest} m/s");
+}
