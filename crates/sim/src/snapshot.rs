@@ -6,9 +6,9 @@ use crate::contacts::{Anchor, CachedFriction, CachedImpulse, ContactPair, Frozen
 use crate::filter::CollisionGroups;
 use crate::pipeline::Effects;
 use crate::scene::{
-    check_friction, check_restitution, BodyDesc, BodyError, BodyKind, BroadPhaseKind,
-    ContactParams, ContinuousParams, DampingParams, Effect, MassDesc, Scene, ShapeDesc,
-    SleepParams,
+    check_friction, check_restitution, check_rolling_resistance, BodyDesc, BodyError, BodyKind,
+    BroadPhaseKind, ContactParams, ContinuousParams, DampingParams, Effect, MassDesc, Scene,
+    ShapeDesc, SleepParams,
 };
 use crate::{ContactEvent, ContactEventKind, World, WorldConfig, WorldError};
 use glam::{Quat, Vec3};
@@ -73,6 +73,7 @@ impl Scene {
             e.contact.map(Effect::Contact),
             e.friction.map(Effect::Friction),
             e.restitution.map(Effect::Restitution),
+            e.rolling_resistance.map(Effect::RollingResistance),
             e.sleeping.map(Effect::Sleeping),
             e.damping.map(Effect::Damping),
             e.continuous.map(Effect::Continuous),
@@ -110,6 +111,7 @@ fn body_desc(body: &Body, shape: &ShapeDesc) -> BodyDesc {
         sensor: body.sensor,
         friction: body.friction,
         restitution: body.restitution,
+        rolling_resistance: body.rolling_resistance,
         groups: body.groups,
         user_data: body.user_data,
         bullet: body.bullet,
@@ -139,7 +141,7 @@ fn scene_rotation(q: Quat) -> Quat {
 pub const SNAPSHOT_MAGIC: [u8; 8] = *b"IMPSNAP\0";
 
 /// The snapshot format [`World::snapshot`] writes; [`World::restore`] reads this one.
-pub const SNAPSHOT_VERSION: u32 = 1;
+pub const SNAPSHOT_VERSION: u32 = 2;
 
 /// Why [`World::restore`] refused some bytes. Nothing in a snapshot is trusted: every
 /// count, index and tag is checked before it is used, so a corrupt snapshot is one of
@@ -511,7 +513,7 @@ fn write_config(w: &mut Writer, c: &WorldConfig) {
     }
     w.bool(c.reduce_contacts);
     let e = &c.effects;
-    let floats: [Option<Vec<f32>>; 7] = [
+    let floats: [Option<Vec<f32>>; 8] = [
         e.gravity.map(|g| g.to_array().to_vec()),
         e.damping.map(|d| vec![d.linear, d.angular]),
         e.contact
@@ -520,6 +522,7 @@ fn write_config(w: &mut Writer, c: &WorldConfig) {
         e.restitution.map(|r| vec![r]),
         e.sleeping.map(|s| vec![s.linear, s.angular, s.time]),
         e.continuous.map(|c| vec![c.threshold]),
+        e.rolling_resistance.map(|c| vec![c]),
     ];
     for effect in floats {
         w.bool(effect.is_some());
@@ -569,6 +572,7 @@ fn read_config(r: &mut Reader) -> Result<WorldConfig, SnapshotError> {
         time: s[2],
     });
     let continuous = effect(1, "continuous")?.map(|c| ContinuousParams { threshold: c[0] });
+    let rolling_resistance = effect(1, "rolling resistance")?.map(|c| c[0]);
     let config = WorldConfig {
         dt,
         substeps,
@@ -582,6 +586,7 @@ fn read_config(r: &mut Reader) -> Result<WorldConfig, SnapshotError> {
             contact,
             friction,
             restitution,
+            rolling_resistance,
             sleeping,
             continuous,
         },
@@ -670,6 +675,7 @@ fn write_body(w: &mut Writer, b: &Body) {
     w.bool(b.sensor);
     w.option_f32(b.friction);
     w.option_f32(b.restitution);
+    w.option_f32(b.rolling_resistance);
     w.u32(b.groups.memberships);
     w.u32(b.groups.filter);
     w.u64(b.user_data);
@@ -708,8 +714,10 @@ fn read_body(r: &mut Reader, shape: Shape, half: Vec3) -> Result<Body, SnapshotE
     let sensor = r.bool("a sensor flag")?;
     let friction = r.option_f32("a friction")?;
     let restitution = r.option_f32("a restitution")?;
+    let rolling_resistance = r.option_f32("a rolling resistance")?;
     let materials_ok = friction.is_none_or(|mu| check_friction(mu).is_ok())
-        && restitution.is_none_or(|e| check_restitution(e).is_ok());
+        && restitution.is_none_or(|e| check_restitution(e).is_ok())
+        && rolling_resistance.is_none_or(|c| check_rolling_resistance(c).is_ok());
     if !materials_ok {
         return Err(r.invalid("a body material"));
     }
@@ -747,6 +755,7 @@ fn read_body(r: &mut Reader, shape: Shape, half: Vec3) -> Result<Body, SnapshotE
         sensor,
         friction,
         restitution,
+        rolling_resistance,
         groups,
         user_data,
         force,
