@@ -14,7 +14,8 @@
 //!   deduplicated by the cell that owns their overlap.
 //! - [`DynamicBvh`]: fat AABBs, SAH insertion with rotations, refit, incremental
 //!   rebalancing and a cached pair set in which only changed leaves are searched again
-//!   (per-leaf queries, or a self-traversal skipping unchanged subtrees).
+//!   (per-leaf queries, or a self-traversal skipping unchanged subtrees); ray and box
+//!   queries through a 4-wide SAH tree over the tight boxes, refitted when queried.
 //!
 //! Which to choose, and measurements against parry3d: the top-level README's broad-phase
 //! section (linked from `crates/broad/README.md`).
@@ -50,6 +51,7 @@ mod brute_force;
 mod cells;
 mod dynamic_bvh;
 mod pair_sort;
+mod query_tree;
 mod sweep_and_prune;
 mod uniform_grid;
 

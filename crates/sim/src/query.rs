@@ -257,9 +257,12 @@ impl World {
         if !finite_pose(pose) {
             return;
         }
-        let aabb = shape_aabb(shape, local_half_extents(shape), pose, 0.0);
         // The query shape is placed once; each body's volume test then reads it.
         let placed = placed_volume(shape, pose);
+        let aabb = placed.as_ref().map_or_else(
+            || shape_aabb(shape, local_half_extents(shape), pose, 0.0),
+            |v| v.aabb(),
+        );
         let consider = |id: BodyId, body: &Body, out: &mut Vec<BodyId>| {
             if !filter.sees(id, body) {
                 return;

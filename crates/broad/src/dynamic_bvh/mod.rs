@@ -14,6 +14,7 @@ mod remove;
 mod rotate;
 mod validate;
 
+use crate::query_tree::QueryView;
 use crate::{boxes_overlap, BroadPhase, Pair};
 use impact_narrow::{Aabb, Ray};
 
@@ -87,6 +88,9 @@ pub struct BvhStats {
 ///   cached ones, and the cache is filtered by the tight boxes to give the frame's pairs.
 ///   [`BvhStats`] counts the passes that took each way.
 ///
+/// - Ray and box traversals go through a second tree kept for them: 4-wide, binned SAH
+///   over the tight boxes, refitted or rebuilt by the first query after boxes changed.
+///
 /// Suits scenes with a wide range of sizes and many bodies at rest or moving slowly, and
 /// answers [`BroadQuery`] AABB and ray queries.
 ///
@@ -131,6 +135,8 @@ pub struct DynamicBvh {
     /// A bulk rebuild marked every leaf changed: the next pair pass replaces the cache.
     all_changed: bool,
     stats: BvhStats,
+    /// The tight boxes in a tree shaped for ray and box queries, made when one is asked.
+    view: QueryView,
 }
 
 impl Default for DynamicBvh {
@@ -167,6 +173,7 @@ impl DynamicBvh {
             build_leaves: Vec::new(),
             all_changed: false,
             stats: BvhStats::default(),
+            view: QueryView::default(),
         }
     }
 
@@ -274,6 +281,7 @@ impl BroadPhase for DynamicBvh {
         self.tight[i] = aabb;
         self.leaf_of[i] = NULL;
         self.live += 1;
+        self.view.bodies_changed();
         self.mark_stale(id);
         self.mark_moved(id);
     }
@@ -282,6 +290,9 @@ impl BroadPhase for DynamicBvh {
         let i = id as usize;
         if !self.present.get(i).copied().unwrap_or(false) {
             return;
+        }
+        if self.tight[i] != aabb {
+            self.view.boxes_changed();
         }
         self.tight[i] = aabb;
         let leaf = self.leaf_of[i];
@@ -312,6 +323,7 @@ impl BroadPhase for DynamicBvh {
         }
         self.present[i] = false;
         self.live -= 1;
+        self.view.bodies_changed();
         let leaf = self.leaf_of[i];
         if leaf != NULL {
             self.remove_leaf(leaf);
@@ -325,11 +337,17 @@ impl BroadPhase for DynamicBvh {
     }
 
     fn ray_traverse(&self, ray: &Ray, max_t: f32, visit: &mut dyn FnMut(u32, f32) -> f32) {
-        self.ray_traverse_impl(ray, max_t, visit);
+        let view = self.view.tree(&self.tight, &self.present);
+        if !view.is_some_and(|tree| tree.ray_traverse(ray, max_t, visit)) {
+            self.ray_traverse_impl(ray, max_t, visit);
+        }
     }
 
     fn aabb_traverse(&self, aabb: &Aabb, visit: &mut dyn FnMut(u32)) {
-        self.aabb_traverse_impl(aabb, visit);
+        match self.view.tree(&self.tight, &self.present) {
+            Some(tree) => tree.aabb_traverse(aabb, visit),
+            None => self.aabb_traverse_impl(aabb, visit),
+        }
     }
 
     fn refresh(&mut self) {
