@@ -19,6 +19,7 @@
 
 use glam::{Vec3, Vec4};
 use impact_narrow::{Aabb, Ray};
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Mutex, OnceLock, PoisonError};
 
 /// A lane link's high bit marks a body; without it the link is a node index.
@@ -575,6 +576,11 @@ impl QueryTree {
 /// then refits or rebuilds the tree once, behind a [`OnceLock`], so concurrent queries
 /// share one update and later ones read the tree without a lock (a visit may even query
 /// again).
+///
+/// A refit costs about as much as 1/32 of the bodies' worth of queries saves, a rebuild
+/// as much as half of them: until that many queries asked since the last change, they
+/// are left to the owner's own structure (`tree` answers `None`), so a step that makes a
+/// few queries among many moving bodies does not pay for a tree it hardly uses.
 #[derive(Debug, Default)]
 pub(crate) struct QueryView {
     tree: OnceLock<QueryTree>,
@@ -582,6 +588,10 @@ pub(crate) struct QueryView {
     spare: Mutex<Option<QueryTree>>,
     /// Bumped when bodies come or go: the tree's shape no longer fits.
     epoch: u64,
+    /// The spare tree can be refitted (no body came or went since it was built).
+    refit_ready: bool,
+    /// Queries asked since the last change.
+    asked: AtomicUsize,
 }
 
 impl Clone for QueryView {
@@ -598,7 +608,9 @@ impl QueryView {
     /// Some body's box changed.
     #[inline]
     pub(crate) fn boxes_changed(&mut self) {
+        *self.asked.get_mut() = 0;
         if let Some(tree) = self.tree.take() {
+            self.refit_ready = tree.usable && tree.epoch == self.epoch;
             *self.spare.get_mut().unwrap_or_else(PoisonError::into_inner) = Some(tree);
         }
     }
@@ -608,11 +620,23 @@ impl QueryView {
     pub(crate) fn bodies_changed(&mut self) {
         self.epoch = self.epoch.wrapping_add(1);
         self.boxes_changed();
+        self.refit_ready = false;
     }
 
-    /// The tree over `tight[id]` for every `present[id]`, brought up to date; `None`
-    /// when some box is one the lane tests do not answer as the scalar ones.
-    pub(crate) fn tree(&self, tight: &[Aabb], present: &[bool]) -> Option<&QueryTree> {
+    /// The tree over `tight[id]` for every `present[id]` (`live` of them), brought up to
+    /// date; `None` while too few queries asked since the last change to pay for that,
+    /// or when some box is one the lane tests do not answer as the scalar ones.
+    pub(crate) fn tree(&self, tight: &[Aabb], present: &[bool], live: usize) -> Option<&QueryTree> {
+        if self.tree.get().is_none() {
+            let worth = if self.refit_ready {
+                live / 32
+            } else {
+                live / 2
+            };
+            if self.asked.fetch_add(1, Ordering::Relaxed) < worth {
+                return None;
+            }
+        }
         let tree = self.tree.get_or_init(|| {
             let spare = self
                 .spare
@@ -688,6 +712,65 @@ mod tests {
         assert_eq!(got, want);
     }
 
+    /// Enough queries per frame that the view is built (and refitted, and rebuilt as
+    /// bodies come and go), each checked against brute force.
+    #[test]
+    fn the_dynamic_bvh_view_agrees_with_brute_force_over_frames() {
+        use crate::{BroadPhase, BroadQuery, BruteForce, DynamicBvh};
+        let mut rng = impact_rng::SplitMix64::new(17);
+        let mut tight = boxes(300, 9);
+        let (mut bvh, mut oracle) = (DynamicBvh::new(0.1), BruteForce::new());
+        for (i, b) in tight.iter().enumerate() {
+            bvh.insert(i as u32, *b);
+            oracle.insert(i as u32, *b);
+        }
+        let (mut got, mut want) = (Vec::new(), Vec::new());
+        let (mut got_ids, mut want_ids) = (Vec::new(), Vec::new());
+        for frame in 0..6u32 {
+            for (i, b) in tight.iter_mut().enumerate() {
+                if rng.below(3) == 0 {
+                    let d = (Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) - 0.5) * 0.8;
+                    b.min += d;
+                    b.max += d;
+                    bvh.update(i as u32, *b);
+                    oracle.update(i as u32, *b);
+                }
+            }
+            if frame % 2 == 1 {
+                let id = rng.below(300) as u32;
+                bvh.remove(id);
+                oracle.remove(id);
+                bvh.insert(id, tight[id as usize]);
+                oracle.insert(id, tight[id as usize]);
+            }
+            bvh.pairs(&mut Vec::new());
+            for q in 0..400 {
+                let origin = Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 30.0 - 5.0;
+                let dir = if q % 5 == 0 {
+                    Vec3::AXES[rng.below(3) as usize] * if q % 2 == 0 { 1.0 } else { -1.0 }
+                } else {
+                    (Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) - 0.5).normalize()
+                };
+                let max_t = if q % 3 == 0 { f32::INFINITY } else { 25.0 };
+                let ray = Ray::new(origin, dir);
+                bvh.ray_cast(&ray, max_t, &mut got);
+                oracle.ray_cast(&ray, max_t, &mut want);
+                assert_eq!(got, want, "frame {frame} ray {ray:?}");
+                let q = Aabb {
+                    min: origin,
+                    max: origin + Vec3::splat(2.0),
+                };
+                bvh.query_aabb(&q, &mut got_ids);
+                oracle.query_aabb(&q, &mut want_ids);
+                assert_eq!(got_ids, want_ids, "frame {frame} box {q:?}");
+            }
+            assert!(
+                bvh.view.tree.get().is_some(),
+                "frame {frame}: the view was used"
+            );
+        }
+    }
+
     #[test]
     fn an_inverted_box_makes_the_view_decline() {
         let mut tight = boxes(10, 5);
@@ -696,7 +779,7 @@ mod tests {
             max: Vec3::ZERO,
         };
         let view = QueryView::default();
-        assert!(view.tree(&tight, &[true; 10]).is_none());
+        assert!(view.tree(&tight, &[true; 10], 0).is_none());
     }
 
     #[test]
@@ -704,13 +787,13 @@ mod tests {
         let mut tight = boxes(200, 7);
         let present = vec![true; tight.len()];
         let mut view = QueryView::default();
-        let built = view.tree(&tight, &present).unwrap().built_cost;
+        let built = view.tree(&tight, &present, 0).unwrap().built_cost;
         for b in tight.iter_mut().take(20) {
             b.min += Vec3::splat(0.5);
             b.max += Vec3::splat(0.5);
         }
         view.boxes_changed();
-        let tree = view.tree(&tight, &present).unwrap();
+        let tree = view.tree(&tight, &present, 0).unwrap();
         assert_eq!(tree.built_cost, built, "a small move refits");
         let mut got = Vec::new();
         tree.aabb_traverse(&tight[3], &mut |id| got.push(id));
@@ -722,7 +805,7 @@ mod tests {
             b.max += shift;
         }
         view.boxes_changed();
-        let tree = view.tree(&tight, &present).unwrap();
+        let tree = view.tree(&tight, &present, 0).unwrap();
         assert_ne!(tree.built_cost, built);
         assert!(tree.cost() <= REBUILD_GROWTH * tree.built_cost);
     }

@@ -34,7 +34,7 @@ use crate::distance::{
     gjk_cast, local_core_distance, uses_gjk, CastEnd, CoreDistance, GJK_TOLERANCE,
 };
 use crate::{Pose, ROTATION_LENGTH_TOLERANCE};
-use glam::{Mat3, Quat, Vec3};
+use glam::{Mat3, Quat, Vec3, Vec3A};
 
 /// The default linear slop as a fraction of the smaller shape's bounding radius: 0.5 %,
 /// Box2D's 5 mm on a 1 m body.
@@ -263,6 +263,9 @@ pub fn time_of_impact(
     sweep_b: Sweep,
     options: ToiOptions,
 ) -> ToiResult {
+    if let Some(r) = closed_form(a, &sweep_a, b, &sweep_b, &options) {
+        return r;
+    }
     let (ca, ra) = Core::of(a);
     let (cb, rb) = Core::of(b);
     let (Some(mut sa), Some(mut sb)) = (sweep_a.checked(), sweep_b.checked()) else {
@@ -288,37 +291,7 @@ pub fn time_of_impact(
                 return plane_cast(normal, offset, &ca, ra, &sa, &options, true)
             }
             (Core::Point(p), Core::Point(q)) => {
-                let slop = options
-                    .linear_slop
-                    .unwrap_or_else(|| default_slop(ra, rb, Some(&sa), &sb));
-                let (pa, pb) = (place(&sa.start, p), place(&sb.start, q));
-                let cast = PointCast {
-                    start: pb - pa,
-                    velocity: sb.translation - sa.translation,
-                    target: slop.max(ra + rb - slop),
-                    tolerance: 0.25 * slop,
-                    t_max: options.t_max.clamp(0.0, 1.0),
-                };
-                let (state, t, gap) = point_point(&cast).unwrap_or((
-                    ToiState::Separated,
-                    cast.t_max,
-                    cast.start + cast.velocity * cast.t_max,
-                ));
-                let length = gap.length();
-                let normal = if length > 0.0 {
-                    gap / length
-                } else {
-                    Vec3::ZERO
-                };
-                let centre = pa + sa.translation * t;
-                return ToiResult {
-                    state,
-                    t,
-                    point: centre + normal * (0.5 * (length + ra - rb)),
-                    normal,
-                    distance: length - ra - rb,
-                    iterations: 1,
-                };
+                return sphere_sphere(p, ra, q, rb, &sa, &sb, &options)
             }
             _ => {}
         }
@@ -340,6 +313,113 @@ pub fn time_of_impact(
         return r;
     }
     advance(&a, &b, &options)
+}
+
+/// The closed-form pairs (a plane against anything, sphere against sphere) on sweeps
+/// that [`Sweep::checked`] would pass through unchanged and that do not turn, straight to
+/// their closed form, without the general path's copies and checks; `None` sends
+/// everything else (invalid input included) down the general path, which answers the
+/// same for these.
+#[inline]
+fn closed_form(
+    a: &Shape,
+    sa: &Sweep,
+    b: &Shape,
+    sb: &Sweep,
+    options: &ToiOptions,
+) -> Option<ToiResult> {
+    let usable = || {
+        let slop_ok = options
+            .linear_slop
+            .is_none_or(|s| s.is_finite() && s >= 0.0);
+        plain(sa) && plain(sb) && options.t_max.is_finite() && slop_ok
+    };
+    match (a, b) {
+        (Shape::Sphere(p), Shape::Sphere(q)) => {
+            if !(usable() && p.center.is_finite() && q.center.is_finite()) {
+                return None;
+            }
+            Some(sphere_sphere(
+                p.center, p.radius, q.center, q.radius, sa, sb, options,
+            ))
+        }
+        (Shape::Plane { normal, offset }, other) | (other, Shape::Plane { normal, offset }) => {
+            let flip = matches!(b, Shape::Plane { .. }) && !matches!(a, Shape::Plane { .. });
+            let (core, radius) = Core::of(other);
+            let plane_ok = normal.is_finite() && offset.is_finite();
+            if !(usable() && plane_ok && core.is_finite()) {
+                return None;
+            }
+            let sweep = if flip { sa } else { sb };
+            let sweep = if matches!(core, Core::Plane { .. }) {
+                &Sweep::still(Pose::IDENTITY)
+            } else {
+                sweep
+            };
+            Some(plane_cast(
+                *normal, *offset, &core, radius, sweep, options, flip,
+            ))
+        }
+        _ => None,
+    }
+}
+
+/// Finite, not turning, and a start rotation of unit length to f32 precision: a sweep
+/// [`Sweep::checked`] returns unchanged.
+#[inline(always)]
+fn plain(s: &Sweep) -> bool {
+    // The `x · 0 = 0` test of `checked`, three lanes at a time.
+    let zero = Vec3A::ZERO;
+    let zeros = Vec3A::from(s.local_center) * zero
+        + Vec3A::from(s.start.translation) * zero
+        + Vec3A::from(s.translation) * zero;
+    s.rotation == Vec3::ZERO
+        && zeros.cmpeq(zero).all()
+        && (s.start.rotation.length_squared() - 1.0).abs() <= 4.0 * f32::EPSILON
+}
+
+/// Sphere–sphere by translation: [`point_point`] on the centres.
+#[inline]
+fn sphere_sphere(
+    p: Vec3,
+    ra: f32,
+    q: Vec3,
+    rb: f32,
+    sa: &Sweep,
+    sb: &Sweep,
+    options: &ToiOptions,
+) -> ToiResult {
+    let slop = options
+        .linear_slop
+        .unwrap_or_else(|| default_slop(ra, rb, Some(sa), sb));
+    let (pa, pb) = (place(&sa.start, p), place(&sb.start, q));
+    let cast = PointCast {
+        start: pb - pa,
+        velocity: sb.translation - sa.translation,
+        target: slop.max(ra + rb - slop),
+        tolerance: 0.25 * slop,
+        t_max: options.t_max.clamp(0.0, 1.0),
+    };
+    let (state, t, gap) = point_point(&cast).unwrap_or((
+        ToiState::Separated,
+        cast.t_max,
+        cast.start + cast.velocity * cast.t_max,
+    ));
+    let length = gap.length();
+    let normal = if length > 0.0 {
+        gap / length
+    } else {
+        Vec3::ZERO
+    };
+    let centre = pa + sa.translation * t;
+    ToiResult {
+        state,
+        t,
+        point: centre + normal * (0.5 * (length + ra - rb)),
+        normal,
+        distance: length - ra - rb,
+        iterations: 1,
+    }
 }
 
 impl ToiResult {
@@ -652,9 +732,11 @@ fn default_slop(za: f32, zb: f32, sa: Option<&Sweep>, sb: &Sweep) -> f32 {
         }
     };
     // Bounds every coordinate the sweep reaches.
-    let mut reach = sb.start.translation.abs() + sb.translation.abs();
+    let bound =
+        |s: &Sweep| Vec3A::from(s.start.translation).abs() + Vec3A::from(s.translation).abs();
+    let mut reach = bound(sb);
     if let Some(sa) = sa {
-        reach = reach.max(sa.start.translation.abs() + sa.translation.abs());
+        reach = reach.max(bound(sa));
     }
     let magnitude = reach.max_element().max(size);
     (DEFAULT_SLOP_FRACTION * size).max(32.0 * f32::EPSILON * magnitude.max(f32::MIN_POSITIVE))

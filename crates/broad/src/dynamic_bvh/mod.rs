@@ -136,7 +136,7 @@ pub struct DynamicBvh {
     all_changed: bool,
     stats: BvhStats,
     /// The tight boxes in a tree shaped for ray and box queries, made when one is asked.
-    view: QueryView,
+    pub(crate) view: QueryView,
 }
 
 impl Default for DynamicBvh {
@@ -337,14 +337,14 @@ impl BroadPhase for DynamicBvh {
     }
 
     fn ray_traverse(&self, ray: &Ray, max_t: f32, visit: &mut dyn FnMut(u32, f32) -> f32) {
-        let view = self.view.tree(&self.tight, &self.present);
+        let view = self.view.tree(&self.tight, &self.present, self.live);
         if !view.is_some_and(|tree| tree.ray_traverse(ray, max_t, visit)) {
             self.ray_traverse_impl(ray, max_t, visit);
         }
     }
 
     fn aabb_traverse(&self, aabb: &Aabb, visit: &mut dyn FnMut(u32)) {
-        match self.view.tree(&self.tight, &self.present) {
+        match self.view.tree(&self.tight, &self.present, self.live) {
             Some(tree) => tree.aabb_traverse(aabb, visit),
             None => self.aabb_traverse_impl(aabb, visit),
         }
