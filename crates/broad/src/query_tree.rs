@@ -351,6 +351,8 @@ pub(crate) struct QueryTree {
     /// Every box is well formed: the lane tests answer as the scalar ones.
     usable: bool,
     items: Vec<Item>,
+    /// The build's pending subtrees: (range, parent node, lane in it, depth).
+    work: Vec<(usize, usize, u32, usize, u32)>,
 }
 
 impl QueryTree {
@@ -374,8 +376,10 @@ impl QueryTree {
             return;
         }
         let mut items = std::mem::take(&mut self.items);
-        // (range, parent node, lane in it, depth): node indices grow down the tree.
-        let mut work = vec![(0, items.len(), NONE, 0usize, 0u32)];
+        // Node indices grow down the tree: a node is made when its entry is taken.
+        let mut work = std::mem::take(&mut self.work);
+        work.clear();
+        work.push((0, items.len(), NONE, 0usize, 0u32));
         while let Some((start, end, parent, lane, depth)) = work.pop() {
             let index = self.nodes.len() as u32;
             self.nodes.push(EMPTY_NODE);
@@ -426,6 +430,7 @@ impl QueryTree {
             self.nodes[(p >> 2) as usize].link[(p & 3) as usize] = i as u32;
         }
         self.items = items;
+        self.work = work;
         self.built_cost = self.cost();
     }
 
