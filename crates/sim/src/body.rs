@@ -1,7 +1,7 @@
 //! Bodies as the world stores them.
 
 use crate::filter::CollisionGroups;
-use crate::scene::{dynamic_mass_of, BodyDesc, BodyError, BodyKind};
+use crate::scene::{dynamic_mass_of, BodyDesc, BodyError, BodyKind, BuiltComplex, Complex};
 use glam::{Mat3, Mat3A, Quat, Vec3, Vec3A};
 use impact_narrow::contact::Shape;
 use impact_narrow::{Aabb, Pose};
@@ -47,7 +47,11 @@ impl std::fmt::Display for BodyId {
 /// A rigid body.
 #[derive(Clone, Debug)]
 pub struct Body {
+    /// The primitive; for a complex body, the box about its origin that holds it.
     pub(crate) shape: Shape,
+    /// A mesh, heightfield or compound, shared with every body of the same
+    /// description.
+    pub(crate) complex: Option<Complex>,
     pub(crate) local_half_extents: Vec3,
     pub(crate) pose: Pose,
     pub(crate) velocity: Vec3,
@@ -80,19 +84,41 @@ pub struct Body {
 }
 
 impl Body {
-    /// Builds a body from a (validated) description.
-    pub(crate) fn from_desc(desc: &BodyDesc) -> Result<Body, BodyError> {
-        let shape = desc.shape.to_shape()?;
-        let pose =
+    /// Builds a body from a (validated) description, with its complex shape already
+    /// built where it has one.
+    pub(crate) fn from_desc(
+        desc: &BodyDesc,
+        built: Option<&BuiltComplex>,
+    ) -> Result<Body, BodyError> {
+        let mut pose =
             Pose::new(desc.position, desc.rotation).map_err(|source| BodyError::Rotation {
                 value: desc.rotation,
                 source,
             })?;
+        let (shape, complex, local_half_extents) = match built {
+            Some(built) => {
+                if built.offset != Pose::IDENTITY {
+                    pose = pose.mul_pose(&built.offset);
+                }
+                let half = crate::scene::complex_half_extents(&built.complex.local_aabb());
+                (
+                    crate::scene::stand_in(&built.complex),
+                    Some(built.complex.clone()),
+                    half,
+                )
+            }
+            None => (
+                desc.shape.to_shape()?,
+                None,
+                desc.shape.local_half_extents(),
+            ),
+        };
         let mass = dynamic_mass_of(desc);
         let props = desc.shape.mass_properties(mass);
         let mut body = Body {
             shape,
-            local_half_extents: desc.shape.local_half_extents(),
+            complex,
+            local_half_extents,
             pose,
             velocity: desc.velocity,
             angular_velocity: desc.angular_velocity,
@@ -143,9 +169,23 @@ impl Body {
         }
     }
 
-    /// The shape in the body frame.
+    /// The shape in the body frame: the primitive, or for a mesh, heightfield or
+    /// compound body the box about its origin that holds it (see [`Body::collider`]).
     pub fn shape(&self) -> &Shape {
         &self.shape
+    }
+
+    /// The body's exact shape in the body frame, for impact-accel's contacts.
+    pub fn collider(&self) -> impact_accel::contact::Collider<'_> {
+        match &self.complex {
+            Some(c) => c.collider(),
+            None => impact_accel::contact::Collider::Shape(&self.shape),
+        }
+    }
+
+    /// Whether the body is a mesh, heightfield or compound.
+    pub fn is_complex(&self) -> bool {
+        self.complex.is_some()
     }
 
     /// Pose of the centre of mass.
@@ -266,7 +306,10 @@ impl Body {
 
     /// World-space AABB of the shape, grown by `margin`.
     pub(crate) fn aabb(&self, margin: f32) -> Aabb {
-        shape_aabb(&self.shape, self.local_half_extents, &self.pose, margin)
+        match &self.complex {
+            Some(c) => moved_aabb(&c.local_aabb(), &self.pose, margin),
+            None => shape_aabb(&self.shape, self.local_half_extents, &self.pose, margin),
+        }
     }
 }
 
@@ -309,6 +352,18 @@ pub(crate) fn shape_aabb(
     Aabb {
         min: c - h,
         max: c + h,
+    }
+}
+
+/// The world box of the local box `b` carried by `pose`, grown by `margin`.
+pub(crate) fn moved_aabb(b: &Aabb, pose: &Pose, margin: f32) -> Aabb {
+    let centre = pose.transform_point((b.min + b.max) * 0.5);
+    let r = Mat3::from_quat(pose.rotation);
+    let abs = Mat3::from_cols(r.x_axis.abs(), r.y_axis.abs(), r.z_axis.abs());
+    let h = abs * ((b.max - b.min) * 0.5) + Vec3::splat(margin);
+    Aabb {
+        min: centre - h,
+        max: centre + h,
     }
 }
 

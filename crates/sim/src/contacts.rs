@@ -55,6 +55,10 @@ pub(crate) struct Frozen {
 #[derive(Clone, Debug)]
 pub(crate) struct ContactPair {
     pub pair: Pair,
+    /// The parts of each body the manifold is between (a compound child, or the
+    /// surface of a mesh or heightfield); `[0, 0]` for two primitives. A pair of bodies
+    /// has one entry per manifold, consecutive, all sharing the pair's event state.
+    pub parts: [u32; 2],
     /// Reduced manifold (at most 4 points), normal from `pair.lo` to `pair.hi`.
     pub manifold: Manifold,
     /// Normal impulses aligned with `manifold.points`.
@@ -77,6 +81,30 @@ pub(crate) struct ContactPair {
     /// The normal impulse the solver applied to the pair over the step, N·s: the sum over
     /// substeps of the points' accumulated impulses, plus restitution's.
     pub step_impulse: f32,
+}
+
+impl ContactPair {
+    /// A pair holding only its manifold, before [`fresh`](crate::stages) fills it in.
+    pub(crate) fn new(pair: Pair, parts: [u32; 2], manifold: Manifold) -> ContactPair {
+        ContactPair {
+            pair,
+            parts,
+            manifold,
+            impulses: [CachedImpulse::default(); 4],
+            friction: CachedFriction::default(),
+            anchors: [Anchor::default(); 4],
+            frozen: Frozen {
+                relative: Pose::IDENTITY,
+                rotation_a: Quat::IDENTITY,
+                rotation_b: Quat::IDENTITY,
+            },
+            touching: false,
+            in_contact: false,
+            was_in_contact: false,
+            kept: false,
+            step_impulse: 0.0,
+        }
+    }
 }
 
 /// Whether a contact began or ended.

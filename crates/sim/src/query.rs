@@ -187,7 +187,7 @@ impl World {
             if !filter.sees(id, body) {
                 return limit;
             }
-            if let Some(hit) = body.shape.ray_cast(&body.pose, ray, limit) {
+            if let Some(hit) = body_ray(body, ray, limit) {
                 if earlier(hit.t, id, best.map(|b| (b.0, b.1))) {
                     *best = Some((hit.t, id, hit.normal));
                 }
@@ -220,7 +220,7 @@ impl World {
         }
         let consider = |id: BodyId, body: &Body, out: &mut Vec<RayHit>| {
             if filter.sees(id, body) {
-                if let Some(hit) = body.shape.ray_cast(&body.pose, ray, max_t) {
+                if let Some(hit) = body_ray(body, ray, max_t) {
                     out.push(RayHit {
                         body: id,
                         point: ray.at(hit.t),
@@ -264,9 +264,13 @@ impl World {
             if !filter.sees(id, body) {
                 return;
             }
-            let hit = match (&placed, placed_volume(&body.shape, &body.pose)) {
-                (Some(a), Some(b)) => overlaps(a, &b),
-                _ => shapes_overlap(shape, pose, &body.shape, &body.pose),
+            let hit = if let Some(c) = &body.complex {
+                c.overlaps(&body.pose, shape, pose)
+            } else {
+                match (&placed, placed_volume(&body.shape, &body.pose)) {
+                    (Some(a), Some(b)) => overlaps(a, &b),
+                    _ => shapes_overlap(shape, pose, &body.shape, &body.pose),
+                }
             };
             if hit {
                 out.push(id);
@@ -287,7 +291,8 @@ impl World {
     /// slop: the shape stops about 0.5 % of the smaller size short of a polytope, or
     /// overlapping a rounded shape by about that), the lower handle on a tie. A shape
     /// that overlaps a body at its start pose hits it at `t = 0`. A non-finite input or a
-    /// negative `max_t` hits nothing.
+    /// negative `max_t` hits nothing. Mesh, heightfield and compound bodies are not cast
+    /// against (they have no time of impact yet).
     pub fn cast_shape(
         &self,
         shape: &Shape,
@@ -316,6 +321,9 @@ impl World {
                 return;
             }
             let limit = best.map_or(1.0, |b| b.0);
+            if body.complex.is_some() {
+                return;
+            }
             if !matches!(body.shape, Shape::Plane { .. }) {
                 let b = body.aabb(0.0);
                 let grown = Aabb {
@@ -365,14 +373,28 @@ impl World {
     /// The distance between two live bodies' surfaces and the closest points (see
     /// [`ShapeDistance`]; the normal points from `a` towards `b`), or `None` when a handle
     /// is not live or a pose is not finite. Exact for pairs with a closed form, within
-    /// GJK's tolerance for the others ([`shape_distance`]).
+    /// GJK's tolerance for the others ([`shape_distance`]). `None` also where a body is a
+    /// mesh, heightfield or compound.
     pub fn closest_points(&self, a: BodyId, b: BodyId) -> Option<ShapeDistance> {
         let (ba, bb) = (self.body(a)?, self.body(b)?);
+        if ba.complex.is_some() || bb.complex.is_some() {
+            return None;
+        }
         shape_distance(&ba.shape, &ba.pose, &bb.shape, &bb.pose).ok()
     }
 }
 
 /// Entry parameter of `ray` into `aabb` within `[0, max_t]`.
+/// The first hit of `ray` on a body's exact shape (a mesh's, heightfield's or
+/// compound's where it has one).
+#[inline]
+fn body_ray(body: &Body, ray: &Ray, max_t: f32) -> Option<impact_narrow::RayHit> {
+    match &body.complex {
+        Some(c) => c.ray_cast(&body.pose, ray, max_t),
+        None => body.shape.ray_cast(&body.pose, ray, max_t),
+    }
+}
+
 fn box_entry(ray: &Ray, aabb: &Aabb, max_t: f32) -> Option<f32> {
     use impact_narrow::RayCast;
     aabb.ray_cast(ray, max_t).map(|h| h.t)

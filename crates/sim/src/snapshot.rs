@@ -6,9 +6,9 @@ use crate::contacts::{Anchor, CachedFriction, CachedImpulse, ContactPair, Frozen
 use crate::filter::CollisionGroups;
 use crate::pipeline::Effects;
 use crate::scene::{
-    check_friction, check_restitution, BodyDesc, BodyError, BodyKind, BroadPhaseKind,
-    ContactParams, ContinuousParams, DampingParams, Effect, MassDesc, Scene, ShapeDesc,
-    SleepParams,
+    check_friction, check_restitution, BodyDesc, BodyError, BodyKind, BroadPhaseKind, ChildDesc,
+    ContactParams, ContinuousParams, DampingParams, Effect, HeightSource, MassDesc, MeshSource,
+    Scene, ShapeDesc, SleepParams,
 };
 use crate::{ContactEvent, ContactEventKind, World, WorldConfig, WorldError};
 use glam::{Quat, Vec3};
@@ -138,8 +138,10 @@ fn scene_rotation(q: Quat) -> Quat {
 /// The first bytes of every snapshot.
 pub const SNAPSHOT_MAGIC: [u8; 8] = *b"IMPSNAP\0";
 
-/// The snapshot format [`World::snapshot`] writes; [`World::restore`] reads this one.
-pub const SNAPSHOT_VERSION: u32 = 1;
+/// The snapshot format [`World::snapshot`] writes; [`World::restore`] reads this one
+/// and version 1 (before meshes, heightfields and compounds, whose contact records have
+/// no parts).
+pub const SNAPSHOT_VERSION: u32 = 2;
 
 /// Why [`World::restore`] refused some bytes. Nothing in a snapshot is trusted: every
 /// count, index and tag is checked before it is used, so a corrupt snapshot is one of
@@ -262,7 +264,7 @@ impl World {
             return Err(SnapshotError::Magic);
         }
         let version = r.u32("the version")?;
-        if version != SNAPSHOT_VERSION {
+        if !(1..=SNAPSHOT_VERSION).contains(&version) {
             return Err(SnapshotError::Version {
                 found: version,
                 supported: SNAPSHOT_VERSION,
@@ -279,13 +281,26 @@ impl World {
         world.bodies.reserve(slots);
         world.shapes.reserve(slots);
         for slot in 0..slots as u32 {
-            let shape = read_shape(&mut r)?;
-            let built = shape
-                .to_shape()
+            let shape = read_shape(&mut r, 0)?;
+            let complex = world
+                .complex_shape(&shape)
                 .map_err(|error| SnapshotError::Shape { slot, error })?;
-            let body = read_body(&mut r, built, shape.local_half_extents())?;
-            if body.kind != BodyKind::Static && matches!(shape, ShapeDesc::Plane { .. }) {
-                return Err(r.invalid("body kind (a plane is static)"));
+            let mut body = match &complex {
+                Some(c) => read_body(
+                    &mut r,
+                    crate::scene::stand_in(&c.complex),
+                    crate::scene::complex_half_extents(&c.complex.local_aabb()),
+                )?,
+                None => {
+                    let built = shape
+                        .to_shape()
+                        .map_err(|error| SnapshotError::Shape { slot, error })?;
+                    read_body(&mut r, built, shape.local_half_extents())?
+                }
+            };
+            body.complex = complex.map(|c| c.complex);
+            if body.kind != BodyKind::Static && shape.is_static_only() {
+                return Err(r.invalid("body kind (a plane, mesh or heightfield is static)"));
             }
             world.bodies.push(body);
             world.shapes.push(shape);
@@ -304,9 +319,9 @@ impl World {
         let contacts = r.count(CONTACT_MIN, "the contact count")?;
         world.contacts.reserve(contacts);
         for _ in 0..contacts {
-            let c = read_contact(&mut r)?;
+            let c = read_contact(&mut r, version)?;
             let live = |i: u32| world.bodies.get(i as usize).is_some_and(|b| b.alive);
-            let sorted = world.contacts.last().is_none_or(|p| p.pair < c.pair);
+            let sorted = world.contacts.last().is_none_or(|p| p.pair <= c.pair);
             if !(c.pair.lo < c.pair.hi && live(c.pair.hi) && live(c.pair.lo) && sorted) {
                 return Err(r.invalid("contact pair (bodies out of order, removed or repeated)"));
             }
@@ -619,11 +634,86 @@ fn write_shape(w: &mut Writer, shape: &ShapeDesc) {
             w.vec3(*normal);
             w.f32(*offset);
         }
+        ShapeDesc::TriMesh { mesh } => {
+            w.u8(5);
+            match mesh {
+                MeshSource::Obj { path, scale } => {
+                    w.u8(0);
+                    w.len(path.len());
+                    w.0.extend_from_slice(path.as_bytes());
+                    w.f32(*scale);
+                }
+                MeshSource::Terrain {
+                    cells,
+                    size,
+                    height,
+                    seed,
+                } => {
+                    w.u8(1);
+                    cells.iter().for_each(|&c| w.u32(c));
+                    w.f32(*size);
+                    w.f32(*height);
+                    w.u64(*seed);
+                }
+                MeshSource::Bowl {
+                    radius,
+                    depth,
+                    rings,
+                    segments,
+                } => {
+                    w.u8(2);
+                    w.f32(*radius);
+                    w.f32(*depth);
+                    w.u32(*rings);
+                    w.u32(*segments);
+                }
+            }
+        }
+        ShapeDesc::HeightField { cell_size, heights } => {
+            w.u8(6);
+            w.f32(*cell_size);
+            match heights {
+                HeightSource::Noise {
+                    rows,
+                    columns,
+                    amplitude,
+                    seed,
+                } => {
+                    w.u8(0);
+                    w.u32(*rows);
+                    w.u32(*columns);
+                    w.f32(*amplitude);
+                    w.u64(*seed);
+                }
+                HeightSource::Heights {
+                    rows,
+                    columns,
+                    heights,
+                } => {
+                    w.u8(1);
+                    w.u32(*rows);
+                    w.u32(*columns);
+                    w.len(heights.len());
+                    heights.iter().for_each(|&h| w.f32(h));
+                }
+            }
+        }
+        ShapeDesc::Compound { children } => {
+            w.u8(7);
+            w.len(children.len());
+            for c in children {
+                write_shape(w, &c.shape);
+                w.vec3(c.position);
+                w.quat(c.rotation);
+            }
+        }
     }
 }
 
-/// A shape description, its values checked later by [`ShapeDesc::to_shape`].
-fn read_shape(r: &mut Reader) -> Result<ShapeDesc, SnapshotError> {
+/// A shape description, its values checked later by [`ShapeDesc::to_shape`] (or as the
+/// world builds a complex shape). `depth` counts the compounds it is inside: a child
+/// that is itself a compound is refused when built, and never read past one level.
+fn read_shape(r: &mut Reader, depth: u32) -> Result<ShapeDesc, SnapshotError> {
     Ok(match r.u8("a shape")? {
         0 => ShapeDesc::Sphere {
             radius: r.f32("a sphere radius")?,
@@ -650,6 +740,71 @@ fn read_shape(r: &mut Reader) -> Result<ShapeDesc, SnapshotError> {
             normal: r.vec3("a plane normal")?,
             offset: r.f32("a plane offset")?,
         },
+        5 => ShapeDesc::TriMesh {
+            mesh: match r.u8("a mesh source")? {
+                0 => {
+                    let n = r.count(1, "a mesh path length")?;
+                    let bytes = r.take(n, "a mesh path")?;
+                    let path = std::str::from_utf8(bytes)
+                        .map_err(|_| r.invalid("a mesh path (not UTF-8)"))?
+                        .to_owned();
+                    MeshSource::Obj {
+                        path,
+                        scale: r.f32("a mesh scale")?,
+                    }
+                }
+                1 => MeshSource::Terrain {
+                    cells: [r.u32("terrain cells")?, r.u32("terrain cells")?],
+                    size: r.f32("a terrain size")?,
+                    height: r.f32("a terrain height")?,
+                    seed: r.u64("a terrain seed")?,
+                },
+                2 => MeshSource::Bowl {
+                    radius: r.f32("a bowl radius")?,
+                    depth: r.f32("a bowl depth")?,
+                    rings: r.u32("bowl rings")?,
+                    segments: r.u32("bowl segments")?,
+                },
+                _ => return Err(r.invalid("a mesh source")),
+            },
+        },
+        6 => {
+            let cell_size = r.f32("a heightfield cell size")?;
+            let heights = match r.u8("a height source")? {
+                0 => HeightSource::Noise {
+                    rows: r.u32("heightfield rows")?,
+                    columns: r.u32("heightfield columns")?,
+                    amplitude: r.f32("a heightfield amplitude")?,
+                    seed: r.u64("a heightfield seed")?,
+                },
+                1 => {
+                    let rows = r.u32("heightfield rows")?;
+                    let columns = r.u32("heightfield columns")?;
+                    let n = r.count(4, "the height count")?;
+                    HeightSource::Heights {
+                        rows,
+                        columns,
+                        heights: (0..n)
+                            .map(|_| r.f32("a height"))
+                            .collect::<Result<_, _>>()?,
+                    }
+                }
+                _ => return Err(r.invalid("a height source")),
+            };
+            ShapeDesc::HeightField { cell_size, heights }
+        }
+        7 if depth == 0 => {
+            let n = r.count(SHAPE_MIN + 28, "the compound child count")?;
+            let mut children = Vec::with_capacity(n);
+            for _ in 0..n {
+                children.push(ChildDesc {
+                    shape: read_shape(r, depth + 1)?,
+                    position: r.vec3("a compound child position")?,
+                    rotation: r.quat("a compound child rotation")?,
+                });
+            }
+            ShapeDesc::Compound { children }
+        }
         _ => return Err(r.invalid("a shape")),
     })
 }
@@ -735,6 +890,7 @@ fn read_body(r: &mut Reader, shape: Shape, half: Vec3) -> Result<Body, SnapshotE
     }
     Ok(Body {
         shape,
+        complex: None,
         local_half_extents: half,
         pose,
         velocity,
@@ -763,6 +919,8 @@ fn read_body(r: &mut Reader, shape: Shape, half: Vec3) -> Result<Body, SnapshotE
 fn write_contact(w: &mut Writer, c: &ContactPair) {
     w.u32(c.pair.lo);
     w.u32(c.pair.hi);
+    w.u32(c.parts[0]);
+    w.u32(c.parts[1]);
     w.vec3(c.manifold.normal);
     w.len(c.manifold.points.len());
     for p in &c.manifold.points {
@@ -789,8 +947,13 @@ fn write_contact(w: &mut Writer, c: &ContactPair) {
 /// The most points a manifold holds (box–box clipping, unreduced).
 const MAX_POINTS: usize = 8;
 
-fn read_contact(r: &mut Reader) -> Result<ContactPair, SnapshotError> {
+fn read_contact(r: &mut Reader, version: u32) -> Result<ContactPair, SnapshotError> {
     let (lo, hi) = (r.u32("a contact pair")?, r.u32("a contact pair")?);
+    let parts = if version >= 2 {
+        [r.u32("a contact part")?, r.u32("a contact part")?]
+    } else {
+        [0, 0]
+    };
     let mut manifold = Manifold {
         normal: r.vec3("a manifold normal")?,
         ..Manifold::default()
@@ -833,6 +996,7 @@ fn read_contact(r: &mut Reader) -> Result<ContactPair, SnapshotError> {
     let flag = |bit: u8| flags >> bit & 1 == 1;
     Ok(ContactPair {
         pair: Pair { lo, hi },
+        parts,
         manifold,
         impulses,
         friction,

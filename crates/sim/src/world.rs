@@ -6,11 +6,13 @@ use crate::error::WorldError;
 use crate::filter::CollisionGroups;
 use crate::pipeline::{Effects, Pipeline, Stage, StepReport};
 use crate::scene::{
-    BodyDesc, BodyError, BodyKind, BroadPhaseKind, Scene, SceneError, ShapeDesc, MAX_SIZE,
+    BodyDesc, BodyError, BodyKind, BroadPhaseKind, BuiltComplex, Scene, SceneError, ShapeDesc,
+    MAX_SIZE,
 };
 use crate::solver::Solver;
 use crate::stages;
 use glam::Vec3;
+use impact_accel::contact::PartContact;
 use impact_broad::{BroadPhase, Pair};
 use impact_narrow::contact::{Manifold, Shape};
 use impact_narrow::Pose;
@@ -198,6 +200,12 @@ pub struct World {
     /// Each slot's shape as described, kept so that the world can be written back as a
     /// scene (a k-DOP's slabs, a plane's normal as given, before normalising).
     pub(crate) shapes: Vec<ShapeDesc>,
+    /// Every mesh, heightfield and compound built so far, by the description it was
+    /// built from: bodies of the same description share one (a mesh's hierarchy is
+    /// built once, not per body).
+    pub(crate) complex: Vec<(ShapeDesc, BuiltComplex)>,
+    /// The contacts of one complex pair before they become manifolds.
+    part_scratch: Vec<PartContact>,
     pub(crate) free: Vec<u32>,
     pub(crate) live: usize,
     pub(crate) broad: Box<dyn BroadPhase + Send>,
@@ -231,6 +239,8 @@ impl World {
             pipeline: Pipeline::new(&config.effects, false),
             bodies: Vec::new(),
             shapes: Vec::new(),
+            complex: Vec::new(),
+            part_scratch: Vec::new(),
             free: Vec::new(),
             live: 0,
             broad: crate::adapter::make_broad_phase(config.broad_phase, config.margin),
@@ -275,7 +285,9 @@ impl World {
     /// the description. A freed slot is reused with its next generation.
     pub fn add_body(&mut self, desc: &BodyDesc) -> Result<BodyId, BodyError> {
         crate::scene::check_body(desc)?;
-        let mut body = Body::from_desc(desc)?;
+        let built = self.complex_shape(&desc.shape)?;
+        let mut body = Body::from_desc(desc, built.as_ref())?;
+        let stored = built.map_or_else(|| desc.shape.clone(), |b| b.stored);
         self.custom_materials |= desc.friction.is_some() || desc.restitution.is_some();
         self.custom_groups |= desc.groups != CollisionGroups::ALL;
         let aabb = body.aabb(self.config.margin);
@@ -283,12 +295,12 @@ impl World {
             Some(index) => {
                 body.generation = self.bodies[index as usize].generation;
                 self.bodies[index as usize] = body;
-                self.shapes[index as usize] = desc.shape.clone();
+                self.shapes[index as usize] = stored;
                 index
             }
             None => {
                 self.bodies.push(body);
-                self.shapes.push(desc.shape.clone());
+                self.shapes.push(stored);
                 (self.bodies.len() - 1) as u32
             }
         };
@@ -301,6 +313,38 @@ impl World {
         self.live += 1;
         self.refresh_pipeline();
         Ok(BodyId::new(index, self.bodies[index as usize].generation))
+    }
+
+    /// The mesh, heightfield or compound of `desc`, built the first time a description
+    /// is seen (`None` for a primitive). A description equal to one a compound was
+    /// moved to (its principal frame, as [`World::to_scene`] writes it) finds that
+    /// compound with no offset.
+    pub(crate) fn complex_shape(
+        &mut self,
+        desc: &ShapeDesc,
+    ) -> Result<Option<BuiltComplex>, BodyError> {
+        if !matches!(
+            desc,
+            ShapeDesc::TriMesh { .. } | ShapeDesc::HeightField { .. } | ShapeDesc::Compound { .. }
+        ) {
+            return Ok(None);
+        }
+        for (given, built) in &self.complex {
+            if given == desc {
+                return Ok(Some(built.clone()));
+            }
+            if built.stored == *desc {
+                return Ok(Some(BuiltComplex {
+                    offset: Pose::IDENTITY,
+                    ..built.clone()
+                }));
+            }
+        }
+        let built = crate::scene::build_complex(desc)?;
+        if let Some(b) = &built {
+            self.complex.push((desc.clone(), b.clone()));
+        }
+        Ok(built)
     }
 
     /// Removes a body: its touching contacts end (reported by the next step's events,
@@ -321,9 +365,12 @@ impl World {
         self.live -= 1;
         let (bodies, pending) = (&self.bodies, &mut self.pending_events);
         let index = id.index();
+        let mut ended = None;
         self.contacts.retain(|c| {
             let involved = c.pair.lo == index || c.pair.hi == index;
-            if involved && c.in_contact {
+            // One event per pair of bodies, however many manifolds it has.
+            if involved && c.in_contact && ended != Some(c.pair) {
+                ended = Some(c.pair);
                 let handle = |i: u32| {
                     if i == index {
                         id
@@ -429,7 +476,8 @@ impl World {
         if kind == body.kind {
             return Ok(());
         }
-        let solid = !matches!(body.shape, impact_narrow::contact::Shape::Plane { .. });
+        let solid = !matches!(body.shape, impact_narrow::contact::Shape::Plane { .. })
+            && body.complex.as_ref().is_none_or(|c| c.movable());
         let massive = body.mass.is_finite() && body.mass > 0.0 && body.inertia.is_finite();
         if kind != BodyKind::Static && !(solid && (kind == BodyKind::Kinematic || massive)) {
             return Err(WorldError::WrongKind {
@@ -439,7 +487,7 @@ impl World {
                 needs: if solid {
                     "solid body with a positive finite mass"
                 } else {
-                    "solid (a plane is static)"
+                    "solid (a plane, mesh or heightfield is static)"
                 },
             });
         }
@@ -919,8 +967,11 @@ impl World {
             &self.bodies,
             &self.pairs,
             &self.previous,
-            &mut self.contacts,
-            &mut self.events,
+            stages::NarrowOut {
+                contacts: &mut self.contacts,
+                events: &mut self.events,
+                scratch: &mut self.part_scratch,
+            },
             &cfg,
             &mut report,
         );

@@ -147,6 +147,50 @@ pub enum BodyError {
     /// A plane was made dynamic or kinematic.
     #[error("a plane must be static")]
     DynamicPlane,
+    /// A triangle mesh or heightfield was made dynamic or kinematic.
+    #[error("a {shape} must be static (its body cannot move)")]
+    StaticOnly {
+        /// `"TriMesh"` or `"HeightField"`.
+        shape: &'static str,
+    },
+    /// A `TriMesh`'s source gave no valid mesh (a missing or malformed OBJ file, a
+    /// generator's parameters out of range, a non-finite vertex).
+    #[error("TriMesh mesh: {error}")]
+    MeshSource {
+        /// The mesh's reason, naming the file where there is one.
+        #[source]
+        error: impact_accel::MeshError,
+    },
+    /// A `HeightField`'s heights or cell size are not valid (too few samples, a count
+    /// that is not rows × columns, a non-finite height, a cell size that is not
+    /// positive).
+    #[error("HeightField heights: {error}")]
+    HeightField {
+        /// The heightfield's reason, naming the sample where there is one.
+        #[source]
+        error: impact_accel::HeightFieldError,
+    },
+    /// A compound's children do not make a body (fewer than two, or one enclosing
+    /// nothing).
+    #[error("Compound children: {0}")]
+    Compound(#[source] impact_accel::CompoundError),
+    /// A compound child is of a kind a compound cannot hold.
+    #[error("Compound child {child} is a {kind}; children are Sphere, Capsule, Box or Kdop")]
+    CompoundChildKind {
+        /// The child's index.
+        child: usize,
+        /// Its kind.
+        kind: &'static str,
+    },
+    /// A compound child has an invalid value.
+    #[error("Compound child {child}: {error}")]
+    CompoundChild {
+        /// The child's index.
+        child: usize,
+        /// What is wrong with it.
+        #[source]
+        error: Box<BodyError>,
+    },
     /// A size is beyond [`MAX_SIZE`](super::MAX_SIZE): its products (volume, inertia,
     /// bounds) would overflow `f32` in the first step.
     #[error("{field} must be at most {max} (got {value})")]

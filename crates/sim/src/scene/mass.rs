@@ -31,7 +31,12 @@ impl ShapeDesc {
             ShapeDesc::Kdop { slabs } => crate::adapter::kdop_polytope(slabs)
                 .map(|p| p.volume())
                 .unwrap_or(0.0),
-            ShapeDesc::Plane { .. } => f32::INFINITY,
+            ShapeDesc::Plane { .. } | ShapeDesc::TriMesh { .. } | ShapeDesc::HeightField { .. } => {
+                f32::INFINITY
+            }
+            ShapeDesc::Compound { children } => super::complex::principal(children)
+                .map(|p| p.unit_mass)
+                .unwrap_or(0.0),
         }
     }
 
@@ -50,12 +55,23 @@ impl ShapeDesc {
                 Vec3::new(get(0).max(get(1)), get(2).max(get(3)), get(4).max(get(5)))
             }
             ShapeDesc::Plane { .. } => Vec3::ZERO,
+            ShapeDesc::TriMesh { .. } | ShapeDesc::HeightField { .. } => {
+                match super::complex::build(self) {
+                    Ok(Some(built)) => {
+                        super::complex::half_extents_about_origin(&built.complex.local_aabb())
+                    }
+                    _ => Vec3::ZERO,
+                }
+            }
+            ShapeDesc::Compound { children } => super::complex::principal(children)
+                .map(|p| super::complex::half_extents_about_origin(&p.compound.aabb()))
+                .unwrap_or(Vec3::ZERO),
         }
     }
 
     /// Mass properties of the shape for a total mass `mass`, assuming uniform density.
     /// A k-DOP uses the inertia of its bounding box (an over-estimate that keeps it
-    /// stable).
+    /// stable); a compound the principal moments of its children combined exactly.
     pub fn mass_properties(&self, mass: f32) -> MassProperties {
         let inertia = match self {
             ShapeDesc::Sphere { radius } => Vec3::splat(0.4 * mass * radius * radius),
@@ -79,7 +95,13 @@ impl ShapeDesc {
                 let h2 = h * h;
                 Vec3::new(h2.y + h2.z, h2.x + h2.z, h2.x + h2.y) * (mass / 3.0)
             }
-            ShapeDesc::Plane { .. } => Vec3::ZERO,
+            ShapeDesc::Plane { .. } | ShapeDesc::TriMesh { .. } | ShapeDesc::HeightField { .. } => {
+                Vec3::ZERO
+            }
+            ShapeDesc::Compound { children } => match super::complex::principal(children) {
+                Ok(p) => p.unit_inertia * (mass / p.unit_mass),
+                Err(_) => Vec3::NAN,
+            },
         };
         MassProperties { mass, inertia }
     }
@@ -116,6 +138,12 @@ impl ShapeDesc {
             ShapeDesc::Plane { normal, offset } => Shape::Plane {
                 normal: normal.normalize(),
                 offset: *offset,
+            },
+            ShapeDesc::TriMesh { .. }
+            | ShapeDesc::HeightField { .. }
+            | ShapeDesc::Compound { .. } => match super::complex::build(self)? {
+                Some(built) => super::complex::stand_in(&built.complex),
+                None => return Err(BodyError::KdopEmpty),
             },
         })
     }
@@ -172,7 +200,7 @@ pub(crate) fn check_restitution(value: f32) -> Result<(), BodyError> {
     }
 }
 
-fn finite(value: Vec3, field: &'static str) -> Result<(), BodyError> {
+pub(crate) fn finite(value: Vec3, field: &'static str) -> Result<(), BodyError> {
     if value.is_finite() {
         Ok(())
     } else {
@@ -239,6 +267,75 @@ fn check_shape(shape: &ShapeDesc) -> Result<(), BodyError> {
                 Err(BodyError::PlaneOffset { value: *offset })
             }
         }
+        ShapeDesc::TriMesh { mesh } => match mesh {
+            super::MeshSource::Obj { scale, .. } => positive(*scale, "TriMesh Obj scale"),
+            super::MeshSource::Terrain { size, height, .. } => {
+                positive(*size, "TriMesh Terrain size")?;
+                if height.is_finite() {
+                    at_most_max_size(height.abs(), "TriMesh Terrain height")
+                } else {
+                    Err(BodyError::NotPositive {
+                        field: "TriMesh Terrain height",
+                        value: *height,
+                    })
+                }
+            }
+            super::MeshSource::Bowl { radius, depth, .. } => {
+                positive(*radius, "TriMesh Bowl radius")?;
+                positive(*depth, "TriMesh Bowl depth")
+            }
+        },
+        ShapeDesc::HeightField { cell_size, heights } => {
+            positive(*cell_size, "HeightField cell_size")?;
+            match heights {
+                super::HeightSource::Noise { amplitude, .. } => {
+                    if amplitude.is_finite() {
+                        at_most_max_size(amplitude.abs(), "HeightField Noise amplitude")
+                    } else {
+                        Err(BodyError::NotPositive {
+                            field: "HeightField Noise amplitude",
+                            value: *amplitude,
+                        })
+                    }
+                }
+                super::HeightSource::Heights { heights, .. } => {
+                    match heights.iter().position(|h| !h.is_finite()) {
+                        Some(index) => Err(BodyError::HeightField {
+                            error: impact_accel::HeightFieldError::NonFiniteHeight { index },
+                        }),
+                        None => Ok(()),
+                    }
+                }
+            }
+        }
+        ShapeDesc::Compound { children } => {
+            if children.len() < 2 {
+                return Err(BodyError::Compound(
+                    impact_accel::CompoundError::TooFewChildren(children.len()),
+                ));
+            }
+            for (child, c) in children.iter().enumerate() {
+                if matches!(
+                    c.shape,
+                    ShapeDesc::Plane { .. }
+                        | ShapeDesc::TriMesh { .. }
+                        | ShapeDesc::HeightField { .. }
+                        | ShapeDesc::Compound { .. }
+                ) {
+                    return Err(BodyError::CompoundChildKind {
+                        child,
+                        kind: c.shape.kind_name(),
+                    });
+                }
+                check_shape(&c.shape)
+                    .and_then(|()| finite(c.position, "compound child position"))
+                    .map_err(|e| BodyError::CompoundChild {
+                        child,
+                        error: Box::new(e),
+                    })?;
+            }
+            Ok(())
+        }
     }
 }
 
@@ -269,16 +366,19 @@ pub(crate) fn check_body(body: &BodyDesc) -> Result<(), BodyError> {
                 });
             }
         }
-        BodyKind::Kinematic => {
-            if matches!(body.shape, ShapeDesc::Plane { .. }) {
-                return Err(BodyError::DynamicPlane);
+        BodyKind::Kinematic | BodyKind::Dynamic => {
+            match body.shape {
+                ShapeDesc::Plane { .. } => return Err(BodyError::DynamicPlane),
+                ShapeDesc::TriMesh { .. } | ShapeDesc::HeightField { .. } => {
+                    return Err(BodyError::StaticOnly {
+                        shape: body.shape.kind_name(),
+                    })
+                }
+                _ => {}
             }
-        }
-        BodyKind::Dynamic => {
-            if matches!(body.shape, ShapeDesc::Plane { .. }) {
-                return Err(BodyError::DynamicPlane);
+            if body.kind == BodyKind::Dynamic {
+                check_dynamic_mass(&body.shape, body.mass)?;
             }
-            check_dynamic_mass(&body.shape, body.mass)?;
         }
     }
     Ok(())

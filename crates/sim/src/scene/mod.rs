@@ -6,9 +6,16 @@
 //! expands generators into [`BodyDesc`]s; both return a [`SceneError`] that says where and
 //! what, never panic. The format is documented in `crates/sim/SCENES.md`.
 
+mod complex;
 mod error;
 mod generate;
 mod mass;
+
+pub(crate) use complex::{
+    build as build_complex, half_extents_about_origin as complex_half_extents, stand_in,
+    BuiltComplex, Complex,
+};
+pub use complex::{ChildDesc, HeightSource, MeshSource};
 
 pub use error::{BodyError, GeneratorError, SceneError};
 pub use mass::MassProperties;
@@ -232,6 +239,53 @@ pub enum ShapeDesc {
         /// Offset along the normal.
         offset: f32,
     },
+    /// A triangle mesh in the body frame, with its hierarchy and edge adjacency built
+    /// once at load; static bodies only.
+    TriMesh {
+        /// Where the triangles come from.
+        mesh: MeshSource,
+    },
+    /// A grid of heights, y up, the corner sample at the body origin, rows along z and
+    /// columns along x; static bodies only.
+    HeightField {
+        /// Distance between neighbouring samples, metres (> 0).
+        cell_size: f32,
+        /// The heights.
+        heights: HeightSource,
+    },
+    /// A body of 2 or more primitive children (sphere, capsule, box, k-DOP) at poses in
+    /// the compound's frame; dynamic, kinematic or static. Its mass, centre of mass and
+    /// inertia are the children's combined exactly (each child a uniform solid of the
+    /// body's density); the body's `position` and `rotation` place the compound's
+    /// frame, and the body's pose is then that of its centre of mass and principal axes.
+    Compound {
+        /// The children.
+        children: Vec<ChildDesc>,
+    },
+}
+
+impl ShapeDesc {
+    /// The variant's name, for error messages.
+    pub fn kind_name(&self) -> &'static str {
+        match self {
+            ShapeDesc::Sphere { .. } => "Sphere",
+            ShapeDesc::Capsule { .. } => "Capsule",
+            ShapeDesc::Box { .. } => "Box",
+            ShapeDesc::Kdop { .. } => "Kdop",
+            ShapeDesc::Plane { .. } => "Plane",
+            ShapeDesc::TriMesh { .. } => "TriMesh",
+            ShapeDesc::HeightField { .. } => "HeightField",
+            ShapeDesc::Compound { .. } => "Compound",
+        }
+    }
+
+    /// Whether only static bodies may have this shape (planes, meshes, heightfields).
+    pub fn is_static_only(&self) -> bool {
+        matches!(
+            self,
+            ShapeDesc::Plane { .. } | ShapeDesc::TriMesh { .. } | ShapeDesc::HeightField { .. }
+        )
+    }
 }
 
 /// Whether a body moves.
@@ -508,7 +562,38 @@ impl Scene {
                 "the file is larger than {MAX_SCENE_BYTES} bytes, the most a scene may have (list bodies in bulk with generators)"
             )));
         }
-        Scene::from_ron_str(&text, &file)
+        let mut scene = Scene::from_ron_str(&text, &file)?;
+        if let Some(dir) = path.parent() {
+            scene.resolve_paths(dir);
+        }
+        Ok(scene)
+    }
+
+    /// Joins every relative OBJ path of the scene's meshes to `dir` (the scene file's
+    /// folder), so that the scene names its files wherever it is run from.
+    pub fn resolve_paths(&mut self, dir: &Path) {
+        let fix = |shape: &mut ShapeDesc| {
+            if let ShapeDesc::TriMesh {
+                mesh: MeshSource::Obj { path, .. },
+            } = shape
+            {
+                if Path::new(path.as_str()).is_relative() {
+                    *path = dir.join(path.as_str()).display().to_string();
+                }
+            }
+        };
+        for body in &mut self.bodies {
+            fix(&mut body.shape);
+        }
+        for generator in &mut self.generators {
+            match generator {
+                Generator::Grid { body, .. }
+                | Generator::Rain { body, .. }
+                | Generator::Pyramid { body, .. }
+                | Generator::Column { body, .. } => fix(&mut body.shape),
+                Generator::Heap { .. } => {}
+            }
+        }
     }
 
     /// The scene as RON text (what [`Scene::from_ron_str`] reads back).

@@ -85,12 +85,17 @@ pub(crate) fn continuous(
         let (size, reach) = size_and_reach(body);
         let sweep = sweep_of(body, &state);
         let motion = sweep.translation.length() + sweep.rotation.length() * reach;
-        if !(body.bullet || motion > params.threshold * size) {
+        // Compounds, meshes and heightfields have no time of impact yet: their
+        // speculative contacts alone hold them.
+        if body.complex.is_some() || !(body.bullet || motion > params.threshold * size) {
             continue;
         }
         let swept = swept_aabb(body, &sweep, reach);
         let mut best = 1.0f32;
         let cast = |other: &Body, other_sweep: Sweep, best: &mut f32| {
+            if other.complex.is_some() {
+                return;
+            }
             let options = ToiOptions {
                 t_max: *best,
                 ..ToiOptions::default()

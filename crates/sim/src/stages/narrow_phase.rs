@@ -5,6 +5,7 @@ use crate::contacts::{
 use crate::pipeline::StepReport;
 use crate::WorldConfig;
 use glam::Vec3;
+use impact_accel::contact::PartContact;
 use impact_broad::Pair;
 use impact_narrow::contact::{ContactPoint, Manifold};
 
@@ -19,66 +20,79 @@ pub(crate) fn narrow_phase(
     bodies: &[Body],
     pairs: &[Pair],
     previous: &[ContactPair],
-    contacts: &mut Vec<ContactPair>,
-    events: &mut Vec<ContactEvent>,
+    out: NarrowOut<'_>,
     cfg: &WorldConfig,
     report: &mut StepReport,
 ) {
+    let NarrowOut {
+        contacts,
+        events,
+        scratch,
+    } = out;
     contacts.clear();
     report.candidate_pairs = pairs.len();
     let kept = pairs.len().min(crate::pipeline::pair_limit(bodies.len()));
     report.pairs_over_limit = pairs.len() - kept;
-    let mut old = previous.iter().peekable();
+    // A pair of bodies has one entry in `previous` per manifold (several where a body
+    // is a mesh, heightfield or compound), consecutive.
+    let mut at = 0;
     for &pair in &pairs[..kept] {
         // Pairs that were in contact but are no longer candidates have ended.
-        while let Some(p) = old.next_if(|p| p.pair < pair) {
-            if p.in_contact {
-                events.push(event(ContactEventKind::End, p, bodies));
+        while at < previous.len() && previous[at].pair < pair {
+            let run = run_at(previous, at);
+            if run[0].in_contact {
+                events.push(event(ContactEventKind::End, &run[0], bodies));
             }
+            at += run.len();
         }
-        let before = old.next_if(|p| p.pair == pair);
+        let before: &[ContactPair] = if at < previous.len() && previous[at].pair == pair {
+            run_at(previous, at)
+        } else {
+            &[]
+        };
+        at += before.len();
         let (a, b) = (&bodies[pair.lo as usize], &bodies[pair.hi as usize]);
         // Every branch pushes its result straight into `contacts`: a pair is a few
         // hundred bytes, and a pyramid has 13,000 of them to carry over each step.
+        let start = contacts.len();
         let mut kept = false;
-        let pushed = if let Some(before) =
-            before.filter(|before| recyclable(before, a, b, cfg.recycle_distance))
+        if before
+            .first()
+            .is_some_and(|first| recyclable(first, a, b, cfg.recycle_distance))
         {
-            contacts.push(before.clone());
-            refresh(contacts.last_mut().unwrap(), a, b);
-            true
-        } else if a.is_moving() || b.is_moving() {
-            match crate::adapter::manifold(&a.shape, &a.pose, &b.shape, &b.pose, cfg) {
-                Some(manifold) if !manifold.points.is_empty() => {
-                    contacts.push(fresh(pair, manifold, before, a, b));
-                    true
-                }
-                _ => false,
+            for p in before {
+                contacts.push(p.clone());
+                refresh(contacts.last_mut().unwrap(), a, b);
             }
-        } else if let Some(before) = before {
-            // Nothing here moved since the manifold was made: keep it as it was.
-            contacts.push(before.clone());
-            kept = true;
-            true
+        } else if a.is_moving() || b.is_moving() {
+            if a.complex.is_some() || b.complex.is_some() {
+                complex_pairs(pair, a, b, before, cfg, scratch, contacts);
+            } else if let Some(manifold) =
+                crate::adapter::manifold(&a.shape, &a.pose, &b.shape, &b.pose, cfg)
+                    .filter(|m| !m.points.is_empty())
+            {
+                contacts.push(fresh(pair, [0, 0], manifold, before.first(), a, b));
+            }
         } else {
-            false
-        };
-        let was = before.is_some_and(|p| p.in_contact);
-        if !pushed {
+            // Nothing here moved since the manifolds were made: keep them as they were.
+            contacts.extend_from_slice(before);
+            kept = true;
+        }
+        // Events are per pair of bodies: every entry of a pair shares its state.
+        let was = before.first().is_some_and(|p| p.in_contact);
+        if contacts.len() == start {
             if was {
-                events.push(event(ContactEventKind::End, before.expect("was"), bodies));
+                events.push(event(ContactEventKind::End, &before[0], bodies));
             }
             continue;
         }
-        let c = contacts.last_mut().expect("pushed");
-        c.step_impulse = 0.0;
-        c.was_in_contact = was;
-        c.kept = kept;
-        c.in_contact = c.touching || (kept && was);
-        {
-            if c.touching {
-                report.touching_pairs += 1;
-            }
+        let entries = &mut contacts[start..];
+        let touching = entries.iter().any(|c| c.touching);
+        for c in entries.iter_mut() {
+            c.step_impulse = 0.0;
+            c.was_in_contact = was;
+            c.kept = kept;
+            c.in_contact = touching || (kept && was);
             for p in &c.manifold.points {
                 if p.distance <= 0.0 {
                     report.contact_points += 1;
@@ -86,11 +100,115 @@ pub(crate) fn narrow_phase(
                 }
             }
         }
-    }
-    for p in old {
-        if p.in_contact {
-            events.push(event(ContactEventKind::End, p, bodies));
+        if touching {
+            report.touching_pairs += 1;
         }
+    }
+    while at < previous.len() {
+        let run = run_at(previous, at);
+        if run[0].in_contact {
+            events.push(event(ContactEventKind::End, &run[0], bodies));
+        }
+        at += run.len();
+    }
+}
+
+/// Where the narrow phase writes: the step's contacts, its events, and the buffer a
+/// complex pair's manifolds pass through.
+pub(crate) struct NarrowOut<'a> {
+    pub contacts: &'a mut Vec<ContactPair>,
+    pub events: &'a mut Vec<ContactEvent>,
+    pub scratch: &'a mut Vec<PartContact>,
+}
+
+/// The entries of the pair at `contacts[at]`: it and the ones after it of the same
+/// pair.
+#[inline]
+pub(crate) fn run_at(contacts: &[ContactPair], at: usize) -> &[ContactPair] {
+    let pair = contacts[at].pair;
+    let len = contacts[at..].iter().take_while(|c| c.pair == pair).count();
+    &contacts[at..at + len]
+}
+
+/// The part index a manifold merged over a surface's triangles has on the surface's
+/// side.
+const SURFACE: u32 = u32::MAX;
+
+/// Normals closer than this cosine (about 4°) merge into one manifold: the triangles a
+/// body rests on across a gently curved or flat surface give one set of four points, as
+/// a single face would.
+const MERGE_COS: f32 = 0.9975;
+
+/// The manifolds of a pair with a mesh, heightfield or compound, each a new entry of
+/// `contacts`. A primitive (or compound child) against a surface has one manifold per
+/// direction: its triangles' manifolds with nearly the same normal merge, their points'
+/// feature ids folded with the triangle's so that each stays distinct and stable. A
+/// compound's children keep one manifold per pair of parts.
+fn complex_pairs(
+    pair: Pair,
+    a: &Body,
+    b: &Body,
+    before: &[ContactPair],
+    cfg: &WorldConfig,
+    scratch: &mut Vec<PartContact>,
+    contacts: &mut Vec<ContactPair>,
+) {
+    use impact_accel::contact::{contacts as part_contacts, Collider, ContactOptions};
+    let options = ContactOptions {
+        margin: cfg.margin,
+        internal_edges: true,
+    };
+    scratch.clear();
+    let (ca, cb) = (a.collider(), b.collider());
+    part_contacts(ca, &a.pose, cb, &b.pose, &options, scratch);
+    let surface = |c: &Collider| matches!(c, Collider::Mesh(_) | Collider::HeightField(_));
+    let (surface_a, surface_b) = (surface(&ca), surface(&cb));
+    let start = contacts.len();
+    for part in scratch.drain(..) {
+        let (parts, fold) = if surface_b {
+            ([part.part_a, SURFACE], part.part_b)
+        } else if surface_a {
+            ([SURFACE, part.part_b], part.part_a)
+        } else {
+            ([part.part_a, part.part_b], 0)
+        };
+        let mut m = part.manifold;
+        if fold != 0 {
+            for p in &mut m.points {
+                p.feature ^= fold.wrapping_mul(0x9E37_79B9);
+            }
+        }
+        let same = contacts[start..].iter_mut().find(|c| {
+            c.parts == parts
+                && (surface_a || surface_b)
+                && c.manifold.normal.dot(m.normal) > MERGE_COS
+        });
+        match same {
+            Some(c) => {
+                for p in m.points {
+                    if c.manifold.points.len() == c.manifold.points.inline_size() {
+                        c.manifold.reduce_in_place();
+                    }
+                    c.manifold.points.push(p);
+                }
+            }
+            None => contacts.push(ContactPair::new(pair, parts, m)),
+        }
+    }
+    for c in &mut contacts[start..] {
+        if cfg.reduce_contacts {
+            c.manifold.reduce_in_place();
+        }
+        // The entry of the last step with the same parts and the nearest normal.
+        let n = c.manifold.normal;
+        let previous = before.iter().filter(|p| p.parts == c.parts).max_by(|p, q| {
+            p.manifold
+                .normal
+                .dot(n)
+                .total_cmp(&q.manifold.normal.dot(n))
+        });
+        let manifold = std::mem::take(&mut c.manifold);
+        *c = fresh(pair, c.parts, manifold, previous, a, b);
     }
 }
 
@@ -103,16 +221,33 @@ pub(crate) fn contact_events(
     bodies: &[Body],
     events: &mut Vec<ContactEvent>,
 ) {
-    for c in contacts {
-        let is = c.touching || c.step_impulse > 0.0 || (c.kept && c.was_in_contact);
-        c.in_contact = is;
-        let kind = match (c.was_in_contact, is) {
+    let mut at = 0;
+    while at < contacts.len() {
+        let len = run_at(contacts, at).len();
+        let run = &mut contacts[at..at + len];
+        at += len;
+        let touched =
+            |c: &ContactPair| c.touching || c.step_impulse > 0.0 || (c.kept && c.was_in_contact);
+        let is = run.iter().any(touched);
+        let was = run[0].was_in_contact;
+        for c in run.iter_mut() {
+            c.in_contact = is;
+        }
+        let kind = match (was, is) {
             (false, true) => ContactEventKind::Begin,
             (true, false) => ContactEventKind::End,
             _ => continue,
         };
-        let mut e = event(kind, c, bodies);
-        e.normal_impulse = c.step_impulse;
+        // The event of a pair with several manifolds names the deepest one.
+        let deepest = run
+            .iter()
+            .min_by(|p, q| {
+                let d = |c: &ContactPair| c.manifold.deepest().unwrap_or(f32::INFINITY);
+                d(p).total_cmp(&d(q))
+            })
+            .unwrap_or(&run[0]);
+        let mut e = event(kind, deepest, bodies);
+        e.normal_impulse = run.iter().map(|c| c.step_impulse).sum();
         events.push(e);
     }
 }
@@ -166,6 +301,7 @@ fn recyclable(before: &ContactPair, a: &Body, b: &Body, limit: f32) -> bool {
 /// id, each point pinned to both bodies.
 fn fresh(
     pair: Pair,
+    parts: [u32; 2],
     manifold: Manifold,
     before: Option<&ContactPair>,
     a: &Body,
@@ -194,6 +330,7 @@ fn fresh(
     }
     ContactPair {
         pair,
+        parts,
         manifold,
         impulses,
         friction,
