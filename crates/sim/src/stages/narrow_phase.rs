@@ -154,8 +154,20 @@ fn complex_pairs(
     contacts: &mut Vec<ContactPair>,
 ) {
     use impact_accel::contact::{contacts as part_contacts, Collider, ContactOptions};
+    // A surface is thin: a body falling fast enough to cross more than the margin in
+    // one step would meet it already deeper than its own size, and be pushed through.
+    // The margin therefore grows by how far the pair can close in the next step (the
+    // solver treats points apart as speculative: it lets the gap close, no more).
+    let reach = |body: &Body| {
+        if body.is_moving() {
+            body.velocity.length()
+                + body.angular_velocity.length() * body.local_half_extents.length()
+        } else {
+            0.0
+        }
+    };
     let options = ContactOptions {
-        margin: cfg.margin,
+        margin: cfg.margin + cfg.dt * (reach(a) + reach(b)),
         internal_edges: true,
     };
     scratch.clear();
