@@ -13,15 +13,20 @@
 //! `RESET_AFTER` steps the world is rebuilt from the scene (outside the timing), so each
 //! engine is measured over the same stretch of the same simulation.
 
-use criterion::{criterion_group, criterion_main, Criterion};
+use criterion::{criterion_group, Criterion};
 use impact_sim::scene::Scene;
 use impact_sim::World;
 use rapier3d::prelude::*;
 use std::time::{Duration, Instant};
 
-const SCENES: [(&str, &str, u32); 2] = [
+const SCENES: [(&str, &str, u32); 4] = [
     ("falling_boxes", "fixtures/scenes/falling_boxes.ron", 300),
     ("large_pyramid", "fixtures/scenes/large_pyramid.ron", 500),
+    // Complex shapes: 300 bodies onto a 256 × 256 heightfield, 1,000 into a
+    // 20,352-triangle bowl; rapier gets the same heightfield and mesh (its
+    // `FIX_INTERNAL_EDGES` on, the counterpart of our internal-edge handling).
+    ("terrain", "fixtures/scenes/terrain.ron", 300),
+    ("mesh_bowl", "fixtures/scenes/mesh_bowl.ron", 300),
 ];
 
 fn scene(path: &str) -> Scene {
@@ -124,4 +129,46 @@ fn step(c: &mut Criterion) {
 }
 
 criterion_group!(benches, step);
-criterion_main!(benches);
+
+/// With `IMPACT_STEP_ONLY=<scene>:<engine>:<steps>` (engine `impact` or `rapier3d`), the
+/// binary builds that scene's world and takes that many steps, untimed, then exits: the
+/// run `valgrind --tool=callgrind --toggle-collect='*step*'` counts the instructions of
+/// (see docs/complex-shapes.md). Otherwise it is the criterion benchmark.
+fn main() {
+    if let Ok(spec) = std::env::var("IMPACT_STEP_ONLY") {
+        let mut it = spec.split(':');
+        let (name, engine, steps) = (it.next(), it.next(), it.next());
+        let steps: u32 = steps.and_then(|s| s.parse().ok()).unwrap_or(100);
+        let (_, path, _) = SCENES
+            .into_iter()
+            .find(|s| Some(s.0) == name)
+            .unwrap_or_else(|| panic!("IMPACT_STEP_ONLY: no scene {name:?}"));
+        let scene = scene(path);
+        match engine {
+            Some("impact") => {
+                let mut w = World::from_scene(&scene).unwrap();
+                (0..steps).for_each(|_| step_impact(&mut w));
+            }
+            Some("rapier3d") => {
+                let mut w = rapier_world(&scene);
+                (0..steps).for_each(|_| step_rapier(&mut w));
+            }
+            other => panic!("IMPACT_STEP_ONLY: no engine {other:?}"),
+        }
+        return;
+    }
+    benches();
+    Criterion::default().configure_from_args().final_summary();
+}
+
+/// One step of impact's world (its own function, for callgrind's `--toggle-collect`).
+#[inline(never)]
+fn step_impact(w: &mut World) {
+    w.step().unwrap();
+}
+
+/// One step of rapier's world (its own function, for callgrind's `--toggle-collect`).
+#[inline(never)]
+fn step_rapier(w: &mut PhysicsWorld) {
+    w.step();
+}

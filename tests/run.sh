@@ -18,6 +18,10 @@ bash tests/mujoco/run.sh
 step "README commands (the main job, short; the report in quick mode)"
 cargo run --release --bin impact -- run fixtures/scenes/pyramid.ron --steps 60
 cargo run --release --bin impact -- report accuracy --quick -o target/report-quick
+step "complex-shape fixtures, whole, through impact run (heightfield, 20k-triangle bowl, compounds)"
+for scene in terrain mesh_bowl compounds; do
+    cargo run --release --bin impact -- run "fixtures/scenes/$scene.ron"
+done
 step "the game-loop example (10 s of play: platform, trigger, picking, spawns, removals)"
 cargo run --release -p impact-sim --example game_loop -- --frames 600 --record target/game_loop.rec
 cargo run --release --bin impact -- replay target/game_loop.rec

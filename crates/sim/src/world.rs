@@ -12,7 +12,6 @@ use crate::scene::{
 use crate::solver::Solver;
 use crate::stages;
 use glam::Vec3;
-use impact_accel::contact::PartContact;
 use impact_broad::{BroadPhase, Pair};
 use impact_narrow::contact::{Manifold, Shape};
 use impact_narrow::Pose;
@@ -205,7 +204,7 @@ pub struct World {
     /// built once, not per body).
     pub(crate) complex: Vec<(ShapeDesc, BuiltComplex)>,
     /// The contacts of one complex pair before they become manifolds.
-    part_scratch: Vec<PartContact>,
+    part_scratch: stages::Scratch,
     pub(crate) free: Vec<u32>,
     pub(crate) live: usize,
     pub(crate) broad: Box<dyn BroadPhase + Send>,
@@ -240,7 +239,7 @@ impl World {
             bodies: Vec::new(),
             shapes: Vec::new(),
             complex: Vec::new(),
-            part_scratch: Vec::new(),
+            part_scratch: stages::Scratch::default(),
             free: Vec::new(),
             live: 0,
             broad: crate::adapter::make_broad_phase(config.broad_phase, config.margin),

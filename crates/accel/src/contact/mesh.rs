@@ -52,15 +52,39 @@ pub fn shape_mesh(
     part: u32,
     out: &mut Vec<PartContact>,
 ) {
+    shape_mesh_with(
+        shape,
+        pose,
+        mesh,
+        mesh_pose,
+        options,
+        part,
+        &mut Vec::new(),
+        out,
+    );
+}
+
+/// [`shape_mesh`] with the buffer for the triangles under the shape's box given
+/// (cleared first), so that a caller that keeps it allocates nothing once it has grown.
+#[allow(clippy::too_many_arguments)]
+pub fn shape_mesh_with(
+    shape: &Shape,
+    pose: &Pose,
+    mesh: &MeshShape,
+    mesh_pose: &Pose,
+    options: &ContactOptions,
+    part: u32,
+    candidates: &mut Vec<u32>,
+    out: &mut Vec<PartContact>,
+) {
     let local = mesh_pose.inverse().mul_pose(pose);
     let Some(bounds) = shape_aabb(shape, &local) else {
         return;
     };
     let centre = (bounds.min + bounds.max) * 0.5;
-    let mut candidates = Vec::new();
     mesh.bvh
-        .candidates(&inflated(bounds, options.margin()), &mut candidates);
-    for &i in &candidates {
+        .candidates(&inflated(bounds, options.margin()), candidates);
+    for &i in candidates.iter() {
         let i = i as usize;
         let tri = mesh.mesh.corners(i);
         if crate::is_degenerate(tri[0], tri[1], tri[2]) {

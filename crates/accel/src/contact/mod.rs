@@ -32,7 +32,7 @@ mod mesh;
 pub use compound::compound_contacts;
 pub use heightfield::shape_heightfield;
 pub use internal_edges::EdgeNormals;
-pub use mesh::{shape_mesh, MeshShape};
+pub use mesh::{shape_mesh, shape_mesh_with, MeshShape};
 
 use crate::{Compound, HeightField};
 use glam::Vec3;

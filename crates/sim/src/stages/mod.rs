@@ -12,4 +12,4 @@ pub(crate) use integrate::{
     first_non_finite, gather_states, integrate_positions, integrate_velocities, scatter_kinematic,
     scatter_states,
 };
-pub(crate) use narrow_phase::{contact_events, narrow_phase, NarrowOut};
+pub(crate) use narrow_phase::{contact_events, narrow_phase, NarrowOut, Scratch};

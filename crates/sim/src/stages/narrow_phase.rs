@@ -118,7 +118,17 @@ pub(crate) fn narrow_phase(
 pub(crate) struct NarrowOut<'a> {
     pub contacts: &'a mut Vec<ContactPair>,
     pub events: &'a mut Vec<ContactEvent>,
-    pub scratch: &'a mut Vec<PartContact>,
+    pub scratch: &'a mut Scratch,
+}
+
+/// The buffers a complex pair's contacts pass through, kept by the world so that steps
+/// allocate nothing once they have grown.
+#[derive(Default)]
+pub(crate) struct Scratch {
+    /// The part contacts of one pair.
+    pub parts: Vec<PartContact>,
+    /// The triangles under one shape's box.
+    pub candidates: Vec<u32>,
 }
 
 /// The entries of the pair at `contacts[at]`: it and the ones after it of the same
@@ -150,10 +160,10 @@ fn complex_pairs(
     b: &Body,
     before: &[ContactPair],
     cfg: &WorldConfig,
-    scratch: &mut Vec<PartContact>,
+    scratch: &mut Scratch,
     contacts: &mut Vec<ContactPair>,
 ) {
-    use impact_accel::contact::{contacts as part_contacts, Collider, ContactOptions};
+    use impact_accel::contact::{Collider, ContactOptions};
     // A surface is thin: a body falling fast enough to cross more than the margin in
     // one step would meet it already deeper than its own size, and be pushed through.
     // The margin therefore grows by how far the pair can close in the next step (the
@@ -170,13 +180,11 @@ fn complex_pairs(
         margin: cfg.margin + cfg.dt * (reach(a) + reach(b)),
         internal_edges: true,
     };
-    scratch.clear();
-    let (ca, cb) = (a.collider(), b.collider());
-    part_contacts(ca, &a.pose, cb, &b.pose, &options, scratch);
+    crate::adapter::part_contacts(a, b, &options, &mut scratch.candidates, &mut scratch.parts);
     let surface = |c: &Collider| matches!(c, Collider::Mesh(_) | Collider::HeightField(_));
-    let (surface_a, surface_b) = (surface(&ca), surface(&cb));
+    let (surface_a, surface_b) = (surface(&a.collider()), surface(&b.collider()));
     let start = contacts.len();
-    for part in scratch.drain(..) {
+    for part in scratch.parts.drain(..) {
         let (parts, fold) = if surface_b {
             ([part.part_a, SURFACE], part.part_b)
         } else if surface_a {
