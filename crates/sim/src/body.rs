@@ -52,6 +52,9 @@ pub struct Body {
     /// A mesh, heightfield or compound, shared with every body of the same
     /// description.
     pub(crate) complex: Option<Complex>,
+    /// The complex shape's box in the body frame, kept (a mesh's would take a pass over
+    /// its vertices); unused for primitives.
+    pub(crate) local_aabb: Aabb,
     pub(crate) local_half_extents: Vec3,
     pub(crate) pose: Pose,
     pub(crate) velocity: Vec3,
@@ -95,6 +98,13 @@ impl Body {
                 value: desc.rotation,
                 source,
             })?;
+        let local_aabb = built.map_or(
+            Aabb {
+                min: Vec3::ZERO,
+                max: Vec3::ZERO,
+            },
+            |b| b.complex.local_aabb(),
+        );
         let (shape, complex, local_half_extents) = match built {
             Some(built) => {
                 if built.offset != Pose::IDENTITY {
@@ -118,6 +128,7 @@ impl Body {
         let mut body = Body {
             shape,
             complex,
+            local_aabb,
             local_half_extents,
             pose,
             velocity: desc.velocity,
@@ -307,7 +318,7 @@ impl Body {
     /// World-space AABB of the shape, grown by `margin`.
     pub(crate) fn aabb(&self, margin: f32) -> Aabb {
         match &self.complex {
-            Some(c) => moved_aabb(&c.local_aabb(), &self.pose, margin),
+            Some(_) => moved_aabb(&self.local_aabb, &self.pose, margin),
             None => shape_aabb(&self.shape, self.local_half_extents, &self.pose, margin),
         }
     }

@@ -14,7 +14,7 @@ use crate::{ContactEvent, ContactEventKind, World, WorldConfig, WorldError};
 use glam::{Quat, Vec3};
 use impact_broad::Pair;
 use impact_narrow::contact::{ContactPoint, Manifold, Shape};
-use impact_narrow::Pose;
+use impact_narrow::{Aabb, Pose};
 
 impl World {
     /// The scene that [`World::from_scene`] turns back into this world: the
@@ -298,7 +298,10 @@ impl World {
                     read_body(&mut r, built, shape.local_half_extents())?
                 }
             };
-            body.complex = complex.map(|c| c.complex);
+            if let Some(c) = complex {
+                body.local_aabb = c.complex.local_aabb();
+                body.complex = Some(c.complex);
+            }
             if body.kind != BodyKind::Static && shape.is_static_only() {
                 return Err(r.invalid("body kind (a plane, mesh or heightfield is static)"));
             }
@@ -891,6 +894,10 @@ fn read_body(r: &mut Reader, shape: Shape, half: Vec3) -> Result<Body, SnapshotE
     Ok(Body {
         shape,
         complex: None,
+        local_aabb: Aabb {
+            min: Vec3::ZERO,
+            max: Vec3::ZERO,
+        },
         local_half_extents: half,
         pose,
         velocity,
