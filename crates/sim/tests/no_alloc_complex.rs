@@ -41,7 +41,7 @@ fn steady_state_steps_with_complex_shapes_allocate_nothing() {
              Body(shape: Box(half_extents: (0.2, 0.2, 0.2)), position: (12.0, 0.2, 0.0), velocity: (0.5, 0.0, 0.2)),
              Body(shape: {l}, position: (-4.0, 0.1, 2.0), velocity: (0.3, 0.0, 0.0)),
              Body(shape: {l}, position: (-4.0, 0.35, 2.0), velocity: (0.3, 0.0, 0.0)),
-             Body(shape: {l}, position: (14.0, 0.1, 3.0), velocity: (0.3, 0.0, 0.1)),
+             Body(shape: {l}, position: (14.0, 0.1, 8.0), velocity: (0.3, 0.0, 0.1)),
            ])"
     );
     let scene = Scene::from_ron_str(&text, "alloc").unwrap();

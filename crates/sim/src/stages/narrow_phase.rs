@@ -123,12 +123,23 @@ pub(crate) struct NarrowOut<'a> {
 
 /// The buffers a complex pair's contacts pass through, kept by the world so that steps
 /// allocate nothing once they have grown.
-#[derive(Default)]
 pub(crate) struct Scratch {
     /// The part contacts of one pair.
     pub parts: Vec<PartContact>,
     /// The triangles under one shape's box.
     pub candidates: Vec<u32>,
+}
+
+impl Default for Scratch {
+    /// Room for what a body meets on a surface of ordinary tessellation (the count of
+    /// triangles under a box changes as the body moves over the cells, and would
+    /// otherwise grow the buffers long after the scene has settled).
+    fn default() -> Self {
+        Scratch {
+            parts: Vec::with_capacity(64),
+            candidates: Vec::with_capacity(256),
+        }
+    }
 }
 
 /// The entries of the pair at `contacts[at]`: it and the ones after it of the same
