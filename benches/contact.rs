@@ -14,13 +14,15 @@
 //!
 //! `cargo bench --bench contact`
 
+mod complex_surfaces;
+
+use complex_surfaces::{
+    impact_surface, parry_surface, surface_cases, surfaces, Surface, SURFACE_KINDS, SURFACE_POSES,
+};
 use criterion::{criterion_group, criterion_main, Criterion};
-use glam::Vec3;
-use impact_accel::contact::{contacts, Collider, ContactOptions, MeshShape};
-use impact_accel::{generate, HeightField};
+use impact_accel::contact::ContactOptions;
 use impact_narrow::contact::{contact, Shape};
 use impact_narrow::Pose;
-use impact_oracle::complex::{heightfield_to_parry, mesh_to_parry};
 use impact_oracle::shapes::to_parry;
 use impact_testkit::shapes::{random_shape, Kind, PAIRS};
 use impact_testkit::Rng;
@@ -120,110 +122,23 @@ fn bench_pair(c: &mut Criterion, ka: Kind, kb: Kind, seed: u64) {
     group.finish();
 }
 
-/// A point on a surface and its up direction.
-type Sampler = dyn Fn(&mut Rng) -> (Vec3, Vec3);
-
-/// A terrain surface for the complex groups: ours, parry's twin and its pose, and a
-/// point on it with its up direction.
-struct Surface {
-    name: &'static str,
-    ours: Box<dyn Fn() -> Collider<'static>>,
-    parry: Box<dyn PShape>,
-    pose: PPose,
-    sample: Box<Sampler>,
-}
-
-fn surfaces() -> Vec<Surface> {
-    let mesh: &'static MeshShape = Box::leak(Box::new(
-        MeshShape::new(generate::terrain(16, 16, 16.0, 1.5, 3).unwrap()).unwrap(),
-    ));
-    let field: &'static HeightField = Box::leak(Box::new(
-        HeightField::generate(17, 17, 1.0, 1.5, 7).unwrap(),
-    ));
-    let (parry_field, field_pose) = heightfield_to_parry(field, &Pose::IDENTITY, true);
-    vec![
-        Surface {
-            name: "trimesh",
-            ours: Box::new(move || Collider::Mesh(mesh)),
-            parry: Box::new(mesh_to_parry(mesh.mesh(), true)),
-            pose: PPose::IDENTITY,
-            sample: Box::new(move |rng| {
-                let (x, y) = (rng.range(2.0, 14.0), rng.range(2.0, 14.0));
-                let down = impact_narrow::Ray::new(Vec3::new(x, y, 10.0), -Vec3::Z);
-                let t = mesh
-                    .bvh()
-                    .ray_first(&down, f32::INFINITY)
-                    .map_or(10.0, |h| h.t);
-                (Vec3::new(x, y, 10.0 - t), Vec3::Z)
-            }),
-        },
-        Surface {
-            name: "heightfield",
-            ours: Box::new(move || Collider::HeightField(field)),
-            parry: Box::new(parry_field),
-            pose: field_pose,
-            sample: Box::new(move |rng| {
-                let (x, z) = (rng.range(2.0, 14.0), rng.range(2.0, 14.0));
-                (
-                    Vec3::new(x, field.height_at(x, z).unwrap_or(0.0), z),
-                    Vec3::Y,
-                )
-            }),
-        },
-    ]
-}
-
 fn bench_surface(c: &mut Criterion, kind: Kind, surface: &Surface, seed: u64) {
-    let mut rng = Rng::new(seed);
-    let mut cases = Vec::with_capacity(POSES);
-    while cases.len() < POSES {
-        let (shape, r) = random_shape(&mut rng, kind);
-        let (on, up) = (surface.sample)(&mut rng);
-        let pose = Pose::new(on + up * rng.range(-0.5 * r, r), rng.rotation()).unwrap();
-        let (ps, pq) = to_parry(&shape, &pose);
-        let hit = parry3d::query::contact(&pq, &*ps, &surface.pose, &*surface.parry, 0.0).unwrap();
-        if hit.is_some_and(|h| h.dist < 0.0) {
-            cases.push((shape, pose, ps, pq));
-        }
-    }
+    let cases = surface_cases(kind, surface, seed);
     let mut group = c.benchmark_group(format!("contact/{}_{}", kind.name(), surface.name));
     let mut i = 0;
     let mut out = Vec::new();
     let options = ContactOptions::default();
     group.bench_function("impact", |bench| {
         bench.iter(|| {
-            i = (i + 1) % POSES;
-            let (shape, pose, _, _) = &cases[i];
-            out.clear();
-            contacts(
-                Collider::Shape(shape),
-                pose,
-                (surface.ours)(),
-                &Pose::IDENTITY,
-                &options,
-                &mut out,
-            );
-            black_box(out.len())
+            i = (i + 1) % SURFACE_POSES;
+            black_box(impact_surface(&cases[i], surface, &options, &mut out))
         })
     });
-    let mut manifolds: Vec<ContactManifold<(), ()>> = Vec::new();
+    let mut manifolds = Vec::new();
     group.bench_function("parry3d", |bench| {
         bench.iter(|| {
-            i = (i + 1) % POSES;
-            let (_, _, ps, pq) = &cases[i];
-            let pos12 = pq.inv_mul(&surface.pose);
-            let mut workspace = None;
-            DefaultQueryDispatcher
-                .contact_manifolds(
-                    &pos12,
-                    &**ps,
-                    &*surface.parry,
-                    0.0,
-                    &mut manifolds,
-                    &mut workspace,
-                )
-                .unwrap();
-            black_box(manifolds.len())
+            i = (i + 1) % SURFACE_POSES;
+            black_box(parry_surface(&cases[i], surface, &mut manifolds))
         })
     });
     group.finish();
@@ -234,12 +149,9 @@ fn benches(c: &mut Criterion) {
         bench_pair(c, ka, kb, seed as u64 + 1);
     }
     let surfaces = surfaces();
-    for (seed, kind) in [Kind::Sphere, Kind::Capsule, Kind::Box, Kind::Convex]
-        .into_iter()
-        .enumerate()
-    {
+    for (kind, seed) in SURFACE_KINDS {
         for surface in &surfaces {
-            bench_surface(c, kind, surface, 100 + seed as u64);
+            bench_surface(c, kind, surface, seed);
         }
     }
 }

@@ -4,6 +4,7 @@
 use super::{inflated, moved, shape_aabb, triangle_contact, ContactOptions, PartContact};
 use crate::HeightField;
 use glam::Vec3;
+use impact_narrow::contact::triangle::TriangleQuery;
 use impact_narrow::contact::Shape;
 use impact_narrow::Pose;
 
@@ -24,6 +25,7 @@ pub fn shape_heightfield(
         return;
     };
     let centre = (bounds.min + bounds.max) * 0.5;
+    let query = TriangleQuery::new(shape, &local);
     let b = inflated(bounds, options.margin());
     let Some((columns, rows)) = field.cell_ranges(b.min.x, b.max.x, b.min.z, b.max.z) else {
         return;
@@ -54,8 +56,7 @@ pub fn shape_heightfield(
                             .unwrap_or(Vec3::ZERO)
                     })
                 };
-                if let Some(m) = triangle_contact(shape, &local, centre, &tri, neighbours, options)
-                {
+                if let Some(m) = triangle_contact(&query, centre, &tri, neighbours, options) {
                     out.push(PartContact {
                         part_a: part,
                         part_b: id,

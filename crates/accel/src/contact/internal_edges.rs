@@ -27,7 +27,7 @@
 
 use crate::mesh::TriMesh;
 use glam::Vec3;
-use impact_narrow::contact::triangle::{shape_triangle_face, TriangleContact, TriangleFeature};
+use impact_narrow::contact::triangle::{TriangleContact, TriangleFeature, TriangleQuery};
 use impact_narrow::contact::{Manifold, Shape};
 use impact_narrow::Pose;
 
@@ -196,9 +196,10 @@ enum Verdict {
 fn edge_verdict(v: Vec3, n: Vec3, g: Vec3, a: Vec3, b: Vec3) -> Verdict {
     let t = (b - a).normalize_or_zero();
     let out = t.cross(n);
-    let phi = v.dot(out).atan2(v.dot(n));
+    // The angles only where they decide: a flat or concave edge needs none.
+    let phi = || v.dot(out).atan2(v.dot(n));
     if g == Vec3::ZERO {
-        return if phi >= 0.0 {
+        return if phi() >= 0.0 {
             Verdict::Keep
         } else {
             Verdict::Face
@@ -208,7 +209,7 @@ fn edge_verdict(v: Vec3, n: Vec3, g: Vec3, a: Vec3, b: Vec3) -> Verdict {
     if fold <= FLAT_SIN {
         return Verdict::Face;
     }
-    let theta = g.dot(out).atan2(g.dot(n));
+    let (phi, theta) = (phi(), g.dot(out).atan2(g.dot(n)));
     // Rounding of normals computed from different corners: a hair of slack.
     let slack = 1e-4;
     if phi < -slack {
@@ -234,6 +235,26 @@ pub fn corrected(
     contact: TriangleContact,
     margin: f32,
 ) -> Option<Manifold> {
+    corrected_with(
+        &TriangleQuery::new(shape, pose),
+        centre,
+        tri,
+        neighbours,
+        contact,
+        margin,
+    )
+}
+
+/// [`corrected`] for a shape already placed for many triangles (a mesh or heightfield
+/// query builds its [`TriangleQuery`] once).
+pub fn corrected_with(
+    query: &TriangleQuery,
+    centre: Vec3,
+    tri: &[Vec3; 3],
+    neighbours: &[Vec3; 3],
+    contact: TriangleContact,
+    margin: f32,
+) -> Option<Manifold> {
     let front = (tri[1] - tri[0]).cross(tri[2] - tri[0]).normalize_or_zero();
     if front == Vec3::ZERO {
         return None;
@@ -247,13 +268,17 @@ pub fn corrected(
         -1.0
     };
     let n = front * side;
-    let g = neighbours.map(|g| g * side);
+    let g = [
+        neighbours[0] * side,
+        neighbours[1] * side,
+        neighbours[2] * side,
+    ];
     // Corners as seen from the contact's side, so that edges keep their numbering.
     let face = || {
         if side > 0.0 {
-            shape_triangle_face(shape, pose, tri, margin)
+            query.face(tri, margin)
         } else {
-            shape_triangle_face(shape, pose, &[tri[0], tri[2], tri[1]], margin)
+            query.face(&[tri[0], tri[2], tri[1]], margin)
         }
     };
     let edge = |k: usize| {

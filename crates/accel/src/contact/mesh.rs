@@ -4,6 +4,7 @@ use super::{inflated, moved, shape_aabb, triangle_contact, ContactOptions, PartC
 use crate::contact::internal_edges::EdgeNormals;
 use crate::error::MeshError;
 use crate::{BuildOptions, Bvh, TriMesh};
+use impact_narrow::contact::triangle::TriangleQuery;
 use impact_narrow::contact::Shape;
 use impact_narrow::{Aabb, Pose};
 
@@ -57,6 +58,7 @@ pub fn shape_mesh(
         return;
     };
     let centre = (bounds.min + bounds.max) * 0.5;
+    let query = TriangleQuery::new(shape, &local);
     let mut candidates = Vec::new();
     mesh.bvh
         .candidates(&inflated(bounds, options.margin()), &mut candidates);
@@ -66,8 +68,7 @@ pub fn shape_mesh(
         if crate::is_degenerate(tri[0], tri[1], tri[2]) {
             continue;
         }
-        if let Some(m) = triangle_contact(shape, &local, centre, &tri, || mesh.edges.of(i), options)
-        {
+        if let Some(m) = triangle_contact(&query, centre, &tri, || mesh.edges.of(i), options) {
             out.push(PartContact {
                 part_a: part,
                 part_b: i as u32,

@@ -36,6 +36,7 @@ pub use mesh::{shape_mesh, MeshShape};
 
 use crate::{Compound, HeightField};
 use glam::Vec3;
+use impact_narrow::contact::triangle::{TriangleFeature, TriangleQuery};
 use impact_narrow::contact::{contact, Manifold, Shape};
 use impact_narrow::{Aabb, Pose};
 
@@ -211,20 +212,16 @@ pub(crate) fn moved(mut m: Manifold, pose: &Pose) -> Manifold {
 /// shared by meshes and heightfields, in the surface's frame.
 #[inline]
 pub(crate) fn triangle_contact(
-    shape: &Shape,
-    local: &Pose,
+    query: &TriangleQuery,
     centre: Vec3,
     tri: &[Vec3; 3],
     neighbours: impl FnOnce() -> [Vec3; 3],
     options: &ContactOptions,
 ) -> Option<Manifold> {
     let margin = options.margin();
-    let c = impact_narrow::contact::triangle::shape_triangle(shape, local, tri, margin)?;
-    if !options.internal_edges {
+    let c = query.contact(tri, margin)?;
+    if !options.internal_edges || c.feature == TriangleFeature::Face {
         return Some(c.manifold);
     }
-    if c.feature == impact_narrow::contact::triangle::TriangleFeature::Face {
-        return Some(c.manifold);
-    }
-    internal_edges::corrected(shape, local, centre, tri, &neighbours(), c, margin)
+    internal_edges::corrected_with(query, centre, tri, &neighbours(), c, margin)
 }

@@ -20,7 +20,7 @@ use super::{Manifold, Shape, PARALLEL_SIN};
 use crate::distance::closest_points_segments;
 use crate::polytope::ConvexPolytope;
 use crate::Pose;
-use glam::Vec3;
+use glam::{Vec3, Vec4};
 use smallvec::SmallVec;
 
 /// The feature of the triangle a contact lies on. Corners are numbered as given; edge
@@ -43,6 +43,15 @@ pub struct TriangleContact {
     pub manifold: Manifold,
     /// Where on the triangle the contact is.
     pub feature: TriangleFeature,
+}
+
+/// The triangle in the frame `pose` places the shape in: `inverse_transform_point` of
+/// each corner, written out (`array::map` does not fold away on this path).
+#[inline]
+fn local_triangle(pose: &Pose, tri: &[Vec3; 3]) -> [Vec3; 3] {
+    let inv = pose.rotation.inverse();
+    let f = |p: Vec3| inv * (p - pose.translation);
+    [f(tri[0]), f(tri[1]), f(tri[2])]
 }
 
 /// The front normal `(b − a) × (c − a)` normalised; zero for a zero-area triangle.
@@ -83,25 +92,140 @@ pub fn shape_triangle(
     tri: &[Vec3; 3],
     margin: f32,
 ) -> Option<TriangleContact> {
-    let margin = if margin > 0.0 { margin } else { 0.0 };
-    match shape {
-        Shape::Sphere(s) => {
-            let c = pose.transform_point(s.center);
-            rounded(c, c, s.radius, tri, margin)
+    TriangleQuery::new(shape, pose).contact(tri, margin)
+}
+
+/// A shape at a pose, ready for contacts with many triangles (those of a mesh or a
+/// heightfield under it): what depends only on the shape and its pose (the placed core
+/// of a rounded shape, a hull's corners, centre and reach, a polytope's corners laid
+/// out four to a lane) is worked out once instead of per triangle.
+///
+/// ```
+/// use impact_narrow::contact::triangle::{shape_triangle, TriangleQuery};
+/// use impact_narrow::contact::Shape;
+/// use impact_narrow::Pose;
+/// use glam::Vec3;
+/// let cube = Shape::cuboid(Vec3::splat(0.25)).unwrap();
+/// let pose = Pose::from_translation(Vec3::new(0.5, 0.5, 0.24));
+/// let query = TriangleQuery::new(&cube, &pose);
+/// let tri = [Vec3::ZERO, Vec3::new(2.0, 0.0, 0.0), Vec3::new(0.0, 2.0, 0.0)];
+/// assert_eq!(query.contact(&tri, 0.0), shape_triangle(&cube, &pose, &tri, 0.0));
+/// assert_eq!(query.face(&tri, 0.0).unwrap().points.len(), 4);
+/// ```
+#[derive(Clone, Debug)]
+pub struct TriangleQuery<'a> {
+    pose: Pose,
+    placed: Placed<'a>,
+}
+
+/// The shape as the triangle tests use it.
+#[derive(Clone, Debug)]
+enum Placed<'a> {
+    /// Sphere (`p == q`) or capsule core, world space, and radius.
+    Rounded {
+        p: Vec3,
+        q: Vec3,
+        r: f32,
+        capsule: bool,
+    },
+    Box(BoxHull),
+    Convex(PolyHull<'a>),
+    Plane,
+}
+
+impl<'a> TriangleQuery<'a> {
+    /// `shape` placed at `pose`.
+    pub fn new(shape: &'a Shape, pose: &Pose) -> TriangleQuery<'a> {
+        let placed = match shape {
+            Shape::Sphere(s) => {
+                let c = pose.transform_point(s.center);
+                Placed::Rounded {
+                    p: c,
+                    q: c,
+                    r: s.radius,
+                    capsule: false,
+                }
+            }
+            Shape::Capsule(k) => Placed::Rounded {
+                p: pose.transform_point(k.a),
+                q: pose.transform_point(k.b),
+                r: k.radius,
+                capsule: true,
+            },
+            Shape::Box { half_extents } => Placed::Box(BoxHull::new(*half_extents)),
+            Shape::Convex(p) => Placed::Convex(PolyHull::new(p)),
+            Shape::Plane { .. } => Placed::Plane,
+        };
+        TriangleQuery {
+            pose: *pose,
+            placed,
         }
-        Shape::Capsule(k) => rounded(
-            pose.transform_point(k.a),
-            pose.transform_point(k.b),
-            k.radius,
-            tri,
-            margin,
-        ),
-        Shape::Box { half_extents } => {
-            let hull = BoxHull::new(*half_extents);
-            hull_triangle(&hull, pose, tri, margin)
+    }
+
+    /// [`shape_triangle`] of this shape and pose.
+    #[inline]
+    pub fn contact(&self, tri: &[Vec3; 3], margin: f32) -> Option<TriangleContact> {
+        let margin = if margin > 0.0 { margin } else { 0.0 };
+        match &self.placed {
+            Placed::Rounded { p, q, r, .. } => rounded(*p, *q, *r, tri, margin),
+            Placed::Box(hull) => hull_triangle(hull, &self.pose, tri, margin),
+            Placed::Convex(hull) => hull_triangle(hull, &self.pose, tri, margin),
+            Placed::Plane => None,
         }
-        Shape::Convex(p) => hull_triangle(&PolyHull(p), pose, tri, margin),
-        Shape::Plane { .. } => None,
+    }
+
+    /// [`shape_triangle_face`] of this shape and pose.
+    pub fn face(&self, tri: &[Vec3; 3], margin: f32) -> Option<Manifold> {
+        let margin = if margin > 0.0 { margin } else { 0.0 };
+        let n = front_normal(tri);
+        if n == Vec3::ZERO {
+            return None;
+        }
+        let mut m = Manifold::with_normal(-n);
+        match &self.placed {
+            Placed::Rounded {
+                p,
+                r,
+                capsule: false,
+                ..
+            } => {
+                let (c, r) = (*p, *r);
+                let mut seg = [c, c];
+                if clip_segment_to_prism(&mut seg, tri, n) {
+                    let d = (c - tri[0]).dot(n) - r;
+                    if d <= margin {
+                        m.push(c - n * (r + 0.5 * d), d, pair(WHOLE, face(0)));
+                    }
+                }
+            }
+            Placed::Rounded { p, q, r, .. } => {
+                let (p, q, r) = (*p, *q, *r);
+                let mut seg = [p, q];
+                if clip_segment_to_prism(&mut seg, tri, n) {
+                    let lying = (q - p).dot(n).abs() <= PARALLEL_SIN * (q - p).length();
+                    let ends: SmallVec<[(Vec3, u16); 2]> = if lying {
+                        [(seg[0], edge(0)), (seg[1], edge(1))].into_iter().collect()
+                    } else {
+                        let low = if (seg[0] - seg[1]).dot(n) <= 0.0 {
+                            0
+                        } else {
+                            1
+                        };
+                        [(seg[low], vertex(low as u16))].into_iter().collect()
+                    };
+                    for (x, f) in ends {
+                        let d = (x - tri[0]).dot(n) - r;
+                        if d <= margin {
+                            m.push(x - n * (r + 0.5 * d), d, pair(f, face(0)));
+                        }
+                    }
+                }
+            }
+            Placed::Box(hull) => hull_face_contact(hull, &self.pose, tri, n, margin, &mut m),
+            Placed::Convex(hull) => hull_face_contact(hull, &self.pose, tri, n, margin, &mut m),
+            Placed::Plane => return None,
+        }
+        m.non_empty()
     }
 }
 
@@ -131,54 +255,7 @@ pub fn shape_triangle_face(
     tri: &[Vec3; 3],
     margin: f32,
 ) -> Option<Manifold> {
-    let margin = if margin > 0.0 { margin } else { 0.0 };
-    let n = front_normal(tri);
-    if n == Vec3::ZERO {
-        return None;
-    }
-    let mut m = Manifold::with_normal(-n);
-    match shape {
-        Shape::Sphere(s) => {
-            let c = pose.transform_point(s.center);
-            let mut seg = [c, c];
-            if clip_segment_to_prism(&mut seg, tri, n) {
-                let d = (c - tri[0]).dot(n) - s.radius;
-                if d <= margin {
-                    m.push(c - n * (s.radius + 0.5 * d), d, pair(WHOLE, face(0)));
-                }
-            }
-        }
-        Shape::Capsule(k) => {
-            let (p, q) = (pose.transform_point(k.a), pose.transform_point(k.b));
-            let mut seg = [p, q];
-            if clip_segment_to_prism(&mut seg, tri, n) {
-                let lying = (q - p).dot(n).abs() <= PARALLEL_SIN * (q - p).length();
-                let ends: SmallVec<[(Vec3, u16); 2]> = if lying {
-                    [(seg[0], edge(0)), (seg[1], edge(1))].into_iter().collect()
-                } else {
-                    let low = if (seg[0] - seg[1]).dot(n) <= 0.0 {
-                        0
-                    } else {
-                        1
-                    };
-                    [(seg[low], vertex(low as u16))].into_iter().collect()
-                };
-                for (x, f) in ends {
-                    let d = (x - tri[0]).dot(n) - k.radius;
-                    if d <= margin {
-                        m.push(x - n * (k.radius + 0.5 * d), d, pair(f, face(0)));
-                    }
-                }
-            }
-        }
-        Shape::Box { half_extents } => {
-            let hull = BoxHull::new(*half_extents);
-            hull_face_contact(&hull, pose, tri, n, margin, &mut m);
-        }
-        Shape::Convex(p) => hull_face_contact(&PolyHull(p), pose, tri, n, margin, &mut m),
-        Shape::Plane { .. } => return None,
-    }
-    m.non_empty()
+    TriangleQuery::new(shape, pose).face(tri, margin)
 }
 
 /// Cuts the segment to the triangle's prism (the three side planes through its edges,
@@ -307,13 +384,16 @@ fn segment_triangle_closest(
 
 /// Sphere (`p == q`) or capsule core `[p, q]` with radius `r` against the triangle.
 fn rounded(p: Vec3, q: Vec3, r: f32, t: &[Vec3; 3], margin: f32) -> Option<TriangleContact> {
-    let n = front_normal(t);
-    let size = size_of(t, r + p.distance(q));
-    let (d2, x, s, y, feature) = segment_triangle_closest(p, q, t, n);
+    // A sphere's closest point needs no normal; most triangles under a query's box
+    // are out of reach, so the normal and size wait for the ones that are not.
+    let core_n = if p == q { Vec3::ZERO } else { front_normal(t) };
+    let (d2, x, s, y, feature) = segment_triangle_closest(p, q, t, core_n);
     let reach = r + margin;
     if !(d2 <= reach * reach) {
         return None;
     }
+    let n = if p == q { front_normal(t) } else { core_n };
+    let size = size_of(t, r + p.distance(q));
     let d = d2.sqrt();
     let capsule = p != q;
     let shape_feature = |s: f32| {
@@ -375,8 +455,10 @@ fn rounded(p: Vec3, q: Vec3, r: f32, t: &[Vec3; 3], margin: f32) -> Option<Trian
     // The core touches the triangle: least overlap over the Minkowski sum's faces.
     let verts = [p, q];
     let dirs = [q - p];
+    let core = &verts[..if capsule { 2 } else { 1 }];
     let axis = best_axis(
-        &verts[..if capsule { 2 } else { 1 }],
+        |u| project(core, u),
+        core.iter().copied().sum::<Vec3>() / core.len() as f32,
         std::iter::empty(),
         &dirs[..if capsule { 1 } else { 0 }],
         t,
@@ -446,10 +528,18 @@ trait Hull {
     fn faces(&self) -> impl Iterator<Item = (Vec3, f32, &[u8])>;
     fn edge_dirs(&self) -> &[Vec3];
     fn edges(&self) -> &[[u8; 2]];
+    /// The lowest and highest corner along `u`: what the separating-axis test asks
+    /// most, so each hull answers it its fastest way.
+    fn interval(&self, u: Vec3) -> (f32, f32);
+    /// The mean of the corners.
+    fn centre(&self) -> Vec3;
+    /// The distance of the furthest corner from the origin.
+    fn reach(&self) -> f32;
 }
 
 /// Box corners: bit `k` of the index set = `+h` on axis `k`, as the feature ids number
 /// them.
+#[derive(Clone, Debug)]
 struct BoxHull {
     v: [Vec3; 8],
     h: Vec3,
@@ -514,22 +604,88 @@ impl Hull for BoxHull {
     fn edges(&self) -> &[[u8; 2]] {
         &BOX_EDGES
     }
+    /// Corner `i` has coordinate `k` of sign bit `k` of `i`, so the highest corner along
+    /// `u` takes every term `|u_k h_k|`: the same sum, rounded the same, as the corner
+    /// loop would find, and the lowest is its mirror.
+    #[inline]
+    fn interval(&self, u: Vec3) -> (f32, f32) {
+        let r = (self.h.x * u.x).abs() + (self.h.y * u.y).abs() + (self.h.z * u.z).abs();
+        (-r, r)
+    }
+    fn centre(&self) -> Vec3 {
+        Vec3::ZERO
+    }
+    fn reach(&self) -> f32 {
+        self.h.length()
+    }
 }
 
-struct PolyHull<'a>(&'a ConvexPolytope);
+/// A polytope with its corners also laid out four to a lane (`x`, `y`, `z` of four
+/// corners per entry, the last corner repeated to fill), so that projecting them all
+/// onto an axis takes a quarter of the steps.
+#[derive(Clone, Debug)]
+struct PolyHull<'a> {
+    poly: &'a ConvexPolytope,
+    lanes: SmallVec<[[Vec4; 3]; 12]>,
+    centre: Vec3,
+    reach: f32,
+}
+
+impl<'a> PolyHull<'a> {
+    fn new(poly: &'a ConvexPolytope) -> PolyHull<'a> {
+        let v = poly.vertices();
+        let lanes = v
+            .chunks(4)
+            .map(|c| {
+                let at = |i: usize| c[i.min(c.len() - 1)];
+                let (a, b, d, e) = (at(0), at(1), at(2), at(3));
+                [
+                    Vec4::new(a.x, b.x, d.x, e.x),
+                    Vec4::new(a.y, b.y, d.y, e.y),
+                    Vec4::new(a.z, b.z, d.z, e.z),
+                ]
+            })
+            .collect();
+        PolyHull {
+            poly,
+            lanes,
+            centre: v.iter().copied().sum::<Vec3>() / v.len().max(1) as f32,
+            reach: v.iter().fold(0.0f32, |r, p| r.max(p.length())),
+        }
+    }
+}
 
 impl Hull for PolyHull<'_> {
     fn verts(&self) -> &[Vec3] {
-        self.0.vertices()
+        self.poly.vertices()
     }
     fn faces(&self) -> impl Iterator<Item = (Vec3, f32, &[u8])> {
-        self.0.faces().map(|f| (f.normal, f.offset, f.vertices))
+        self.poly.faces().map(|f| (f.normal, f.offset, f.vertices))
     }
     fn edge_dirs(&self) -> &[Vec3] {
-        self.0.edge_directions()
+        self.poly.edge_directions()
     }
     fn edges(&self) -> &[[u8; 2]] {
-        self.0.edges()
+        self.poly.edges()
+    }
+    /// Each lane's dot product is summed x, y, z as `Vec3::dot` sums it: the same
+    /// values as the corner loop.
+    #[inline]
+    fn interval(&self, u: Vec3) -> (f32, f32) {
+        let (ux, uy, uz) = (Vec4::splat(u.x), Vec4::splat(u.y), Vec4::splat(u.z));
+        let (mut lo, mut hi) = (Vec4::splat(f32::INFINITY), Vec4::splat(f32::NEG_INFINITY));
+        for [x, y, z] in &self.lanes {
+            let d = *x * ux + *y * uy + *z * uz;
+            lo = lo.min(d);
+            hi = hi.max(d);
+        }
+        (lo.min_element(), hi.max_element())
+    }
+    fn centre(&self) -> Vec3 {
+        self.centre
+    }
+    fn reach(&self) -> f32 {
+        self.reach
     }
 }
 
@@ -575,7 +731,8 @@ fn project(points: &[Vec3], u: Vec3) -> (f32, f32) {
 /// face's depth.
 #[allow(clippy::too_many_arguments)]
 fn best_axis<'a>(
-    verts: &[Vec3],
+    interval: impl Fn(Vec3) -> (f32, f32),
+    hull_centre: Vec3,
     faces: impl Iterator<Item = (Vec3, f32, &'a [u8])>,
     dirs: &[Vec3],
     t: &[Vec3; 3],
@@ -587,7 +744,7 @@ fn best_axis<'a>(
     let mut face_best: Option<BestAxis> = None;
     if n != Vec3::ZERO {
         let d = n.dot(t[0]);
-        let (lo, hi) = project(verts, n);
+        let (lo, hi) = interval(n);
         let (front, back) = (lo - d, d - hi);
         let (sep, normal) = if front >= back {
             (front, -n)
@@ -622,9 +779,8 @@ fn best_axis<'a>(
     }
     let mut edge_best: Option<BestAxis> = None;
     let centre = (t[0] + t[1] + t[2]) / 3.0;
-    let hull_centre = verts.iter().copied().sum::<Vec3>() / verts.len().max(1) as f32;
     let mut consider = |u: Vec3, kind: Axis| -> bool {
-        let (hl, hh) = project(verts, u);
+        let (hl, hh) = interval(u);
         let (tl, th) = project(t, u);
         let (a, b) = (tl - hh, hl - th);
         let (sep, normal) = if a > b || (a == b && (centre - hull_centre).dot(u) >= 0.0) {
@@ -689,15 +845,17 @@ fn best_axis<'a>(
 /// The triangle feature deepest along `u` (from the shape to the triangle): the
 /// corners lowest along `u`, one a vertex, two an edge, three the face.
 fn deepest_tri_feature(t: &[Vec3; 3], u: Vec3, size: f32) -> TriangleFeature {
-    let d = t.map(|p| p.dot(u));
+    let d = [t[0].dot(u), t[1].dot(u), t[2].dot(u)];
     let lo = d[0].min(d[1]).min(d[2]);
     let tol = 1e-5 * size;
-    let low: SmallVec<[usize; 3]> = (0..3).filter(|&k| d[k] <= lo + tol).collect();
-    match low.as_slice() {
-        [k] => TriangleFeature::Vertex(*k as u8),
-        [0, 1] => TriangleFeature::Edge(0),
-        [1, 2] => TriangleFeature::Edge(1),
-        [0, 2] => TriangleFeature::Edge(2),
+    let low = (0..3).fold(0u8, |bits, k| bits | (u8::from(d[k] <= lo + tol) << k));
+    match low {
+        0b001 => TriangleFeature::Vertex(0),
+        0b010 => TriangleFeature::Vertex(1),
+        0b100 => TriangleFeature::Vertex(2),
+        0b011 => TriangleFeature::Edge(0),
+        0b110 => TriangleFeature::Edge(1),
+        0b101 => TriangleFeature::Edge(2),
         _ => TriangleFeature::Face,
     }
 }
@@ -705,31 +863,68 @@ fn deepest_tri_feature(t: &[Vec3; 3], u: Vec3, size: f32) -> TriangleFeature {
 /// A polygon vertex with its feature id (shape half, triangle half).
 type ClipPoint = (Vec3, u32);
 
-/// Sutherland–Hodgman: keeps the part of `poly` with `(p − origin) · out <= 0`; a new
-/// vertex gets `cut(edge index)` as its id.
-fn clip_polygon(
-    poly: &SmallVec<[ClipPoint; 12]>,
-    origin: Vec3,
-    out: Vec3,
-    cut: impl Fn(usize) -> u32,
-) -> SmallVec<[ClipPoint; 12]> {
-    let mut next = SmallVec::new();
-    let len = poly.len();
-    for i in 0..len {
-        let (p, fp) = poly[i];
-        let (q, _) = poly[(i + 1) % len];
-        let (dp, dq) = ((p - origin).dot(out), (q - origin).dot(out));
-        if dp <= 0.0 {
-            next.push((p, fp));
-        }
-        if (dp <= 0.0) != (dq <= 0.0) && next.len() < 12 {
-            next.push((p + (q - p) * (dp / (dp - dq)), cut(i)));
-        }
-        if next.len() >= 12 {
-            break;
+/// The most corners a clipped polygon keeps.
+const CLIP_MAX: usize = 12;
+
+/// A polygon being clipped: the input as given (any length), then two fixed buffers
+/// that the clipping passes alternate between, since a pass keeps at most
+/// [`CLIP_MAX`] corners: no allocation, and no 200-byte copy per pass.
+struct Clipper {
+    input: SmallVec<[ClipPoint; 16]>,
+    buffers: [[ClipPoint; CLIP_MAX]; 2],
+    len: usize,
+    /// The buffer holding the polygon; `None` while it is still the input.
+    current: Option<usize>,
+}
+
+impl Clipper {
+    fn new(corners: impl Iterator<Item = ClipPoint>) -> Clipper {
+        Clipper {
+            input: corners.collect(),
+            buffers: [[(Vec3::ZERO, 0); CLIP_MAX]; 2],
+            len: 0,
+            current: None,
         }
     }
-    next
+
+    fn points(&self) -> &[ClipPoint] {
+        match self.current {
+            None => &self.input,
+            Some(c) => &self.buffers[c][..self.len],
+        }
+    }
+
+    /// Sutherland–Hodgman: keeps the part with `(p − origin) · out <= 0`; a new corner
+    /// gets `cut(edge index)` as its id. `false` when nothing is left.
+    fn clip(&mut self, origin: Vec3, out: Vec3, cut: impl Fn(usize) -> u32) -> bool {
+        let [a, b] = &mut self.buffers;
+        let (poly, next, into): (&[ClipPoint], _, _) = match self.current {
+            None => (&self.input, a, 0),
+            Some(0) => (&a[..self.len], b, 1),
+            Some(_) => (&b[..self.len], a, 0),
+        };
+        let len = poly.len();
+        let mut n = 0;
+        for i in 0..len {
+            let (p, fp) = poly[i];
+            let (q, _) = poly[if i + 1 == len { 0 } else { i + 1 }];
+            let (dp, dq) = ((p - origin).dot(out), (q - origin).dot(out));
+            if dp <= 0.0 {
+                next[n] = (p, fp);
+                n += 1;
+            }
+            if (dp <= 0.0) != (dq <= 0.0) && n < CLIP_MAX {
+                next[n] = (p + (q - p) * (dp / (dp - dq)), cut(i));
+                n += 1;
+            }
+            if n >= CLIP_MAX {
+                break;
+            }
+        }
+        self.len = n;
+        self.current = Some(into);
+        n > 0
+    }
 }
 
 /// Box or polytope at `pose` against the triangle: the test and the clipping happen in
@@ -740,12 +935,12 @@ fn hull_triangle(
     tri: &[Vec3; 3],
     margin: f32,
 ) -> Option<TriangleContact> {
-    let t = tri.map(|p| pose.inverse_transform_point(p));
+    let t = local_triangle(pose, tri);
     let n = front_normal(&t);
-    let reach = hull.verts().iter().fold(0.0f32, |r, v| r.max(v.length()));
-    let size = size_of(&t, reach);
+    let size = size_of(&t, hull.reach());
     let (axis, edge) = best_axis(
-        hull.verts(),
+        |u| hull.interval(u),
+        hull.centre(),
         hull.faces(),
         hull.edge_dirs(),
         &t,
@@ -823,7 +1018,7 @@ fn hull_face_contact(
     margin: f32,
     m: &mut Manifold,
 ) {
-    let t = tri.map(|p| pose.inverse_transform_point(p));
+    let t = local_triangle(pose, tri);
     let u = pose.rotation.inverse() * -n_world;
     let mut local = Manifold::with_normal(u);
     clip_incident_hull_face(hull, &t, u, margin, &mut local);
@@ -849,10 +1044,11 @@ fn clip_incident_hull_face(
         return;
     };
     let v = hull.verts();
-    let mut poly: SmallVec<[ClipPoint; 12]> = cycle
-        .iter()
-        .map(|&i| (v[i as usize], pair(vertex(i as u16), face(0))))
-        .collect();
+    let mut poly = Clipper::new(
+        cycle
+            .iter()
+            .map(|&i| (v[i as usize], pair(vertex(i as u16), face(0)))),
+    );
     // The prism's side planes face outward whichever side of the triangle the hull is.
     let n = front_normal(t);
     for k in 0..3 {
@@ -861,14 +1057,12 @@ fn clip_incident_hull_face(
         if out == Vec3::ZERO {
             continue;
         }
-        poly = clip_polygon(&poly, a, out, |j| {
-            pair(edge(((fi as u16) << 4 | j as u16) & 0x0fff), edge(k as u16))
-        });
-        if poly.is_empty() {
+        let cut = |j: usize| pair(edge(((fi as u16) << 4 | j as u16) & 0x0fff), edge(k as u16));
+        if !poly.clip(a, out, cut) {
             return;
         }
     }
-    for (p, f) in poly {
+    for &(p, f) in poly.points() {
         let s = (t[0] - p).dot(u);
         if s <= margin {
             m.push(p + u * (0.5 * s), s, f);
@@ -888,19 +1082,16 @@ fn clip_triangle_to_hull_face(
         return;
     };
     let v = hull.verts();
-    let mut poly: SmallVec<[ClipPoint; 12]> = (0..3)
-        .map(|k| (t[k], pair(face(i as u16), vertex(k as u16))))
-        .collect();
+    let mut poly = Clipper::new((0..3).map(|k| (t[k], pair(face(i as u16), vertex(k as u16)))));
     let len = cycle.len();
     for j in 0..len {
         let (a, b) = (v[cycle[j] as usize], v[cycle[(j + 1) % len] as usize]);
         let out = (b - a).cross(normal);
-        poly = clip_polygon(&poly, a, out, |k| pair(edge(j as u16), edge(k as u16)));
-        if poly.is_empty() {
+        if !poly.clip(a, out, |k| pair(edge(j as u16), edge(k as u16))) {
             return;
         }
     }
-    for (p, f) in poly {
+    for &(p, f) in poly.points() {
         let s = p.dot(normal) - offset;
         if s <= margin {
             m.push(p - normal * (0.5 * s), s, f);
