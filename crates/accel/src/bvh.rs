@@ -650,6 +650,14 @@ impl<V: BoundingVolume> Bvh<V> {
     /// test, which the contact itself makes.
     pub fn candidates(&self, query: &Aabb, out: &mut Vec<u32>) {
         out.clear();
+        self.for_each_candidate(query, |i| out.push(i));
+        out.sort_unstable();
+    }
+
+    /// The triangles of [`candidates`](Self::candidates) handed to `f` in traversal
+    /// order (not sorted), for a caller that keeps them in a buffer of its own (a
+    /// contact query's stack buffer: no allocation per query).
+    pub fn for_each_candidate(&self, query: &Aabb, mut f: impl FnMut(u32)) {
         let meets = |b: &Aabb| b.min.cmple(query.max).all() && b.max.cmpge(query.min).all();
         self.descend(
             |v| meets(&v.bounds()),
@@ -658,13 +666,12 @@ impl<V: BoundingVolume> Bvh<V> {
                     let [a, b, c] = self.tris[pos];
                     let (min, max) = (a.min(b).min(c), a.max(b).max(c));
                     if min.cmple(query.max).all() && max.cmpge(query.min).all() {
-                        out.push(self.order[pos]);
+                        f(self.order[pos]);
                     }
                 }
                 false
             },
         );
-        out.sort_unstable();
     }
 
     /// Whether some triangle is within `distance` of `p`.

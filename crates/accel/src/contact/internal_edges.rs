@@ -255,11 +255,50 @@ pub fn corrected_with(
     contact: TriangleContact,
     margin: f32,
 ) -> Option<Manifold> {
+    let judgement = judge(
+        centre,
+        tri,
+        neighbours,
+        contact.manifold.normal,
+        contact.feature,
+    );
+    apply(query, tri, judgement, contact.manifold, margin)
+}
+
+/// The verdict on a contact and the side of the triangle the shape is on: what
+/// [`corrected`] decides from the contact's normal and feature alone, before the
+/// contact's points are needed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Judgement {
+    verdict: Verdict,
+    side: f32,
+}
+
+impl Judgement {
+    /// Whether the contact's own points are kept.
+    #[inline]
+    pub(crate) fn keeps(&self) -> bool {
+        self.verdict == Verdict::Keep
+    }
+}
+
+/// The judgement of [`corrected`] on a contact with `normal` (from the shape to the
+/// triangle) on `feature`.
+pub(crate) fn judge(
+    centre: Vec3,
+    tri: &[Vec3; 3],
+    neighbours: &[Vec3; 3],
+    normal: Vec3,
+    feature: TriangleFeature,
+) -> Judgement {
     let front = (tri[1] - tri[0]).cross(tri[2] - tri[0]).normalize_or_zero();
     if front == Vec3::ZERO {
-        return None;
+        return Judgement {
+            verdict: Verdict::Drop,
+            side: 1.0,
+        };
     }
-    let v = -contact.manifold.normal;
+    let v = -normal;
     // The side is where the shape is, not where the normal points: a ghost normal
     // below the horizon must not turn a floor contact into a back-face one.
     let side = if (centre - tri[0]).dot(front) >= 0.0 {
@@ -273,14 +312,6 @@ pub fn corrected_with(
         neighbours[1] * side,
         neighbours[2] * side,
     ];
-    // Corners as seen from the contact's side, so that edges keep their numbering.
-    let face = || {
-        if side > 0.0 {
-            query.face(tri, margin)
-        } else {
-            query.face(&[tri[0], tri[2], tri[1]], margin)
-        }
-    };
     let edge = |k: usize| {
         let (a, b) = (tri[k], tri[(k + 1) % 3]);
         // On the back side the edge runs the other way round the reversed normal.
@@ -290,7 +321,7 @@ pub fn corrected_with(
             edge_verdict(v, n, g[k], b, a)
         }
     };
-    let verdict = match contact.feature {
+    let verdict = match feature {
         TriangleFeature::Face => Verdict::Keep,
         TriangleFeature::Edge(k) => edge(k as usize),
         TriangleFeature::Vertex(k) => {
@@ -309,9 +340,23 @@ pub fn corrected_with(
             }
         }
     };
-    match verdict {
-        Verdict::Keep => Some(contact.manifold),
-        Verdict::Face => face(),
+    Judgement { verdict, side }
+}
+
+/// The contact after its judgement: `manifold` kept, the face contact made in its
+/// place, or nothing.
+pub(crate) fn apply(
+    query: &TriangleQuery,
+    tri: &[Vec3; 3],
+    judgement: Judgement,
+    manifold: Manifold,
+    margin: f32,
+) -> Option<Manifold> {
+    match judgement.verdict {
+        Verdict::Keep => Some(manifold),
+        // Corners as seen from the contact's side, so that edges keep their numbering.
+        Verdict::Face if judgement.side > 0.0 => query.face(tri, margin),
+        Verdict::Face => query.face(&[tri[0], tri[2], tri[1]], margin),
         Verdict::Drop => None,
     }
 }

@@ -7,6 +7,7 @@ use crate::{BuildOptions, Bvh, TriMesh};
 use impact_narrow::contact::triangle::TriangleQuery;
 use impact_narrow::contact::Shape;
 use impact_narrow::{Aabb, Pose};
+use smallvec::SmallVec;
 
 /// A static mesh ready for contacts: the mesh, its AABB hierarchy and its edge
 /// adjacency, all built once.
@@ -59,9 +60,10 @@ pub fn shape_mesh(
     };
     let centre = (bounds.min + bounds.max) * 0.5;
     let query = TriangleQuery::new(shape, &local);
-    let mut candidates = Vec::new();
+    let mut candidates: SmallVec<[u32; 64]> = SmallVec::new();
     mesh.bvh
-        .candidates(&inflated(bounds, options.margin()), &mut candidates);
+        .for_each_candidate(&inflated(bounds, options.margin()), |i| candidates.push(i));
+    candidates.sort_unstable();
     for &i in &candidates {
         let i = i as usize;
         let tri = mesh.mesh.corners(i);

@@ -219,9 +219,22 @@ pub(crate) fn triangle_contact(
     options: &ContactOptions,
 ) -> Option<Manifold> {
     let margin = options.margin();
-    let c = query.contact(tri, margin)?;
-    if !options.internal_edges || c.feature == TriangleFeature::Face {
-        return Some(c.manifold);
+    if !options.internal_edges {
+        return query.contact(tri, margin).map(|c| c.manifold);
     }
-    internal_edges::corrected_with(query, centre, tri, &neighbours(), c, margin)
+    // Judged before the points are made: an edge contact that the face contact
+    // replaces, or that is dropped, costs no clipping.
+    let mut judgement = None;
+    let c = query.contact_with(tri, margin, |normal, feature| {
+        if feature == TriangleFeature::Face {
+            return true;
+        }
+        let j = internal_edges::judge(centre, tri, &neighbours(), normal, feature);
+        judgement = Some(j);
+        j.keeps()
+    })?;
+    match judgement {
+        None => Some(c.manifold),
+        Some(j) => internal_edges::apply(query, tri, j, c.manifold, margin),
+    }
 }

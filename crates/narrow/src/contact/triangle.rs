@@ -165,11 +165,33 @@ impl<'a> TriangleQuery<'a> {
     /// [`shape_triangle`] of this shape and pose.
     #[inline]
     pub fn contact(&self, tri: &[Vec3; 3], margin: f32) -> Option<TriangleContact> {
+        self.contact_with(tri, margin, |_, _| true)
+    }
+
+    /// [`contact`](Self::contact), asking `wanted` (world normal, triangle feature)
+    /// whether its points are wanted before they are made: when not, the manifold
+    /// comes back with its normal and no points. For a caller that may throw the
+    /// contact away or replace it by [`face`](Self::face) (a mesh's internal edges),
+    /// which for a box or polytope is then spared the clipping. `wanted` is asked
+    /// once, about the contact [`contact`](Self::contact) would return.
+    #[inline]
+    pub fn contact_with(
+        &self,
+        tri: &[Vec3; 3],
+        margin: f32,
+        wanted: impl FnOnce(Vec3, TriangleFeature) -> bool,
+    ) -> Option<TriangleContact> {
         let margin = if margin > 0.0 { margin } else { 0.0 };
         match &self.placed {
-            Placed::Rounded { p, q, r, .. } => rounded(*p, *q, *r, tri, margin),
-            Placed::Box(hull) => hull_triangle(hull, &self.pose, tri, margin),
-            Placed::Convex(hull) => hull_triangle(hull, &self.pose, tri, margin),
+            Placed::Rounded { p, q, r, .. } => {
+                let mut c = rounded(*p, *q, *r, tri, margin)?;
+                if !wanted(c.manifold.normal, c.feature) {
+                    c.manifold.points.clear();
+                }
+                Some(c)
+            }
+            Placed::Box(hull) => hull_triangle(hull, &self.pose, tri, margin, wanted),
+            Placed::Convex(hull) => hull_triangle(hull, &self.pose, tri, margin, wanted),
             Placed::Plane => None,
         }
     }
@@ -535,6 +557,18 @@ trait Hull {
     fn centre(&self) -> Vec3;
     /// The distance of the furthest corner from the origin.
     fn reach(&self) -> f32;
+    /// The face whose normal is most along `u` (the last of equals, as `max_by` picks),
+    /// its index and corner cycle.
+    fn incident_face(&self, u: Vec3) -> Option<(usize, &[u8])> {
+        let mut best: Option<(usize, &[u8], f32)> = None;
+        for (i, (n, _, cycle)) in self.faces().enumerate() {
+            let d = n.dot(u);
+            if best.is_none_or(|(_, _, b)| b.total_cmp(&d) != std::cmp::Ordering::Greater) {
+                best = Some((i, cycle, d));
+            }
+        }
+        best.map(|(i, cycle, _)| (i, cycle))
+    }
 }
 
 /// Box corners: bit `k` of the index set = `+h` on axis `k`, as the feature ids number
@@ -878,13 +912,23 @@ struct Clipper {
 }
 
 impl Clipper {
-    fn new(corners: impl Iterator<Item = ClipPoint>) -> Clipper {
-        Clipper {
-            input: corners.collect(),
+    fn new(corners: impl ExactSizeIterator<Item = ClipPoint>) -> Clipper {
+        let mut c = Clipper {
+            input: SmallVec::new(),
             buffers: [[(Vec3::ZERO, 0); CLIP_MAX]; 2],
             len: 0,
             current: None,
+        };
+        if corners.len() <= CLIP_MAX {
+            for (slot, p) in c.buffers[0].iter_mut().zip(corners) {
+                *slot = p;
+                c.len += 1;
+            }
+            c.current = Some(0);
+        } else {
+            c.input.extend(corners);
         }
+        c
     }
 
     fn points(&self) -> &[ClipPoint] {
@@ -934,6 +978,7 @@ fn hull_triangle(
     pose: &Pose,
     tri: &[Vec3; 3],
     margin: f32,
+    wanted: impl FnOnce(Vec3, TriangleFeature) -> bool,
 ) -> Option<TriangleContact> {
     let t = local_triangle(pose, tri);
     let n = front_normal(&t);
@@ -949,12 +994,46 @@ fn hull_triangle(
         size,
         false,
     )?;
+    // With no second axis to fall back on, the normal and feature are known before
+    // any clipping: a caller that will not keep the points is spared them.
+    if edge.is_none() {
+        let feature = axis_feature(&t, &axis, size);
+        if !wanted(pose.transform_vector(axis.normal), feature) {
+            return Some(TriangleContact {
+                manifold: Manifold::with_normal(pose.transform_vector(axis.normal)),
+                feature,
+            });
+        }
+        return Some(hull_points(hull, pose, &t, axis, None, margin, size));
+    }
+    let c = hull_points(hull, pose, &t, axis, edge, margin, size);
+    if wanted(c.manifold.normal, c.feature) {
+        Some(c)
+    } else {
+        Some(TriangleContact {
+            manifold: Manifold::with_normal(c.manifold.normal),
+            feature: c.feature,
+        })
+    }
+}
+
+/// The points of the best axis (or of the second one, when the first one's clipped
+/// points do not reach its depth), world space.
+fn hull_points(
+    hull: &impl Hull,
+    pose: &Pose,
+    t: &[Vec3; 3],
+    axis: BestAxis,
+    edge: Option<BestAxis>,
+    margin: f32,
+    size: f32,
+) -> TriangleContact {
     let reaches =
         |m: &Manifold, axis: &BestAxis| m.deepest().is_some_and(|d| d <= axis.sep + 1e-5 * size);
-    let (mut m, mut feature) = hull_manifold(hull, &t, &axis, margin, size);
+    let (mut m, mut feature) = hull_manifold(hull, t, &axis, margin, size);
     let mut axis = axis;
     if let Some(e) = edge.filter(|_| !reaches(&m, &axis)) {
-        (m, feature) = hull_manifold(hull, &t, &e, margin, size);
+        (m, feature) = hull_manifold(hull, t, &e, margin, size);
         axis = e;
     }
     let u = axis.normal;
@@ -962,21 +1041,34 @@ fn hull_triangle(
     // support vertex alone.
     if !reaches(&m, &axis) {
         m = Manifold::with_normal(u);
-        let (i, p) = hull
+        let top = hull
             .verts()
             .iter()
             .enumerate()
-            .max_by(|a, b| a.1.dot(u).total_cmp(&b.1.dot(u)))?;
-        m.push(
-            p + u * (0.5 * axis.sep),
-            axis.sep,
-            pair(vertex(i as u16), face(0)),
-        );
+            .max_by(|a, b| a.1.dot(u).total_cmp(&b.1.dot(u)));
+        if let Some((i, p)) = top {
+            m.push(
+                p + u * (0.5 * axis.sep),
+                axis.sep,
+                pair(vertex(i as u16), face(0)),
+            );
+        }
     }
-    Some(TriangleContact {
+    TriangleContact {
         manifold: m.moved(pose),
         feature,
-    })
+    }
+}
+
+/// The triangle feature of an axis's contact, as [`hull_manifold`] reports it.
+fn axis_feature(t: &[Vec3; 3], axis: &BestAxis, size: f32) -> TriangleFeature {
+    match axis.kind {
+        Axis::TriFace => TriangleFeature::Face,
+        Axis::HullFace(_) => deepest_tri_feature(t, axis.normal, size),
+        Axis::Edge { tri_edge, .. } | Axis::InPlane { tri_edge } => {
+            TriangleFeature::Edge(tri_edge as u8)
+        }
+    }
 }
 
 /// The manifold of one axis of a hull–triangle pair, in the hull's frame, and the
@@ -990,22 +1082,17 @@ fn hull_manifold(
 ) -> (Manifold, TriangleFeature) {
     let u = axis.normal;
     let mut m = Manifold::with_normal(u);
-    let feature = match axis.kind {
+    match axis.kind {
         Axis::TriFace => {
-            clip_incident_hull_face(hull, t, u, margin, &mut m);
-            TriangleFeature::Face
+            clip_incident_hull_face(hull, t, u, margin, |p, s, f| m.push(p, s, f));
         }
-        Axis::HullFace(i) => {
-            clip_triangle_to_hull_face(hull, i, t, margin, &mut m);
-            deepest_tri_feature(t, u, size)
-        }
+        Axis::HullFace(i) => clip_triangle_to_hull_face(hull, i, t, margin, &mut m),
         Axis::Edge { hull_dir, tri_edge } => {
             edge_point(hull, hull_dir, tri_edge, t, u, axis.sep, &mut m);
-            TriangleFeature::Edge(tri_edge as u8)
         }
-        Axis::InPlane { tri_edge } => TriangleFeature::Edge(tri_edge as u8),
-    };
-    (m, feature)
+        Axis::InPlane { .. } => {}
+    }
+    (m, axis_feature(t, axis, size))
 }
 
 /// The face contact with the triangle's front normal imposed (hull frame work, world
@@ -1020,11 +1107,9 @@ fn hull_face_contact(
 ) {
     let t = local_triangle(pose, tri);
     let u = pose.rotation.inverse() * -n_world;
-    let mut local = Manifold::with_normal(u);
-    clip_incident_hull_face(hull, &t, u, margin, &mut local);
-    for p in local.moved(pose).points {
-        m.points.push(p);
-    }
+    clip_incident_hull_face(hull, &t, u, margin, |p, s, f| {
+        m.push(pose.transform_point(p), s, f)
+    });
 }
 
 /// The triangle as reference face (normal `u` from the hull to it): the hull face most
@@ -1034,13 +1119,9 @@ fn clip_incident_hull_face(
     t: &[Vec3; 3],
     u: Vec3,
     margin: f32,
-    m: &mut Manifold,
+    mut emit: impl FnMut(Vec3, f32, u32),
 ) {
-    let Some((fi, (_, _, cycle))) = hull
-        .faces()
-        .enumerate()
-        .max_by(|a, b| a.1 .0.dot(u).total_cmp(&b.1 .0.dot(u)))
-    else {
+    let Some((fi, cycle)) = hull.incident_face(u) else {
         return;
     };
     let v = hull.verts();
@@ -1065,7 +1146,7 @@ fn clip_incident_hull_face(
     for &(p, f) in poly.points() {
         let s = (t[0] - p).dot(u);
         if s <= margin {
-            m.push(p + u * (0.5 * s), s, f);
+            emit(p + u * (0.5 * s), s, f);
         }
     }
 }
