@@ -461,3 +461,75 @@ fn mesh_with_a_degenerate_triangle() {
         );
     }
 }
+
+/// The mesh query judges an edge contact before clipping it (and the heightfield its
+/// triangles made on the fly): over seeded poses on a rough terrain, every manifold
+/// must be the one the per-triangle contact followed by `internal_edges::corrected`
+/// gives, bit for bit, for every shape kind and with a margin.
+#[test]
+fn judged_mesh_contacts_match_per_triangle_corrected_terrain() {
+    use impact_accel::contact::{internal_edges, shape_aabb};
+    use impact_narrow::contact::triangle::{shape_triangle, TriangleFeature};
+    use impact_narrow::polytope::ConvexPolytope;
+    use impact_narrow::Aabb;
+    use impact_rng::SplitMix64;
+    use std::sync::Arc;
+
+    let mesh =
+        MeshShape::new(impact_accel::generate::terrain(8, 8, 8.0, 1.5, 11).unwrap()).unwrap();
+    let shapes = [
+        Shape::Sphere(Sphere::new(Vec3::ZERO, 0.6).unwrap()),
+        Shape::Capsule(
+            Capsule::new(Vec3::new(-0.5, 0.0, 0.0), Vec3::new(0.5, 0.0, 0.0), 0.3).unwrap(),
+        ),
+        Shape::cuboid(Vec3::new(0.6, 0.4, 0.3)).unwrap(),
+        Shape::Convex(Arc::new(ConvexPolytope::from_aabb(&Aabb {
+            min: Vec3::new(-0.5, -0.3, -0.4),
+            max: Vec3::new(0.4, 0.5, 0.3),
+        }))),
+    ];
+    let mut rng = SplitMix64::new(5);
+    let mut compared = 0;
+    for shape in &shapes {
+        for margin in [0.0, 0.05] {
+            let options = ContactOptions {
+                margin,
+                internal_edges: true,
+            };
+            for _ in 0..150 {
+                let at = Vec3::new(
+                    1.0 + 6.0 * rng.next_f32(),
+                    1.0 + 6.0 * rng.next_f32(),
+                    1.5 * rng.next_f32() - 0.2,
+                );
+                let pose = Pose::new(at, rng.next_rotation()).unwrap();
+                let got = run(shape, &pose, Collider::Mesh(&mesh), &options);
+                let b = shape_aabb(shape, &pose).unwrap();
+                let centre = (b.min + b.max) * 0.5;
+                let mut want = Vec::new();
+                for i in 0..mesh.mesh().triangles().len() {
+                    let tri = mesh.mesh().corners(i);
+                    if impact_accel::is_degenerate(tri[0], tri[1], tri[2]) {
+                        continue;
+                    }
+                    let Some(c) = shape_triangle(shape, &pose, &tri, margin) else {
+                        continue;
+                    };
+                    let m = if c.feature == TriangleFeature::Face {
+                        Some(c.manifold)
+                    } else {
+                        let n = mesh.edges().of(i);
+                        internal_edges::corrected(shape, &pose, centre, &tri, &n, c, margin)
+                    };
+                    if let Some(m) = m {
+                        want.push((i as u32, m));
+                    }
+                }
+                let got: Vec<_> = got.into_iter().map(|c| (c.part_b, c.manifold)).collect();
+                assert_eq!(got, want, "{shape:?} at {pose:?}, margin {margin}");
+                compared += got.len();
+            }
+        }
+    }
+    assert!(compared > 500, "only {compared} manifolds compared");
+}
