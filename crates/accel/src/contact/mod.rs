@@ -201,6 +201,10 @@ pub(crate) fn inflated(b: Aabb, pad: f32) -> Aabb {
 /// The manifold carried by `pose` (from a collider's frame to the world).
 #[inline]
 pub(crate) fn moved(mut m: Manifold, pose: &Pose) -> Manifold {
+    // Static level geometry mostly sits at the origin: nothing to carry.
+    if *pose == Pose::IDENTITY {
+        return m;
+    }
     m.normal = pose.transform_vector(m.normal);
     for p in &mut m.points {
         p.point = pose.transform_point(p.point);

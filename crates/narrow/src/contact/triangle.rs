@@ -477,12 +477,14 @@ fn rounded(p: Vec3, q: Vec3, r: f32, t: &[Vec3; 3], margin: f32) -> Option<Trian
     // The core touches the triangle: least overlap over the Minkowski sum's faces.
     let verts = [p, q];
     let dirs = [q - p];
+    let dir_lengths = [dirs[0].length()];
     let core = &verts[..if capsule { 2 } else { 1 }];
     let axis = best_axis(
         |u| project(core, u),
         core.iter().copied().sum::<Vec3>() / core.len() as f32,
         std::iter::empty(),
         &dirs[..if capsule { 1 } else { 0 }],
+        &dir_lengths,
         t,
         n,
         margin + r,
@@ -549,6 +551,8 @@ trait Hull {
     fn verts(&self) -> &[Vec3];
     fn faces(&self) -> impl Iterator<Item = (Vec3, f32, &[u8])>;
     fn edge_dirs(&self) -> &[Vec3];
+    /// The lengths of [`edge_dirs`](Hull::edge_dirs), worked out once.
+    fn edge_dir_lengths(&self) -> &[f32];
     fn edges(&self) -> &[[u8; 2]];
     /// The lowest and highest corner along `u`: what the separating-axis test asks
     /// most, so each hull answers it its fastest way.
@@ -635,6 +639,9 @@ impl Hull for BoxHull {
     fn edge_dirs(&self) -> &[Vec3] {
         &BOX_DIRS
     }
+    fn edge_dir_lengths(&self) -> &[f32] {
+        &[1.0; 3]
+    }
     fn edges(&self) -> &[[u8; 2]] {
         &BOX_EDGES
     }
@@ -661,6 +668,7 @@ impl Hull for BoxHull {
 struct PolyHull<'a> {
     poly: &'a ConvexPolytope,
     lanes: SmallVec<[[Vec4; 3]; 12]>,
+    dir_lengths: SmallVec<[f32; 48]>,
     centre: Vec3,
     reach: f32,
 }
@@ -683,6 +691,7 @@ impl<'a> PolyHull<'a> {
         PolyHull {
             poly,
             lanes,
+            dir_lengths: poly.edge_directions().iter().map(|d| d.length()).collect(),
             centre: v.iter().copied().sum::<Vec3>() / v.len().max(1) as f32,
             reach: v.iter().fold(0.0f32, |r, p| r.max(p.length())),
         }
@@ -698,6 +707,9 @@ impl Hull for PolyHull<'_> {
     }
     fn edge_dirs(&self) -> &[Vec3] {
         self.poly.edge_directions()
+    }
+    fn edge_dir_lengths(&self) -> &[f32] {
+        &self.dir_lengths
     }
     fn edges(&self) -> &[[u8; 2]] {
         self.poly.edges()
@@ -769,6 +781,7 @@ fn best_axis<'a>(
     hull_centre: Vec3,
     faces: impl Iterator<Item = (Vec3, f32, &'a [u8])>,
     dirs: &[Vec3],
+    dir_lengths: &[f32],
     t: &[Vec3; 3],
     n: Vec3,
     limit: f32,
@@ -832,10 +845,11 @@ fn best_axis<'a>(
     };
     for k in 0..3 {
         let te = t[(k + 1) % 3] - t[k];
-        for (j, &hd) in dirs.iter().enumerate() {
+        let te_len = te.length();
+        for (j, (&hd, &hd_len)) in dirs.iter().zip(dir_lengths).enumerate() {
             let c = hd.cross(te);
             let len = c.length();
-            if !(len > EDGE_AXIS_MIN_SIN * hd.length() * te.length()) {
+            if !(len > EDGE_AXIS_MIN_SIN * hd_len * te_len) {
                 continue;
             }
             if !consider(
@@ -988,6 +1002,7 @@ fn hull_triangle(
         hull.centre(),
         hull.faces(),
         hull.edge_dirs(),
+        hull.edge_dir_lengths(),
         &t,
         n,
         margin,
