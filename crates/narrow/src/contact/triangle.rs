@@ -118,8 +118,10 @@ pub struct TriangleQuery<'a> {
     placed: Placed<'a>,
 }
 
-/// The shape as the triangle tests use it.
+/// The shape as the triangle tests use it. One lives on the stack per mesh query, so
+/// the polytope's lanes stay inline rather than costing an allocation per query.
 #[derive(Clone, Debug)]
+#[allow(clippy::large_enum_variant)]
 enum Placed<'a> {
     /// Sphere (`p == q`) or capsule core, world space, and radius.
     Rounded {
