@@ -352,19 +352,17 @@ impl HeightField {
         ))
     }
 
-    /// The lowest and highest sample of cell `(row, column)`.
+    /// The samples of cell `(row, column)`: `[p00, p10, p01, p11]` (`pij` at row
+    /// `row + i`, column `column + j`), its triangles `[p00, p10, p01]` and
+    /// `[p10, p11, p01]`.
     #[inline]
-    pub(crate) fn cell_heights(&self, row: usize, column: usize) -> (f32, f32) {
-        let h = [
-            self.sample(row, column).y,
-            self.sample(row + 1, column).y,
-            self.sample(row, column + 1).y,
-            self.sample(row + 1, column + 1).y,
-        ];
-        (
-            h[0].min(h[1]).min(h[2]).min(h[3]),
-            h[0].max(h[1]).max(h[2]).max(h[3]),
-        )
+    pub(crate) fn cell_corners(&self, row: usize, column: usize) -> [Vec3; 4] {
+        [
+            self.sample(row, column),
+            self.sample(row + 1, column),
+            self.sample(row, column + 1),
+            self.sample(row + 1, column + 1),
+        ]
     }
 }
 

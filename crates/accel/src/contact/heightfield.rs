@@ -33,15 +33,15 @@ pub fn shape_heightfield(
     let w = field.columns() - 1;
     for r in rows {
         for c in columns.clone() {
-            let (lo, hi) = field.cell_heights(r, c);
+            // The cell's samples once for both triangles, not once per triangle id.
+            let [p00, p10, p01, p11] = field.cell_corners(r, c);
+            let lo = p00.y.min(p10.y).min(p01.y).min(p11.y);
+            let hi = p00.y.max(p10.y).max(p01.y).max(p11.y);
             if lo > b.max.y || hi < b.min.y {
                 continue;
             }
-            for half in 0..2 {
+            for (half, tri) in [[p00, p10, p01], [p10, p11, p01]].into_iter().enumerate() {
                 let id = (2 * (r * w + c) + half) as u32;
-                let Some(tri) = field.triangle(id) else {
-                    continue;
-                };
                 let (tlo, thi) = (
                     tri[0].min(tri[1]).min(tri[2]),
                     tri[0].max(tri[1]).max(tri[2]),
