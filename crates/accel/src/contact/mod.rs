@@ -36,6 +36,7 @@ pub use mesh::{shape_mesh, shape_mesh_with, MeshShape};
 
 use crate::{Compound, HeightField};
 use glam::Vec3;
+use impact_narrow::contact::triangle::{TriangleFeature, TriangleQuery};
 use impact_narrow::contact::{contact, Manifold, Shape};
 use impact_narrow::{Aabb, Pose};
 
@@ -200,6 +201,10 @@ pub(crate) fn inflated(b: Aabb, pad: f32) -> Aabb {
 /// The manifold carried by `pose` (from a collider's frame to the world).
 #[inline]
 pub(crate) fn moved(mut m: Manifold, pose: &Pose) -> Manifold {
+    // Static level geometry mostly sits at the origin: nothing to carry.
+    if *pose == Pose::IDENTITY {
+        return m;
+    }
     m.normal = pose.transform_vector(m.normal);
     for p in &mut m.points {
         p.point = pose.transform_point(p.point);
@@ -211,20 +216,29 @@ pub(crate) fn moved(mut m: Manifold, pose: &Pose) -> Manifold {
 /// shared by meshes and heightfields, in the surface's frame.
 #[inline]
 pub(crate) fn triangle_contact(
-    shape: &Shape,
-    local: &Pose,
+    query: &TriangleQuery,
     centre: Vec3,
     tri: &[Vec3; 3],
     neighbours: impl FnOnce() -> [Vec3; 3],
     options: &ContactOptions,
 ) -> Option<Manifold> {
     let margin = options.margin();
-    let c = impact_narrow::contact::triangle::shape_triangle(shape, local, tri, margin)?;
     if !options.internal_edges {
-        return Some(c.manifold);
+        return query.contact(tri, margin).map(|c| c.manifold);
     }
-    if c.feature == impact_narrow::contact::triangle::TriangleFeature::Face {
-        return Some(c.manifold);
+    // Judged before the points are made: an edge contact that the face contact
+    // replaces, or that is dropped, costs no clipping.
+    let mut judgement = None;
+    let c = query.contact_with(tri, margin, |normal, feature| {
+        if feature == TriangleFeature::Face {
+            return true;
+        }
+        let j = internal_edges::judge(centre, tri, &neighbours(), normal, feature);
+        judgement = Some(j);
+        j.keeps()
+    })?;
+    match judgement {
+        None => Some(c.manifold),
+        Some(j) => internal_edges::apply(query, tri, j, c.manifold, margin),
     }
-    internal_edges::corrected(shape, local, centre, tri, &neighbours(), c, margin)
 }
