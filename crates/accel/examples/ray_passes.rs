@@ -8,7 +8,8 @@
 //! callgrind_annotate --inclusive=yes callgrind.out.* | grep pass_
 //! ```
 //!
-//! Meshes: `torus` (10⁴ triangles, closed) and `soup` (10⁴ random triangles).
+//! Meshes: `torus` (10⁴ triangles, closed), `torus100k` (10⁵) and `soup` (10⁴ random
+//! triangles).
 
 use glam::Vec3;
 use impact_accel::{build_structure, generate, MeshQuery, STRUCTURES};
@@ -40,7 +41,7 @@ fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let (Some(mesh_name), Some(structure)) = (args.first(), args.get(1)) else {
         eprintln!(
-            "usage: ray_passes torus|soup STRUCTURE (one of {})",
+            "usage: ray_passes torus|torus100k|soup STRUCTURE (one of {})",
             STRUCTURES.join(", ")
         );
         std::process::exit(2);
@@ -50,12 +51,16 @@ fn main() {
             generate::torus_with_triangles(10_000),
             Vec3::new(0.0, -4.0, 2.0),
         ),
+        "torus100k" => (
+            generate::torus_with_triangles(100_000),
+            Vec3::new(0.0, -4.0, 2.0),
+        ),
         "soup" => (
             generate::soup(10_000, 6.0, 0.3, 3),
             Vec3::new(0.0, -15.0, 3.0),
         ),
         other => {
-            eprintln!("unknown mesh {other:?}: torus or soup");
+            eprintln!("unknown mesh {other:?}: torus, torus100k or soup");
             std::process::exit(2);
         }
     };

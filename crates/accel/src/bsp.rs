@@ -1,55 +1,77 @@
-//! [`BspTree`]: a binary space partition by the mesh's own planes (an autopartition),
-//! with solid leaves for closed meshes.
+//! [`BspTree`]: a binary space partition built for point membership, with solid cells
+//! for closed meshes.
 //!
-//! Each node's plane is the plane of one of its fragments, chosen among a few candidates
-//! by a score that weighs the fragments it would cut against the imbalance of the two
-//! sides (`split_weight · cuts + |front − back|`, counted on a sample); fragments are cut
-//! by it (in f64) and the ones in the plane stay at the node. A side left with no
-//! fragment is a leaf: in front of a plane (the side its triangle's normal points to),
-//! outside; behind it, inside. Point membership on a closed mesh is then one descent from
-//! the root, with no ray cast.
+//! **Why not the mesh's own planes.** The classic autopartition splits by the planes of
+//! the triangles themselves. On a smooth surface it degenerates: the tangent plane of a
+//! locally convex patch has the whole patch behind it, so no plane of the mesh splits the
+//! patch and the tree becomes one node per triangle of it (depth 596 on a 10⁴-triangle
+//! torus, 5747 on a 10⁵ one, a membership descent 12× slower than ray parity through a
+//! BVH). The planes here are *not* taken from the mesh: each cell is cut by an
+//! axis-aligned plane chosen for balance: first a plane that cuts a large empty slab off
+//! the triangles (the slab becomes a cell with no triangle), otherwise the best of the
+//! median of the triangles' centres and the cell's middle on each axis by
+//! `split_weight · cuts + |below − above|`, until a cell holds at most `leaf_size`
+//! triangles or the depth bound is reached.
 //!
-//! **Plane classification.** A point is *on* a plane when its signed distance is within
-//! the thickness `ε = 2⁻²⁰ ×` the mesh's [scale](crate::TriMesh::scale) (the surface band
-//! of [`membership`](crate::membership)). A fragment with every corner on the plane stays
-//! at the node; one with corners on both sides beyond `ε` is cut, the corners on the plane
-//! going to both parts; otherwise it goes to the side its off-plane corners are on. Rays
-//! and boxes are walked through both children wherever they are within `2ε` of the
-//! plane, and a point within `3ε` of a plane on its way down is decided by ray parity
-//! instead (it may be on the surface), so the answers equal brute force.
+//! **Solid cells.** A cell lists every triangle meeting its box grown by the pad `2τ`
+//! (τ = 2⁻²⁰ × the mesh's [scale](crate::TriMesh::scale), the surface band of
+//! [`membership`](crate::membership)). On a closed mesh, membership needs only an in/out
+//! classification of the cells, made once at build time (by ray parity through a
+//! hierarchy): a cell with no triangle is wholly inside or wholly outside; a cell with
+//! triangles keeps a reference point at least `8τ` from every surface, with its status.
+//! A query descends to the cell of its point, answers *inside* if one of the cell's
+//! triangles is within τ (the surface counts as inside, exactly as brute force decides
+//! it), and otherwise counts the crossings of the segment from the point to the reference
+//! point with the cell's triangles (the segment stays in the convex cell, so every
+//! triangle it can cross is listed there): odd flips the reference's status. The
+//! watertight test's edge rule makes a segment through a shared edge or vertex cross
+//! once; a segment running inside a triangle's plane, and a cell with no point far enough
+//! from the surface, fall back to ray parity through the tree.
+//!
+//! The fragments of a triangle are its parts in each cell's exact box (the boxes tile the
+//! root), clipped in f64.
 
-use crate::bvh::{MeshHit, TraversalStats};
+use crate::build::BuildOptions;
+use crate::bvh::{Bvh, MeshHit, TraversalStats};
+use crate::clip::Polygon;
+use crate::closest::point_triangle_distance_squared;
 use crate::error::MeshError;
+use crate::kdtree::{Clipped, KdCore};
 use crate::membership::surface_tolerance;
 use crate::mesh::TriMesh;
-use crate::space::{partition_queries, Partition};
-use crate::triangle::PreparedRay;
+use crate::space::{pad_for, partition_queries, Partition};
+use crate::triangle::{cross, Crossing, PreparedRay};
 use glam::{DVec3, Vec3};
 use impact_narrow::{Aabb, Ray, Volume};
 
 /// Build settings of a [`BspTree`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BspOptions {
-    /// Splitting planes tried per node (evenly spaced among its fragments), at least 1.
-    pub candidates: u32,
-    /// Fragments each candidate is scored on (evenly spaced), at least 1.
-    pub sample: u32,
-    /// Weight of a cut fragment against one unit of imbalance.
+    /// Triangles a cell may hold before it is split, at least 1.
+    pub leaf_size: u32,
+    /// Weight of a triangle cut by a plane against one unit of imbalance between the
+    /// two sides.
     pub split_weight: f32,
+    /// Fraction of a cell's extent an empty slab must have to be cut off first, in
+    /// `(0, 1]`.
+    pub empty_slab: f32,
+    /// Deepest level; 0 picks `8 + 1.3 log₂ n`, at most 48.
+    pub max_depth: u32,
 }
 
 impl Default for BspOptions {
-    /// 8 candidates scored on 64 fragments, a cut weighing 8.
+    /// Cells of at most 6 triangles, a cut weighing 1, empty slabs of a tenth cut off.
     fn default() -> Self {
         BspOptions {
-            candidates: 8,
-            sample: 64,
-            split_weight: 8.0,
+            leaf_size: 6,
+            split_weight: 1.0,
+            empty_slab: 0.1,
+            max_depth: 0,
         }
     }
 }
 
-/// A piece of a triangle left at a node: its corners (f64, in the triangle's plane).
+/// A piece of a triangle in one cell: its corners (f64, in the triangle's plane).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Fragment {
     /// The mesh triangle it is part of.
@@ -58,20 +80,18 @@ pub struct Fragment {
     pub corners: Vec<DVec3>,
 }
 
-/// A node: plane `normal · x = offset`, the two sides (a node index, [`IN`] or [`OUT`]),
-/// and the triangles of its fragments in the plane, `items[start..start + count]`.
+/// What a cell knows about membership.
 #[derive(Clone, Copy, Debug)]
-struct Node {
-    normal: DVec3,
-    offset: f64,
-    front: u32,
-    back: u32,
-    start: u32,
-    count: u32,
+enum Cell {
+    /// No triangle: wholly inside.
+    Inside,
+    /// No triangle: wholly outside.
+    Outside,
+    /// Triangles, and a point far from all of them whose status is known.
+    Reference { point: Vec3, inside: bool },
+    /// No point far enough from the surface: ray parity decides.
+    Unknown,
 }
-
-const IN: u32 = u32::MAX - 1;
-const OUT: u32 = u32::MAX;
 
 /// A BSP tree over a [`TriMesh`].
 ///
@@ -85,223 +105,142 @@ const OUT: u32 = u32::MAX;
 /// ```
 #[derive(Clone, Debug)]
 pub struct BspTree {
-    nodes: Vec<Node>,
-    items: Vec<u32>,
-    /// Zero-area triangles: no plane of their own, tested by every query.
+    core: KdCore,
+    /// Per cell (leaf), when solid.
+    cells: Vec<Cell>,
+    /// Zero-area triangles: no cell of their own, tested by every query.
     flat: Vec<u32>,
     tris: Vec<[Vec3; 3]>,
-    eps: f64,
-    depth: usize,
     solid: bool,
     scale: f32,
     options: BspOptions,
 }
 
-/// Which side of a plane a fragment is on.
-enum Side {
-    On,
-    Front,
-    Back,
-    Both,
-}
-
-fn classify(dist: &[f64], eps: f64) -> Side {
-    let front = dist.iter().any(|&s| s > eps);
-    let back = dist.iter().any(|&s| s < -eps);
-    match (front, back) {
-        (false, false) => Side::On,
-        (true, false) => Side::Front,
-        (false, true) => Side::Back,
-        (true, true) => Side::Both,
-    }
-}
-
-/// The two parts of a convex polygon cut by a plane (signed distances `dist`).
-fn cut(poly: &[DVec3], dist: &[f64], eps: f64) -> (Vec<DVec3>, Vec<DVec3>) {
-    let (mut front, mut back) = (Vec::new(), Vec::new());
-    for i in 0..poly.len() {
-        let j = (i + 1) % poly.len();
-        let (p, q, dp, dq) = (poly[i], poly[j], dist[i], dist[j]);
-        if dp > eps {
-            front.push(p);
-        } else if dp < -eps {
-            back.push(p);
-        } else {
-            front.push(p);
-            back.push(p);
-        }
-        if (dp > eps && dq < -eps) || (dp < -eps && dq > eps) {
-            let x = p + (q - p) * (dp / (dp - dq));
-            front.push(x);
-            back.push(x);
-        }
-    }
-    (front, back)
-}
-
-/// The part of `[t0, t1]` where `s0 + t·sd >= c`.
-#[inline(always)]
-fn at_least(t0: f64, t1: f64, s0: f64, sd: f64, c: f64) -> Option<(f64, f64)> {
-    let (lo, hi) = if sd > 0.0 {
-        (t0.max((c - s0) / sd), t1)
-    } else if sd < 0.0 {
-        (t0, t1.min((c - s0) / sd))
-    } else if s0 >= c {
-        (t0, t1)
-    } else {
-        return None;
-    };
-    (lo <= hi).then_some((lo, hi))
-}
-
 impl BspTree {
     /// Builds the tree over `mesh`.
     pub fn build(mesh: &TriMesh, options: BspOptions) -> Result<BspTree, MeshError> {
-        Self::build_with_fragments(mesh, options).map(|(tree, _)| tree)
+        Self::build_inner(mesh, options, false).map(|(tree, _)| tree)
     }
 
-    /// Builds the tree and returns the fragments left at its nodes as well (they cover
-    /// every triangle with a plane).
+    /// Builds the tree and returns the fragments of its cells as well (they cover every
+    /// triangle with an area).
     pub fn build_with_fragments(
         mesh: &TriMesh,
         options: BspOptions,
     ) -> Result<(BspTree, Vec<Fragment>), MeshError> {
-        if options.candidates == 0
-            || options.sample == 0
-            || !(options.split_weight >= 0.0 && options.split_weight.is_finite())
-        {
+        Self::build_inner(mesh, options, true)
+    }
+
+    fn build_inner(
+        mesh: &TriMesh,
+        options: BspOptions,
+        fragments: bool,
+    ) -> Result<(BspTree, Vec<Fragment>), MeshError> {
+        let valid = options.leaf_size >= 1
+            && options.split_weight >= 0.0
+            && options.split_weight.is_finite()
+            && options.empty_slab > 0.0
+            && options.empty_slab <= 1.0;
+        if !valid {
             return Err(MeshError::InvalidParameter(
-                "bsp needs candidates >= 1, sample >= 1, split_weight >= 0",
+                "bsp needs leaf_size >= 1, split_weight >= 0, 0 < empty_slab <= 1",
             ));
         }
         let n = mesh.triangles().len();
         let scale = mesh.scale();
-        let eps = surface_tolerance(scale) as f64;
+        // Twice the surface band: a point of a cell within τ of a triangle has the
+        // triangle listed whatever the f32 rounding of the boxes.
+        let pad = 2.0 * pad_for(scale);
         let tris: Vec<[Vec3; 3]> = (0..n).map(|i| mesh.corners(i)).collect();
-        let mut planes = vec![(DVec3::ZERO, 0.0); n];
-        let mut flat = Vec::new();
-        let mut frags: Vec<(u32, Vec<DVec3>)> = Vec::with_capacity(n);
-        for (i, t) in tris.iter().enumerate() {
-            let [a, b, c] = t.map(|v| v.as_dvec3());
-            let normal = (b - a).cross(c - a);
-            if normal == DVec3::ZERO {
-                flat.push(i as u32);
-                continue;
-            }
-            let normal = normal.normalize();
-            planes[i] = (normal, normal.dot(a));
-            frags.push((i as u32, vec![a, b, c]));
-        }
+        let (flat, ids): (Vec<u32>, Vec<u32>) = (0..n as u32).partition(|&i| {
+            let [a, b, c] = tris[i as usize];
+            crate::mesh::is_degenerate(a, b, c)
+        });
+        let bounds = mesh.aabb().expanded(4.0 * pad);
+        let max_depth = if options.max_depth == 0 {
+            (8.0 + 1.3 * (n as f64).log2()).round() as u32
+        } else {
+            options.max_depth
+        };
+        let (core, boxes) = KdCore::build(&tris, ids, bounds, pad, max_depth, |b, c| {
+            balanced_split(&options, pad, b, c)
+        });
         let mut tree = BspTree {
-            nodes: Vec::new(),
-            items: Vec::new(),
-            solid: flat.is_empty() && mesh.is_watertight(),
+            core,
+            cells: Vec::new(),
+            solid: flat.is_empty() && n > 0 && mesh.is_watertight(),
             flat,
             tris,
-            eps,
-            depth: 0,
             scale,
             options,
         };
-        let mut kept = Vec::new();
-        if frags.is_empty() {
-            return Ok((tree, kept));
+        if tree.solid {
+            tree.classify(mesh, &boxes)?;
         }
-        let mut work = vec![(usize::MAX, false, 1usize, frags)];
-        let mut dist = Vec::new();
-        while let Some((parent, front_side, depth, frags)) = work.pop() {
-            let me = tree.nodes.len() as u32;
-            if parent != usize::MAX {
-                if front_side {
-                    tree.nodes[parent].front = me;
-                } else {
-                    tree.nodes[parent].back = me;
-                }
-            }
-            tree.depth = tree.depth.max(depth);
-            let (normal, offset) = planes[frags[tree.choose(&frags, &planes)].0 as usize];
-            let (mut front, mut back, mut on) = (Vec::new(), Vec::new(), Vec::new());
-            for (id, poly) in frags {
-                dist.clear();
-                dist.extend(poly.iter().map(|p| normal.dot(*p) - offset));
-                match classify(&dist, eps) {
-                    Side::On => {
-                        if planes[id as usize].0.dot(normal) < 0.0 {
-                            // Back to back in one plane: the sides no longer tell inside.
-                            tree.solid = false;
-                        }
-                        on.push(id);
+        let mut kept = Vec::new();
+        if fragments {
+            for (i, b) in boxes.iter().enumerate() {
+                let (lo, hi) = (b.min.as_dvec3(), b.max.as_dvec3());
+                for &id in tree.core.leaf_items(i) {
+                    let poly = Polygon::triangle(tree.tris[id as usize]).clipped_to(lo, hi);
+                    if poly.corners().len() >= 3 {
                         kept.push(Fragment {
                             triangle: id,
-                            corners: poly,
+                            corners: poly.corners().to_vec(),
                         });
                     }
-                    Side::Front => front.push((id, poly)),
-                    Side::Back => back.push((id, poly)),
-                    Side::Both => {
-                        let (f, b) = cut(&poly, &dist, eps);
-                        front.push((id, f));
-                        back.push((id, b));
-                    }
                 }
-            }
-            on.sort_unstable();
-            on.dedup();
-            tree.nodes.push(Node {
-                normal,
-                offset,
-                front: OUT,
-                back: IN,
-                start: tree.items.len() as u32,
-                count: on.len() as u32,
-            });
-            tree.items.extend_from_slice(&on);
-            let me = me as usize;
-            if !back.is_empty() {
-                work.push((me, false, depth + 1, back));
-            }
-            if !front.is_empty() {
-                work.push((me, true, depth + 1, front));
             }
         }
         Ok((tree, kept))
     }
 
-    /// The index of the splitting fragment: the best-scoring of evenly spaced candidates.
-    fn choose(&self, frags: &[(u32, Vec<DVec3>)], planes: &[(DVec3, f64)]) -> usize {
-        let len = frags.len();
-        let k = (self.options.candidates as usize).min(len);
-        let s = (self.options.sample as usize).min(len);
-        let mut best = (f64::INFINITY, 0);
-        for c in 0..k {
-            let idx = c * len / k;
-            let (normal, offset) = planes[frags[idx].0 as usize];
-            let (mut f, mut b, mut cuts) = (0i64, 0i64, 0i64);
-            for j in 0..s {
-                let poly = &frags[j * len / s].1;
-                let (mut front, mut back) = (false, false);
-                for p in poly {
-                    let d = normal.dot(*p) - offset;
-                    front |= d > self.eps;
-                    back |= d < -self.eps;
+    /// The in/out classification of every cell, by ray parity through a hierarchy.
+    fn classify(&mut self, mesh: &TriMesh, boxes: &[Aabb]) -> Result<(), MeshError> {
+        let bvh = Bvh::<Aabb>::build(mesh, BuildOptions::default())?;
+        let margin = 8.0 * surface_tolerance(self.scale) as f64;
+        let margin2 = margin * margin;
+        const AT: [f32; 3] = [0.5, 0.25, 0.75];
+        self.cells = boxes
+            .iter()
+            .enumerate()
+            .map(|(i, b)| {
+                let ids = self.core.leaf_items(i);
+                if ids.is_empty() {
+                    // No triangle within the pad of the box: the centre is off the
+                    // surface, and the whole cell is on its side.
+                    return if bvh.contains_point(b.center()) {
+                        Cell::Inside
+                    } else {
+                        Cell::Outside
+                    };
                 }
-                match (front, back) {
-                    (true, true) => cuts += 1,
-                    (true, false) => f += 1,
-                    (false, true) => b += 1,
-                    _ => {}
+                let extent = b.max - b.min;
+                for z in AT {
+                    for y in AT {
+                        for x in AT {
+                            let point = b.min + extent * Vec3::new(x, y, z);
+                            let clear = ids.iter().all(|&id| {
+                                point_triangle_distance_squared(point, self.tris[id as usize])
+                                    > margin2
+                            });
+                            if clear {
+                                return Cell::Reference {
+                                    point,
+                                    inside: bvh.contains_point(point),
+                                };
+                            }
+                        }
+                    }
                 }
-            }
-            let score = self.options.split_weight as f64 * cuts as f64 + (f - b).abs() as f64;
-            if score < best.0 {
-                best = (score, idx);
-            }
-        }
-        best.1
+                Cell::Unknown
+            })
+            .collect();
+        Ok(())
     }
 
-    /// Whether membership is a descent (a closed mesh, no zero-area triangles, no two
-    /// fragments back to back in one plane).
+    /// Whether membership is decided by cells (a closed mesh without zero-area
+    /// triangles).
     pub fn is_solid(&self) -> bool {
         self.solid
     }
@@ -311,107 +250,152 @@ impl BspTree {
         self.options
     }
 
-    /// Number of nodes.
+    /// Number of nodes (inner and cells).
     pub fn node_count(&self) -> usize {
-        self.nodes.len()
+        self.core.node_count()
     }
 
     /// The deepest path, in nodes.
     pub fn depth(&self) -> usize {
-        self.depth
+        self.core.depth as usize
     }
 
-    /// Bytes held (nodes, triangle lists, triangle corners).
+    /// Bytes held (nodes, triangle lists, cell classification, triangle corners).
     pub fn memory_bytes(&self) -> usize {
-        self.nodes.len() * std::mem::size_of::<Node>()
-            + (self.items.len() + self.flat.len()) * 4
+        self.core.memory_bytes()
+            + self.cells.len() * std::mem::size_of::<Cell>()
+            + self.flat.len() * 4
             + self.tris.len() * std::mem::size_of::<[Vec3; 3]>()
             + std::mem::size_of::<Self>()
     }
 
+    /// Every cell's box (padded) and its triangles.
+    pub fn cells(&self) -> Vec<(Aabb, &[u32])> {
+        self.core.leaves()
+    }
+
     /// Whether `p` is inside the closed mesh (the surface counts as inside). On a
-    /// [solid](Self::is_solid) tree, one descent; a point within `3ε` of a plane on the
-    /// way, and every point of a tree that is not solid, is decided by ray parity.
+    /// [solid](Self::is_solid) tree, a descent to the cell of `p` and a test of its few
+    /// triangles; otherwise ray parity.
     pub fn contains_point(&self, p: Vec3) -> bool {
         if !p.is_finite() {
             return false;
         }
-        if self.solid {
-            let q = p.as_dvec3();
-            let thick = 3.0 * self.eps;
-            let mut n = 0u32;
-            loop {
-                let node = &self.nodes[n as usize];
-                let s = node.normal.dot(q) - node.offset;
-                if s.abs() <= thick {
-                    break;
-                }
-                n = if s > 0.0 { node.front } else { node.back };
-                match n {
-                    IN => return true,
-                    OUT => return false,
-                    _ => {}
-                }
-            }
+        if !self.solid {
+            return crate::space::contains_point(self, p);
         }
-        crate::space::contains_point(self, p)
-    }
-
-    #[inline(always)]
-    fn own(&self, node: &Node) -> &[u32] {
-        &self.items[node.start as usize..(node.start + node.count) as usize]
-    }
-
-    fn walk(
-        &self,
-        pr: &PreparedRay,
-        max_t: f32,
-        stats: &mut TraversalStats,
-        visit: &mut impl FnMut(&[u32]) -> f32,
-    ) {
-        let o = pr.ray.origin.as_dvec3();
-        let d = pr.ray.dir.as_dvec3();
-        let band = 2.0 * self.eps;
-        let mut bound = max_t;
-        let mut stack = Vec::with_capacity(64);
-        stack.push((0u32, 0.0, max_t as f64, false));
-        while let Some((n, t0, t1, own)) = stack.pop() {
-            if t0 > bound as f64 {
-                continue;
-            }
-            let node = &self.nodes[n as usize];
-            if own {
-                bound = visit(self.own(node));
-                if bound < 0.0 {
-                    return;
+        // Beyond the bounds (grown by more than the band) is off the surface and outside
+        // a closed mesh.
+        if !self.core.bounds.contains(p) {
+            return false;
+        }
+        let cell = self.core.locate(p);
+        let ids = self.core.leaf_items(cell);
+        let tol = surface_tolerance(self.scale) as f64;
+        let (q, tol2) = (p.as_dvec3(), tol * tol);
+        let near = ids.iter().any(|&id| {
+            let t = self.tris[id as usize];
+            // The distance to the triangle's box bounds the distance to it from below.
+            let (lo, hi) = (t[0].min(t[1]).min(t[2]), t[0].max(t[1]).max(t[2]));
+            let gap = (lo.as_dvec3() - q).max(q - hi.as_dvec3()).max(DVec3::ZERO);
+            gap.length_squared() <= tol2 && point_triangle_distance_squared(p, t) <= tol2
+        });
+        if near {
+            return true;
+        }
+        match self.cells[cell] {
+            Cell::Inside => true,
+            Cell::Outside => false,
+            Cell::Reference { point, inside } => {
+                let pr = PreparedRay::new(&Ray::new(p, point - p));
+                let mut odd = inside;
+                for &id in ids {
+                    let [a, b, c] = self.tris[id as usize];
+                    match cross(&pr, a, b, c, 1.0) {
+                        Crossing::Hit(_) => odd = !odd,
+                        Crossing::Miss => {}
+                        Crossing::EdgeOn => return crate::space::contains_point(self, p),
+                    }
                 }
-                continue;
+                odd
             }
-            stats.nodes += 1;
-            let s0 = node.normal.dot(o) - node.offset;
-            let sd = node.normal.dot(d);
-            let front = at_least(t0, t1, s0, sd, -band);
-            let back = at_least(t0, t1, -s0, -sd, -band);
-            let near_is_front = s0 >= 0.0;
-            let (near, far) = if near_is_front {
-                ((node.front, front), (node.back, back))
-            } else {
-                ((node.back, back), (node.front, front))
-            };
-            if let (Some((a, b)), true) = (far.1, far.0 < IN) {
-                stack.push((far.0, a, b, false));
-            }
-            if let (Some(f), Some(b), true) = (front, back, node.count > 0) {
-                let (lo, hi) = (f.0.max(b.0), f.1.min(b.1));
-                if lo <= hi {
-                    stack.push((n, lo, hi, true));
-                }
-            }
-            if let (Some((a, b)), true) = (near.1, near.0 < IN) {
-                stack.push((near.0, a, b, false));
-            }
+            Cell::Unknown => crate::space::contains_point(self, p),
         }
     }
+}
+
+/// A balanced split of a cell of box `b` whose triangles' clipped boxes are `clipped`:
+/// an empty slab of at least `empty_slab` of the extent cut off, else the best of the
+/// centres' median and the middle on each axis; `None` for a small enough cell.
+fn balanced_split(
+    options: &BspOptions,
+    pad: f32,
+    b: &Aabb,
+    clipped: &[Clipped],
+) -> Option<(usize, f64)> {
+    let n = clipped.len();
+    if n <= options.leaf_size as usize {
+        return None;
+    }
+    let (lo, hi) = (b.min.as_dvec3(), b.max.as_dvec3());
+    let mut union = (DVec3::INFINITY, DVec3::NEG_INFINITY);
+    for &(l, h) in clipped {
+        union = (union.0.min(l), union.1.max(h));
+    }
+    // The plane beyond twice the pad, so that the empty side really gets nothing.
+    let margin = 2.0 * pad as f64;
+    let mut slab: Option<(f64, usize, f64)> = None;
+    for axis in 0..3 {
+        let extent = hi[axis] - lo[axis];
+        if extent <= 0.0 {
+            continue;
+        }
+        let below = union.0[axis] - margin;
+        let above = union.1[axis] + margin;
+        for (gap, s) in [(below - lo[axis], below), (hi[axis] - above, above)] {
+            let f = gap / extent;
+            if f >= options.empty_slab as f64 && slab.is_none_or(|(g, _, _)| f > g) {
+                slab = Some((f, axis, s));
+            }
+        }
+    }
+    if let Some((_, axis, s)) = slab {
+        return Some((axis, s));
+    }
+    let pad = pad as f64;
+    let w = options.split_weight as f64;
+    let mut best: Option<(f64, f64, usize, f64)> = None;
+    let mut centres = Vec::with_capacity(n);
+    for axis in 0..3 {
+        let extent = hi[axis] - lo[axis];
+        if extent <= 0.0 {
+            continue;
+        }
+        centres.clear();
+        centres.extend(clipped.iter().map(|(l, h)| 0.5 * (l[axis] + h[axis])));
+        let (_, median, _) = centres.select_nth_unstable_by(n / 2, |a, b| a.total_cmp(b));
+        let median = *median;
+        for s in [median, 0.5 * (lo[axis] + hi[axis])] {
+            if !(s > lo[axis] && s < hi[axis]) {
+                continue;
+            }
+            let (mut below, mut above) = (0usize, 0usize);
+            for (l, h) in clipped {
+                below += (l[axis] <= s + pad) as usize;
+                above += (h[axis] >= s - pad) as usize;
+            }
+            if below == n && above == n {
+                continue;
+            }
+            let cuts = (below + above - n) as f64;
+            let score = w * cuts + below.abs_diff(above) as f64;
+            // Ties to the longer axis: cells stay compact.
+            if best.is_none_or(|(sc, e, _, _)| score < sc || (score == sc && extent > e)) {
+                best = Some((score, extent, axis, s));
+            }
+        }
+    }
+    best.map(|(_, _, axis, s)| (axis, s))
 }
 
 partition_queries!(BspTree);
@@ -434,37 +418,13 @@ impl Partition for BspTree {
         if !self.flat.is_empty() && visit(&self.flat) < 0.0 {
             return;
         }
-        if self.nodes.is_empty() {
-            return;
-        }
-        self.walk(pr, max_t, stats, &mut visit);
+        self.core.ray_regions(pr, max_t, stats, visit)
     }
 
     fn box_regions(&self, q: &Aabb, mut visit: impl FnMut(&[u32])) {
         if !self.flat.is_empty() {
             visit(&self.flat);
         }
-        if self.nodes.is_empty() {
-            return;
-        }
-        let c = q.center().as_dvec3();
-        let h = q.half_extents().as_dvec3();
-        let band = 2.0 * self.eps;
-        let mut stack = vec![0u32];
-        while let Some(n) = stack.pop() {
-            let node = &self.nodes[n as usize];
-            let mid = node.normal.dot(c) - node.offset;
-            let reach = node.normal.abs().dot(h);
-            let (front, back) = (mid + reach >= -band, mid - reach <= band);
-            if front && back && node.count > 0 {
-                visit(self.own(node));
-            }
-            if front && node.front < IN {
-                stack.push(node.front);
-            }
-            if back && node.back < IN {
-                stack.push(node.back);
-            }
-        }
+        self.core.box_regions(q, visit)
     }
 }

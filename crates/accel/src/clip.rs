@@ -72,4 +72,23 @@ impl Polygon {
         }
         out
     }
+
+    /// The part inside the box `[lo, hi]`, clipped only at the faces it crosses.
+    pub(crate) fn clipped_to(&self, lo: DVec3, hi: DVec3) -> Polygon {
+        let mut p = *self;
+        for a in 0..3 {
+            if !p.is_empty() && p.bounds().0[a] < lo[a] {
+                p = p.clipped(a, lo[a], false);
+            }
+            if !p.is_empty() && p.bounds().1[a] > hi[a] {
+                p = p.clipped(a, hi[a], true);
+            }
+        }
+        p
+    }
+
+    /// The corners, in order.
+    pub(crate) fn corners(&self) -> &[DVec3] {
+        &self.pts[..self.len.min(CAP)]
+    }
 }

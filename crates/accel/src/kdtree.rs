@@ -50,89 +50,101 @@ impl Default for KdOptions {
 /// A node, 8 bytes: `bits & 3` is the split axis (3: a leaf); `bits >> 2` is the upper
 /// child (the lower one follows its parent) or the leaf's index into `leaves`.
 #[derive(Clone, Copy, Debug)]
-struct Node {
+pub(crate) struct Node {
     split: f32,
     bits: u32,
 }
 
 const LEAF: u32 = 3;
 /// The deepest tree the traversal stack holds.
-const MAX_DEPTH: u32 = 48;
+pub(crate) const MAX_DEPTH: u32 = 48;
 
-/// A kd-tree over a [`TriMesh`].
-///
-/// ```
-/// use impact_accel::{generate, Brute, KdOptions, KdTree};
-/// use impact_narrow::Ray;
-/// use glam::Vec3;
-/// let mesh = generate::torus(1.0, 0.4, 32, 16).unwrap();
-/// let tree = KdTree::build(&mesh, KdOptions::default()).unwrap();
-/// let ray = Ray::new(Vec3::new(-3.0, 0.1, 0.05), Vec3::X);
-/// assert_eq!(tree.ray_first(&ray, f32::INFINITY), Brute::new(&mesh).ray_first(&ray, f32::INFINITY));
-/// ```
+/// The box of each triangle's part inside a node, as a split rule sees them.
+pub(crate) type Clipped = (DVec3, DVec3);
+
+/// An axis-aligned binary partition (the kd-tree's, and the BSP tree's): nodes in the
+/// compact layout, leaves listing every triangle that meets their box grown by `pad`.
 #[derive(Clone, Debug)]
-pub struct KdTree {
+pub(crate) struct KdCore {
     nodes: Vec<Node>,
     /// `(start, count)` into `items` per leaf.
     leaves: Vec<(u32, u32)>,
     items: Vec<u32>,
-    bounds: Aabb,
-    tris: Vec<[Vec3; 3]>,
-    pad: f32,
-    scale: f32,
-    options: KdOptions,
+    pub(crate) bounds: Aabb,
+    pub(crate) pad: f32,
+    /// The deepest path, in nodes.
+    pub(crate) depth: u32,
 }
 
-fn half_area(lo: DVec3, hi: DVec3) -> f64 {
-    let e = (hi - lo).max(DVec3::ZERO);
-    e.x * e.y + e.y * e.z + e.z * e.x
+/// A vector as four lanes, for indexing by an axis number without a bounds check.
+#[inline(always)]
+fn lanes(v: Vec3) -> [f32; 4] {
+    [v.x, v.y, v.z, 0.0]
 }
 
-impl KdTree {
-    /// Builds the tree over `mesh`.
-    pub fn build(mesh: &TriMesh, options: KdOptions) -> Result<KdTree, MeshError> {
-        let valid = (2..=256).contains(&options.bins)
-            && options.traversal_cost > 0.0
-            && options.traversal_cost.is_finite()
-            && options.empty_bonus > 0.0
-            && options.empty_bonus <= 1.0;
-        if !valid {
-            return Err(MeshError::InvalidParameter(
-                "kd-tree needs 2..=256 bins, traversal_cost > 0, 0 < empty_bonus <= 1",
-            ));
-        }
-        let n = mesh.triangles().len();
-        let scale = mesh.scale();
-        let pad = pad_for(scale);
-        let bounds = mesh.aabb().expanded(4.0 * pad);
-        let max_depth = if options.max_depth == 0 {
-            (8.0 + 1.3 * (n as f64).log2()).round() as u32
-        } else {
-            options.max_depth
-        }
-        .min(MAX_DEPTH);
-        let mut tree = KdTree {
+/// Each triangle's part inside `padded`: its box when inside, else the box of the
+/// clipped polygon.
+fn clip_all(tris: &[[Vec3; 3]], ids: &[u32], padded: &Aabb) -> Vec<Clipped> {
+    let (plo, phi) = (padded.min.as_dvec3(), padded.max.as_dvec3());
+    ids.iter()
+        .map(|&id| {
+            let poly = Polygon::triangle(tris[id as usize]);
+            let (lo, hi) = poly.bounds();
+            if lo.cmpge(plo).all() && hi.cmple(phi).all() {
+                return (lo, hi);
+            }
+            let p = poly.clipped_to(plo, phi);
+            if p.is_empty() {
+                // Only rounding can get here: keep the box, a superset.
+                (lo.max(plo), hi.min(phi))
+            } else {
+                p.bounds()
+            }
+        })
+        .collect()
+}
+
+impl KdCore {
+    /// Builds the partition of the triangles `ids` inside `bounds` to depth `max_depth`
+    /// (at most [`MAX_DEPTH`]), splitting each node where `choose` says (an axis and a
+    /// plane, given the node's box and its triangles' clipped boxes; `None`: a leaf).
+    /// Returns the boxes of the leaves as well, by leaf index.
+    pub(crate) fn build(
+        tris: &[[Vec3; 3]],
+        ids: Vec<u32>,
+        bounds: Aabb,
+        pad: f32,
+        max_depth: u32,
+        choose: impl Fn(&Aabb, &[Clipped]) -> Option<(usize, f64)>,
+    ) -> (KdCore, Vec<Aabb>) {
+        let max_depth = max_depth.min(MAX_DEPTH);
+        let mut core = KdCore {
             nodes: Vec::new(),
             leaves: Vec::new(),
             items: Vec::new(),
             bounds,
-            tris: (0..n).map(|i| mesh.corners(i)).collect(),
             pad,
-            scale,
-            options,
+            depth: 0,
         };
+        let mut boxes = Vec::new();
         // Depth first: (node slot, box, depth, triangles); the lower child is built
         // right after its parent.
-        let mut work = vec![(usize::MAX, bounds, 0u32, (0..n as u32).collect::<Vec<_>>())];
+        let mut work = vec![(usize::MAX, bounds, 0u32, ids)];
         while let Some((parent, b, depth, ids)) = work.pop() {
-            let me = tree.nodes.len();
+            let me = core.nodes.len();
             if parent != usize::MAX {
                 // The upper child: link it from its parent.
-                tree.nodes[parent].bits |= (me as u32) << 2;
+                core.nodes[parent].bits |= (me as u32) << 2;
             }
-            match tree.choose_split(&b, depth, max_depth, &ids) {
+            core.depth = core.depth.max(depth + 1);
+            let split = if ids.len() <= 1 || depth >= max_depth {
+                None
+            } else {
+                core.split(tris, &b, &ids, &choose)
+            };
+            match split {
                 Some((axis, split, below, above)) => {
-                    tree.nodes.push(Node {
+                    core.nodes.push(Node {
                         split,
                         bits: axis as u32,
                     });
@@ -143,128 +155,32 @@ impl KdTree {
                     work.push((usize::MAX, lo_box, depth + 1, below));
                 }
                 None => {
-                    tree.nodes.push(Node {
+                    core.nodes.push(Node {
                         split: 0.0,
-                        bits: LEAF | (tree.leaves.len() as u32) << 2,
+                        bits: LEAF | (core.leaves.len() as u32) << 2,
                     });
-                    tree.leaves
-                        .push((tree.items.len() as u32, ids.len() as u32));
-                    tree.items.extend_from_slice(&ids);
+                    core.leaves
+                        .push((core.items.len() as u32, ids.len() as u32));
+                    core.items.extend_from_slice(&ids);
+                    boxes.push(b);
                 }
             }
         }
-        Ok(tree)
+        (core, boxes)
     }
 
-    /// The SAH split of a node, with the triangles of each side; `None` for a leaf.
+    /// The split `choose` picks for a node, with the triangles of each side; `None` for
+    /// a leaf (no split, or one that would not separate anything).
     #[allow(clippy::type_complexity)]
-    fn choose_split(
+    fn split(
         &self,
+        tris: &[[Vec3; 3]],
         b: &Aabb,
-        depth: u32,
-        max_depth: u32,
         ids: &[u32],
+        choose: &impl Fn(&Aabb, &[Clipped]) -> Option<(usize, f64)>,
     ) -> Option<(usize, f32, Vec<u32>, Vec<u32>)> {
-        let n = ids.len();
-        if n <= 1 || depth >= max_depth {
-            return None;
-        }
-        let padded = b.expanded(self.pad);
-        let (plo, phi) = (padded.min.as_dvec3(), padded.max.as_dvec3());
-        // Each triangle's part inside the node: its box when inside, else clipped.
-        let clipped: Vec<(DVec3, DVec3)> = ids
-            .iter()
-            .map(|&id| {
-                let t = self.tris[id as usize];
-                let poly = Polygon::triangle(t);
-                let (lo, hi) = poly.bounds();
-                if lo.cmpge(plo).all() && hi.cmple(phi).all() {
-                    return (lo, hi);
-                }
-                let mut p = poly;
-                for a in 0..3 {
-                    if p.bounds().0[a] < plo[a] {
-                        p = p.clipped(a, plo[a], false);
-                    }
-                    if !p.is_empty() && p.bounds().1[a] > phi[a] {
-                        p = p.clipped(a, phi[a], true);
-                    }
-                }
-                if p.is_empty() {
-                    // Only rounding can get here: keep the box, a superset.
-                    (lo.max(plo), hi.min(phi))
-                } else {
-                    p.bounds()
-                }
-            })
-            .collect();
-        let (lo, hi) = (b.min.as_dvec3(), b.max.as_dvec3());
-        let area = half_area(lo, hi);
-        let ci = 1.0f64;
-        let ct = self.options.traversal_cost as f64;
-        let leaf_cost = ci * n as f64;
-        let mut best: Option<(f64, usize, f64)> = None;
-        let bins = self.options.bins as usize;
-        let mut union = (DVec3::INFINITY, DVec3::NEG_INFINITY);
-        for &(l, h) in &clipped {
-            union = (union.0.min(l), union.1.max(h));
-        }
-        let mut consider = |cost: f64, axis: usize, s: f64| {
-            if best.is_none_or(|(c, _, _)| cost < c) {
-                best = Some((cost, axis, s));
-            }
-        };
-        let sah = |axis: usize, s: f64, nl: usize, nr: usize| {
-            let (mut lh, mut hl) = (hi, lo);
-            lh[axis] = s;
-            hl[axis] = s;
-            let (pl, pr) = (half_area(lo, lh) / area, half_area(hl, hi) / area);
-            let bonus = if nl == 0 || nr == 0 {
-                self.options.empty_bonus as f64
-            } else {
-                1.0
-            };
-            bonus * (ct + ci * (pl * nl as f64 + pr * nr as f64))
-        };
-        let mut starts = vec![0usize; bins];
-        let mut ends = vec![0usize; bins];
-        for axis in 0..3 {
-            let extent = hi[axis] - lo[axis];
-            if extent <= 0.0 {
-                continue;
-            }
-            starts.fill(0);
-            ends.fill(0);
-            let bin = |x: f64| (((x - lo[axis]) / extent * bins as f64) as usize).min(bins - 1);
-            for &(l, h) in &clipped {
-                starts[bin(l[axis].max(lo[axis]))] += 1;
-                ends[bin(h[axis].max(lo[axis]))] += 1;
-            }
-            // Left of plane i: triangles starting in bins below i; right: ending at or
-            // above i.
-            let mut nl = 0;
-            let mut nr = n;
-            for i in 1..bins {
-                nl += starts[i - 1];
-                nr -= ends[i - 1];
-                let s = lo[axis] + extent * i as f64 / bins as f64;
-                consider(sah(axis, s, nl, nr), axis, s);
-            }
-            // Empty space off each end of the triangles' box, the plane beyond the pad so
-            // that the empty side really gets nothing.
-            let margin = 2.0 * self.pad as f64;
-            let (below_all, above_all) = (union.0[axis] - margin, union.1[axis] + margin);
-            if below_all > lo[axis] {
-                consider(sah(axis, below_all, 0, n), axis, below_all);
-            }
-            if above_all < hi[axis] {
-                consider(sah(axis, above_all, n, 0), axis, above_all);
-            }
-        }
-        let (cost, axis, s) = best?;
-        if cost >= leaf_cost {
-            return None;
-        }
+        let clipped = clip_all(tris, ids, &b.expanded(self.pad));
+        let (axis, s) = choose(b, &clipped)?;
         let split = s as f32;
         if !(split > b.min[axis] && split < b.max[axis]) {
             return None;
@@ -279,33 +195,58 @@ impl KdTree {
                 above.push(id);
             }
         }
-        if below.len() == n && above.len() == n {
+        if below.len() == ids.len() && above.len() == ids.len() {
             return None;
         }
         Some((axis, split, below, above))
     }
 
-    /// The options it was built with.
-    pub fn options(&self) -> KdOptions {
-        self.options
-    }
-
     /// Number of nodes (inner and leaves).
-    pub fn node_count(&self) -> usize {
+    pub(crate) fn node_count(&self) -> usize {
         self.nodes.len()
     }
 
-    /// Bytes held (nodes, leaves, triangle lists, triangle corners).
-    pub fn memory_bytes(&self) -> usize {
+    /// Bytes held by nodes, leaves and triangle lists.
+    pub(crate) fn memory_bytes(&self) -> usize {
         self.nodes.len() * std::mem::size_of::<Node>()
             + self.leaves.len() * 8
             + self.items.len() * 4
-            + self.tris.len() * std::mem::size_of::<[Vec3; 3]>()
-            + std::mem::size_of::<Self>()
+    }
+
+    /// The triangles of leaf `i`.
+    #[inline(always)]
+    pub(crate) fn leaf_items(&self, i: usize) -> &[u32] {
+        let (start, count) = self.leaves[i];
+        &self.items[start as usize..(start + count) as usize]
+    }
+
+    #[inline(always)]
+    fn leaf(&self, node: Node) -> &[u32] {
+        self.leaf_items((node.bits >> 2) as usize)
+    }
+
+    /// The leaf whose box holds `p` (a point on a plane goes below it), for `p` in
+    /// the bounds.
+    #[inline]
+    pub(crate) fn locate(&self, p: Vec3) -> usize {
+        let p = lanes(p);
+        let mut n = 0usize;
+        loop {
+            let node = self.nodes[n];
+            let axis = node.bits & 3;
+            if axis == LEAF {
+                return (node.bits >> 2) as usize;
+            }
+            n = if p[axis as usize] <= node.split {
+                n + 1
+            } else {
+                (node.bits >> 2) as usize
+            };
+        }
     }
 
     /// Every leaf's box (padded) and its triangles.
-    pub fn leaves(&self) -> Vec<(Aabb, &[u32])> {
+    pub(crate) fn leaves(&self) -> Vec<(Aabb, &[u32])> {
         let mut out = Vec::new();
         let mut work = vec![(0usize, self.bounds)];
         while let Some((n, b)) = work.pop() {
@@ -324,32 +265,10 @@ impl KdTree {
         out
     }
 
-    #[inline(always)]
-    fn leaf(&self, node: Node) -> &[u32] {
-        let (start, count) = self.leaves[(node.bits >> 2) as usize];
-        &self.items[start as usize..(start + count) as usize]
-    }
-
-    /// Whether `p` is inside the closed mesh (ray parity; the surface counts as inside).
-    pub fn contains_point(&self, p: Vec3) -> bool {
-        crate::space::contains_point(self, p)
-    }
-}
-
-partition_queries!(KdTree);
-
-impl Partition for KdTree {
-    // Leaves are small and a ray meets few of them: retesting a triangle listed twice is
-    // cheaper than the mailbox.
-    const MAILBOX_FIRST_HIT: bool = false;
-    fn corners(&self) -> &[[Vec3; 3]] {
-        &self.tris
-    }
-    fn scale(&self) -> f32 {
-        self.scale
-    }
-
-    fn ray_regions(
+    /// The standard stack traversal: the interval cut at each split plane, the near
+    /// child first; see [`Partition::ray_regions`].
+    #[inline]
+    pub(crate) fn ray_regions(
         &self,
         pr: &PreparedRay,
         max_t: f32,
@@ -413,7 +332,8 @@ impl Partition for KdTree {
         }
     }
 
-    fn box_regions(&self, q: &Aabb, mut visit: impl FnMut(&[u32])) {
+    /// Hands out the triangles of every leaf meeting the (padded) box.
+    pub(crate) fn box_regions(&self, q: &Aabb, mut visit: impl FnMut(&[u32])) {
         let q = q.expanded(self.pad);
         if !boxes_meet(&q, &self.bounds) {
             return;
@@ -438,5 +358,195 @@ impl Partition for KdTree {
                 sp += 1;
             }
         }
+    }
+}
+
+/// A kd-tree over a [`TriMesh`].
+///
+/// ```
+/// use impact_accel::{generate, Brute, KdOptions, KdTree};
+/// use impact_narrow::Ray;
+/// use glam::Vec3;
+/// let mesh = generate::torus(1.0, 0.4, 32, 16).unwrap();
+/// let tree = KdTree::build(&mesh, KdOptions::default()).unwrap();
+/// let ray = Ray::new(Vec3::new(-3.0, 0.1, 0.05), Vec3::X);
+/// assert_eq!(tree.ray_first(&ray, f32::INFINITY), Brute::new(&mesh).ray_first(&ray, f32::INFINITY));
+/// ```
+#[derive(Clone, Debug)]
+pub struct KdTree {
+    core: KdCore,
+    tris: Vec<[Vec3; 3]>,
+    scale: f32,
+    options: KdOptions,
+}
+
+fn half_area(lo: DVec3, hi: DVec3) -> f64 {
+    let e = (hi - lo).max(DVec3::ZERO);
+    e.x * e.y + e.y * e.z + e.z * e.x
+}
+
+impl KdTree {
+    /// Builds the tree over `mesh`.
+    pub fn build(mesh: &TriMesh, options: KdOptions) -> Result<KdTree, MeshError> {
+        let valid = (2..=256).contains(&options.bins)
+            && options.traversal_cost > 0.0
+            && options.traversal_cost.is_finite()
+            && options.empty_bonus > 0.0
+            && options.empty_bonus <= 1.0;
+        if !valid {
+            return Err(MeshError::InvalidParameter(
+                "kd-tree needs 2..=256 bins, traversal_cost > 0, 0 < empty_bonus <= 1",
+            ));
+        }
+        let n = mesh.triangles().len();
+        let scale = mesh.scale();
+        let pad = pad_for(scale);
+        let bounds = mesh.aabb().expanded(4.0 * pad);
+        let max_depth = if options.max_depth == 0 {
+            (8.0 + 1.3 * (n as f64).log2()).round() as u32
+        } else {
+            options.max_depth
+        };
+        let tris: Vec<[Vec3; 3]> = (0..n).map(|i| mesh.corners(i)).collect();
+        let (core, _) = KdCore::build(
+            &tris,
+            (0..n as u32).collect(),
+            bounds,
+            pad,
+            max_depth,
+            |b, c| sah_split(&options, pad, b, c),
+        );
+        Ok(KdTree {
+            core,
+            tris,
+            scale,
+            options,
+        })
+    }
+
+    /// The options it was built with.
+    pub fn options(&self) -> KdOptions {
+        self.options
+    }
+
+    /// Number of nodes (inner and leaves).
+    pub fn node_count(&self) -> usize {
+        self.core.node_count()
+    }
+
+    /// Bytes held (nodes, leaves, triangle lists, triangle corners).
+    pub fn memory_bytes(&self) -> usize {
+        self.core.memory_bytes()
+            + self.tris.len() * std::mem::size_of::<[Vec3; 3]>()
+            + std::mem::size_of::<Self>()
+    }
+
+    /// Every leaf's box (padded) and its triangles.
+    pub fn leaves(&self) -> Vec<(Aabb, &[u32])> {
+        self.core.leaves()
+    }
+
+    /// Whether `p` is inside the closed mesh (ray parity; the surface counts as inside).
+    pub fn contains_point(&self, p: Vec3) -> bool {
+        crate::space::contains_point(self, p)
+    }
+}
+
+/// The SAH split of a node of box `b` whose triangles' clipped boxes are `clipped`;
+/// `None` when no split costs less than the leaf.
+fn sah_split(options: &KdOptions, pad: f32, b: &Aabb, clipped: &[Clipped]) -> Option<(usize, f64)> {
+    let n = clipped.len();
+    let (lo, hi) = (b.min.as_dvec3(), b.max.as_dvec3());
+    let area = half_area(lo, hi);
+    let ci = 1.0f64;
+    let ct = options.traversal_cost as f64;
+    let leaf_cost = ci * n as f64;
+    let mut best: Option<(f64, usize, f64)> = None;
+    let bins = options.bins as usize;
+    let mut union = (DVec3::INFINITY, DVec3::NEG_INFINITY);
+    for &(l, h) in clipped {
+        union = (union.0.min(l), union.1.max(h));
+    }
+    let mut consider = |cost: f64, axis: usize, s: f64| {
+        if best.is_none_or(|(c, _, _)| cost < c) {
+            best = Some((cost, axis, s));
+        }
+    };
+    let sah = |axis: usize, s: f64, nl: usize, nr: usize| {
+        let (mut lh, mut hl) = (hi, lo);
+        lh[axis] = s;
+        hl[axis] = s;
+        let (pl, pr) = (half_area(lo, lh) / area, half_area(hl, hi) / area);
+        let bonus = if nl == 0 || nr == 0 {
+            options.empty_bonus as f64
+        } else {
+            1.0
+        };
+        bonus * (ct + ci * (pl * nl as f64 + pr * nr as f64))
+    };
+    let mut starts = vec![0usize; bins];
+    let mut ends = vec![0usize; bins];
+    for axis in 0..3 {
+        let extent = hi[axis] - lo[axis];
+        if extent <= 0.0 {
+            continue;
+        }
+        starts.fill(0);
+        ends.fill(0);
+        let bin = |x: f64| (((x - lo[axis]) / extent * bins as f64) as usize).min(bins - 1);
+        for &(l, h) in clipped {
+            starts[bin(l[axis].max(lo[axis]))] += 1;
+            ends[bin(h[axis].max(lo[axis]))] += 1;
+        }
+        // Left of plane i: triangles starting in bins below i; right: ending at or
+        // above i.
+        let mut nl = 0;
+        let mut nr = n;
+        for i in 1..bins {
+            nl += starts[i - 1];
+            nr -= ends[i - 1];
+            let s = lo[axis] + extent * i as f64 / bins as f64;
+            consider(sah(axis, s, nl, nr), axis, s);
+        }
+        // Empty space off each end of the triangles' box, the plane beyond the pad so
+        // that the empty side really gets nothing.
+        let margin = 2.0 * pad as f64;
+        let (below_all, above_all) = (union.0[axis] - margin, union.1[axis] + margin);
+        if below_all > lo[axis] {
+            consider(sah(axis, below_all, 0, n), axis, below_all);
+        }
+        if above_all < hi[axis] {
+            consider(sah(axis, above_all, n, 0), axis, above_all);
+        }
+    }
+    let (cost, axis, s) = best?;
+    (cost < leaf_cost).then_some((axis, s))
+}
+
+partition_queries!(KdTree);
+
+impl Partition for KdTree {
+    // Leaves are small and a ray meets few of them: retesting a triangle listed twice is
+    // cheaper than the mailbox.
+    const MAILBOX_FIRST_HIT: bool = false;
+    fn corners(&self) -> &[[Vec3; 3]] {
+        &self.tris
+    }
+    fn scale(&self) -> f32 {
+        self.scale
+    }
+
+    fn ray_regions(
+        &self,
+        pr: &PreparedRay,
+        max_t: f32,
+        stats: &mut TraversalStats,
+        visit: impl FnMut(&[u32]) -> f32,
+    ) {
+        self.core.ray_regions(pr, max_t, stats, visit)
+    }
+
+    fn box_regions(&self, q: &Aabb, visit: impl FnMut(&[u32])) {
+        self.core.box_regions(q, visit)
     }
 }

@@ -548,7 +548,7 @@ fn invalid_options_are_errors() {
     };
     assert!(KdTree::build(&mesh, bad_kd).is_err());
     let bad_bsp = BspOptions {
-        candidates: 0,
+        leaf_size: 0,
         ..BspOptions::default()
     };
     assert!(BspTree::build(&mesh, bad_bsp).is_err());
