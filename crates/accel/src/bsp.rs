@@ -421,6 +421,16 @@ impl Partition for BspTree {
         self.core.ray_regions(pr, max_t, stats, visit)
     }
 
+    fn first_hit(
+        &self,
+        pr: &PreparedRay,
+        max_t: f32,
+        stats: &mut TraversalStats,
+    ) -> Option<MeshHit> {
+        // Zero-area triangles are never hit: the cells' triangles are all there is.
+        self.core.ray_first(pr, max_t, stats, &self.tris)
+    }
+
     fn box_regions(&self, q: &Aabb, mut visit: impl FnMut(&[u32])) {
         if !self.flat.is_empty() {
             visit(&self.flat);

@@ -11,7 +11,8 @@ use crate::bvh::{MeshHit, TraversalStats};
 use crate::error::MeshError;
 use crate::mesh::TriMesh;
 use crate::space::{
-    box_interval, lower, pad_for, partition_queries, triangle_box, triangle_meets_box, Partition,
+    box_interval, lanes, lower, pad_for, partition_queries, triangle_box, triangle_meets_box,
+    Partition,
 };
 use crate::triangle::PreparedRay;
 use glam::Vec3;
@@ -28,10 +29,11 @@ pub struct GridOptions {
 }
 
 impl Default for GridOptions {
-    /// Two cells per triangle, at most 1024 per axis.
+    /// Eight cells per triangle (the fewest instructions per first-hit ray on a torus
+    /// and a triangle soup of 10⁴ triangles, of λ = 2, 4, 8, 16), at most 1024 per axis.
     fn default() -> Self {
         GridOptions {
-            cells_per_triangle: 2.0,
+            cells_per_triangle: 8.0,
             max_resolution: 1024,
         }
     }
@@ -225,42 +227,55 @@ impl Partition for Grid {
             self.res[0] as isize,
             (self.res[0] * self.res[1]) as isize,
         ];
-        let up = [d.x > 0.0, d.y > 0.0, d.z > 0.0];
-        let moves = [d.x != 0.0, d.y != 0.0, d.z != 0.0];
+        let up = [d.x > 0.0, d.y > 0.0, d.z > 0.0, false];
+        let (o, inv) = (lanes(o), lanes(pr.inv_dir));
+        let (lo, size) = (lanes(self.bounds.min), lanes(self.cell));
+        // Each plane is computed afresh from its cell index, not summed up, so the error
+        // does not grow along the ray; only the axis stepped across changes its plane.
+        let plane_t = |a: usize, c: u32| {
+            let a = a & 3;
+            let k = c + up[a] as u32;
+            (lo[a] + k as f32 * size[a] - o[a]) * inv[a]
+        };
+        let mut next = [f32::INFINITY; 3];
+        for a in 0..3 {
+            if d[a] != 0.0 {
+                next[a] = plane_t(a, c[a]);
+            }
+        }
+        let mut cells = 0u64;
         loop {
-            stats.nodes += 1;
+            cells += 1;
             let bound =
                 visit(&self.items[self.start[index] as usize..self.start[index + 1] as usize]);
-            // The cell boundary met first; each plane is computed afresh, not summed up,
-            // so the error does not grow along the ray.
-            let (mut exit, mut axis) = (t1, 3);
-            for a in 0..3 {
-                if moves[a] {
-                    let k = c[a] + up[a] as u32;
-                    let plane = self.bounds.min[a] + k as f32 * self.cell[a];
-                    let t = (plane - o[a]) * pr.inv_dir[a];
-                    if t < exit {
-                        (exit, axis) = (t, a);
-                    }
-                }
-            }
-            if axis == 3 || lower(exit) > bound {
-                return;
+            // The cell boundary met first (ties to the lower axis).
+            let axis = if next[0] <= next[1] && next[0] <= next[2] {
+                0
+            } else if next[1] <= next[2] {
+                1
+            } else {
+                2
+            };
+            let exit = next[axis];
+            if exit >= t1 || lower(exit) > bound {
+                break;
             }
             if up[axis] {
                 if c[axis] + 1 >= self.res[axis] {
-                    return;
+                    break;
                 }
                 c[axis] += 1;
                 index = (index as isize + stride[axis]) as usize;
             } else {
                 if c[axis] == 0 {
-                    return;
+                    break;
                 }
                 c[axis] -= 1;
                 index = (index as isize - stride[axis]) as usize;
             }
+            next[axis] = plane_t(axis, c[axis]);
         }
+        stats.nodes += cells;
     }
 
     fn box_regions(&self, b: &Aabb, mut visit: impl FnMut(&[u32])) {

@@ -13,11 +13,13 @@
 use crate::bvh::{MeshHit, TraversalStats};
 use crate::clip::Polygon;
 use crate::error::MeshError;
+use crate::mesh::triangle_normal;
 use crate::mesh::TriMesh;
 use crate::space::{
-    box_interval, boxes_meet, pad_for, partition_queries, split_interval, Partition,
+    box_interval, boxes_meet, lanes, pad_for, partition_queries, split_at, Partition,
 };
-use crate::triangle::PreparedRay;
+use crate::triangle::{intersect, PreparedRay};
+use crate::wide::{packet_of_ids, FirstHit, Packet, WideRay, PACKET};
 use glam::{DVec3, Vec3};
 use impact_narrow::{Aabb, Ray, Volume};
 
@@ -36,12 +38,14 @@ pub struct KdOptions {
 }
 
 impl Default for KdOptions {
-    /// 32 bins, traversal 1/1.5 of a triangle test, empty bonus 0.8, automatic depth.
+    /// 32 bins, traversal 1.5 triangle tests, empty bonus 0.9, automatic depth (the
+    /// fewest instructions per first-hit ray on a torus and a triangle soup of 10⁴
+    /// triangles, their leaves tested four triangles at a time).
     fn default() -> Self {
         KdOptions {
             bins: 32,
-            traversal_cost: 1.0 / 1.5,
-            empty_bonus: 0.8,
+            traversal_cost: 1.5,
+            empty_bonus: 0.9,
             max_depth: 0,
         }
     }
@@ -74,12 +78,10 @@ pub(crate) struct KdCore {
     pub(crate) pad: f32,
     /// The deepest path, in nodes.
     pub(crate) depth: u32,
-}
-
-/// A vector as four lanes, for indexing by an axis number without a bounds check.
-#[inline(always)]
-fn lanes(v: Vec3) -> [f32; 4] {
-    [v.x, v.y, v.z, 0.0]
+    /// Each leaf's triangles in lanes of four, for first hits:
+    /// `packets[packet_start[i]..packet_start[i + 1]]` for leaf `i`.
+    packets: Vec<Packet>,
+    packet_start: Vec<u32>,
 }
 
 /// Each triangle's part inside `padded`: its box when inside, else the box of the
@@ -125,6 +127,8 @@ impl KdCore {
             bounds,
             pad,
             depth: 0,
+            packets: Vec::new(),
+            packet_start: vec![0],
         };
         let mut boxes = Vec::new();
         // Depth first: (node slot, box, depth, triangles); the lower child is built
@@ -163,6 +167,10 @@ impl KdCore {
                         .push((core.items.len() as u32, ids.len() as u32));
                     core.items.extend_from_slice(&ids);
                     boxes.push(b);
+                    for chunk in ids.chunks(PACKET) {
+                        core.packets.push(packet_of_ids(chunk, tris));
+                    }
+                    core.packet_start.push(core.packets.len() as u32);
                 }
             }
         }
@@ -209,8 +217,9 @@ impl KdCore {
     /// Bytes held by nodes, leaves and triangle lists.
     pub(crate) fn memory_bytes(&self) -> usize {
         self.nodes.len() * std::mem::size_of::<Node>()
-            + self.leaves.len() * 8
+            + self.leaves.len() * 12
             + self.items.len() * 4
+            + self.packets.len() * std::mem::size_of::<Packet>()
     }
 
     /// The triangles of leaf `i`.
@@ -266,36 +275,63 @@ impl KdCore {
     }
 
     /// The standard stack traversal: the interval cut at each split plane, the near
-    /// child first; see [`Partition::ray_regions`].
-    #[inline]
-    pub(crate) fn ray_regions(
+    /// child first; `visit` gets each leaf's index and returns the bound, as in
+    /// [`Partition::ray_regions`].
+    #[inline(always)]
+    fn walk_leaves(
         &self,
         pr: &PreparedRay,
         max_t: f32,
         stats: &mut TraversalStats,
-        mut visit: impl FnMut(&[u32]) -> f32,
+        mut visit: impl FnMut(usize) -> f32,
     ) {
         let Some((t0, t1)) = box_interval(pr, &self.bounds.expanded(self.pad), max_t) else {
             return;
         };
-        let mut stack = [(0u32, 0f32, 0f32); MAX_DEPTH as usize + 2];
+        // A stack sized to the tree (zeroing one sized for the deepest possible tree costs
+        // more than a shallow tree's traversal), a power of two so that masking the index
+        // stands in for bounds checks.
+        let zero = (0u32, 0f32, 0f32);
+        let v = &mut visit;
+        match self.depth {
+            0..=16 => self.walk_in(pr, (t0, t1), max_t, stats, v, &mut [zero; 16]),
+            17..=32 => self.walk_in(pr, (t0, t1), max_t, stats, v, &mut [zero; 32]),
+            _ => self.walk_in(pr, (t0, t1), max_t, stats, v, &mut [zero; 64]),
+        }
+    }
+
+    /// [`walk_leaves`](Self::walk_leaves) on a stack of more entries than the tree's
+    /// depth: (node, interval).
+    #[inline(always)]
+    fn walk_in<const N: usize>(
+        &self,
+        pr: &PreparedRay,
+        (t0, t1): (f32, f32),
+        max_t: f32,
+        stats: &mut TraversalStats,
+        visit: &mut impl FnMut(usize) -> f32,
+        stack: &mut [(u32, f32, f32); N],
+    ) {
+        const _: () = assert!(MAX_DEPTH < 64);
+        let (o, inv) = (lanes(pr.ray.origin), lanes(pr.inv_dir));
+        // Counted in a register, stored once.
+        let mut nodes = 0u64;
         let mut sp = 0;
         let mut current = (0u32, t0, t1);
         let mut bound = max_t;
         loop {
-            let (mut n, t0, t1) = current;
-            if t0 <= bound {
-                let (mut lo, mut hi) = (t0, t1);
-                let mut reached = true;
+            let (mut n, mut lo, mut hi) = current;
+            if lo <= bound {
                 loop {
+                    nodes += 1;
                     let node = self.nodes[n as usize];
-                    let axis = node.bits & 3;
-                    if axis == LEAF {
+                    let axis = (node.bits & 3) as usize;
+                    if axis == LEAF as usize {
+                        bound = visit((node.bits >> 2) as usize);
                         break;
                     }
-                    stats.nodes += 1;
                     let (first_upper, first, second) =
-                        split_interval(pr, axis as usize, node.split, lo, hi);
+                        split_at(o[axis], inv[axis], node.split, lo, hi);
                     let (upper, lower) = (node.bits >> 2, n + 1);
                     let (near, far) = if first_upper {
                         (upper, lower)
@@ -304,32 +340,75 @@ impl KdCore {
                     };
                     match (first, second) {
                         (Some(a), Some(b)) => {
-                            stack[sp] = (far, b.0, b.1);
+                            stack[sp & (N - 1)] = (far, b.0, b.1);
                             sp += 1;
                             (n, lo, hi) = (near, a.0, a.1);
                         }
                         (Some(a), None) => (n, lo, hi) = (near, a.0, a.1),
                         (None, Some(b)) => (n, lo, hi) = (far, b.0, b.1),
-                        (None, None) => {
-                            reached = false;
-                            break;
-                        }
+                        (None, None) => break,
                     }
                 }
-                if reached {
-                    stats.nodes += 1;
-                    bound = visit(self.leaf(self.nodes[n as usize]));
-                    if bound < 0.0 {
-                        return;
-                    }
+                if bound < 0.0 {
+                    break;
                 }
             }
             if sp == 0 {
-                return;
+                break;
             }
             sp -= 1;
-            current = stack[sp];
+            current = stack[sp & (N - 1)];
         }
+        stats.nodes += nodes;
+    }
+
+    /// See [`Partition::ray_regions`].
+    #[inline]
+    pub(crate) fn ray_regions(
+        &self,
+        pr: &PreparedRay,
+        max_t: f32,
+        stats: &mut TraversalStats,
+        mut visit: impl FnMut(&[u32]) -> f32,
+    ) {
+        self.walk_leaves(pr, max_t, stats, |leaf| visit(self.leaf_items(leaf)))
+    }
+
+    /// The first hit of a valid ray, the leaves' triangles tested four at a time; `tris`
+    /// by triangle index.
+    pub(crate) fn ray_first(
+        &self,
+        pr: &PreparedRay,
+        max_t: f32,
+        stats: &mut TraversalStats,
+        tris: &[[Vec3; 3]],
+    ) -> Option<MeshHit> {
+        let ray = WideRay::new(pr);
+        let mut best = FirstHit {
+            t: max_t,
+            id: u32::MAX,
+            pos: None,
+        };
+        let mut triangles = 0u64;
+        self.walk_leaves(pr, max_t, stats, |leaf| {
+            let range = self.packet_start[leaf] as usize..self.packet_start[leaf + 1] as usize;
+            for p in &self.packets[range] {
+                triangles += p.len() as u64;
+                p.fold_first(&ray, pr, tris, |pos| pos as u32, &mut best);
+            }
+            best.t
+        });
+        stats.triangles += triangles;
+        // The lanes give `t` bit for bit as the scalar test, which also gives the
+        // barycentrics: run once on the winner.
+        let id = best.pos?;
+        let [a, b, c] = tris[id];
+        intersect(pr, a, b, c, f32::INFINITY).map(|h| MeshHit {
+            t: h.t,
+            triangle: id as u32,
+            barycentric: h.barycentric,
+            normal: triangle_normal(a, b, c),
+        })
     }
 
     /// Hands out the triangles of every leaf meeting the (padded) box.
@@ -526,9 +605,6 @@ fn sah_split(options: &KdOptions, pad: f32, b: &Aabb, clipped: &[Clipped]) -> Op
 partition_queries!(KdTree);
 
 impl Partition for KdTree {
-    // Leaves are small and a ray meets few of them: retesting a triangle listed twice is
-    // cheaper than the mailbox.
-    const MAILBOX_FIRST_HIT: bool = false;
     fn corners(&self) -> &[[Vec3; 3]] {
         &self.tris
     }
@@ -544,6 +620,15 @@ impl Partition for KdTree {
         visit: impl FnMut(&[u32]) -> f32,
     ) {
         self.core.ray_regions(pr, max_t, stats, visit)
+    }
+
+    fn first_hit(
+        &self,
+        pr: &PreparedRay,
+        max_t: f32,
+        stats: &mut TraversalStats,
+    ) -> Option<MeshHit> {
+        self.core.ray_first(pr, max_t, stats, &self.tris)
     }
 
     fn box_regions(&self, q: &Aabb, visit: impl FnMut(&[u32])) {

@@ -50,7 +50,7 @@ pub(crate) fn box_interval(pr: &PreparedRay, b: &Aabb, max_t: f32) -> Option<(f3
 
 /// A vector as four lanes, for indexing by an axis number without a bounds check.
 #[inline(always)]
-fn lanes(v: Vec3) -> [f32; 4] {
+pub(crate) fn lanes(v: Vec3) -> [f32; 4] {
     [v.x, v.y, v.z, 0.0]
 }
 
@@ -68,8 +68,20 @@ pub(crate) fn split_interval(
     t1: f32,
 ) -> (bool, Interval, Interval) {
     let axis = axis & 3;
-    let inv = lanes(pr.inv_dir)[axis];
-    let ts = (s - lanes(pr.ray.origin)[axis]) * inv;
+    split_at(
+        lanes(pr.ray.origin)[axis],
+        lanes(pr.inv_dir)[axis],
+        s,
+        t0,
+        t1,
+    )
+}
+
+/// [`split_interval`] from the ray's origin coordinate `o` and inverse direction
+/// component `inv` on the plane's axis.
+#[inline(always)]
+pub(crate) fn split_at(o: f32, inv: f32, s: f32, t0: f32, t1: f32) -> (bool, Interval, Interval) {
+    let ts = (s - o) * inv;
     // A ray moving up meets the lower side first (a zero component has the sign of its
     // stand-in inverse, so this is right for ±0 too).
     let first_upper = inv < 0.0;
@@ -86,10 +98,7 @@ pub(crate) fn split_interval(
 }
 
 /// A space partition: its triangles and the two walks the queries are made of.
-pub(crate) trait Partition {
-    /// Whether first-hit rays mailbox the triangles listed in several regions (the
-    /// other ray queries always do: they must not count a triangle twice).
-    const MAILBOX_FIRST_HIT: bool = true;
+pub(crate) trait Partition: Sized {
     /// Corners by mesh triangle index.
     fn corners(&self) -> &[[Vec3; 3]];
     /// The mesh's scale.
@@ -106,6 +115,16 @@ pub(crate) trait Partition {
     );
     /// Hands out the triangle ids of every region meeting the (padded) box.
     fn box_regions(&self, b: &Aabb, visit: impl FnMut(&[u32]));
+    /// The first hit of a valid ray within `[0, max_t]`; by default the regions'
+    /// triangles one at a time, each once (mailboxed).
+    fn first_hit(
+        &self,
+        pr: &PreparedRay,
+        max_t: f32,
+        stats: &mut TraversalStats,
+    ) -> Option<MeshHit> {
+        first_hit_mailboxed(self, pr, max_t, stats)
+    }
 }
 
 /// The first hit within `[0, max_t]` (see [`Bvh::ray_first`](crate::Bvh::ray_first)),
@@ -120,39 +139,37 @@ pub(crate) fn ray_first<P: Partition>(
     if !pr.valid || max_t.is_nan() || max_t < 0.0 {
         return None;
     }
+    p.first_hit(&pr, max_t, stats)
+}
+
+/// [`Partition::first_hit`]'s default: each triangle of the regions tested once.
+fn first_hit_mailboxed<P: Partition>(
+    p: &P,
+    pr: &PreparedRay,
+    max_t: f32,
+    stats: &mut TraversalStats,
+) -> Option<MeshHit> {
     let tris = p.corners();
     let mut best_t = max_t;
     let mut best: Option<(u32, f32, Vec3)> = None;
     let mut tested = 0u64;
-    let mut test = |id: u32, best_t: &mut f32| {
-        tested += 1;
-        let [a, b, c] = tris[id as usize];
-        if let Some(h) = intersect(&pr, a, b, c, *best_t) {
-            if best.is_none_or(|(i, t, _)| before(h.t, id, t, i)) {
-                *best_t = h.t;
-                best = Some((id, h.t, h.barycentric));
-            }
-        }
-    };
-    if P::MAILBOX_FIRST_HIT {
-        with_mailbox(tris.len(), |mb| {
-            p.ray_regions(&pr, max_t, stats, |ids| {
-                for &id in ids {
-                    if mb.first_visit(id) {
-                        test(id, &mut best_t);
+    with_mailbox(tris.len(), |mb| {
+        p.ray_regions(pr, max_t, stats, |ids| {
+            for &id in ids {
+                if mb.first_visit(id) {
+                    tested += 1;
+                    let [a, b, c] = tris[id as usize];
+                    if let Some(h) = intersect(pr, a, b, c, best_t) {
+                        if best.is_none_or(|(i, t, _)| before(h.t, id, t, i)) {
+                            best_t = h.t;
+                            best = Some((id, h.t, h.barycentric));
+                        }
                     }
                 }
-                best_t
-            })
-        });
-    } else {
-        p.ray_regions(&pr, max_t, stats, |ids| {
-            for &id in ids {
-                test(id, &mut best_t);
             }
             best_t
-        });
-    }
+        })
+    });
     stats.triangles += tested;
     best.map(|(id, t, barycentric)| {
         let [a, b, c] = tris[id as usize];

@@ -357,6 +357,73 @@ impl Packet {
     }
 }
 
+/// The triangles `ids` (at most four) as a packet whose lanes' positions are the ids.
+pub(crate) fn packet_of_ids(ids: &[u32], tris: &[[Vec3; 3]]) -> Packet {
+    let mut p = packet(0, &[]);
+    for (lane, &id) in ids.iter().take(PACKET).enumerate() {
+        for (corner, v) in tris[id as usize].iter().enumerate() {
+            for axis in 0..3 {
+                p.corners[corner][axis][lane] = v[axis];
+            }
+        }
+        p.pos[lane] = id;
+    }
+    p
+}
+
+/// The best first hit so far: `t`, triangle index, and the winner's position.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct FirstHit {
+    pub t: f32,
+    pub id: u32,
+    pub pos: Option<usize>,
+}
+
+impl Packet {
+    /// Folds the packet's hits before `best` into it: the lanes' test, and the scalar
+    /// test (f64 recomputation, tie rules) for the lanes it cannot decide. `tris` is
+    /// indexed by position and `id_of` maps a position to its triangle index.
+    #[inline(always)]
+    pub(crate) fn fold_first(
+        &self,
+        ray: &WideRay,
+        pr: &PreparedRay,
+        tris: &[[Vec3; 3]],
+        id_of: impl Fn(usize) -> u32,
+        best: &mut FirstHit,
+    ) {
+        let (t, mut hit, mut exact) = self.hits(ray, best.t);
+        while exact != 0 {
+            let pos = self.pos[exact.trailing_zeros() as usize & 3] as usize;
+            exact &= exact - 1;
+            let [a, b, c] = tris[pos];
+            if let Some(h) = crate::triangle::intersect(pr, a, b, c, best.t) {
+                let id = id_of(pos);
+                if crate::bvh::before(h.t, id, best.t, best.id) {
+                    *best = FirstHit {
+                        t: h.t,
+                        id,
+                        pos: Some(pos),
+                    };
+                }
+            }
+        }
+        while hit != 0 {
+            let lane = hit.trailing_zeros() as usize & 3;
+            hit &= hit - 1;
+            let pos = self.pos[lane] as usize;
+            let id = id_of(pos);
+            if crate::bvh::before(t[lane], id, best.t, best.id) {
+                *best = FirstHit {
+                    t: t[lane],
+                    id,
+                    pos: Some(pos),
+                };
+            }
+        }
+    }
+}
+
 /// The ray in lane form.
 pub(crate) struct WideRay {
     origin: [Vec4; 3],
