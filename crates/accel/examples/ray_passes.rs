@@ -8,8 +8,8 @@
 //! callgrind_annotate --inclusive=yes callgrind.out.* | grep pass_
 //! ```
 //!
-//! Meshes: `torus` (10⁴ triangles, closed), `torus100k` (10⁵) and `soup` (10⁴ random
-//! triangles).
+//! Meshes: `torus` (10⁴ triangles, closed), `torus100k` (10⁵), `teapot` (a 5·10⁴-triangle
+//! torus in a stadium), `terrain` (8·10⁴) and `soup` (10⁴ random triangles).
 
 use glam::Vec3;
 use impact_accel::{build_structure, generate, MeshQuery, STRUCTURES};
@@ -41,26 +41,39 @@ fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let (Some(mesh_name), Some(structure)) = (args.first(), args.get(1)) else {
         eprintln!(
-            "usage: ray_passes torus|torus100k|soup STRUCTURE (one of {})",
+            "usage: ray_passes torus|torus100k|teapot|terrain|soup STRUCTURE (one of {})",
             STRUCTURES.join(", ")
         );
         std::process::exit(2);
     };
-    let (mesh, eye) = match mesh_name.as_str() {
+    let (mesh, eye, target) = match mesh_name.as_str() {
         "torus" => (
             generate::torus_with_triangles(10_000),
             Vec3::new(0.0, -4.0, 2.0),
+            Vec3::ZERO,
         ),
         "torus100k" => (
             generate::torus_with_triangles(100_000),
             Vec3::new(0.0, -4.0, 2.0),
+            Vec3::ZERO,
+        ),
+        "teapot" => (
+            generate::teapot_in_stadium(50_000),
+            Vec3::new(0.0, -5.0, 1.5),
+            Vec3::ZERO,
+        ),
+        "terrain" => (
+            generate::terrain(200, 200, 100.0, 12.0, 1),
+            Vec3::new(50.0, -30.0, 50.0),
+            Vec3::new(50.0, 50.0, 0.0),
         ),
         "soup" => (
             generate::soup(10_000, 6.0, 0.3, 3),
             Vec3::new(0.0, -15.0, 3.0),
+            Vec3::ZERO,
         ),
         other => {
-            eprintln!("unknown mesh {other:?}: torus, torus100k or soup");
+            eprintln!("unknown mesh {other:?}: torus, torus100k, teapot, terrain or soup");
             std::process::exit(2);
         }
     };
@@ -70,7 +83,7 @@ fn main() {
         min: b.center() - b.half_extents() * 1.2,
         max: b.center() + b.half_extents() * 1.2,
     };
-    let coherent = generate::camera_rays(eye, Vec3::ZERO, 0.9, 64, 64);
+    let coherent = generate::camera_rays(eye, target, 0.9, 64, 64);
     let incoherent = generate::random_rays(&bounds, 4096, 7);
     let points: Vec<Vec3> = incoherent.iter().take(1024).map(|r| r.origin).collect();
     let query = match build_structure(structure, &mesh) {

@@ -183,9 +183,6 @@ pub(crate) fn measure(config: &ReportConfig) -> Result<Vec<PartitionRow>, Report
             .map(|(r, _)| r.origin)
             .collect();
         for name in STRUCTURES {
-            if name == "bsp" && s.name != "torus" {
-                continue;
-            }
             let t = Instant::now();
             let q = Structure::build(name, &s.mesh)?;
             let build_ms = t.elapsed().as_secs_f64() * 1e3;
@@ -268,7 +265,8 @@ pub(crate) fn section(config: &ReportConfig, rows: &[PartitionRow]) -> String {
     s.push_str(
         "The BVH (`bvh-aabb`, object partitioning) against the space partitions on the same \
          meshes: `kdtree` (SAH, clipped candidates), `octree` and `loose-octree`, `grid` \
-         (3D-DDA, mailboxed) and `bsp` (autopartition, solid leaves; torus only). First \
+         (3D-DDA, mailboxed) and `bsp` (balanced axis-aligned cells, classified in or out \
+         on closed meshes). First \
          hits: camera rays; any hits: random segments; membership: random points, torus \
          only. Every structure returns what brute force returns \
          (`crates/accel/tests/space_partitions.rs`). ![](partitions.svg)\n\n",
@@ -315,10 +313,9 @@ pub(crate) fn section(config: &ReportConfig, rows: &[PartitionRow]) -> String {
          they cluster. The kd-tree, adaptive, stays at {}× (teapot) and {}× (soup) of the \
          BVH. The loose octree stores each triangle once ({} against {} bytes per triangle \
          for the plain octree on the torus) and pays {}× the plain octree's ray time. The \
-         BSP tree's membership by descent costs {}× ray parity through the BVH on the \
-         torus; the descent is as long as the chains an autopartition of a smooth surface \
-         makes (one node per triangle of each locally convex patch), so the ratio grows \
-         with the mesh.\n\n",
+         BSP tree's membership (a descent to the point's cell, then its few triangles: \
+         none in a cell wholly inside or outside) costs {}× ray parity through the BVH on \
+         the torus.\n\n",
         sig(ratio("soup", "grid", "bvh-aabb", first)),
         sig(ratio("torus", "grid", "bvh-aabb", first)),
         sig(ratio("teapot in stadium", "grid", "bvh-aabb", first)),
