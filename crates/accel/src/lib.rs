@@ -14,8 +14,8 @@
 //!   overlapping a volume, overlapping triangle pairs of two meshes and their closest
 //!   distance;
 //! * space partitions answering the same queries: a regular [`Grid`] (3D-DDA, mailboxed),
-//!   an adaptive [`Octree`] (plain or loose), a SAH [`KdTree`] and a [`BspTree`] on the
-//!   mesh's own planes whose solid leaves make membership a descent;
+//!   an adaptive [`Octree`] (plain or loose), a SAH [`KdTree`] and a [`BspTree`] of
+//!   balanced cells classified in or out, so that membership is a descent;
 //! * [`MeshQuery`] and [`build_structure`]: every structure behind one interface, by name;
 //! * complex shapes for contacts: [`HeightField`], [`Compound`] (with exact
 //!   [mass properties](Compound::mass_properties)) and the [`contact`] module (primitives
