@@ -11,10 +11,10 @@
 //!
 //! The space partitions (`kdtree`, `octree`, `loose-octree`, `grid`, `bsp`) run in the same
 //! groups under their `--structure` names; where one is too slow for the whole ray set
-//! (the grid on the teapot in the stadium) it runs on a prefix, rays/s still per ray. The
-//! BSP tree is built on the torus only (its autopartition of the large curved meshes
-//! takes minutes); `accel/torus-100k/inside` compares its membership by descent with
-//! ray parity through `bvh-aabb` on a closed 100k-triangle torus.
+//! (the grid on the teapot in the stadium) it runs on a prefix, rays/s still per ray.
+//! `accel/torus-100k/inside` compares the BSP tree's membership (a descent to a cell
+//! classified in or out) with ray parity through `bvh-aabb` on a closed 100k-triangle
+//! torus.
 //!
 //! ```text
 //! cargo bench --bench accel -- 'accel/teapot-in-stadium/ray_first'
@@ -239,17 +239,15 @@ fn space_partitions(c: &mut Criterion, s: &Scene, segments: &[(Ray, f32)], point
         Grid::memory_bytes,
         grid_rays,
     );
-    if s.all_kinds {
-        space(
-            c,
-            s,
-            segments,
-            points,
-            |m| BspTree::build(m, BspOptions::default()).unwrap(),
-            BspTree::memory_bytes,
-            all,
-        );
-    }
+    space(
+        c,
+        s,
+        segments,
+        points,
+        |m| BspTree::build(m, BspOptions::default()).unwrap(),
+        BspTree::memory_bytes,
+        all,
+    );
 }
 
 /// Membership on a closed 100k-triangle torus: the BSP tree's descent against ray parity

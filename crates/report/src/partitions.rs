@@ -5,8 +5,7 @@
 //! torus and a uniform soup. Per structure and mesh: build time, bytes per triangle, the
 //! regions visited and triangles tested per first-hit ray, ns per first-hit ray (camera
 //! rays), per any-hit ray (random segments) and, on the closed torus, per membership
-//! query. The BSP tree is built on the torus only (an autopartition of the larger curved
-//! meshes is slow to build and deep).
+//! query.
 
 use crate::plot::{self, Chart, Series};
 use crate::table::{sig, Table};
