@@ -13,11 +13,13 @@
 use crate::bvh::{MeshHit, TraversalStats};
 use crate::clip::Polygon;
 use crate::error::MeshError;
+use crate::mesh::triangle_normal;
 use crate::mesh::TriMesh;
 use crate::space::{
-    box_interval, boxes_meet, pad_for, partition_queries, split_interval, Partition,
+    box_interval, boxes_meet, lanes, pad_for, partition_queries, split_at, Partition,
 };
-use crate::triangle::PreparedRay;
+use crate::triangle::{intersect, PreparedRay};
+use crate::wide::{packet_of_ids, FirstHit, Packet, WideRay, PACKET};
 use glam::{DVec3, Vec3};
 use impact_narrow::{Aabb, Ray, Volume};
 
@@ -36,12 +38,14 @@ pub struct KdOptions {
 }
 
 impl Default for KdOptions {
-    /// 32 bins, traversal 1/1.5 of a triangle test, empty bonus 0.8, automatic depth.
+    /// 32 bins, traversal 1.5 triangle tests, empty bonus 0.9, automatic depth (the
+    /// fewest instructions per first-hit ray on a torus and a triangle soup of 10⁴
+    /// triangles, their leaves tested four triangles at a time).
     fn default() -> Self {
         KdOptions {
             bins: 32,
-            traversal_cost: 1.0 / 1.5,
-            empty_bonus: 0.8,
+            traversal_cost: 1.5,
+            empty_bonus: 0.9,
             max_depth: 0,
         }
     }
@@ -50,14 +54,391 @@ impl Default for KdOptions {
 /// A node, 8 bytes: `bits & 3` is the split axis (3: a leaf); `bits >> 2` is the upper
 /// child (the lower one follows its parent) or the leaf's index into `leaves`.
 #[derive(Clone, Copy, Debug)]
-struct Node {
+pub(crate) struct Node {
     split: f32,
     bits: u32,
 }
 
 const LEAF: u32 = 3;
 /// The deepest tree the traversal stack holds.
-const MAX_DEPTH: u32 = 48;
+pub(crate) const MAX_DEPTH: u32 = 48;
+
+/// The box of each triangle's part inside a node, as a split rule sees them.
+pub(crate) type Clipped = (DVec3, DVec3);
+
+/// An axis-aligned binary partition (the kd-tree's, and the BSP tree's): nodes in the
+/// compact layout, leaves listing every triangle that meets their box grown by `pad`.
+#[derive(Clone, Debug)]
+pub(crate) struct KdCore {
+    nodes: Vec<Node>,
+    /// `(start, count)` into `items` per leaf.
+    leaves: Vec<(u32, u32)>,
+    items: Vec<u32>,
+    pub(crate) bounds: Aabb,
+    pub(crate) pad: f32,
+    /// The deepest path, in nodes.
+    pub(crate) depth: u32,
+    /// Each leaf's triangles in lanes of four, for first hits:
+    /// `packets[packet_start[i]..packet_start[i + 1]]` for leaf `i`.
+    packets: Vec<Packet>,
+    packet_start: Vec<u32>,
+}
+
+/// Each triangle's part inside `padded`: its box when inside, else the box of the
+/// clipped polygon.
+fn clip_all(tris: &[[Vec3; 3]], ids: &[u32], padded: &Aabb) -> Vec<Clipped> {
+    let (plo, phi) = (padded.min.as_dvec3(), padded.max.as_dvec3());
+    ids.iter()
+        .map(|&id| {
+            let poly = Polygon::triangle(tris[id as usize]);
+            let (lo, hi) = poly.bounds();
+            if lo.cmpge(plo).all() && hi.cmple(phi).all() {
+                return (lo, hi);
+            }
+            let p = poly.clipped_to(plo, phi);
+            if p.is_empty() {
+                // Only rounding can get here: keep the box, a superset.
+                (lo.max(plo), hi.min(phi))
+            } else {
+                p.bounds()
+            }
+        })
+        .collect()
+}
+
+impl KdCore {
+    /// Builds the partition of the triangles `ids` inside `bounds` to depth `max_depth`
+    /// (at most [`MAX_DEPTH`]), splitting each node where `choose` says (an axis and a
+    /// plane, given the node's box and its triangles' clipped boxes; `None`: a leaf).
+    /// Returns the boxes of the leaves as well, by leaf index.
+    pub(crate) fn build(
+        tris: &[[Vec3; 3]],
+        ids: Vec<u32>,
+        bounds: Aabb,
+        pad: f32,
+        max_depth: u32,
+        choose: impl Fn(&Aabb, &[Clipped]) -> Option<(usize, f64)>,
+    ) -> (KdCore, Vec<Aabb>) {
+        let max_depth = max_depth.min(MAX_DEPTH);
+        let mut core = KdCore {
+            nodes: Vec::new(),
+            leaves: Vec::new(),
+            items: Vec::new(),
+            bounds,
+            pad,
+            depth: 0,
+            packets: Vec::new(),
+            packet_start: vec![0],
+        };
+        let mut boxes = Vec::new();
+        // Depth first: (node slot, box, depth, triangles); the lower child is built
+        // right after its parent.
+        let mut work = vec![(usize::MAX, bounds, 0u32, ids)];
+        while let Some((parent, b, depth, ids)) = work.pop() {
+            let me = core.nodes.len();
+            if parent != usize::MAX {
+                // The upper child: link it from its parent.
+                core.nodes[parent].bits |= (me as u32) << 2;
+            }
+            core.depth = core.depth.max(depth + 1);
+            let split = if ids.len() <= 1 || depth >= max_depth {
+                None
+            } else {
+                core.split(tris, &b, &ids, &choose)
+            };
+            match split {
+                Some((axis, split, below, above)) => {
+                    core.nodes.push(Node {
+                        split,
+                        bits: axis as u32,
+                    });
+                    let (mut lo_box, mut hi_box) = (b, b);
+                    lo_box.max[axis] = split;
+                    hi_box.min[axis] = split;
+                    work.push((me, hi_box, depth + 1, above));
+                    work.push((usize::MAX, lo_box, depth + 1, below));
+                }
+                None => {
+                    core.nodes.push(Node {
+                        split: 0.0,
+                        bits: LEAF | (core.leaves.len() as u32) << 2,
+                    });
+                    core.leaves
+                        .push((core.items.len() as u32, ids.len() as u32));
+                    core.items.extend_from_slice(&ids);
+                    boxes.push(b);
+                    for chunk in ids.chunks(PACKET) {
+                        core.packets.push(packet_of_ids(chunk, tris));
+                    }
+                    core.packet_start.push(core.packets.len() as u32);
+                }
+            }
+        }
+        (core, boxes)
+    }
+
+    /// The split `choose` picks for a node, with the triangles of each side; `None` for
+    /// a leaf (no split, or one that would not separate anything).
+    #[allow(clippy::type_complexity)]
+    fn split(
+        &self,
+        tris: &[[Vec3; 3]],
+        b: &Aabb,
+        ids: &[u32],
+        choose: &impl Fn(&Aabb, &[Clipped]) -> Option<(usize, f64)>,
+    ) -> Option<(usize, f32, Vec<u32>, Vec<u32>)> {
+        let clipped = clip_all(tris, ids, &b.expanded(self.pad));
+        let (axis, s) = choose(b, &clipped)?;
+        let split = s as f32;
+        if !(split > b.min[axis] && split < b.max[axis]) {
+            return None;
+        }
+        let pad = self.pad as f64;
+        let (mut below, mut above) = (Vec::new(), Vec::new());
+        for (&id, &(l, h)) in ids.iter().zip(&clipped) {
+            if l[axis] <= split as f64 + pad {
+                below.push(id);
+            }
+            if h[axis] >= split as f64 - pad {
+                above.push(id);
+            }
+        }
+        if below.len() == ids.len() && above.len() == ids.len() {
+            return None;
+        }
+        Some((axis, split, below, above))
+    }
+
+    /// Number of nodes (inner and leaves).
+    pub(crate) fn node_count(&self) -> usize {
+        self.nodes.len()
+    }
+
+    /// Bytes held by nodes, leaves and triangle lists.
+    pub(crate) fn memory_bytes(&self) -> usize {
+        self.nodes.len() * std::mem::size_of::<Node>()
+            + self.leaves.len() * 12
+            + self.items.len() * 4
+            + self.packets.len() * std::mem::size_of::<Packet>()
+    }
+
+    /// The triangles of leaf `i`.
+    #[inline(always)]
+    pub(crate) fn leaf_items(&self, i: usize) -> &[u32] {
+        let (start, count) = self.leaves[i];
+        &self.items[start as usize..(start + count) as usize]
+    }
+
+    #[inline(always)]
+    fn leaf(&self, node: Node) -> &[u32] {
+        self.leaf_items((node.bits >> 2) as usize)
+    }
+
+    /// The leaf whose box holds `p` (a point on a plane goes below it), for `p` in
+    /// the bounds.
+    #[inline]
+    pub(crate) fn locate(&self, p: Vec3) -> usize {
+        let p = lanes(p);
+        let mut n = 0usize;
+        loop {
+            let node = self.nodes[n];
+            let axis = node.bits & 3;
+            if axis == LEAF {
+                return (node.bits >> 2) as usize;
+            }
+            n = if p[axis as usize] <= node.split {
+                n + 1
+            } else {
+                (node.bits >> 2) as usize
+            };
+        }
+    }
+
+    /// Every leaf's box (padded) and its triangles.
+    pub(crate) fn leaves(&self) -> Vec<(Aabb, &[u32])> {
+        let mut out = Vec::new();
+        let mut work = vec![(0usize, self.bounds)];
+        while let Some((n, b)) = work.pop() {
+            let node = self.nodes[n];
+            let axis = (node.bits & 3) as usize;
+            if axis as u32 == LEAF {
+                out.push((b.expanded(self.pad), self.leaf(node)));
+                continue;
+            }
+            let (mut lo, mut hi) = (b, b);
+            lo.max[axis] = node.split;
+            hi.min[axis] = node.split;
+            work.push((n + 1, lo));
+            work.push(((node.bits >> 2) as usize, hi));
+        }
+        out
+    }
+
+    /// The standard stack traversal: the interval cut at each split plane, the near
+    /// child first; `visit` gets each leaf's index and returns the bound, as in
+    /// [`Partition::ray_regions`].
+    #[inline(always)]
+    fn walk_leaves(
+        &self,
+        pr: &PreparedRay,
+        max_t: f32,
+        stats: &mut TraversalStats,
+        mut visit: impl FnMut(usize) -> f32,
+    ) {
+        let Some((t0, t1)) = box_interval(pr, &self.bounds.expanded(self.pad), max_t) else {
+            return;
+        };
+        // A stack sized to the tree (zeroing one sized for the deepest possible tree costs
+        // more than a shallow tree's traversal), a power of two so that masking the index
+        // stands in for bounds checks.
+        let zero = (0u32, 0f32, 0f32);
+        let v = &mut visit;
+        match self.depth {
+            0..=16 => self.walk_in(pr, (t0, t1), max_t, stats, v, &mut [zero; 16]),
+            17..=32 => self.walk_in(pr, (t0, t1), max_t, stats, v, &mut [zero; 32]),
+            _ => self.walk_in(pr, (t0, t1), max_t, stats, v, &mut [zero; 64]),
+        }
+    }
+
+    /// [`walk_leaves`](Self::walk_leaves) on a stack of more entries than the tree's
+    /// depth: (node, interval).
+    #[inline(always)]
+    fn walk_in<const N: usize>(
+        &self,
+        pr: &PreparedRay,
+        (t0, t1): (f32, f32),
+        max_t: f32,
+        stats: &mut TraversalStats,
+        visit: &mut impl FnMut(usize) -> f32,
+        stack: &mut [(u32, f32, f32); N],
+    ) {
+        const _: () = assert!(MAX_DEPTH < 64);
+        let (o, inv) = (lanes(pr.ray.origin), lanes(pr.inv_dir));
+        // Counted in a register, stored once.
+        let mut nodes = 0u64;
+        let mut sp = 0;
+        let mut current = (0u32, t0, t1);
+        let mut bound = max_t;
+        loop {
+            let (mut n, mut lo, mut hi) = current;
+            if lo <= bound {
+                loop {
+                    nodes += 1;
+                    let node = self.nodes[n as usize];
+                    let axis = (node.bits & 3) as usize;
+                    if axis == LEAF as usize {
+                        bound = visit((node.bits >> 2) as usize);
+                        break;
+                    }
+                    let (first_upper, first, second) =
+                        split_at(o[axis], inv[axis], node.split, lo, hi);
+                    let (upper, lower) = (node.bits >> 2, n + 1);
+                    let (near, far) = if first_upper {
+                        (upper, lower)
+                    } else {
+                        (lower, upper)
+                    };
+                    match (first, second) {
+                        (Some(a), Some(b)) => {
+                            stack[sp & (N - 1)] = (far, b.0, b.1);
+                            sp += 1;
+                            (n, lo, hi) = (near, a.0, a.1);
+                        }
+                        (Some(a), None) => (n, lo, hi) = (near, a.0, a.1),
+                        (None, Some(b)) => (n, lo, hi) = (far, b.0, b.1),
+                        (None, None) => break,
+                    }
+                }
+                if bound < 0.0 {
+                    break;
+                }
+            }
+            if sp == 0 {
+                break;
+            }
+            sp -= 1;
+            current = stack[sp & (N - 1)];
+        }
+        stats.nodes += nodes;
+    }
+
+    /// See [`Partition::ray_regions`].
+    #[inline]
+    pub(crate) fn ray_regions(
+        &self,
+        pr: &PreparedRay,
+        max_t: f32,
+        stats: &mut TraversalStats,
+        mut visit: impl FnMut(&[u32]) -> f32,
+    ) {
+        self.walk_leaves(pr, max_t, stats, |leaf| visit(self.leaf_items(leaf)))
+    }
+
+    /// The first hit of a valid ray, the leaves' triangles tested four at a time; `tris`
+    /// by triangle index.
+    pub(crate) fn ray_first(
+        &self,
+        pr: &PreparedRay,
+        max_t: f32,
+        stats: &mut TraversalStats,
+        tris: &[[Vec3; 3]],
+    ) -> Option<MeshHit> {
+        let ray = WideRay::new(pr);
+        let mut best = FirstHit {
+            t: max_t,
+            id: u32::MAX,
+            pos: None,
+        };
+        let mut triangles = 0u64;
+        self.walk_leaves(pr, max_t, stats, |leaf| {
+            let range = self.packet_start[leaf] as usize..self.packet_start[leaf + 1] as usize;
+            for p in &self.packets[range] {
+                triangles += p.len() as u64;
+                p.fold_first(&ray, pr, tris, |pos| pos as u32, &mut best);
+            }
+            best.t
+        });
+        stats.triangles += triangles;
+        // The lanes give `t` bit for bit as the scalar test, which also gives the
+        // barycentrics: run once on the winner.
+        let id = best.pos?;
+        let [a, b, c] = tris[id];
+        intersect(pr, a, b, c, f32::INFINITY).map(|h| MeshHit {
+            t: h.t,
+            triangle: id as u32,
+            barycentric: h.barycentric,
+            normal: triangle_normal(a, b, c),
+        })
+    }
+
+    /// Hands out the triangles of every leaf meeting the (padded) box.
+    pub(crate) fn box_regions(&self, q: &Aabb, mut visit: impl FnMut(&[u32])) {
+        let q = q.expanded(self.pad);
+        if !boxes_meet(&q, &self.bounds) {
+            return;
+        }
+        let mut stack = [0u32; MAX_DEPTH as usize + 2];
+        let mut sp = 1;
+        while sp > 0 {
+            sp -= 1;
+            let n = stack[sp];
+            let node = self.nodes[n as usize];
+            let axis = node.bits & 3;
+            if axis == LEAF {
+                visit(self.leaf(node));
+                continue;
+            }
+            if q.min[axis as usize] <= node.split {
+                stack[sp] = n + 1;
+                sp += 1;
+            }
+            if q.max[axis as usize] >= node.split {
+                stack[sp] = node.bits >> 2;
+                sp += 1;
+            }
+        }
+    }
+}
 
 /// A kd-tree over a [`TriMesh`].
 ///
@@ -72,13 +453,8 @@ const MAX_DEPTH: u32 = 48;
 /// ```
 #[derive(Clone, Debug)]
 pub struct KdTree {
-    nodes: Vec<Node>,
-    /// `(start, count)` into `items` per leaf.
-    leaves: Vec<(u32, u32)>,
-    items: Vec<u32>,
-    bounds: Aabb,
+    core: KdCore,
     tris: Vec<[Vec3; 3]>,
-    pad: f32,
     scale: f32,
     options: KdOptions,
 }
@@ -109,180 +485,22 @@ impl KdTree {
             (8.0 + 1.3 * (n as f64).log2()).round() as u32
         } else {
             options.max_depth
-        }
-        .min(MAX_DEPTH);
-        let mut tree = KdTree {
-            nodes: Vec::new(),
-            leaves: Vec::new(),
-            items: Vec::new(),
+        };
+        let tris: Vec<[Vec3; 3]> = (0..n).map(|i| mesh.corners(i)).collect();
+        let (core, _) = KdCore::build(
+            &tris,
+            (0..n as u32).collect(),
             bounds,
-            tris: (0..n).map(|i| mesh.corners(i)).collect(),
             pad,
+            max_depth,
+            |b, c| sah_split(&options, pad, b, c),
+        );
+        Ok(KdTree {
+            core,
+            tris,
             scale,
             options,
-        };
-        // Depth first: (node slot, box, depth, triangles); the lower child is built
-        // right after its parent.
-        let mut work = vec![(usize::MAX, bounds, 0u32, (0..n as u32).collect::<Vec<_>>())];
-        while let Some((parent, b, depth, ids)) = work.pop() {
-            let me = tree.nodes.len();
-            if parent != usize::MAX {
-                // The upper child: link it from its parent.
-                tree.nodes[parent].bits |= (me as u32) << 2;
-            }
-            match tree.choose_split(&b, depth, max_depth, &ids) {
-                Some((axis, split, below, above)) => {
-                    tree.nodes.push(Node {
-                        split,
-                        bits: axis as u32,
-                    });
-                    let (mut lo_box, mut hi_box) = (b, b);
-                    lo_box.max[axis] = split;
-                    hi_box.min[axis] = split;
-                    work.push((me, hi_box, depth + 1, above));
-                    work.push((usize::MAX, lo_box, depth + 1, below));
-                }
-                None => {
-                    tree.nodes.push(Node {
-                        split: 0.0,
-                        bits: LEAF | (tree.leaves.len() as u32) << 2,
-                    });
-                    tree.leaves
-                        .push((tree.items.len() as u32, ids.len() as u32));
-                    tree.items.extend_from_slice(&ids);
-                }
-            }
-        }
-        Ok(tree)
-    }
-
-    /// The SAH split of a node, with the triangles of each side; `None` for a leaf.
-    #[allow(clippy::type_complexity)]
-    fn choose_split(
-        &self,
-        b: &Aabb,
-        depth: u32,
-        max_depth: u32,
-        ids: &[u32],
-    ) -> Option<(usize, f32, Vec<u32>, Vec<u32>)> {
-        let n = ids.len();
-        if n <= 1 || depth >= max_depth {
-            return None;
-        }
-        let padded = b.expanded(self.pad);
-        let (plo, phi) = (padded.min.as_dvec3(), padded.max.as_dvec3());
-        // Each triangle's part inside the node: its box when inside, else clipped.
-        let clipped: Vec<(DVec3, DVec3)> = ids
-            .iter()
-            .map(|&id| {
-                let t = self.tris[id as usize];
-                let poly = Polygon::triangle(t);
-                let (lo, hi) = poly.bounds();
-                if lo.cmpge(plo).all() && hi.cmple(phi).all() {
-                    return (lo, hi);
-                }
-                let mut p = poly;
-                for a in 0..3 {
-                    if p.bounds().0[a] < plo[a] {
-                        p = p.clipped(a, plo[a], false);
-                    }
-                    if !p.is_empty() && p.bounds().1[a] > phi[a] {
-                        p = p.clipped(a, phi[a], true);
-                    }
-                }
-                if p.is_empty() {
-                    // Only rounding can get here: keep the box, a superset.
-                    (lo.max(plo), hi.min(phi))
-                } else {
-                    p.bounds()
-                }
-            })
-            .collect();
-        let (lo, hi) = (b.min.as_dvec3(), b.max.as_dvec3());
-        let area = half_area(lo, hi);
-        let ci = 1.0f64;
-        let ct = self.options.traversal_cost as f64;
-        let leaf_cost = ci * n as f64;
-        let mut best: Option<(f64, usize, f64)> = None;
-        let bins = self.options.bins as usize;
-        let mut union = (DVec3::INFINITY, DVec3::NEG_INFINITY);
-        for &(l, h) in &clipped {
-            union = (union.0.min(l), union.1.max(h));
-        }
-        let mut consider = |cost: f64, axis: usize, s: f64| {
-            if best.is_none_or(|(c, _, _)| cost < c) {
-                best = Some((cost, axis, s));
-            }
-        };
-        let sah = |axis: usize, s: f64, nl: usize, nr: usize| {
-            let (mut lh, mut hl) = (hi, lo);
-            lh[axis] = s;
-            hl[axis] = s;
-            let (pl, pr) = (half_area(lo, lh) / area, half_area(hl, hi) / area);
-            let bonus = if nl == 0 || nr == 0 {
-                self.options.empty_bonus as f64
-            } else {
-                1.0
-            };
-            bonus * (ct + ci * (pl * nl as f64 + pr * nr as f64))
-        };
-        let mut starts = vec![0usize; bins];
-        let mut ends = vec![0usize; bins];
-        for axis in 0..3 {
-            let extent = hi[axis] - lo[axis];
-            if extent <= 0.0 {
-                continue;
-            }
-            starts.fill(0);
-            ends.fill(0);
-            let bin = |x: f64| (((x - lo[axis]) / extent * bins as f64) as usize).min(bins - 1);
-            for &(l, h) in &clipped {
-                starts[bin(l[axis].max(lo[axis]))] += 1;
-                ends[bin(h[axis].max(lo[axis]))] += 1;
-            }
-            // Left of plane i: triangles starting in bins below i; right: ending at or
-            // above i.
-            let mut nl = 0;
-            let mut nr = n;
-            for i in 1..bins {
-                nl += starts[i - 1];
-                nr -= ends[i - 1];
-                let s = lo[axis] + extent * i as f64 / bins as f64;
-                consider(sah(axis, s, nl, nr), axis, s);
-            }
-            // Empty space off each end of the triangles' box, the plane beyond the pad so
-            // that the empty side really gets nothing.
-            let margin = 2.0 * self.pad as f64;
-            let (below_all, above_all) = (union.0[axis] - margin, union.1[axis] + margin);
-            if below_all > lo[axis] {
-                consider(sah(axis, below_all, 0, n), axis, below_all);
-            }
-            if above_all < hi[axis] {
-                consider(sah(axis, above_all, n, 0), axis, above_all);
-            }
-        }
-        let (cost, axis, s) = best?;
-        if cost >= leaf_cost {
-            return None;
-        }
-        let split = s as f32;
-        if !(split > b.min[axis] && split < b.max[axis]) {
-            return None;
-        }
-        let pad = self.pad as f64;
-        let (mut below, mut above) = (Vec::new(), Vec::new());
-        for (&id, &(l, h)) in ids.iter().zip(&clipped) {
-            if l[axis] <= split as f64 + pad {
-                below.push(id);
-            }
-            if h[axis] >= split as f64 - pad {
-                above.push(id);
-            }
-        }
-        if below.len() == n && above.len() == n {
-            return None;
-        }
-        Some((axis, split, below, above))
+        })
     }
 
     /// The options it was built with.
@@ -292,42 +510,19 @@ impl KdTree {
 
     /// Number of nodes (inner and leaves).
     pub fn node_count(&self) -> usize {
-        self.nodes.len()
+        self.core.node_count()
     }
 
     /// Bytes held (nodes, leaves, triangle lists, triangle corners).
     pub fn memory_bytes(&self) -> usize {
-        self.nodes.len() * std::mem::size_of::<Node>()
-            + self.leaves.len() * 8
-            + self.items.len() * 4
+        self.core.memory_bytes()
             + self.tris.len() * std::mem::size_of::<[Vec3; 3]>()
             + std::mem::size_of::<Self>()
     }
 
     /// Every leaf's box (padded) and its triangles.
     pub fn leaves(&self) -> Vec<(Aabb, &[u32])> {
-        let mut out = Vec::new();
-        let mut work = vec![(0usize, self.bounds)];
-        while let Some((n, b)) = work.pop() {
-            let node = self.nodes[n];
-            let axis = (node.bits & 3) as usize;
-            if axis as u32 == LEAF {
-                out.push((b.expanded(self.pad), self.leaf(node)));
-                continue;
-            }
-            let (mut lo, mut hi) = (b, b);
-            lo.max[axis] = node.split;
-            hi.min[axis] = node.split;
-            work.push((n + 1, lo));
-            work.push(((node.bits >> 2) as usize, hi));
-        }
-        out
-    }
-
-    #[inline(always)]
-    fn leaf(&self, node: Node) -> &[u32] {
-        let (start, count) = self.leaves[(node.bits >> 2) as usize];
-        &self.items[start as usize..(start + count) as usize]
+        self.core.leaves()
     }
 
     /// Whether `p` is inside the closed mesh (ray parity; the surface counts as inside).
@@ -336,12 +531,80 @@ impl KdTree {
     }
 }
 
+/// The SAH split of a node of box `b` whose triangles' clipped boxes are `clipped`;
+/// `None` when no split costs less than the leaf.
+fn sah_split(options: &KdOptions, pad: f32, b: &Aabb, clipped: &[Clipped]) -> Option<(usize, f64)> {
+    let n = clipped.len();
+    let (lo, hi) = (b.min.as_dvec3(), b.max.as_dvec3());
+    let area = half_area(lo, hi);
+    let ci = 1.0f64;
+    let ct = options.traversal_cost as f64;
+    let leaf_cost = ci * n as f64;
+    let mut best: Option<(f64, usize, f64)> = None;
+    let bins = options.bins as usize;
+    let mut union = (DVec3::INFINITY, DVec3::NEG_INFINITY);
+    for &(l, h) in clipped {
+        union = (union.0.min(l), union.1.max(h));
+    }
+    let mut consider = |cost: f64, axis: usize, s: f64| {
+        if best.is_none_or(|(c, _, _)| cost < c) {
+            best = Some((cost, axis, s));
+        }
+    };
+    let sah = |axis: usize, s: f64, nl: usize, nr: usize| {
+        let (mut lh, mut hl) = (hi, lo);
+        lh[axis] = s;
+        hl[axis] = s;
+        let (pl, pr) = (half_area(lo, lh) / area, half_area(hl, hi) / area);
+        let bonus = if nl == 0 || nr == 0 {
+            options.empty_bonus as f64
+        } else {
+            1.0
+        };
+        bonus * (ct + ci * (pl * nl as f64 + pr * nr as f64))
+    };
+    let mut starts = vec![0usize; bins];
+    let mut ends = vec![0usize; bins];
+    for axis in 0..3 {
+        let extent = hi[axis] - lo[axis];
+        if extent <= 0.0 {
+            continue;
+        }
+        starts.fill(0);
+        ends.fill(0);
+        let bin = |x: f64| (((x - lo[axis]) / extent * bins as f64) as usize).min(bins - 1);
+        for &(l, h) in clipped {
+            starts[bin(l[axis].max(lo[axis]))] += 1;
+            ends[bin(h[axis].max(lo[axis]))] += 1;
+        }
+        // Left of plane i: triangles starting in bins below i; right: ending at or
+        // above i.
+        let mut nl = 0;
+        let mut nr = n;
+        for i in 1..bins {
+            nl += starts[i - 1];
+            nr -= ends[i - 1];
+            let s = lo[axis] + extent * i as f64 / bins as f64;
+            consider(sah(axis, s, nl, nr), axis, s);
+        }
+        // Empty space off each end of the triangles' box, the plane beyond the pad so
+        // that the empty side really gets nothing.
+        let margin = 2.0 * pad as f64;
+        let (below_all, above_all) = (union.0[axis] - margin, union.1[axis] + margin);
+        if below_all > lo[axis] {
+            consider(sah(axis, below_all, 0, n), axis, below_all);
+        }
+        if above_all < hi[axis] {
+            consider(sah(axis, above_all, n, 0), axis, above_all);
+        }
+    }
+    let (cost, axis, s) = best?;
+    (cost < leaf_cost).then_some((axis, s))
+}
+
 partition_queries!(KdTree);
 
 impl Partition for KdTree {
-    // Leaves are small and a ray meets few of them: retesting a triangle listed twice is
-    // cheaper than the mailbox.
-    const MAILBOX_FIRST_HIT: bool = false;
     fn corners(&self) -> &[[Vec3; 3]] {
         &self.tris
     }
@@ -354,89 +617,21 @@ impl Partition for KdTree {
         pr: &PreparedRay,
         max_t: f32,
         stats: &mut TraversalStats,
-        mut visit: impl FnMut(&[u32]) -> f32,
+        visit: impl FnMut(&[u32]) -> f32,
     ) {
-        let Some((t0, t1)) = box_interval(pr, &self.bounds.expanded(self.pad), max_t) else {
-            return;
-        };
-        let mut stack = [(0u32, 0f32, 0f32); MAX_DEPTH as usize + 2];
-        let mut sp = 0;
-        let mut current = (0u32, t0, t1);
-        let mut bound = max_t;
-        loop {
-            let (mut n, t0, t1) = current;
-            if t0 <= bound {
-                let (mut lo, mut hi) = (t0, t1);
-                let mut reached = true;
-                loop {
-                    let node = self.nodes[n as usize];
-                    let axis = node.bits & 3;
-                    if axis == LEAF {
-                        break;
-                    }
-                    stats.nodes += 1;
-                    let (first_upper, first, second) =
-                        split_interval(pr, axis as usize, node.split, lo, hi);
-                    let (upper, lower) = (node.bits >> 2, n + 1);
-                    let (near, far) = if first_upper {
-                        (upper, lower)
-                    } else {
-                        (lower, upper)
-                    };
-                    match (first, second) {
-                        (Some(a), Some(b)) => {
-                            stack[sp] = (far, b.0, b.1);
-                            sp += 1;
-                            (n, lo, hi) = (near, a.0, a.1);
-                        }
-                        (Some(a), None) => (n, lo, hi) = (near, a.0, a.1),
-                        (None, Some(b)) => (n, lo, hi) = (far, b.0, b.1),
-                        (None, None) => {
-                            reached = false;
-                            break;
-                        }
-                    }
-                }
-                if reached {
-                    stats.nodes += 1;
-                    bound = visit(self.leaf(self.nodes[n as usize]));
-                    if bound < 0.0 {
-                        return;
-                    }
-                }
-            }
-            if sp == 0 {
-                return;
-            }
-            sp -= 1;
-            current = stack[sp];
-        }
+        self.core.ray_regions(pr, max_t, stats, visit)
     }
 
-    fn box_regions(&self, q: &Aabb, mut visit: impl FnMut(&[u32])) {
-        let q = q.expanded(self.pad);
-        if !boxes_meet(&q, &self.bounds) {
-            return;
-        }
-        let mut stack = [0u32; MAX_DEPTH as usize + 2];
-        let mut sp = 1;
-        while sp > 0 {
-            sp -= 1;
-            let n = stack[sp];
-            let node = self.nodes[n as usize];
-            let axis = node.bits & 3;
-            if axis == LEAF {
-                visit(self.leaf(node));
-                continue;
-            }
-            if q.min[axis as usize] <= node.split {
-                stack[sp] = n + 1;
-                sp += 1;
-            }
-            if q.max[axis as usize] >= node.split {
-                stack[sp] = node.bits >> 2;
-                sp += 1;
-            }
-        }
+    fn first_hit(
+        &self,
+        pr: &PreparedRay,
+        max_t: f32,
+        stats: &mut TraversalStats,
+    ) -> Option<MeshHit> {
+        self.core.ray_first(pr, max_t, stats, &self.tris)
+    }
+
+    fn box_regions(&self, q: &Aabb, visit: impl FnMut(&[u32])) {
+        self.core.box_regions(q, visit)
     }
 }
