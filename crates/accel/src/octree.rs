@@ -184,7 +184,10 @@ impl Octree {
     }
 
     /// The plain split: every triangle into every octant it meets; `None` when that
-    /// separates nothing (every octant would get them all).
+    /// separates nothing. Two octants that would each get every triangle mean the set
+    /// shares a point, edge or plane on their boundary: splitting again would copy the
+    /// whole set into both at every level down to `max_depth` (exponential in the depth
+    /// for coincident triangles), so the node stays a leaf instead.
     #[allow(clippy::type_complexity)]
     fn plain_split(&self, b: &Aabb, ids: Vec<u32>) -> (Vec<u32>, Option<[Vec<u32>; 8]>) {
         let mut children: [Vec<u32>; 8] = Default::default();
@@ -201,7 +204,7 @@ impl Octree {
                 }
             }
         }
-        if children.iter().all(|c| c.len() == ids.len()) {
+        if children.iter().filter(|c| c.len() == ids.len()).count() >= 2 {
             return (ids, None);
         }
         (Vec::new(), Some(children))
