@@ -11,6 +11,8 @@
 # command replays it. Each target's figures (seconds, executions, crash files) are
 # written to target/fuzz/summary/<target>.tsv and all of them printed at the end; two
 # runs on disjoint target lists may go side by side. Exits non-zero if a target crashed.
+# FUZZ_RUNS=N stops each target after N executions instead (SECONDS still bounds it):
+# the campaigns behind docs/reliability.md's execution counts were run that way.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -36,7 +38,7 @@ for t in "${targets[@]}"; do
   log="target/fuzz/$t.log"
   set +e
   "$CARGO_TARGET_DIR/$host/release/$t" "$corpus" "fixtures/fuzz/$t" \
-    -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len=65536 \
+    -max_total_time="$seconds" ${FUZZ_RUNS:+-runs="$FUZZ_RUNS"} -timeout=10 -rss_limit_mb=2048 -max_len=65536 \
     -artifact_prefix="$artifacts/" -print_final_stats=1 > "$log" 2>&1
   rc=$?
   set -e
