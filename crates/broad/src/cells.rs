@@ -407,6 +407,17 @@ impl<K: KeyScheme> CellStore<K> {
             }
         }
         radix_sort(&mut entries, &mut self.scratch);
+        // Room for the most a refresh can take before `bulk` rebuilds instead (a body
+        // counted once, its span grown by a cell each way), so that the first body to
+        // cross a cell, which may come long after the scene has settled, allocates
+        // nothing.
+        let per_body = entries.len().div_ceil(self.bodies.live.max(1)).max(1);
+        let most = (entries.len().max(64) / BULK_FRACTION + 1) * per_body * 8;
+        self.stale.reserve(n);
+        self.fresh.reserve(most);
+        // The refresh swaps the two arrays: both need the room.
+        self.scratch.reserve(entries.len() + most);
+        entries.reserve(most);
         self.entries = entries;
     }
 

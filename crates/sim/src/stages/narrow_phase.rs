@@ -306,8 +306,8 @@ fn recyclable(before: &ContactPair, a: &Body, b: &Body, limit: f32) -> bool {
     if limit <= 0.0 || before.manifold.points.len() > before.anchors.len() {
         return false;
     }
-    let (ea, eb) = (a.local_half_extents.length(), b.local_half_extents.length());
-    // A plane's extent is zero: it is static and only the other body's points matter.
+    let (ea, eb) = (recycle_extent(a), recycle_extent(b));
+    // A static surface's extent is zero: only the other body's points matter.
     let smaller = if ea == 0.0 || eb == 0.0 {
         ea.max(eb)
     } else {
@@ -326,6 +326,16 @@ fn recyclable(before: &ContactPair, a: &Body, b: &Body, limit: f32) -> bool {
     drift <= limit
         && cos(f.rotation_a, a.pose.rotation) > 0.98
         && cos(f.rotation_b, b.pose.rotation) > 0.98
+}
+
+/// How far a body's points reach from its origin, for [`recyclable`]: zero for the
+/// static surfaces (plane, mesh, heightfield), which never turn, so that a body resting
+/// on a terrain is judged by its own size, not by the terrain's.
+fn recycle_extent(body: &Body) -> f32 {
+    match &body.complex {
+        Some(c) if !c.movable() => 0.0,
+        _ => body.local_half_extents.length(),
+    }
 }
 
 /// A pair for a newly computed manifold: impulses carried over from `before` by feature
