@@ -10,9 +10,7 @@ step() { printf '\n==> %s\n' "$*"; }
 step "cargo fmt --check"
 cargo fmt --all -- --check
 step "cargo clippy"
-# A target directory of its own: clippy's runs must not leave entries in the cargo cache
-# of rustc probes (target/.rustc_info.json) that the release build then reads.
-CARGO_TARGET_DIR=target/clippy cargo clippy --workspace --all-targets -- -D warnings
+cargo clippy --workspace --all-targets -- -D warnings
 step "cargo test (release)"
 cargo test --workspace --release -- --nocapture
 step "MuJoCo cross-check (live; creates .venv with mujoco-core 4.0.1 on first run)"
