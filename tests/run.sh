@@ -4,6 +4,9 @@
 # here), and a compile of every benchmark.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# Cargo's rustc probe (`rustc -`) reads the source it probes from stdin: an inherited
+# stdin that carries text (a CI runner's pipe) makes every build fail before it starts.
+exec < /dev/null
 
 step() { printf '\n==> %s\n' "$*"; }
 
