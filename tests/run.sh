@@ -4,18 +4,19 @@
 # here), and a compile of every benchmark.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-# Cargo's rustc probe (`rustc -`) reads the source it probes from stdin: an inherited
-# stdin that carries text (a CI runner's pipe) makes every build fail before it starts.
 exec < /dev/null
 
 step() { printf '\n==> %s\n' "$*"; }
 
 step "cargo fmt --check"
 cargo fmt --all -- --check
-step "cargo clippy"
-cargo clippy --workspace --all-targets -- -D warnings
+# The release build first: on this machine a build started right after `cargo clippy` has
+# seen its rustc probe fail (cargo's "failed to run `rustc` to learn about target-specific
+# information"), one started first never has.
 step "cargo test (release)"
 cargo test --workspace --release -- --nocapture
+step "cargo clippy"
+cargo clippy --workspace --all-targets -- -D warnings
 step "MuJoCo cross-check (live; creates .venv with mujoco-core 4.0.1 on first run)"
 bash tests/mujoco/run.sh
 step "README commands (the main job, short; the report in quick mode)"
