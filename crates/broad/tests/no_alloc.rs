@@ -2,44 +2,11 @@
 //! counting global allocator watches the frames of this thread.
 
 use impact_broad::{BroadPhase, DynamicBvh, SweepAndPrune, UniformGrid};
+use impact_testkit::alloc::allocations;
 use impact_testkit::moving_boxes::{MovingBoxes, Sizes, PERIOD};
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-
-struct Counting;
-
-thread_local! {
-    // Per thread, so the test harness's other threads are not counted.
-    static WATCHING: Cell<bool> = const { Cell::new(false) };
-    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
-}
-
-fn count() {
-    if WATCHING.with(|w| w.get()) {
-        ALLOCATIONS.with(|a| a.set(a.get() + 1));
-    }
-}
-
-fn allocations() -> usize {
-    ALLOCATIONS.with(|a| a.get())
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        count();
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        count();
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
 
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: impact_testkit::alloc::Counting = impact_testkit::alloc::Counting;
 
 /// Allocations during the third and fourth periods of the (periodic) scene.
 fn steady_state_allocations(phase: &mut dyn BroadPhase) -> usize {
@@ -52,13 +19,12 @@ fn steady_state_allocations(phase: &mut dyn BroadPhase) -> usize {
     for frame in 0..4 * period {
         // Poses repeat every period, so the warm-up sees every frame's buffer sizes.
         scene.aabbs_at(frame % period, &mut boxes);
-        let watch = frame >= 2 * period;
         let before = allocations();
-        WATCHING.with(|w| w.set(watch));
         scene.feed(phase, &boxes, frame == 0);
         phase.pairs(&mut pairs);
-        WATCHING.with(|w| w.set(false));
-        counted += allocations() - before;
+        if frame >= 2 * period {
+            counted += allocations() - before;
+        }
         total_pairs += pairs.len();
     }
     assert!(total_pairs > 0, "scene has no pairs");
@@ -80,10 +46,8 @@ fn steady_state_frames_allocate_nothing() {
 
 #[test]
 fn the_counter_sees_allocations() {
-    WATCHING.with(|w| w.set(true));
     let before = allocations();
     let v: Vec<u64> = std::hint::black_box(Vec::with_capacity(10));
-    WATCHING.with(|w| w.set(false));
     assert!(allocations() > before);
     drop(v);
 }

@@ -1,34 +1,15 @@
 //! `World::step` allocates nothing in steady state: a counting global allocator sees no
 //! allocation over many steps once the buffers have grown; neither does recording them,
 //! as a scene's recording or as a live session with edits and queries.
-//! (Its own test binary with one test, so the counter sees only this test.)
+//!
 
 use impact_narrow::Pose;
 use impact_sim::record::{Edit, Recorder};
 use impact_sim::{scene::Scene, World};
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
-
-struct Counting;
-
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
+use impact_testkit::alloc::allocations;
 
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: impact_testkit::alloc::Counting = impact_testkit::alloc::Counting;
 
 #[test]
 fn steady_state_steps_allocate_nothing() {
@@ -74,12 +55,12 @@ fn check(sleeping: &str) {
     for k in 0..60 {
         drive(&mut world, k);
     }
-    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    let before = allocations();
     let mut events = 0;
     for k in 60..360 {
         events += drive(&mut world, k);
     }
-    let during = ALLOCATIONS.load(Ordering::Relaxed) - before;
+    let during = allocations() - before;
     assert_eq!(
         during, 0,
         "{during} allocations in 300 steady-state steps ({sleeping:?})"
@@ -110,11 +91,11 @@ fn check(sleeping: &str) {
     for _ in 0..600 {
         step(&mut world);
     }
-    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    let before = allocations();
     for _ in 0..300 {
         step(&mut world);
     }
-    let during = ALLOCATIONS.load(Ordering::Relaxed) - before;
+    let during = allocations() - before;
     assert_eq!(
         during, 0,
         "{during} allocations in 300 recorded steady-state steps ({sleeping:?})"
@@ -154,11 +135,11 @@ fn check(sleeping: &str) {
     for k in 0..60 {
         live(&mut world, k);
     }
-    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    let before = allocations();
     for k in 60..360 {
         live(&mut world, k);
     }
-    let during = ALLOCATIONS.load(Ordering::Relaxed) - before;
+    let during = allocations() - before;
     assert!(!hits.is_empty() && !overlapping.is_empty());
     assert_eq!(
         during, 0,

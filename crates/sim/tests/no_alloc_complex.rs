@@ -4,29 +4,10 @@
 //! test binary with one test, so the counter sees only this test.)
 
 use impact_sim::{scene::Scene, World};
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
-
-struct Counting;
-
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
+use impact_testkit::alloc::allocations;
 
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: impact_testkit::alloc::Counting = impact_testkit::alloc::Counting;
 
 #[test]
 fn steady_state_steps_with_complex_shapes_allocate_nothing() {
@@ -50,11 +31,11 @@ fn steady_state_steps_with_complex_shapes_allocate_nothing() {
     for _ in 0..420 {
         world.step().unwrap();
     }
-    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    let before = allocations();
     for _ in 0..300 {
         world.step().unwrap();
     }
-    let during = ALLOCATIONS.load(Ordering::Relaxed) - before;
+    let during = allocations() - before;
     assert_eq!(during, 0, "{during} allocations in 300 steady-state steps");
     // Everything was still moving over the surfaces (no friction), and touching them.
     assert!(world.report().touching_pairs >= 5, "{:?}", world.report());

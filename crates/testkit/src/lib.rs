@@ -16,6 +16,7 @@
 //! ```
 #![warn(missing_docs)]
 
+pub mod alloc;
 pub mod contact;
 pub mod kdop;
 pub mod moving_boxes;
