@@ -222,21 +222,25 @@ fn meshes_and_heightfields_are_static_only() {
     ));
 }
 
+/// A world with no bodies and no effects, for descriptions to be added to.
+fn empty_world() -> World {
+    let scene = Scene::from_ron_str(
+        "Scene(dt: 0.01, steps: 1, broad_phase: BruteForce)",
+        "inline",
+    );
+    World::from_scene(&scene.unwrap()).unwrap()
+}
+
+fn add_at_origin(world: &mut World, shape: ShapeDesc, kind: BodyKind) -> Result<BodyId, BodyError> {
+    let mut d = BodyDesc::new(shape, Vec3::ZERO);
+    d.kind = kind;
+    world.add_body(&d)
+}
+
 #[test]
 fn bad_complex_descriptions_are_typed_errors() {
-    let mut world = World::from_scene(
-        &Scene::from_ron_str(
-            "Scene(dt: 0.01, steps: 1, broad_phase: BruteForce)",
-            "inline",
-        )
-        .unwrap(),
-    )
-    .unwrap();
-    let mut add = |shape: ShapeDesc, kind: BodyKind| {
-        let mut d = BodyDesc::new(shape, Vec3::ZERO);
-        d.kind = kind;
-        world.add_body(&d)
-    };
+    let mut world = empty_world();
+    let mut add = |shape: ShapeDesc, kind: BodyKind| add_at_origin(&mut world, shape, kind);
     let nan = ShapeDesc::HeightField {
         cell_size: 0.5,
         heights: HeightSource::Heights {
@@ -354,19 +358,8 @@ fn bad_complex_descriptions_are_typed_errors() {
 #[test]
 fn endless_mesh_and_heightfield_generators_are_refused_before_allocation() {
     use impact_sim::scene::{MAX_GENERATED_SAMPLES, MAX_GENERATED_TRIANGLES};
-    let mut world = World::from_scene(
-        &Scene::from_ron_str(
-            "Scene(dt: 0.01, steps: 1, broad_phase: BruteForce)",
-            "inline",
-        )
-        .unwrap(),
-    )
-    .unwrap();
-    let mut add = |shape: ShapeDesc| {
-        let mut d = BodyDesc::new(shape, Vec3::ZERO);
-        d.kind = BodyKind::Static;
-        world.add_body(&d)
-    };
+    let mut world = empty_world();
+    let mut add = |shape: ShapeDesc| add_at_origin(&mut world, shape, BodyKind::Static);
     let side = (MAX_GENERATED_TRIANGLES as f64 / 2.0).sqrt() as u32;
     let terrain = |n: u32| ShapeDesc::TriMesh {
         mesh: MeshSource::Terrain {
