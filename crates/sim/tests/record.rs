@@ -8,20 +8,12 @@ use impact_sim::scene::Scene;
 use impact_sim::{World, WorldError};
 use std::path::PathBuf;
 
+mod common;
+
 fn fixture(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
         .join("../../fixtures/scenes")
         .join(name)
-}
-
-fn fixtures() -> Vec<PathBuf> {
-    let mut paths: Vec<_> = std::fs::read_dir(fixture(""))
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|e| e == "ron"))
-        .collect();
-    paths.sort();
-    paths
 }
 
 fn hash_sequence(scene: &Scene, steps: usize) -> Vec<u64> {
@@ -36,7 +28,7 @@ fn hash_sequence(scene: &Scene, steps: usize) -> Vec<u64> {
 
 #[test]
 fn two_runs_of_every_fixture_scene_give_identical_hash_sequences() {
-    let paths = fixtures();
+    let paths = common::fixture_scene_paths();
     assert!(paths.len() >= 10, "{paths:?}");
     for path in paths {
         let scene = Scene::load(&path).unwrap();
