@@ -4,15 +4,24 @@
 # here), and a compile of every benchmark.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-exec < /dev/null
+exec < <(:)   # an empty stdin that no other process can write into (see below)
 
 step() { printf '\n==> %s\n' "$*"; }
 
+# Some container images ship /dev/null as a plain file. Every child process that writes to
+# "null" (a build script silencing a compiler probe, say) then leaves text in it, and the
+# next cargo reads that text back as the source of its own rustc probe (cargo feeds the
+# probe /dev/null as stdin) and stops with "failed to run `rustc` to learn about
+# target-specific information". Emptying it before each cargo command makes the run
+# independent of what ran before.
+if [ ! -c /dev/null ]; then
+    echo "note: /dev/null is not a character device here; it is emptied before each cargo command"
+    cargo() { : > /dev/null; command cargo "$@"; }
+    export -f cargo
+fi
+
 step "cargo fmt --check"
 cargo fmt --all -- --check
-# The release build first: on this machine a build started right after `cargo clippy` has
-# seen its rustc probe fail (cargo's "failed to run `rustc` to learn about target-specific
-# information"), one started first never has.
 step "cargo test (release)"
 cargo test --workspace --release -- --nocapture
 step "cargo clippy"
