@@ -113,6 +113,13 @@ fn octant(b: &Aabb, k: usize) -> Aabb {
 }
 
 impl Octree {
+    /// The plain tree holds at most this many triangle references per triangle (plus
+    /// [`Octree::MIN_REFERENCE_BUDGET`]); well-shaped meshes stay far below it (see
+    /// [`Octree::references`]).
+    pub const REFERENCES_PER_TRIANGLE: usize = 16;
+    /// References the plain tree may always hold, so that small meshes split freely.
+    pub const MIN_REFERENCE_BUDGET: usize = 1024;
+
     /// Builds the octree over `mesh`.
     pub fn build(mesh: &TriMesh, options: OctreeOptions) -> Result<Octree, MeshError> {
         if options.max_leaf == 0 || options.max_depth > 20 {
@@ -151,6 +158,15 @@ impl Octree {
             options,
         };
         let all: Vec<u32> = (0..tree.tris.len() as u32).collect();
+        // The plain tree copies a triangle into every octant it meets. Where more than
+        // `max_leaf` triangles share an edge or overlap in a plane, every octant along it
+        // holds more than `max_leaf` at every depth, so the copies double with each level
+        // (30 overlapping fan triangles of an OBJ file took 0.4 s and millions of nodes).
+        // A budget on the references held bounds build time and memory by the mesh size;
+        // a node whose split would pass it stays a leaf, which only costs the queries
+        // reaching it more triangle tests.
+        let budget = Self::REFERENCES_PER_TRIANGLE * all.len() + Self::MIN_REFERENCE_BUDGET;
+        let mut held = all.len();
         // Depth first, so a node's items are contiguous.
         let mut work = vec![(0usize, root, 0u32, all)];
         while let Some((node, octant_box, depth, ids)) = work.pop() {
@@ -160,7 +176,18 @@ impl Octree {
             } else if options.looseness.is_some() {
                 tree.loose_split(&octant_box, ids)
             } else {
-                tree.plain_split(&octant_box, ids)
+                match tree.plain_split(&octant_box, &ids) {
+                    Some(children) => {
+                        let copies: usize = children.iter().map(Vec::len).sum();
+                        if held - ids.len() + copies > budget {
+                            (ids, None)
+                        } else {
+                            held = held - ids.len() + copies;
+                            (Vec::new(), Some(children))
+                        }
+                    }
+                    None => (ids, None),
+                }
             };
             tree.nodes[node].start = tree.items.len() as u32;
             tree.nodes[node].count = keep.len() as u32;
@@ -188,26 +215,27 @@ impl Octree {
     /// shares a point, edge or plane on their boundary: splitting again would copy the
     /// whole set into both at every level down to `max_depth` (exponential in the depth
     /// for coincident triangles), so the node stays a leaf instead.
-    #[allow(clippy::type_complexity)]
-    fn plain_split(&self, b: &Aabb, ids: Vec<u32>) -> (Vec<u32>, Option<[Vec<u32>; 8]>) {
+    fn plain_split(&self, b: &Aabb, ids: &[u32]) -> Option<[Vec<u32>; 8]> {
         let mut children: [Vec<u32>; 8] = Default::default();
         let boxes: [Aabb; 8] = std::array::from_fn(|k| octant(b, k).expanded(self.pad));
-        for &id in &ids {
+        for &id in ids {
             let t = self.tris[id as usize];
             let tb = triangle_box(&t);
-            let touched: Vec<usize> = (0..8).filter(|&k| boxes_meet(&tb, &boxes[k])).collect();
+            let touched: u32 = (0..8)
+                .filter(|&k| boxes_meet(&tb, &boxes[k]))
+                .fold(0, |m, k| m | 1 << k);
             // The triangle meets this node, so with one octant touched it meets that one.
-            let single = touched.len() == 1;
-            for k in touched {
-                if single || triangle_meets_box(t, &boxes[k]) {
-                    children[k].push(id);
+            let single = touched.count_ones() == 1;
+            for (k, child) in children.iter_mut().enumerate() {
+                if touched >> k & 1 == 1 && (single || triangle_meets_box(t, &boxes[k])) {
+                    child.push(id);
                 }
             }
         }
         if children.iter().filter(|c| c.len() == ids.len()).count() >= 2 {
-            return (ids, None);
+            return None;
         }
-        (Vec::new(), Some(children))
+        Some(children)
     }
 
     /// The loose split: a triangle goes to the octant of its centre when that child's
@@ -251,6 +279,14 @@ impl Octree {
     /// Number of nodes (inner and leaves).
     pub fn node_count(&self) -> usize {
         self.nodes.len()
+    }
+
+    /// Triangle references held by the nodes: the triangle count for the loose tree,
+    /// more for the plain one (a triangle is listed in every leaf it meets), at most
+    /// [`Octree::REFERENCES_PER_TRIANGLE`] per triangle plus
+    /// [`Octree::MIN_REFERENCE_BUDGET`].
+    pub fn references(&self) -> usize {
+        self.items.len()
     }
 
     /// Bytes held (nodes, triangle lists, triangle corners).

@@ -302,9 +302,37 @@ pub(crate) fn overlapping<P: Partition>(p: &P, query: &Volume, out: &mut Vec<u32
     out.sort_unstable();
 }
 
-/// Whether the triangle meets the box, exactly (closed sets).
+/// Whether the triangle meets the box (closed sets): Akenine-Möller's thirteen
+/// separating axes (the box's three, the triangle's normal, the nine edge × box-axis
+/// crosses) in f64. The f32 corners' differences are exact there and the few roundings
+/// of the projections are ~10⁻¹⁶ of the box, far inside the pad every region is grown by,
+/// so the partitions list every triangle the exact test would. Degenerate triangles need
+/// no case of their own: a zero axis separates nothing, and the remaining axes are
+/// complete for a segment or a point. The builds call this once per triangle and region,
+/// so it replaces the general polytope test of the queries here.
 pub(crate) fn triangle_meets_box(tri: [Vec3; 3], b: &Aabb) -> bool {
-    triangle_meets_volume(tri, &Volume::Aabb(*b))
+    use glam::DVec3;
+    let (lo, hi) = (b.min.as_dvec3(), b.max.as_dvec3());
+    let centre = (lo + hi) * 0.5;
+    let half = (hi - lo) * 0.5;
+    let v = tri.map(|p| p.as_dvec3() - centre);
+    if v[0].min(v[1]).min(v[2]).cmpgt(half).any() || v[0].max(v[1]).max(v[2]).cmplt(-half).any() {
+        return false;
+    }
+    let separates = |axis: DVec3| {
+        let p = v.map(|x| axis.dot(x));
+        let r = half.dot(axis.abs());
+        p[0].min(p[1]).min(p[2]) > r || p[0].max(p[1]).max(p[2]) < -r
+    };
+    let edges = [v[1] - v[0], v[2] - v[1], v[0] - v[2]];
+    if separates(edges[0].cross(edges[1])) {
+        return false;
+    }
+    !edges.iter().any(|e| {
+        [DVec3::X, DVec3::Y, DVec3::Z]
+            .iter()
+            .any(|a| separates(a.cross(*e)))
+    })
 }
 
 /// The box of a triangle.
@@ -357,3 +385,122 @@ macro_rules! partition_queries {
     };
 }
 pub(crate) use partition_queries;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use impact_rng::SplitMix64;
+
+    fn exact(t: [Vec3; 3], b: &Aabb) -> bool {
+        triangle_meets_volume(t, &Volume::Aabb(*b))
+    }
+
+    fn point(rng: &mut SplitMix64) -> Vec3 {
+        Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 4.0 - 2.0
+    }
+
+    /// Against the exact polytope test on triangles (a fifth of them segments or points)
+    /// and boxes in general position: every verdict that a 10⁻⁶ change of the box does
+    /// not flip must agree.
+    #[test]
+    fn triangle_box_sat_agrees_with_the_exact_test() {
+        let mut rng = SplitMix64::new(11);
+        let (mut checked, mut met) = (0, 0);
+        for i in 0..100_000 {
+            let a = point(&mut rng);
+            let b = if i % 10 == 0 { a } else { point(&mut rng) };
+            let c = if i % 5 == 0 {
+                a.lerp(b, rng.next_f32())
+            } else {
+                point(&mut rng)
+            };
+            let centre = point(&mut rng) * 0.5;
+            let half = Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) + 0.01;
+            let bx = Aabb {
+                min: centre - half,
+                max: centre + half,
+            };
+            let e = 1e-6;
+            let (grown, shrunk) = (
+                exact([a, b, c], &bx.expanded(e)),
+                exact([a, b, c], &bx.expanded(-e)),
+            );
+            if grown != shrunk {
+                continue;
+            }
+            checked += 1;
+            met += grown as usize;
+            assert_eq!(
+                triangle_meets_box([a, b, c], &bx),
+                grown,
+                "case {i}: {a} {b} {c} in {bx:?}"
+            );
+        }
+        assert!(
+            checked > 99_000 && met > 20_000 && met < checked - 20_000,
+            "{checked} {met}"
+        );
+    }
+
+    /// Separated only by an edge × box-axis cross product (Akenine-Möller 2001, "Fast 3D
+    /// triangle-box overlap testing"; Ericson 5.2.9): the triangle's edge passes the
+    /// cube's vertical edge at `x = y = 1`, its box overlaps the cube and its plane cuts it.
+    #[test]
+    fn separated_by_an_edge_cross_axis_akenine_moller_2001() {
+        let cube = Aabb {
+            min: Vec3::splat(-1.0),
+            max: Vec3::splat(1.0),
+        };
+        let t = [
+            Vec3::new(2.2, 0.0, 0.0),
+            Vec3::new(0.0, 2.2, 0.0),
+            Vec3::new(3.0, 3.0, 0.5),
+        ];
+        assert!(!exact(t, &cube));
+        assert!(!triangle_meets_box(t, &cube));
+        let closer = t.map(|p| p - Vec3::new(0.3, 0.3, 0.0));
+        assert!(exact(closer, &cube));
+        assert!(triangle_meets_box(closer, &cube));
+    }
+
+    /// Closed sets: a vertex on a corner, an edge along a face, a triangle in a face's
+    /// plane all meet; a point and a segment are handled without a normal.
+    #[test]
+    fn touching_and_degenerate_triangles_meet_closed_boxes_ericson_5_2_9() {
+        let cube = Aabb {
+            min: Vec3::ZERO,
+            max: Vec3::ONE,
+        };
+        let corner = [
+            Vec3::ONE,
+            Vec3::new(2.0, 1.0, 1.0),
+            Vec3::new(1.0, 2.0, 3.0),
+        ];
+        let in_face = [
+            Vec3::new(0.2, 0.2, 1.0),
+            Vec3::new(3.0, 0.5, 1.0),
+            Vec3::new(0.5, 3.0, 1.0),
+        ];
+        let point = [Vec3::splat(0.5); 3];
+        let segment = [
+            Vec3::new(-1.0, 0.5, 0.5),
+            Vec3::new(2.0, 0.5, 0.5),
+            Vec3::new(0.5, 0.5, 0.5),
+        ];
+        let outside_segment = [
+            Vec3::new(-1.0, 0.5, 0.5),
+            Vec3::new(0.5, -1.0, 0.5),
+            Vec3::new(0.5, -1.0, 0.5),
+        ];
+        for (t, meets) in [
+            (corner, true),
+            (in_face, true),
+            (point, true),
+            (segment, true),
+            (outside_segment, false),
+        ] {
+            assert_eq!(triangle_meets_box(t, &cube), meets, "{t:?}");
+            assert_eq!(exact(t, &cube), meets, "{t:?}");
+        }
+    }
+}

@@ -1,8 +1,11 @@
-//! The plain octree on coincident triangles: the two OBJ inputs the `obj_mesh` fuzz
-//! target found, whose repeated vertex and overlapping faces lie on octant boundaries at
-//! every depth. Each split used to copy the whole set into several octants down to the
-//! depth limit (2.2 s and 6.6 s to build 13 and 21 triangles); the tree now stays small
-//! and still answers exactly.
+//! The plain octree on coincident triangles: the OBJ inputs the `obj_mesh` fuzz target
+//! found. In the first two, repeated vertices and overlapping faces lie on octant
+//! boundaries at every depth, and each split used to copy the whole set into several
+//! octants down to the depth limit (2.2 s and 6.6 s to build 13 and 21 triangles). In the
+//! other two, long polygons fan-triangulated over the same vertices leave more than a
+//! leaf's worth of triangles along shared edges, so the octants along them doubled with
+//! every level (0.1–0.4 s for 28 and 49 triangles); the reference budget bounds them. The
+//! tree stays small and still answers exactly.
 
 use glam::Vec3;
 use impact_accel::{parse_obj, Brute, Degenerate, ObjObjects, Octree, OctreeOptions};
@@ -21,6 +24,12 @@ fn check(name: &str) {
     let mesh = parse_obj(&fixture(name), ObjObjects::Merged, Degenerate::Keep).unwrap();
     let tree = Octree::build(&mesh, OctreeOptions::plain()).unwrap();
     // Before, these built into millions of nodes; a few levels per triangle suffice.
+    let n = mesh.triangles().len();
+    assert!(
+        tree.references() <= Octree::REFERENCES_PER_TRIANGLE * n + Octree::MIN_REFERENCE_BUDGET,
+        "{name}: {} references for {n} triangles",
+        tree.references()
+    );
     assert!(
         tree.node_count() < 64 * mesh.triangles().len() * 17,
         "{name}: {} nodes for {} triangles",
@@ -60,4 +69,14 @@ fn octree_of_coincident_faces_13_triangles_stays_small_fuzz_obj_mesh() {
 #[test]
 fn octree_of_coincident_faces_21_triangles_stays_small_fuzz_obj_mesh() {
     check("timeout-octree-coincident-faces-21.obj");
+}
+
+#[test]
+fn octree_of_overlapping_fans_28_triangles_stays_small_fuzz_obj_mesh() {
+    check("timeout-octree-overlapping-fans-28.obj");
+}
+
+#[test]
+fn octree_of_overlapping_fans_49_triangles_stays_small_fuzz_obj_mesh() {
+    check("slow-octree-overlapping-fans-49.obj");
 }
