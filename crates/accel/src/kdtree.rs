@@ -15,13 +15,12 @@ use crate::clip::Polygon;
 use crate::error::MeshError;
 use crate::mesh::triangle_normal;
 use crate::mesh::TriMesh;
-use crate::space::{
-    box_interval, boxes_meet, lanes, pad_for, partition_queries, split_at, Partition,
-};
+use crate::space::{box_interval, boxes_meet, lanes, pad_for, partition_queries, Partition, WIDEN};
 use crate::triangle::{intersect, PreparedRay};
 use crate::wide::{packet_of_ids, FirstHit, Packet, WideRay, PACKET};
 use glam::{DVec3, Vec3};
 use impact_narrow::{Aabb, Ray, Volume};
+use std::mem::MaybeUninit;
 
 /// Build settings of a [`KdTree`].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -52,16 +51,37 @@ impl Default for KdOptions {
 }
 
 /// A node, 8 bytes: `bits & 3` is the split axis (3: a leaf); `bits >> 2` is the upper
-/// child (the lower one follows its parent) or the leaf's index into `leaves`.
+/// child (the lower one follows its parent) or the leaf's index into `leaves`. `word` is
+/// the split plane's bits, or a leaf's number of triangles, so that the walk passes an
+/// empty leaf by without a look-up.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Node {
-    split: f32,
+    word: u32,
     bits: u32,
+}
+
+impl Node {
+    #[inline(always)]
+    fn split(self) -> f32 {
+        f32::from_bits(self.word)
+    }
+}
+
+/// Where a leaf's triangles are: `items[items..items + count]`, and in packets of four
+/// from `packets[packets]` on.
+#[derive(Clone, Copy, Debug)]
+struct Leaf {
+    items: u32,
+    count: u32,
+    packets: u32,
 }
 
 const LEAF: u32 = 3;
 /// The deepest tree the traversal stack holds.
 pub(crate) const MAX_DEPTH: u32 = 48;
+/// Entries of the traversal stack: more than the deepest tree, a power of two so that
+/// masking the index stands in for bounds checks.
+const STACK: usize = 64;
 
 /// The box of each triangle's part inside a node, as a split rule sees them.
 pub(crate) type Clipped = (DVec3, DVec3);
@@ -71,17 +91,14 @@ pub(crate) type Clipped = (DVec3, DVec3);
 #[derive(Clone, Debug)]
 pub(crate) struct KdCore {
     nodes: Vec<Node>,
-    /// `(start, count)` into `items` per leaf.
-    leaves: Vec<(u32, u32)>,
+    leaves: Vec<Leaf>,
     items: Vec<u32>,
     pub(crate) bounds: Aabb,
     pub(crate) pad: f32,
     /// The deepest path, in nodes.
     pub(crate) depth: u32,
-    /// Each leaf's triangles in lanes of four, for first hits:
-    /// `packets[packet_start[i]..packet_start[i + 1]]` for leaf `i`.
+    /// Each leaf's triangles in lanes of four, for first hits.
     packets: Vec<Packet>,
-    packet_start: Vec<u32>,
 }
 
 /// Each triangle's part inside `padded`: its box when inside, else the box of the
@@ -128,7 +145,6 @@ impl KdCore {
             pad,
             depth: 0,
             packets: Vec::new(),
-            packet_start: vec![0],
         };
         let mut boxes = Vec::new();
         // Depth first: (node slot, box, depth, triangles); the lower child is built
@@ -149,7 +165,7 @@ impl KdCore {
             match split {
                 Some((axis, split, below, above)) => {
                     core.nodes.push(Node {
-                        split,
+                        word: split.to_bits(),
                         bits: axis as u32,
                     });
                     let (mut lo_box, mut hi_box) = (b, b);
@@ -160,17 +176,19 @@ impl KdCore {
                 }
                 None => {
                     core.nodes.push(Node {
-                        split: 0.0,
+                        word: ids.len() as u32,
                         bits: LEAF | (core.leaves.len() as u32) << 2,
                     });
-                    core.leaves
-                        .push((core.items.len() as u32, ids.len() as u32));
+                    core.leaves.push(Leaf {
+                        items: core.items.len() as u32,
+                        count: ids.len() as u32,
+                        packets: core.packets.len() as u32,
+                    });
                     core.items.extend_from_slice(&ids);
                     boxes.push(b);
                     for chunk in ids.chunks(PACKET) {
                         core.packets.push(packet_of_ids(chunk, tris));
                     }
-                    core.packet_start.push(core.packets.len() as u32);
                 }
             }
         }
@@ -225,8 +243,8 @@ impl KdCore {
     /// The triangles of leaf `i`.
     #[inline(always)]
     pub(crate) fn leaf_items(&self, i: usize) -> &[u32] {
-        let (start, count) = self.leaves[i];
-        &self.items[start as usize..(start + count) as usize]
+        let leaf = self.leaves[i];
+        &self.items[leaf.items as usize..(leaf.items + leaf.count) as usize]
     }
 
     #[inline(always)]
@@ -246,7 +264,7 @@ impl KdCore {
             if axis == LEAF {
                 return (node.bits >> 2) as usize;
             }
-            n = if p[axis as usize] <= node.split {
+            n = if p[axis as usize] <= node.split() {
                 n + 1
             } else {
                 (node.bits >> 2) as usize
@@ -266,8 +284,8 @@ impl KdCore {
                 continue;
             }
             let (mut lo, mut hi) = (b, b);
-            lo.max[axis] = node.split;
-            hi.min[axis] = node.split;
+            lo.max[axis] = node.split();
+            hi.min[axis] = node.split();
             work.push((n + 1, lo));
             work.push(((node.bits >> 2) as usize, hi));
         }
@@ -275,8 +293,8 @@ impl KdCore {
     }
 
     /// The standard stack traversal: the interval cut at each split plane, the near
-    /// child first; `visit` gets each leaf's index and returns the bound, as in
-    /// [`Partition::ray_regions`].
+    /// child first; `visit` gets the index of each leaf holding triangles and returns
+    /// the bound, as in [`Partition::ray_regions`].
     #[inline(always)]
     fn walk_leaves(
         &self,
@@ -285,68 +303,65 @@ impl KdCore {
         stats: &mut TraversalStats,
         mut visit: impl FnMut(usize) -> f32,
     ) {
+        const _: () = assert!(MAX_DEPTH < STACK as u32);
         let Some((t0, t1)) = box_interval(pr, &self.bounds.expanded(self.pad), max_t) else {
             return;
         };
-        // A stack sized to the tree (zeroing one sized for the deepest possible tree costs
-        // more than a shallow tree's traversal), a power of two so that masking the index
-        // stands in for bounds checks.
-        let zero = (0u32, 0f32, 0f32);
-        let v = &mut visit;
-        match self.depth {
-            0..=16 => self.walk_in(pr, (t0, t1), max_t, stats, v, &mut [zero; 16]),
-            17..=32 => self.walk_in(pr, (t0, t1), max_t, stats, v, &mut [zero; 32]),
-            _ => self.walk_in(pr, (t0, t1), max_t, stats, v, &mut [zero; 64]),
-        }
-    }
-
-    /// [`walk_leaves`](Self::walk_leaves) on a stack of more entries than the tree's
-    /// depth: (node, interval).
-    #[inline(always)]
-    fn walk_in<const N: usize>(
-        &self,
-        pr: &PreparedRay,
-        (t0, t1): (f32, f32),
-        max_t: f32,
-        stats: &mut TraversalStats,
-        visit: &mut impl FnMut(usize) -> f32,
-        stack: &mut [(u32, f32, f32); N],
-    ) {
-        const _: () = assert!(MAX_DEPTH < 64);
         let (o, inv) = (lanes(pr.ray.origin), lanes(pr.inv_dir));
+        // One widening for every cut. A plane's computed `t` is within three roundings
+        // (2 ulps) of the true crossing, and only a crossing inside the node's interval,
+        // so within `[0, t1]`, decides anything (one outside leaves a side empty whether
+        // widened or not): 8 ulps of `t1` cover them all. A `t1` of +∞
+        // widens every cut to the whole interval (`∞ − ∞` falls to the plain bound below).
+        let w = t1 * WIDEN;
+        // (node, interval) per entry; left uninitialised, as zeroing a stack sized for
+        // the deepest tree costs more than a shallow tree's walk.
+        let mut stack = [MaybeUninit::<(u32, f32, f32)>::uninit(); STACK];
         // Counted in a register, stored once.
         let mut nodes = 0u64;
-        let mut sp = 0;
-        let mut current = (0u32, t0, t1);
+        let mut sp = 0usize;
+        let (mut n, mut lo, mut hi) = (0u32, t0, t1);
         let mut bound = max_t;
         loop {
-            let (mut n, mut lo, mut hi) = current;
             if lo <= bound {
                 loop {
                     nodes += 1;
-                    let node = self.nodes[n as usize];
+                    debug_assert!((n as usize) < self.nodes.len());
+                    // SAFETY: `n` is the root, a lower child (built right after its
+                    // parent, so it exists whenever the parent is an inner node), or an
+                    // upper child index, linked when that child was pushed: always a
+                    // node of the tree.
+                    let node = unsafe { *self.nodes.get_unchecked(n as usize) };
                     let axis = (node.bits & 3) as usize;
                     if axis == LEAF as usize {
-                        bound = visit((node.bits >> 2) as usize);
+                        if node.word != 0 {
+                            bound = visit((node.bits >> 2) as usize);
+                        }
                         break;
                     }
-                    let (first_upper, first, second) =
-                        split_at(o[axis], inv[axis], node.split, lo, hi);
+                    // Plain comparisons: `ts` is finite or ±∞ (`inv` is finite), and a
+                    // NaN from `∞ − ∞` keeps the bound.
+                    let ts = (node.split() - o[axis]) * inv[axis];
+                    let (up, down) = (ts + w, ts - w);
+                    let a = if up < hi { up } else { hi };
+                    let b = if down > lo { down } else { lo };
                     let (upper, lower) = (node.bits >> 2, n + 1);
-                    let (near, far) = if first_upper {
+                    // A ray moving up meets the lower side first (a zero component has
+                    // the sign of its stand-in inverse).
+                    let (near, far) = if inv[axis] < 0.0 {
                         (upper, lower)
                     } else {
                         (lower, upper)
                     };
-                    match (first, second) {
-                        (Some(a), Some(b)) => {
-                            stack[sp & (N - 1)] = (far, b.0, b.1);
+                    if lo > a {
+                        // Only the far side: then `b == lo <= hi`.
+                        (n, lo) = (far, b);
+                    } else {
+                        if b <= hi {
+                            stack[sp & (STACK - 1)] = MaybeUninit::new((far, b, hi));
                             sp += 1;
-                            (n, lo, hi) = (near, a.0, a.1);
                         }
-                        (Some(a), None) => (n, lo, hi) = (near, a.0, a.1),
-                        (None, Some(b)) => (n, lo, hi) = (far, b.0, b.1),
-                        (None, None) => break,
+                        (n, hi) = (near, a);
                     }
                 }
                 if bound < 0.0 {
@@ -357,7 +372,11 @@ impl KdCore {
                 break;
             }
             sp -= 1;
-            current = stack[sp & (N - 1)];
+            // SAFETY: slots are written in the order 0, 1, 2, … (the tree is shallower
+            // than the stack, so the mask never wraps, and if it did every slot would
+            // have been written), and `sp` is below the number of pushes: the slot holds
+            // the entry its push wrote.
+            (n, lo, hi) = unsafe { stack[sp & (STACK - 1)].assume_init() };
         }
         stats.nodes += nodes;
     }
@@ -391,9 +410,11 @@ impl KdCore {
         };
         let mut triangles = 0u64;
         self.walk_leaves(pr, max_t, stats, |leaf| {
-            let range = self.packet_start[leaf] as usize..self.packet_start[leaf + 1] as usize;
-            for p in &self.packets[range] {
-                triangles += p.len() as u64;
+            let leaf = self.leaves[leaf];
+            triangles += leaf.count as u64;
+            let start = leaf.packets as usize;
+            let end = start + leaf.count.div_ceil(PACKET as u32) as usize;
+            for p in &self.packets[start..end] {
                 p.fold_first(&ray, pr, tris, |pos| pos as u32, &mut best);
             }
             best.t
@@ -428,11 +449,11 @@ impl KdCore {
                 visit(self.leaf(node));
                 continue;
             }
-            if q.min[axis as usize] <= node.split {
+            if q.min[axis as usize] <= node.split() {
                 stack[sp] = n + 1;
                 sp += 1;
             }
-            if q.max[axis as usize] >= node.split {
+            if q.max[axis as usize] >= node.split() {
                 stack[sp] = node.bits >> 2;
                 sp += 1;
             }

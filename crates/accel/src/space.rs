@@ -18,7 +18,7 @@ use impact_narrow::{Aabb, Ray, Volume};
 
 /// Relative widening of an interval end: the slab distance `(plane − o) · (1 / d)` has
 /// three roundings.
-const WIDEN: f32 = 8.0 * f32::EPSILON;
+pub(crate) const WIDEN: f32 = 8.0 * f32::EPSILON;
 
 /// `t` moved down by the widening.
 #[inline(always)]
