@@ -79,6 +79,9 @@ struct Leaf {
 const LEAF: u32 = 3;
 /// The deepest tree the traversal stack holds.
 pub(crate) const MAX_DEPTH: u32 = 48;
+/// The most nodes a tree gets: node indices take 30 bits. Past this every node still to
+/// be made is a leaf, at most one per open branch, so indices stay in range.
+const MAX_NODES: usize = (1 << 30) - 2 * MAX_DEPTH as usize - 4;
 /// Entries of the traversal stack: more than the deepest tree, a power of two so that
 /// masking the index stands in for bounds checks.
 const STACK: usize = 64;
@@ -157,7 +160,7 @@ impl KdCore {
                 core.nodes[parent].bits |= (me as u32) << 2;
             }
             core.depth = core.depth.max(depth + 1);
-            let split = if ids.len() <= 1 || depth >= max_depth {
+            let split = if ids.len() <= 1 || depth >= max_depth || core.nodes.len() >= MAX_NODES {
                 None
             } else {
                 core.split(tris, &b, &ids, &choose)
@@ -235,7 +238,7 @@ impl KdCore {
     /// Bytes held by nodes, leaves and triangle lists.
     pub(crate) fn memory_bytes(&self) -> usize {
         self.nodes.len() * std::mem::size_of::<Node>()
-            + self.leaves.len() * 12
+            + self.leaves.len() * std::mem::size_of::<Leaf>()
             + self.items.len() * 4
             + self.packets.len() * std::mem::size_of::<Packet>()
     }
