@@ -67,3 +67,13 @@ fn mixed_shapes_with_capsules_and_kdops_match_mujoco() {
 fn thousand_bodies_hundred_frames_match_mujoco() {
     check("large_1000");
 }
+
+#[test]
+fn mixed_bodies_on_a_heightfield_match_mujoco() {
+    check("hfield_mixed");
+}
+
+#[test]
+fn compound_bodies_piled_match_mujoco() {
+    check("compounds_piled");
+}

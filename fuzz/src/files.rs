@@ -151,7 +151,13 @@ pub fn xcheck_scene(data: &[u8]) {
         return;
     };
     let _ = scene.to_json();
-    let work = scene.bodies.len().saturating_mul(scene.bodies.len()) * scene.frames.len();
+    // A heightfield query visits the cells under a body's box: up to every sample.
+    let samples = scene.hfield.as_ref().map_or(0, |h| h.heights.len());
+    let pairs = scene
+        .bodies
+        .len()
+        .saturating_mul(scene.bodies.len() + samples);
+    let work = pairs.saturating_mul(scene.frames.len());
     if work <= 4096 {
         let _ = impact_xcheck::detect(&scene);
     }

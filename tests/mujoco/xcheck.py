@@ -15,9 +15,11 @@ import sys
 import time
 from collections import defaultdict
 
-SCENE_FORMAT = "xcheck-scene/1"
+SCENE_FORMATS = ("xcheck-scene/1", "xcheck-scene/2")
 RESULT_FORMAT = "xcheck-result/1"
 GROUND = -1
+HFIELD = -2
+PRIMITIVES = ("sphere", "box", "capsule", "convex")
 
 # Pairs whose MuJoCo signed distance is within NEAR_CUTOFF of 0 are listed per frame
 # ("near"), so the Rust test can excuse pairs within the band without running MuJoCo.
@@ -43,19 +45,20 @@ def fail(message):
     sys.exit(2)
 
 
-def load_json(path, fmt):
+def load_json(path, fmts):
+    fmts = (fmts,) if isinstance(fmts, str) else fmts
     try:
         with open(path) as f:
             doc = json.load(f)
     except (OSError, ValueError) as e:
         fail(f"{path}: {e}")
-    if not isinstance(doc, dict) or doc.get("format") != fmt:
-        fail(f"{path}: format is {doc.get('format') if isinstance(doc, dict) else None!r}, expected {fmt!r}")
+    if not isinstance(doc, dict) or doc.get("format") not in fmts:
+        fail(f"{path}: format is {doc.get('format') if isinstance(doc, dict) else None!r}, expected one of {fmts!r}")
     return doc
 
 
 def load_scene(path):
-    scene = load_json(path, SCENE_FORMAT)
+    scene = load_json(path, SCENE_FORMATS)
     bodies = scene.get("bodies")
     frames = scene.get("frames")
     if not isinstance(bodies, list) or not isinstance(frames, list):
@@ -66,10 +69,21 @@ def load_scene(path):
         for b, pose in enumerate(frame):
             if len(pose) != 7 or not all(math.isfinite(x) for x in pose):
                 fail(f"{path}: frame {f}, body {b}: a pose is 7 finite numbers, got {pose}")
+    v2 = scene.get("hfield") is not None
     for i, body in enumerate(bodies):
         shape = body.get("shape", {})
-        if shape.get("type") not in ("sphere", "box", "capsule", "convex"):
+        if shape.get("type") == "compound":
+            v2 = True
+            for g in shape.get("geoms", []):
+                if g.get("shape", {}).get("type") not in PRIMITIVES:
+                    fail(f"{path}: body {i}: a compound's geoms are primitives")
+        elif shape.get("type") not in PRIMITIVES:
             fail(f"{path}: body {i}: unknown shape {shape.get('type')!r}")
+    if v2 and scene["format"] != "xcheck-scene/2":
+        fail(f"{path}: a heightfield or a compound needs format xcheck-scene/2")
+    h = scene.get("hfield")
+    if h is not None and (h["rows"] < 2 or h["columns"] < 2 or len(h["heights"]) != h["rows"] * h["columns"]):
+        fail(f"{path}: hfield: needs at least 2 x 2 samples and rows x columns heights")
     return scene
 
 
@@ -89,7 +103,18 @@ def bounding_radius(shape):
         return norm(shape["half_extents"])
     if t == "capsule":
         return max(norm(shape["a"]), norm(shape["b"])) + shape["radius"]
+    if t == "compound":
+        return max(norm(geom_pose(g)[0]) + bounding_radius(g["shape"]) for g in shape["geoms"])
     return max((norm(v) for v in shape["vertices"]), default=0.0)
+
+
+IDENTITY = [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0]
+
+
+def geom_pose(g):
+    """A compound geom's pose in the body frame: translation, unit quaternion (w first)."""
+    p = g.get("pose", IDENTITY)
+    return p[:3], quat_normalize(p[3:])
 
 
 def quat_normalize(q):
@@ -127,6 +152,18 @@ def add(a, b):
     return [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
 
 
+def quat_mul(p, q):
+    """The rotation q then p (w first)."""
+    pw, px, py, pz = p
+    qw, qx, qy, qz = q
+    return [
+        pw * qw - px * qx - py * qy - pz * qz,
+        pw * qx + px * qw + py * qz - pz * qy,
+        pw * qy - px * qz + py * qw + pz * qx,
+        pw * qz + px * qy - py * qx + pz * qw,
+    ]
+
+
 def ground_plane(scene):
     g = scene.get("ground")
     if g is None:
@@ -143,36 +180,79 @@ def fmt(values):
     return " ".join(repr(float(x)) for x in values)
 
 
+def primitive_geom(s, name, t=None, q=None):
+    """One MJCF geom for a primitive whose frame is at (t, q) in the body frame (None:
+    the body frame). Capsules and meshes carry the pose in their points, since MJCF's
+    fromto overrides pos and quat and a mesh geom is moved to its mesh's centre."""
+    moved = (lambda p: p) if t is None else (lambda p: add(t, rotate(q, p)))
+    where = "" if t is None else f' pos="{fmt(t)}" quat="{fmt(q)}"'
+    kind = s["type"]
+    if kind == "sphere":
+        return f'<geom type="sphere" size="{fmt([s["radius"]])}"{where}/>', None
+    if kind == "box":
+        return f'<geom type="box" size="{fmt(s["half_extents"])}"{where}/>', None
+    if kind == "capsule":
+        a, b = moved(s["a"]), moved(s["b"])
+        if norm(sub(s["a"], s["b"])) == 0.0:
+            return f'<geom type="sphere" size="{fmt([s["radius"]])}" pos="{fmt(a)}"/>', None
+        return f'<geom type="capsule" size="{fmt([s["radius"]])}" fromto="{fmt(a + b)}"/>', None
+    verts = [x for v in s["vertices"] for x in moved(v)]
+    return f'<geom type="mesh" mesh="{name}"/>', f'<mesh name="{name}" vertex="{fmt(verts)}"/>'
+
+
+# MuJoCo's heightfield geom frame is z up with the grid centred on it; ours (the scene's)
+# is y up with sample (row, column) at (column * cell, height, row * cell). The rotation
+# taking MuJoCo's frame to ours is -90 degrees about x (its x, y, z onto our x, -z, y), so
+# MuJoCo's +y runs along our -z: its elevation attribute lists the row at +y first, which
+# is our row 0, and the rows come out in the file's order.
+HFIELD_TURN = [math.sqrt(0.5), -math.sqrt(0.5), 0.0, 0.0]
+
+
+def hfield_mjcf(h):
+    """The <hfield> asset and its geom. MuJoCo normalises the elevation data to [0, 1]
+    and scales it by size[2], so the geom sits at the lowest height and size[2] is the
+    height range; size[3], the depth of the prisms' base below the lowest height, is one
+    cell (bodies in the scenes never reach below the surface by that much)."""
+    rows, cols, cell, heights = h["rows"], h["columns"], h["cell"], h["heights"]
+    low, high = min(heights), max(heights)
+    span = high - low
+    rx, ry = 0.5 * (cols - 1) * cell, 0.5 * (rows - 1) * cell
+    elevation = [(x - low) / span if span > 0 else 0.0 for x in heights]
+    size = [rx, ry, span if span > 0 else cell * 1e-6, cell]
+    t, q = h.get("pose", IDENTITY)[:3], quat_normalize(h.get("pose", IDENTITY)[3:])
+    pos = add(t, rotate(q, [rx, low, ry]))
+    quat = quat_mul(q, HFIELD_TURN)
+    asset = f'<hfield name="terrain" nrow="{rows}" ncol="{cols}" size="{fmt(size)}" elevation="{fmt(elevation)}"/>'
+    geom = f'<geom name="hfield" type="hfield" hfield="terrain" pos="{fmt(pos)}" quat="{fmt(quat)}"/>'
+    return asset, geom
+
+
 def build_mjcf(scene):
-    """One free body per scene body with one geom, plus the ground plane (margin 0)."""
+    """One free body per scene body with one geom (a compound: one geom per child at its
+    pose), plus the ground plane and the heightfield (margin 0)."""
     assets, bodies = [], []
     for i, body in enumerate(scene["bodies"]):
         s = body["shape"]
-        t = s["type"]
-        if t == "sphere":
-            geom = f'<geom type="sphere" size="{fmt([s["radius"]])}"/>'
-        elif t == "box":
-            geom = f'<geom type="box" size="{fmt(s["half_extents"])}"/>'
-        elif t == "capsule":
-            if norm(sub(s["a"], s["b"])) == 0.0:
-                geom = f'<geom type="sphere" size="{fmt([s["radius"]])}" pos="{fmt(s["a"])}"/>'
-            else:
-                geom = f'<geom type="capsule" size="{fmt([s["radius"]])}" fromto="{fmt(s["a"] + s["b"])}"/>'
+        if s["type"] == "compound":
+            parts = [primitive_geom(g["shape"], f"m{i}_{k}", *geom_pose(g)) for k, g in enumerate(s["geoms"])]
         else:
-            verts = [x for v in s["vertices"] for x in v]
-            assets.append(f'<mesh name="m{i}" vertex="{fmt(verts)}"/>')
-            geom = f'<geom type="mesh" mesh="m{i}"/>'
-        bodies.append(f'<body name="b{i}"><freejoint/>{geom}</body>')
+            parts = [primitive_geom(s, f"m{i}")]
+        assets.extend(a for _, a in parts if a is not None)
+        bodies.append(f'<body name="b{i}"><freejoint/>{"".join(g for g, _ in parts)}</body>')
     plane = ground_plane(scene)
-    ground = ""
+    statics = ""
     if plane is not None:
         n, offset = plane
         pos = [x * offset for x in n]
-        ground = f'<geom name="ground" type="plane" size="0 0 1" pos="{fmt(pos)}" zaxis="{fmt(n)}"/>'
+        statics = f'<geom name="ground" type="plane" size="0 0 1" pos="{fmt(pos)}" zaxis="{fmt(n)}"/>'
+    if scene.get("hfield") is not None:
+        asset, geom = hfield_mjcf(scene["hfield"])
+        assets.append(asset)
+        statics += geom
     return (
         '<mujoco model="xcheck"><compiler angle="radian"/>'
         f'<asset>{"".join(assets)}</asset>'
-        f'<worldbody>{ground}{"".join(bodies)}</worldbody></mujoco>'
+        f'<worldbody>{statics}{"".join(bodies)}</worldbody></mujoco>'
     )
 
 
@@ -185,15 +265,13 @@ def run(scene_path, out_path):
     m = mujoco.MjModel.from_xml_string(build_mjcf(scene))
     d = mujoco.MjData(m)
     nbody = len(scene["bodies"])
-    # Scene body index per geom (world geoms -> ground), and each body's geom.
-    owner = [int(m.geom_bodyid[g]) - 1 for g in range(m.ngeom)]
-    body_geom = [0] * nbody
-    ground_geom = None
+    # Scene index per geom: its body, or the ground / the heightfield for world geoms.
+    owner = []
     for g in range(m.ngeom):
-        if owner[g] >= 0:
-            body_geom[owner[g]] = g
-        else:
-            ground_geom = g
+        body = int(m.geom_bodyid[g]) - 1
+        if body < 0:
+            body = HFIELD if m.geom_type[g] == mujoco.mjtGeom.mjGEOM_HFIELD else GROUND
+        owner.append(body)
     m_wide = mujoco.MjModel.from_xml_string(build_mjcf(scene))
     m_wide.geom_margin[:] = NEAR_CUTOFF
     d_wide = mujoco.MjData(m_wide)
@@ -218,20 +296,20 @@ def run(scene_path, out_path):
         d_wide.qpos[:] = d.qpos
         mujoco.mj_kinematics(m_wide, d_wide)
         mujoco.mj_collision(m_wide, d_wide)
+        # A body pair's distance is the least over its geom pairs.
         wide = {}
         for c in range(d_wide.ncon):
-            g1, g2 = d_wide.contact.geom[c]
-            key = tuple(sorted((owner[g1], owner[g2])))
+            g1, g2 = (int(g) for g in d_wide.contact.geom[c])
+            key = (g1, g2) if g1 < g2 else (g2, g1)
             wide[key] = min(wide.get(key, math.inf), float(d_wide.contact.dist[c]))
-        near = []
-        for (a, b), low in wide.items():
+        closest = {}
+        for (g1, g2), low in sorted(wide.items()):
             if abs(low) > 2.0 * NEAR_CUTOFF:
                 continue
-            ga = ground_geom if a == GROUND else body_geom[a]
-            dist = float(mujoco.mj_geomDistance(m, d, ga, body_geom[b], NEAR_CUTOFF, None))
-            if abs(dist) < NEAR_CUTOFF:
-                near.append([a, b, dist])
-        near.sort()
+            dist = float(mujoco.mj_geomDistance(m, d, g1, g2, NEAR_CUTOFF, None))
+            key = tuple(sorted((owner[g1], owner[g2])))
+            closest[key] = min(closest.get(key, math.inf), dist)
+        near = sorted([a, b, dist] for (a, b), dist in closest.items() if abs(dist) < NEAR_CUTOFF)
         t_collide += t2 - t1
         t_near += time.perf_counter() - t2
         out = sorted([a, b, n, low] for (a, b), (n, low) in pairs.items())
@@ -254,11 +332,15 @@ def run(scene_path, out_path):
 
 # ---------------------------------------------------------------- comparison
 
-KIND_RANK = {"plane": 0, "sphere": 1, "capsule": 2, "box": 3, "convex": 4}
+KIND_RANK = {"plane": 0, "hfield": 0, "sphere": 1, "capsule": 2, "box": 3, "convex": 4, "compound": 5}
 
 
 def kind(scene, i):
-    return "plane" if i == GROUND else scene["bodies"][i]["shape"]["type"]
+    if i == GROUND:
+        return "plane"
+    if i == HFIELD:
+        return "hfield"
+    return scene["bodies"][i]["shape"]["type"]
 
 
 def pair_kind(scene, a, b):
@@ -275,7 +357,7 @@ def pose(scene, f, i):
 
 def length_scale(scene, f, a, b):
     def part(i):
-        if i == GROUND:
+        if i < 0:
             return 0.0, 0.0
         return bounding_radius(scene["bodies"][i]["shape"]), norm(pose(scene, f, i)[0])
 
@@ -283,18 +365,15 @@ def length_scale(scene, f, a, b):
     return ra + rb + max(pa, pb)
 
 
-def count_rule(scene, f, a, b, band):
-    """Mirror of compare::count_rule: (rule name, count) or None."""
-    spec = lambda i: None if i == GROUND else scene["bodies"][i]["shape"]
-    sa, sb = spec(a), spec(b)
-    if (sa and sa["type"] == "sphere") or (sb and sb["type"] == "sphere"):
-        return "sphere-anything: 1", 1
+def plane_count(scene, s, t, q, band):
+    """Mirror of compare::plane_count: MuJoCo's contacts of a primitive at (t, q) with the
+    ground (0 when apart), or None (no rule, or within the band)."""
+    plane = ground_plane(scene)
+    if plane is None:
+        return None
+    n, offset = plane
 
     def below(points, reach):
-        plane = ground_plane(scene)
-        if plane is None:
-            return None
-        n, offset = plane
         count = 0
         for p in points:
             dist = dot(n, p) - offset - reach
@@ -303,21 +382,50 @@ def count_rule(scene, f, a, b, band):
             count += dist < 0.0
         return count
 
-    if a == GROUND and sb["type"] == "box":
-        t, q = pose(scene, f, b)
-        h = sb["half_extents"]
+    if s["type"] == "sphere":
+        return below([t], s["radius"])
+    if s["type"] == "box":
+        h = s["half_extents"]
         corners = []
         for i in range(8):
-            s = [-1.0 if i & 1 == 0 else 1.0, -1.0 if i & 2 == 0 else 1.0, -1.0 if i & 4 == 0 else 1.0]
-            corners.append(add(t, rotate(q, [s[0] * h[0], s[1] * h[1], s[2] * h[2]])))
-        n = below(corners, 0.0)
-        return ("box-plane: min(corners below, 4)", min(n, 4)) if n else None
-    if a == GROUND and sb["type"] == "capsule":
+            sign = [-1.0 if i & 1 == 0 else 1.0, -1.0 if i & 2 == 0 else 1.0, -1.0 if i & 4 == 0 else 1.0]
+            corners.append(add(t, rotate(q, [sign[0] * h[0], sign[1] * h[1], sign[2] * h[2]])))
+        c = below(corners, 0.0)
+        return None if c is None else min(c, 4)
+    if s["type"] == "capsule":
+        return below([add(t, rotate(q, s["a"])), add(t, rotate(q, s["b"]))], s["radius"])
+    return None
+
+
+def count_rule(scene, f, a, b, band):
+    """Mirror of compare::count_rule: (rule name, count) or None."""
+    if a == HFIELD:
+        return None
+    spec = lambda i: None if i < 0 else scene["bodies"][i]["shape"]
+    sa, sb = spec(a), spec(b)
+    is_type = lambda s, name: s is not None and s["type"] == name
+    if not is_type(sa, "compound") and not is_type(sb, "compound") and (is_type(sa, "sphere") or is_type(sb, "sphere")):
+        return "sphere-anything: 1", 1
+    if a == GROUND:
         t, q = pose(scene, f, b)
-        ends = [add(t, rotate(q, sb["a"])), add(t, rotate(q, sb["b"]))]
-        n = below(ends, sb["radius"])
-        return ("capsule-plane: ends below", n) if n else None
-    if sa and sa["type"] == "capsule" and sb["type"] == "capsule":
+        if sb["type"] == "compound":
+            total = 0
+            for g in sb["geoms"]:
+                gt, gq = geom_pose(g)
+                n = plane_count(scene, g["shape"], add(t, rotate(q, gt)), quat_mul(q, gq), band)
+                if n is None:
+                    return None
+                total += n
+            return ("compound-plane: sum of the geoms' rules", total) if total else None
+        n = plane_count(scene, sb, t, q, band)
+        if not n:
+            return None
+        if sb["type"] == "box":
+            return "box-plane: min(corners below, 4)", n
+        if sb["type"] == "capsule":
+            return "capsule-plane: ends below", n
+        return None
+    if is_type(sa, "capsule") and is_type(sb, "capsule"):
         u = rotate(pose(scene, f, a)[1], sub(sa["b"], sa["a"]))
         v = rotate(pose(scene, f, b)[1], sub(sb["b"], sb["a"]))
         sin = norm(cross(u, v)) / (norm(u) * norm(v))
@@ -332,6 +440,7 @@ def compare(scene, ours, ref):
     rule_checked = defaultdict(int)
     histogram = defaultdict(lambda: defaultdict(int))
     worst_depth = 0.0
+    prism_shallower, worst_prism = 0, 0.0
     if not (len(ours["frames"]) == len(ref["frames"]) == len(scene["frames"])):
         return [f"frame counts differ: scene {len(scene['frames'])}, ours {len(ours['frames'])}, "
                 f"reference {len(ref['frames'])}"], {}
@@ -346,7 +455,8 @@ def compare(scene, ours, ref):
         near = {(p[0], p[1]): p[2] for p in r.get("near", [])}
         for (a, b) in sorted(merged):
             po, pr = merged[(a, b)]
-            if a < GROUND or b >= nbody or a >= b:
+            static_missing = (a == GROUND and scene.get("ground") is None) or (a == HFIELD and scene.get("hfield") is None)
+            if a < HFIELD or b < 0 or b >= nbody or a >= b or static_missing:
                 failures.append(f"frame {f}: pair ({a}, {b}) is not a pair of this scene")
                 continue
             k = pair_kind(scene, a, b)
@@ -358,6 +468,12 @@ def compare(scene, ours, ref):
                 if k in FACE_PREFERENCE_KINDS:
                     depth_tol += (FACE_PREFERENCE - 1.0) * abs(pr[3])
                 diff = abs(po[3] - pr[3])
+                if a == HFIELD and po[3] < pr[3] - depth_tol:
+                    # MuJoCo's prism depth may be shallower than the surface's, never deeper
+                    # (compare.rs, Comparison::prism_shallower).
+                    prism_shallower += 1
+                    worst_prism = max(worst_prism, diff)
+                    diff = 0.0
                 worst_depth = max(worst_depth, diff / depth_tol)
                 if not diff <= depth_tol:
                     failures.append(f"frame {f} {k} ({a}, {b}): deepest {po[3]} vs reference {pr[3]} "
@@ -386,6 +502,8 @@ def compare(scene, ours, ref):
         "common": common,
         "excused": excused,
         "worst_depth": worst_depth,
+        "prism_shallower": prism_shallower,
+        "worst_prism": worst_prism,
         "rules": dict(rule_checked),
         "histogram": {k: dict(sorted(v.items())) for k, v in sorted(histogram.items())},
     }
@@ -395,6 +513,9 @@ def compare(scene, ours, ref):
 def print_comparison(label, failures, summary):
     print(f"{label}: common pairs {summary.get('common', 0)}, excused in band {summary.get('excused', 0)}, "
           f"worst depth difference {summary.get('worst_depth', 0.0):.3f} of tolerance")
+    if summary.get("prism_shallower"):
+        print(f"  hfield pairs with the reference's prism depth shallower than ours: {summary['prism_shallower']} "
+              f"(worst by {summary['worst_prism']:.3e} m)")
     for name, n in sorted(summary.get("rules", {}).items()):
         print(f"  rule {name}: {n} pairs")
     for k, hist in summary.get("histogram", {}).items():

@@ -14,7 +14,9 @@ use impact_narrow::contact::Shape;
 use impact_narrow::polytope::ConvexPolytope;
 use impact_narrow::{Capsule, Kdop, Pose, Sphere};
 use impact_testkit::Rng;
-use impact_xcheck::{export, Body, Ground, ShapeSpec, XcheckScene, SCENE_FORMAT};
+use impact_xcheck::{
+    export, Body, DetectScene, Geom, Ground, HFieldSpec, ShapeSpec, XcheckScene, SCENE_FORMAT,
+};
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -68,7 +70,22 @@ fn lowest(shape: &ShapeSpec, q: DQuat, up: DVec3) -> f64 {
             .iter()
             .map(|v| local_up.dot(DVec3::from_array(*v)))
             .fold(f64::INFINITY, f64::min),
+        ShapeSpec::Compound { geoms } => geoms
+            .iter()
+            .map(|g| {
+                let (t, gq) = split_pose(&g.pose);
+                up.dot(q * t) + lowest(&g.shape, q * gq, up)
+            })
+            .fold(f64::INFINITY, f64::min),
     }
+}
+
+/// A file pose as translation and rotation.
+fn split_pose(p: &[f64; 7]) -> (DVec3, DQuat) {
+    (
+        DVec3::new(p[0], p[1], p[2]),
+        DQuat::from_xyzw(p[4], p[5], p[6], p[3]).normalize(),
+    )
 }
 
 fn scene(ground_up: DVec3, specs: Vec<ShapeSpec>, frames: Vec<Vec<[f64; 7]>>) -> XcheckScene {
@@ -78,6 +95,7 @@ fn scene(ground_up: DVec3, specs: Vec<ShapeSpec>, frames: Vec<Vec<[f64; 7]>>) ->
             normal: ground_up.to_array(),
             offset: 0.0,
         }),
+        hfield: None,
         bodies: specs
             .into_iter()
             .enumerate()
@@ -359,6 +377,286 @@ fn large(rng: &mut Rng) -> XcheckScene {
     scene(DVec3::Z, specs, frames)
 }
 
+/// A geom of a compound at translation `t` and rotation `q` in the body frame.
+fn geom(t: DVec3, q: DQuat, shape: ShapeSpec) -> Geom {
+    Geom {
+        pose: pose(t, q),
+        shape,
+    }
+}
+
+/// One of four compound bodies scaled by `s` (about 0.1–0.2 m across): a table (box top,
+/// four capsule legs placed by their geom poses), an L-block (two boxes, one turned by
+/// its geom rotation), a dumbbell (two spheres and a capsule bar) and a snowman (two
+/// overlapping spheres and a k-DOP hat).
+fn compound(rng: &mut Rng, kind: usize, s: f64) -> ShapeSpec {
+    let sphere = |r: f64| ShapeSpec::Sphere { radius: round6(r) };
+    let cuboid = |h: [f64; 3]| ShapeSpec::Box {
+        half_extents: h.map(round6),
+    };
+    let id = DQuat::IDENTITY;
+    let geoms = match kind % 4 {
+        0 => {
+            let mut g = vec![geom(
+                DVec3::new(0.0, 0.0, 0.05 * s),
+                id,
+                cuboid([0.08 * s, 0.07 * s, 0.01 * s]),
+            )];
+            for (x, y) in [(-1.0, -1.0), (1.0, -1.0), (-1.0, 1.0), (1.0, 1.0)] {
+                let leg = ShapeSpec::Capsule {
+                    radius: round6(0.01 * s),
+                    a: [0.0, 0.0, round6(-0.045 * s)],
+                    b: [0.0, 0.0, round6(0.035 * s)],
+                };
+                g.push(geom(DVec3::new(0.065 * x * s, 0.055 * y * s, 0.0), id, leg));
+            }
+            g
+        }
+        1 => vec![
+            geom(DVec3::ZERO, id, cuboid([0.06 * s, 0.025 * s, 0.02 * s])),
+            geom(
+                DVec3::new(-0.04 * s, 0.0, 0.05 * s),
+                DQuat::from_rotation_y(FRAC_PI_2),
+                cuboid([0.035 * s, 0.025 * s, 0.02 * s]),
+            ),
+        ],
+        2 => vec![
+            geom(DVec3::new(-0.06 * s, 0.0, 0.0), id, sphere(0.03 * s)),
+            geom(DVec3::new(0.06 * s, 0.0, 0.0), id, sphere(0.03 * s)),
+            geom(
+                DVec3::ZERO,
+                id,
+                ShapeSpec::Capsule {
+                    radius: round6(0.012 * s),
+                    a: [round6(-0.06 * s), 0.0, 0.0],
+                    b: [round6(0.06 * s), 0.0, 0.0],
+                },
+            ),
+        ],
+        _ => vec![
+            geom(DVec3::ZERO, id, sphere(0.045 * s)),
+            geom(DVec3::new(0.0, 0.0, 0.06 * s), id, sphere(0.032 * s)),
+            geom(
+                DVec3::new(0.0, 0.0, 0.1 * s),
+                rng.rotation().as_dquat(),
+                ShapeSpec::Convex {
+                    vertices: kdop_vertices(rng, 0.025 * s),
+                },
+            ),
+        ],
+    };
+    ShapeSpec::Compound { geoms }
+}
+
+/// The terrain of [`hfield_mixed`]: 41 × 41 samples 0.1 m apart, rolling hills up to
+/// about ±0.1 m with a little noise, placed z-up centred on the origin (the
+/// heightfield's y axis turned onto the world's z).
+fn terrain(rng: &mut Rng) -> HFieldSpec {
+    let (n, cell) = (41, 0.1);
+    let heights = (0..n * n)
+        .map(|i| {
+            let (x, z) = ((i % n) as f64 * cell, (i / n) as f64 * cell);
+            let h = 0.07 * (0.9 * x).sin() * (0.7 * z).cos()
+                + 0.025 * (2.1 * x + 1.3 * z).sin()
+                + rng.range_f64(-0.004, 0.004);
+            round6(h)
+        })
+        .collect();
+    HFieldSpec {
+        rows: n,
+        columns: n,
+        cell,
+        heights,
+        pose: pose(
+            DVec3::new(-2.0, 2.0, 0.0),
+            DQuat::from_rotation_x(FRAC_PI_2),
+        ),
+    }
+}
+
+/// The height at which `spec` turned by `q`, lowered from `top` above `(x, y)` onto
+/// `statics` (a scene's ground and heightfield, no bodies) and the bodies already placed
+/// (shape and pose; those more than `reach` away sideways are left out), first meets
+/// them with signed distance `-depth` (our contacts; a negative depth is a gap): a 1 mm
+/// scan down, then bisection within the step.
+fn settle(
+    statics: &XcheckScene,
+    placed: &[(ShapeSpec, [f64; 7])],
+    (spec, q): (&ShapeSpec, DQuat),
+    (x, y, top): (f64, f64, f64),
+    depth: f64,
+) -> f64 {
+    let reach = 0.4;
+    let near: Vec<&(ShapeSpec, [f64; 7])> = placed
+        .iter()
+        .filter(|(_, p)| (p[0] - x).abs() < reach && (p[1] - y).abs() < reach)
+        .collect();
+    let mut probe = statics.clone();
+    probe.format = impact_xcheck::SCENE_FORMAT_2.to_string();
+    probe.bodies = near
+        .iter()
+        .map(|(shape, _)| shape.clone())
+        .chain([spec.clone()])
+        .map(|shape| Body {
+            name: String::new(),
+            shape,
+        })
+        .collect();
+    let detect = DetectScene::new(&probe).expect("a valid probe");
+    let me = near.len() as i64;
+    let mut poses: Vec<Pose> = near
+        .iter()
+        .map(|(_, p)| impact_xcheck::to_pose(p).expect("a placed pose"))
+        .collect();
+    poses.push(Pose::IDENTITY);
+    let target = -depth.max(0.0);
+    let mut reached = |z: f64| {
+        poses[near.len()] = Pose::new(DVec3::new(x, y, z).as_vec3(), q.as_quat()).expect("finite");
+        detect
+            .frame(&poses)
+            .pairs
+            .iter()
+            .filter(|p| p.b == me)
+            .any(|p| p.min_dist <= target)
+    };
+    let step = 1e-3;
+    let mut hi = top;
+    while !reached(hi - step) {
+        hi -= step;
+    }
+    let mut lo = hi - step;
+    for _ in 0..40 {
+        let mid = 0.5 * (lo + hi);
+        if reached(mid) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    hi - depth.min(0.0)
+}
+
+/// 68 bodies on a heightfield, a ground plane 0.3 m below it: spheres, boxes, capsules,
+/// k-DOPs and the four compounds, randomly turned, resting on the terrain embedded by up
+/// to 2 mm or hovering by up to 1 mm, a third of them falling onto it first; 8 more
+/// bodies beside the terrain rest on the ground.
+fn hfield_mixed(rng: &mut Rng) -> XcheckScene {
+    let hfield = terrain(rng);
+    let up = DVec3::Z;
+    let ground = -0.3;
+    let statics = XcheckScene {
+        format: impact_xcheck::SCENE_FORMAT_2.to_string(),
+        ground: None,
+        hfield: Some(hfield.clone()),
+        bodies: Vec::new(),
+        frames: Vec::new(),
+    };
+    let mut specs = Vec::new();
+    // Per body: rest position, rotation, drop height.
+    let mut base: Vec<(DVec3, DQuat, f64)> = Vec::new();
+    for i in 0..76 {
+        let size = rng.range_f64(0.04, 0.06);
+        let spec = match i % 8 {
+            0 => ShapeSpec::Sphere {
+                radius: round6(size),
+            },
+            1 => ShapeSpec::Box {
+                half_extents: [size, size * rng.range_f64(0.5, 1.0), size * 0.6].map(round6),
+            },
+            2 => ShapeSpec::Capsule {
+                radius: round6(size * 0.5),
+                a: [round6(-size), 0.0, 0.0],
+                b: [round6(size), 0.0, 0.0],
+            },
+            3 => ShapeSpec::Convex {
+                vertices: kdop_vertices(rng, size),
+            },
+            k => {
+                let scale = rng.range_f64(0.9, 1.1);
+                compound(rng, k, scale)
+            }
+        };
+        let q = rng.rotation().as_dquat();
+        let depth = rng.range_f64(-1e-3, 2e-3);
+        let t = if i < 68 {
+            let (col, row) = ((i % 9) as f64, (i / 9) as f64);
+            let x = -1.8 + col * 0.45 + rng.range_f64(-0.05, 0.05);
+            let y = -1.6 + row * 0.45 + rng.range_f64(-0.05, 0.05);
+            DVec3::new(x, y, settle(&statics, &[], (&spec, q), (x, y, 0.4), depth))
+        } else {
+            let y = -1.4 + (i - 68) as f64 * 0.4;
+            DVec3::new(2.5, y, ground - lowest(&spec, q, up) - depth)
+        };
+        let drop = if i % 3 == 0 {
+            rng.range_f64(0.1, 0.5)
+        } else {
+            0.0
+        };
+        base.push((t, q, drop));
+        specs.push(spec);
+    }
+    let frames = (0..30)
+        .map(|k| {
+            let t = k as f64 * 0.0125;
+            base.iter()
+                .map(|&(rest, q, drop)| {
+                    let fall = (drop - 4.9 * t * t).max(0.0);
+                    pose(rest + up * fall, q)
+                })
+                .collect()
+        })
+        .collect();
+    XcheckScene {
+        format: impact_xcheck::SCENE_FORMAT_2.to_string(),
+        ground: Some(Ground {
+            normal: up.to_array(),
+            offset: ground,
+        }),
+        hfield: Some(hfield),
+        bodies: specs
+            .into_iter()
+            .enumerate()
+            .map(|(i, shape)| Body {
+                name: format!("b{i}"),
+                shape,
+            })
+            .collect(),
+        frames,
+    }
+}
+
+/// 96 compound bodies (tables, L-blocks, dumbbells, snowmen) piled on a z-up ground:
+/// dropped one at a time, randomly turned, onto 24 columns 0.16 m apart (jittered), each
+/// lowered until its deepest contact with the ground or the bodies already there reaches
+/// a random depth between −1 mm (a gap) and 2 mm; the pile jitters from frame to frame.
+fn compounds_piled(rng: &mut Rng) -> XcheckScene {
+    let cell = 0.16;
+    let mut statics = scene(DVec3::Z, Vec::new(), Vec::new());
+    statics.format = impact_xcheck::SCENE_FORMAT_2.to_string();
+    let mut placed: Vec<(ShapeSpec, [f64; 7])> = Vec::new();
+    for i in 0..96 {
+        let scale = rng.range_f64(0.9, 1.08);
+        let spec = compound(rng, i, scale);
+        let q = rng.rotation().as_dquat();
+        let (col, row) = (i % 6, (i / 6) % 4);
+        let x = col as f64 * cell + rng.range_f64(-0.02, 0.02);
+        let y = row as f64 * cell + rng.range_f64(-0.02, 0.02);
+        let depth = rng.range_f64(-1e-3, 2e-3);
+        let top = placed.iter().map(|(_, p)| p[2]).fold(0.0, f64::max) + 0.4;
+        let z = settle(&statics, &placed, (&spec, q), (x, y, top), depth);
+        placed.push((spec, pose(DVec3::new(x, y, z), q)));
+    }
+    let base: Vec<(DVec3, DQuat)> = placed.iter().map(|(_, p)| split_pose(p)).collect();
+    let frames = jitter(rng, &base, 20, 1e-4, 1e-3);
+    let mut scene = scene(
+        DVec3::Z,
+        placed.into_iter().map(|(shape, _)| shape).collect(),
+        frames,
+    );
+    scene.format = impact_xcheck::SCENE_FORMAT_2.to_string();
+    scene
+}
+
 /// Writes one scene from the shared random stream.
 type SceneMaker = fn(&mut Rng) -> XcheckScene;
 
@@ -366,16 +664,19 @@ fn main() {
     let dir = Args::parse().dir;
     std::fs::create_dir_all(&dir).expect("create the output directory");
     let mut rng = Rng::new(0x5EED_0006);
-    let scenes: [(&str, SceneMaker); 5] = [
+    let scenes: [(&str, SceneMaker); 7] = [
         ("sphere_rain", sphere_rain),
         ("boxes_spread", boxes_spread),
         ("boxes_piled", boxes_piled),
         ("mixed", mixed),
         ("large_1000", large),
+        ("hfield_mixed", hfield_mixed),
+        ("compounds_piled", compounds_piled),
     ];
     for (name, make) in scenes {
         let scene = make(&mut rng);
         scene.validate().expect("generated scenes are valid");
+        assert_eq!(scene.format, scene.required_format());
         let path = dir.join(format!("{name}.json"));
         let text = scene.to_json();
         std::fs::write(&path, &text).expect("write the scene");

@@ -2,7 +2,7 @@
 //! scene. `tests/mujoco/xcheck.py compare` applies the same rules; its README states and
 //! justifies the tolerances.
 
-use crate::result::{TouchingPair, XcheckResult, GROUND};
+use crate::result::{TouchingPair, XcheckResult, GROUND, HFIELD};
 use crate::scene::{ShapeSpec, XcheckScene};
 use glam::{DQuat, DVec3};
 use impact_narrow::contact::FACE_PREFERENCE;
@@ -52,8 +52,18 @@ pub struct Comparison {
     pub rule_checked: BTreeMap<String, usize>,
     /// Outside the rules: pair type → (our count − reference count) → pairs.
     pub count_differences: BTreeMap<String, BTreeMap<i64, usize>>,
-    /// Largest depth difference over common pairs, relative to the depth tolerance.
+    /// Largest depth difference over common pairs, relative to the depth tolerance
+    /// (heightfield pairs where the reference is shallower left out: see
+    /// [`prism_shallower`](Self::prism_shallower)).
     pub worst_depth_ratio: f64,
+    /// Heightfield pairs whose reference depth is shallower than ours beyond the depth
+    /// tolerance: MuJoCo collides with each cell's triangular prisms, and near a prism's
+    /// top edge the least translation out of the prism leans toward its side wall, so it
+    /// can be shorter than the way out of the surface. Counted, not failed; the reverse
+    /// (ours shallower) fails.
+    pub prism_shallower: usize,
+    /// The largest of those depth differences (metres).
+    pub worst_prism_shallower: f64,
 }
 
 impl Comparison {
@@ -70,6 +80,13 @@ impl Comparison {
             "common pairs {}, excused in band {}, worst depth difference {:.3} of tolerance",
             self.common_pairs, self.excused_in_band, self.worst_depth_ratio
         );
+        if self.prism_shallower > 0 {
+            let _ = writeln!(
+                s,
+                "  hfield pairs with the reference's prism depth shallower than ours: {} (worst by {:.3e} m)",
+                self.prism_shallower, self.worst_prism_shallower
+            );
+        }
         for (rule, n) in &self.rule_checked {
             let _ = writeln!(s, "  rule {rule}: {n} pairs");
         }
@@ -103,22 +120,22 @@ pub fn face_preference_slack(kind: &str) -> f64 {
 /// The rank that orders a pair type's name, as the contact dispatch does.
 fn kind_rank(kind: &str) -> u8 {
     match kind {
-        "plane" => 0,
+        "plane" | "hfield" => 0,
         "sphere" => 1,
         "capsule" => 2,
         "box" => 3,
-        _ => 4,
+        "convex" => 4,
+        _ => 5,
     }
 }
 
-/// The pair type's name, lower rank first: `"plane-box"`, `"sphere-capsule"`, ...
+/// The pair type's name, lower rank first: `"plane-box"`, `"sphere-capsule"`,
+/// `"hfield-compound"`, ...
 pub fn pair_kind(scene: &XcheckScene, a: i64, b: i64) -> String {
-    let kind = |i: i64| {
-        if i == GROUND {
-            "plane"
-        } else {
-            scene.bodies[i as usize].shape.kind()
-        }
+    let kind = |i: i64| match i {
+        GROUND => "plane",
+        HFIELD => "hfield",
+        _ => scene.bodies[i as usize].shape.kind(),
     };
     let (mut x, mut y) = (kind(a), kind(b));
     if kind_rank(x) > kind_rank(y) {
@@ -129,7 +146,11 @@ pub fn pair_kind(scene: &XcheckScene, a: i64, b: i64) -> String {
 
 /// The pose of body `i` in frame `f` in f64: translation and rotation.
 fn pose(scene: &XcheckScene, f: usize, i: i64) -> (DVec3, DQuat) {
-    let p = scene.frames[f][i as usize];
+    pose_of(&scene.frames[f][i as usize])
+}
+
+/// A file pose `[x, y, z, qw, qx, qy, qz]` in f64, the quaternion normalised.
+fn pose_of(p: &[f64; 7]) -> (DVec3, DQuat) {
     (
         DVec3::new(p[0], p[1], p[2]),
         DQuat::from_xyzw(p[4], p[5], p[6], p[3]).normalize(),
@@ -139,7 +160,7 @@ fn pose(scene: &XcheckScene, f: usize, i: i64) -> (DVec3, DQuat) {
 /// The pair's length scale `L` (see [`Tolerances`]).
 pub fn length_scale(scene: &XcheckScene, f: usize, a: i64, b: i64) -> f64 {
     let part = |i: i64| {
-        if i == GROUND {
+        if i < 0 {
             return (0.0, 0.0);
         }
         let r = scene.bodies[i as usize].shape.bounding_radius();
@@ -152,6 +173,10 @@ pub fn length_scale(scene: &XcheckScene, f: usize, a: i64, b: i64) -> f64 {
 /// The contact count MuJoCo's colliders give by rule for this pair, `None` where there
 /// is no rule (or the configuration is within `band` of switching between two counts).
 /// Returns the rule's name with the count.
+///
+/// A compound on the ground sums its geoms' plane rules (MuJoCo collides each geom on
+/// its own); a heightfield pair has no rule (MuJoCo's heightfield collider gives a
+/// contact per prism the geom meets, up to 50).
 pub fn count_rule(
     scene: &XcheckScene,
     f: usize,
@@ -159,57 +184,35 @@ pub fn count_rule(
     b: i64,
     band: f64,
 ) -> Option<(&'static str, u64)> {
-    let spec = |i: i64| (i != GROUND).then(|| &scene.bodies[i as usize].shape);
+    if a == HFIELD {
+        return None;
+    }
+    let spec = |i: i64| (i >= 0).then(|| &scene.bodies[i as usize].shape);
     let (sa, sb) = (spec(a), spec(b));
-    if matches!(sa, Some(ShapeSpec::Sphere { .. })) || matches!(sb, Some(ShapeSpec::Sphere { .. }))
-    {
+    let compound = |s: Option<&ShapeSpec>| matches!(s, Some(ShapeSpec::Compound { .. }));
+    let sphere = |s: Option<&ShapeSpec>| matches!(s, Some(ShapeSpec::Sphere { .. }));
+    if !compound(sa) && !compound(sb) && (sphere(sa) || sphere(sb)) {
         return Some(("sphere-anything: 1", 1));
     }
-    let below = |points: &[DVec3], reach: f64| -> Option<u64> {
-        let g = scene.ground.as_ref()?;
-        let n = DVec3::from_array(g.normal);
-        let (n, offset) = (n / n.length(), g.offset / n.length());
-        let mut count = 0;
-        for p in points {
-            let d = n.dot(*p) - offset - reach;
-            if d.abs() <= band {
-                return None;
+    if a == GROUND {
+        let (t, q) = pose(scene, f, b);
+        return match sb? {
+            ShapeSpec::Compound { geoms } => {
+                let mut total = 0;
+                for g in geoms {
+                    let (gt, gq) = pose_of(&g.pose);
+                    total += plane_count(scene, &g.shape, t + q * gt, q * gq, band)?;
+                }
+                (total > 0).then_some(("compound-plane: sum of the geoms' rules", total))
             }
-            count += u64::from(d < 0.0);
-        }
-        Some(count)
-    };
-    match (a == GROUND, sb) {
-        (true, Some(ShapeSpec::Box { half_extents })) => {
-            let (t, q) = pose(scene, f, b);
-            let h = DVec3::from_array(*half_extents);
-            let corners: Vec<DVec3> = (0..8)
-                .map(|i| {
-                    let s = DVec3::new(
-                        if i & 1 == 0 { -1.0 } else { 1.0 },
-                        if i & 2 == 0 { -1.0 } else { 1.0 },
-                        if i & 4 == 0 { -1.0 } else { 1.0 },
-                    );
-                    t + q * (s * h)
-                })
-                .collect();
-            let n = below(&corners, 0.0)?;
-            return (n > 0).then_some(("box-plane: min(corners below, 4)", n.min(4)));
-        }
-        (
-            true,
-            Some(ShapeSpec::Capsule {
-                radius,
-                a: ca,
-                b: cb,
-            }),
-        ) => {
-            let (t, q) = pose(scene, f, b);
-            let ends = [DVec3::from_array(*ca), DVec3::from_array(*cb)].map(|p| t + q * p);
-            let n = below(&ends, *radius)?;
-            return (n > 0).then_some(("capsule-plane: ends below", n));
-        }
-        _ => {}
+            shape @ ShapeSpec::Box { .. } => plane_count(scene, shape, t, q, band)
+                .filter(|&n| n > 0)
+                .map(|n| ("box-plane: min(corners below, 4)", n)),
+            shape @ ShapeSpec::Capsule { .. } => plane_count(scene, shape, t, q, band)
+                .filter(|&n| n > 0)
+                .map(|n| ("capsule-plane: ends below", n)),
+            _ => None,
+        };
     }
     if let (
         Some(ShapeSpec::Capsule { a: a0, b: b0, .. }),
@@ -227,6 +230,55 @@ pub fn count_rule(
         }
     }
     None
+}
+
+/// The contacts MuJoCo's plane colliders give a primitive at `(t, q)` against the
+/// scene's ground (0 when apart): sphere 1, box `min(corners below, 4)`, capsule the
+/// segment ends within the radius. `None` for a convex shape (no rule), without a
+/// ground, or when a sphere, corner or end is within `band` of the plane.
+fn plane_count(
+    scene: &XcheckScene,
+    shape: &ShapeSpec,
+    t: DVec3,
+    q: DQuat,
+    band: f64,
+) -> Option<u64> {
+    let g = scene.ground.as_ref()?;
+    let n = DVec3::from_array(g.normal);
+    let (n, offset) = (n / n.length(), g.offset / n.length());
+    let below = |points: &[DVec3], reach: f64| -> Option<u64> {
+        let mut count = 0;
+        for p in points {
+            let d = n.dot(*p) - offset - reach;
+            if d.abs() <= band {
+                return None;
+            }
+            count += u64::from(d < 0.0);
+        }
+        Some(count)
+    };
+    match shape {
+        ShapeSpec::Sphere { radius } => below(&[t], *radius),
+        ShapeSpec::Box { half_extents } => {
+            let h = DVec3::from_array(*half_extents);
+            let corners: Vec<DVec3> = (0..8)
+                .map(|i| {
+                    let s = DVec3::new(
+                        if i & 1 == 0 { -1.0 } else { 1.0 },
+                        if i & 2 == 0 { -1.0 } else { 1.0 },
+                        if i & 4 == 0 { -1.0 } else { 1.0 },
+                    );
+                    t + q * (s * h)
+                })
+                .collect();
+            below(&corners, 0.0).map(|c| c.min(4))
+        }
+        ShapeSpec::Capsule { radius, a, b } => {
+            let ends = [DVec3::from_array(*a), DVec3::from_array(*b)].map(|p| t + q * p);
+            below(&ends, *radius)
+        }
+        ShapeSpec::Convex { .. } | ShapeSpec::Compound { .. } => None,
+    }
 }
 
 /// A pair as our result and the reference's report it (`None`: not touching there).
@@ -267,7 +319,9 @@ pub fn compare(
         }
         let near: BTreeMap<(i64, i64), f64> = r.near.iter().map(|p| ((p.a, p.b), p.dist)).collect();
         for ((a, b), sides) in merged {
-            if a < GROUND || b as usize >= scene.bodies.len() || a >= b {
+            let static_missing =
+                (a == GROUND && scene.ground.is_none()) || (a == HFIELD && scene.hfield.is_none());
+            if a < HFIELD || b < 0 || b as usize >= scene.bodies.len() || a >= b || static_missing {
                 out.failures.push(format!(
                     "frame {f}: pair ({a}, {b}) is not a pair of this scene"
                 ));
@@ -282,7 +336,15 @@ pub fn compare(
                     let depth_tol = tol.depth_relative * scale
                         + tol.depth_absolute
                         + face_preference_slack(&kind) * pr.min_dist.abs();
-                    let diff = (po.min_dist - pr.min_dist).abs();
+                    let mut diff = (po.min_dist - pr.min_dist).abs();
+                    if a == HFIELD && po.min_dist < pr.min_dist - depth_tol {
+                        // MuJoCo separates a geom from one prism at a time, and near a
+                        // prism's top edge sideways is cheaper than off the surface: its
+                        // depth may be shallower than the surface's, never deeper.
+                        out.prism_shallower += 1;
+                        out.worst_prism_shallower = out.worst_prism_shallower.max(diff);
+                        diff = 0.0;
+                    }
                     out.worst_depth_ratio = out.worst_depth_ratio.max(diff / depth_tol);
                     if diff.is_nan() || diff > depth_tol {
                         out.failures.push(format!(

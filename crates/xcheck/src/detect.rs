@@ -1,10 +1,12 @@
 //! Our collision detection on every frame of a scene.
 
-use crate::result::{ResultFrame, TouchingPair, XcheckResult, GROUND, RESULT_FORMAT};
-use crate::scene::{ShapeSpec, XcheckScene};
+use crate::result::{ResultFrame, TouchingPair, XcheckResult, GROUND, HFIELD, RESULT_FORMAT};
+use crate::scene::{HFieldSpec, ShapeSpec, XcheckScene};
 use crate::XcheckError;
 use glam::{DVec3, Quat, Vec3};
-use impact_narrow::contact::{contact, Shape};
+use impact_accel::contact::{contacts, Collider, ContactOptions};
+use impact_accel::{Compound, HeightField};
+use impact_narrow::contact::Shape;
 use impact_narrow::polytope::ConvexPolytope;
 use impact_narrow::{fit, Capsule, Kdop, Pose, ShapeError, Sphere};
 use std::sync::Arc;
@@ -12,18 +14,36 @@ use std::sync::Arc;
 /// The most distinct face planes [`ConvexPolytope::from_planes`] uses.
 const MAX_CONVEX_PLANES: usize = 128;
 
+/// A body as our collider: one primitive, or a compound of several.
+#[derive(Clone, Debug)]
+enum BodyCollider {
+    Shape(Shape),
+    Compound(Compound),
+}
+
+impl BodyCollider {
+    fn collider(&self) -> Collider<'_> {
+        match self {
+            BodyCollider::Shape(s) => Collider::Shape(s),
+            BodyCollider::Compound(c) => Collider::Compound(c),
+        }
+    }
+}
+
 /// A scene's shapes converted once, ready to run frames of poses through.
 #[derive(Clone, Debug)]
 pub struct DetectScene {
     ground: Option<Shape>,
-    shapes: Vec<Shape>,
-    /// Radius of a ball about the body origin holding the shape, slightly inflated so
+    hfield: Option<(HeightField, Pose)>,
+    bodies: Vec<BodyCollider>,
+    /// Radius of a ball about the body origin holding the body, slightly inflated so
     /// that the bounding-ball cull never drops a pair the contact query would report.
     reach: Vec<f32>,
 }
 
 impl DetectScene {
-    /// Converts the ground and every body shape (see [`to_shape`]).
+    /// Converts the ground, the heightfield and every body (see [`to_shape`]; a
+    /// compound's geoms become the children of one [`Compound`]).
     pub fn new(scene: &XcheckScene) -> Result<DetectScene, XcheckError> {
         let ground = scene
             .ground
@@ -39,14 +59,15 @@ impl DetectScene {
                 })
             })
             .transpose()?;
-        let shapes = scene
+        let hfield = scene.hfield.as_ref().map(to_hfield).transpose()?;
+        let bodies = scene
             .bodies
             .iter()
             .enumerate()
             .map(|(i, b)| {
-                to_shape(&b.shape).map_err(|e| XcheckError::Shape {
+                to_body(&b.shape).map_err(|reason| XcheckError::Shape {
                     body: Some(i),
-                    reason: e.to_string(),
+                    reason,
                 })
             })
             .collect::<Result<Vec<_>, _>>()?;
@@ -60,29 +81,54 @@ impl DetectScene {
             .collect();
         Ok(DetectScene {
             ground,
-            shapes,
+            hfield,
+            bodies,
             reach,
         })
     }
 
     /// The touching pairs for one frame of poses (one per body, in body order), each
-    /// pair tested with [`contact`] at margin 0 (the raw manifold). Pairs whose bounding
-    /// balls are apart are skipped without a query.
+    /// pair tested at margin 0 (the raw manifolds; a compound pair's are those of every
+    /// pair of children, a heightfield pair's those of every touching triangle, summed
+    /// into one count and one deepest distance). Pairs whose bounding balls are apart are
+    /// skipped without a query.
     pub fn frame(&self, poses: &[Pose]) -> ResultFrame {
         let mut pairs = Vec::new();
-        let mut push = |a: i64, b: i64, shape_a: &Shape, pa: &Pose, shape_b: &Shape, pb: &Pose| {
-            if let Some(m) = contact(shape_a, pa, shape_b, pb, 0.0) {
-                if let Some(min_dist) = m.deepest() {
-                    pairs.push(TouchingPair {
-                        a,
-                        b,
-                        contacts: m.points.len() as u64,
-                        min_dist: min_dist as f64,
-                    });
+        let mut manifolds = Vec::new();
+        let options = ContactOptions::default();
+        let mut push = |a: i64, b: i64, ca: Collider, pa: &Pose, cb: Collider, pb: &Pose| {
+            manifolds.clear();
+            contacts(ca, pa, cb, pb, &options, &mut manifolds);
+            let mut count = 0;
+            let mut deepest: Option<f32> = None;
+            for m in &manifolds {
+                count += m.manifold.points.len() as u64;
+                if let Some(d) = m.manifold.deepest() {
+                    deepest = Some(deepest.map_or(d, |e| e.min(d)));
                 }
             }
+            if let Some(min_dist) = deepest {
+                pairs.push(TouchingPair {
+                    a,
+                    b,
+                    contacts: count,
+                    min_dist: min_dist as f64,
+                });
+            }
         };
-        let n = self.shapes.len().min(poses.len());
+        let n = self.bodies.len().min(poses.len());
+        if let Some((field, field_pose)) = &self.hfield {
+            for (i, pose) in poses.iter().enumerate().take(n) {
+                push(
+                    HFIELD,
+                    i as i64,
+                    Collider::HeightField(field),
+                    field_pose,
+                    self.bodies[i].collider(),
+                    pose,
+                );
+            }
+        }
         if let Some(ground @ Shape::Plane { normal, offset }) = &self.ground {
             for (i, pose) in poses.iter().enumerate().take(n) {
                 let height = normal.dot(pose.translation) - offset;
@@ -90,9 +136,9 @@ impl DetectScene {
                     push(
                         GROUND,
                         i as i64,
-                        ground,
+                        Collider::Shape(ground),
                         &Pose::IDENTITY,
-                        &self.shapes[i],
+                        self.bodies[i].collider(),
                         pose,
                     );
                 }
@@ -105,15 +151,15 @@ impl DetectScene {
                     push(
                         i as i64,
                         j as i64,
-                        &self.shapes[i],
+                        self.bodies[i].collider(),
                         &poses[i],
-                        &self.shapes[j],
+                        self.bodies[j].collider(),
                         &poses[j],
                     );
                 }
             }
         }
-        // Ground pairs came first and body pairs in (i, j) order: already sorted.
+        // Heightfield pairs, then ground pairs, then body pairs in (i, j) order: sorted.
         ResultFrame {
             ncon: pairs.iter().map(|p| p.contacts).sum(),
             pairs,
@@ -122,8 +168,39 @@ impl DetectScene {
     }
 }
 
-/// Runs our collision detection on every frame of the scene: every body pair and every
-/// body against the ground.
+/// The scene's heightfield as ours, and its pose.
+fn to_hfield(h: &HFieldSpec) -> Result<(HeightField, Pose), XcheckError> {
+    let heights = h.heights.iter().map(|&x| x as f32).collect();
+    let field = HeightField::new(h.rows, h.columns, h.cell as f32, heights)
+        .map_err(|e| XcheckError::HField(e.to_string()))?;
+    let pose = to_pose(&h.pose).map_err(|e| XcheckError::HField(format!("pose: {e}")))?;
+    Ok((field, pose))
+}
+
+/// A body's shape as our collider: a compound's geoms, each converted by [`to_shape`],
+/// become the children of one [`Compound`].
+fn to_body(spec: &ShapeSpec) -> Result<BodyCollider, String> {
+    let ShapeSpec::Compound { geoms } = spec else {
+        return to_shape(spec)
+            .map(BodyCollider::Shape)
+            .map_err(|e| e.to_string());
+    };
+    let children = geoms
+        .iter()
+        .enumerate()
+        .map(|(i, g)| {
+            let pose = to_pose(&g.pose).map_err(|e| format!("geom {i}: pose: {e}"))?;
+            let shape = to_shape(&g.shape).map_err(|e| format!("geom {i}: {e}"))?;
+            Ok((pose, shape))
+        })
+        .collect::<Result<Vec<_>, String>>()?;
+    Compound::new(children)
+        .map(BodyCollider::Compound)
+        .map_err(|e| e.to_string())
+}
+
+/// Runs our collision detection on every frame of the scene: every body pair, every
+/// body against the ground and against the heightfield.
 ///
 /// Errors: a shape or pose our types reject (the scene's own [`validate`] passes only
 /// values they accept, except convex vertex sets that are flat or have too many faces).
@@ -190,6 +267,9 @@ pub enum ShapeSpecError {
         /// The most supported.
         max: usize,
     },
+    /// A compound is a body of several primitives, not one primitive.
+    #[error("a compound is not a primitive shape")]
+    Compound,
     /// The face planes, rounded to f32, bound no volume.
     #[error("the convex hull has no volume (got {volume})")]
     NoVolume {
@@ -198,8 +278,9 @@ pub enum ShapeSpecError {
     },
 }
 
-/// A file shape as our contact [`Shape`]: a convex vertex set becomes the
-/// [`ConvexPolytope`] bounded by the face planes of its convex hull.
+/// A file primitive as our contact [`Shape`]: a convex vertex set becomes the
+/// [`ConvexPolytope`] bounded by the face planes of its convex hull. A compound is not a
+/// primitive ([`ShapeSpecError::Compound`]).
 ///
 /// ```
 /// use impact_xcheck::{to_shape, ShapeSpec};
@@ -225,6 +306,7 @@ pub fn to_shape(spec: &ShapeSpec) -> Result<Shape, ShapeSpecError> {
             return convex_from_vertices(&vertices.iter().map(v).collect::<Vec<_>>())
                 .map(|p| Shape::Convex(Arc::new(p)))
         }
+        ShapeSpec::Compound { .. } => return Err(ShapeSpecError::Compound),
     };
     Ok(shape?)
 }

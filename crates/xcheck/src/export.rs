@@ -108,6 +108,7 @@ pub fn export(shapes: &[Shape], frames: &[Vec<Pose>]) -> Result<XcheckScene, Xch
     Ok(XcheckScene {
         format: SCENE_FORMAT.to_string(),
         ground,
+        hfield: None,
         bodies,
         frames: out,
     })

@@ -4,7 +4,8 @@
 //! documents connect the engine to a checker (specified in `docs/xcheck.md`):
 //!
 //! * [`XcheckScene`] (`xcheck-scene/1`): shapes in their body frames, an optional ground
-//!   half-space, and frames of poses (quaternions **w first**);
+//!   half-space, and frames of poses (quaternions **w first**); `xcheck-scene/2` adds a
+//!   static heightfield and compound bodies (several geoms at local poses);
 //! * [`XcheckResult`] (`xcheck-result/1`): per frame the touching pairs with their contact
 //!   counts and deepest signed distances.
 //!
@@ -32,8 +33,13 @@ mod scene;
 pub use compare::{compare, Comparison, Tolerances};
 pub use detect::{detect, to_pose, to_shape, DetectScene, ShapeSpecError, ENGINE};
 pub use export::export;
-pub use result::{NearPair, ResultFrame, TouchingPair, XcheckResult, GROUND, RESULT_FORMAT};
-pub use scene::{Body, Ground, ShapeSpec, XcheckScene, SCENE_FORMAT};
+pub use result::{
+    NearPair, ResultFrame, TouchingPair, XcheckResult, GROUND, HFIELD, RESULT_FORMAT,
+};
+pub use scene::{
+    Body, Geom, Ground, HFieldSpec, ShapeSpec, XcheckScene, IDENTITY_POSE, MAX_GEOMS,
+    MAX_HFIELD_SAMPLES, SCENE_FORMAT, SCENE_FORMAT_2,
+};
 
 use std::fmt;
 
@@ -68,6 +74,9 @@ pub enum XcheckError {
         /// What is wrong.
         reason: String,
     },
+    /// The heightfield is invalid (too few samples, a height count that is not
+    /// `rows × columns`, a cell size or height that is not finite and positive, ...).
+    HField(String),
     /// A shape (or the ground, `body: None`) is invalid.
     Shape {
         /// Body index, `None` for the ground.
@@ -104,6 +113,7 @@ impl fmt::Display for XcheckError {
                 body,
                 reason,
             } => write!(f, "frame {frame}, body {body}: {reason}"),
+            XcheckError::HField(reason) => write!(f, "hfield: {reason}"),
             XcheckError::Shape { body: None, reason } => write!(f, "ground: {reason}"),
             XcheckError::Shape {
                 body: Some(b),

@@ -10,6 +10,9 @@ pub const RESULT_FORMAT: &str = "xcheck-result/1";
 /// The index the ground takes in a pair.
 pub const GROUND: i64 = -1;
 
+/// The index the heightfield takes in a pair (scenes with a heightfield only).
+pub const HFIELD: i64 = -2;
+
 /// Touching pairs per frame, as one engine saw them.
 ///
 /// ```
@@ -42,7 +45,8 @@ pub struct XcheckResult {
 pub struct ResultFrame {
     /// The sum of `contacts` over `pairs`.
     pub ncon: u64,
-    /// Touching pairs sorted by `(a, b)`, `a < b`, the ground as [`GROUND`].
+    /// Touching pairs sorted by `(a, b)`, `a < b`, the ground as [`GROUND`], the
+    /// heightfield as [`HFIELD`].
     pub pairs: Vec<TouchingPair>,
     /// Pairs (touching or not) with their signed distance, when it is within the
     /// result's `near_cutoff` of zero; sorted by `(a, b)`.
@@ -54,9 +58,9 @@ pub struct ResultFrame {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(from = "(i64, i64, u64, f64)", into = "(i64, i64, u64, f64)")]
 pub struct TouchingPair {
-    /// Lower index (the ground is [`GROUND`]).
+    /// Lower index (the ground is [`GROUND`], the heightfield [`HFIELD`]).
     pub a: i64,
-    /// Higher index.
+    /// Higher index (a body).
     pub b: i64,
     /// Number of contact points.
     pub contacts: u64,
@@ -142,8 +146,10 @@ impl XcheckResult {
                 ("pairs", keys.collect::<Vec<_>>()),
                 ("near", near_keys.collect()),
             ] {
-                if keys.iter().any(|&(a, b)| a >= b || a < GROUND) {
-                    return Err(bad(format!("{what}: every pair needs -1 <= a < b")));
+                if keys.iter().any(|&(a, b)| a >= b || a < HFIELD || b < 0) {
+                    return Err(bad(format!(
+                        "{what}: every pair needs -2 <= a < b and b >= 0"
+                    )));
                 }
                 if keys.windows(2).any(|w| w[0] >= w[1]) {
                     return Err(bad(format!("{what}: pairs must be sorted and unique")));

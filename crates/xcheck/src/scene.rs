@@ -1,12 +1,36 @@
-//! The `xcheck-scene/1` document: shapes in their body frames and frames of poses.
+//! The `xcheck-scene/1` and `/2` documents: shapes in their body frames, an optional
+//! ground and heightfield, and frames of poses.
 
 use crate::XcheckError;
+use impact_narrow::ROTATION_LENGTH_TOLERANCE;
 use serde::{Deserialize, Serialize};
 
-/// The format tag of a scene document.
+/// The format tag of a scene of primitive bodies and an optional ground.
 pub const SCENE_FORMAT: &str = "xcheck-scene/1";
 
-/// A scene to cross-check: optional ground, free bodies, and frames of poses.
+/// The format tag of a scene that uses a heightfield or bodies of several geoms; every
+/// `/1` scene is a `/2` scene with the same meaning.
+pub const SCENE_FORMAT_2: &str = "xcheck-scene/2";
+
+/// The most geoms one compound body may have.
+pub const MAX_GEOMS: usize = 64;
+
+/// The most samples a heightfield may have (a 2049 × 2049 grid).
+pub const MAX_HFIELD_SAMPLES: usize = 2049 * 2049;
+
+/// The identity pose `[x, y, z, qw, qx, qy, qz]`.
+pub const IDENTITY_POSE: [f64; 7] = [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0];
+
+fn identity_pose() -> [f64; 7] {
+    IDENTITY_POSE
+}
+
+fn is_identity_pose(p: &[f64; 7]) -> bool {
+    *p == IDENTITY_POSE
+}
+
+/// A scene to cross-check: optional ground, optional heightfield, free bodies, and
+/// frames of poses.
 ///
 /// ```
 /// use impact_xcheck::XcheckScene;
@@ -19,11 +43,15 @@ pub const SCENE_FORMAT: &str = "xcheck-scene/1";
 /// ```
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct XcheckScene {
-    /// Always [`SCENE_FORMAT`].
+    /// [`SCENE_FORMAT`], or [`SCENE_FORMAT_2`] when the scene has a heightfield or a
+    /// compound body ([`required_format`](Self::required_format)).
     pub format: String,
     /// The half-space `normal · p <= offset`; `None` (null or absent) for no ground.
     #[serde(default)]
     pub ground: Option<Ground>,
+    /// A static heightfield (`xcheck-scene/2`); `None` (null or absent) for none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hfield: Option<HFieldSpec>,
     /// The free bodies; a pair `(a, b)` in a result indexes this list.
     pub bodies: Vec<Body>,
     /// One entry per frame, each one pose per body: `[x, y, z, qw, qx, qy, qz]`.
@@ -37,6 +65,30 @@ pub struct Ground {
     pub normal: [f64; 3],
     /// Offset along the normal (of the unit normal, once normalised by the reader).
     pub offset: f64,
+}
+
+/// A static heightfield: `rows × columns` samples `cell` metres apart, in its own frame
+/// placed in the world by `pose`.
+///
+/// In the heightfield's frame, y is up: sample `(row, column)` is the point
+/// `(column · cell, height, row · cell)` (rows along z, columns along x, the grid's corner
+/// at the origin), and cell `(r, c)` is split into the triangles `[p00, p10, p01]` and
+/// `[p10, p11, p01]` (`pij` the sample at row `r + i`, column `c + j`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HFieldSpec {
+    /// Samples along z (at least 2).
+    pub rows: usize,
+    /// Samples along x (at least 2).
+    pub columns: usize,
+    /// Distance between neighbouring samples on x and on z.
+    pub cell: f64,
+    /// `rows × columns` heights, row-major (row 0 first).
+    pub heights: Vec<f64>,
+    /// The heightfield frame in the world, `[x, y, z, qw, qx, qy, qz]` (w first);
+    /// absent: the identity.
+    #[serde(default = "identity_pose", skip_serializing_if = "is_identity_pose")]
+    pub pose: [f64; 7],
 }
 
 /// One free body with one shape.
@@ -77,6 +129,24 @@ pub enum ShapeSpec {
         /// At least four points not on one plane.
         vertices: Vec<[f64; 3]>,
     },
+    /// A body of several primitive geoms, each at a pose in the body frame
+    /// (`xcheck-scene/2`); in MuJoCo one body with several geoms.
+    Compound {
+        /// 2 to [`MAX_GEOMS`] geoms, none of them a compound.
+        geoms: Vec<Geom>,
+    },
+}
+
+/// One geom of a compound body.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Geom {
+    /// The geom frame in the body frame, `[x, y, z, qw, qx, qy, qz]` (w first); absent:
+    /// the identity.
+    #[serde(default = "identity_pose", skip_serializing_if = "is_identity_pose")]
+    pub pose: [f64; 7],
+    /// The primitive in the geom frame (not a compound).
+    pub shape: ShapeSpec,
 }
 
 impl ShapeSpec {
@@ -88,6 +158,10 @@ impl ShapeSpec {
             ShapeSpec::Box { half_extents } => norm(half_extents),
             ShapeSpec::Capsule { radius, a, b } => norm(a).max(norm(b)) + radius,
             ShapeSpec::Convex { vertices } => vertices.iter().map(norm).fold(0.0, f64::max),
+            ShapeSpec::Compound { geoms } => geoms
+                .iter()
+                .map(|g| norm(&[g.pose[0], g.pose[1], g.pose[2]]) + g.shape.bounding_radius())
+                .fold(0.0, f64::max),
         }
     }
 
@@ -98,6 +172,7 @@ impl ShapeSpec {
             ShapeSpec::Box { .. } => "box",
             ShapeSpec::Capsule { .. } => "capsule",
             ShapeSpec::Convex { .. } => "convex",
+            ShapeSpec::Compound { .. } => "compound",
         }
     }
 }
@@ -116,14 +191,39 @@ impl XcheckScene {
         serde_json::to_string(self).unwrap_or_default()
     }
 
-    /// Checks the format tag, that every frame has one pose per body, that numbers are
-    /// finite, shapes have positive sizes and quaternions are not zero.
+    /// The oldest format tag that can hold this scene: [`SCENE_FORMAT_2`] with a
+    /// heightfield or a compound body, [`SCENE_FORMAT`] otherwise.
+    pub fn required_format(&self) -> &'static str {
+        let compound = self
+            .bodies
+            .iter()
+            .any(|b| matches!(b.shape, ShapeSpec::Compound { .. }));
+        if self.hfield.is_some() || compound {
+            SCENE_FORMAT_2
+        } else {
+            SCENE_FORMAT
+        }
+    }
+
+    /// Checks the format tag (a `/1` scene has no heightfield and no compound), that
+    /// every frame has one pose per body, that numbers are finite, shapes have positive
+    /// sizes, heightfields as many heights as samples, and quaternions are unit.
     pub fn validate(&self) -> Result<(), XcheckError> {
-        if self.format != SCENE_FORMAT {
+        if self.format != SCENE_FORMAT && self.format != SCENE_FORMAT_2 {
             return Err(XcheckError::Format {
-                expected: SCENE_FORMAT,
+                expected: SCENE_FORMAT_2,
                 found: self.format.clone(),
             });
+        }
+        let required = self.required_format();
+        if self.format == SCENE_FORMAT && required != SCENE_FORMAT {
+            return Err(XcheckError::Format {
+                expected: required,
+                found: self.format.clone(),
+            });
+        }
+        if let Some(h) = &self.hfield {
+            check_hfield(h).map_err(XcheckError::HField)?;
         }
         if let Some(g) = &self.ground {
             let n = g.normal;
@@ -155,21 +255,63 @@ impl XcheckScene {
                 });
             }
             for (b, pose) in frame.iter().enumerate() {
-                let q = &pose[3..];
-                let q_len = q.iter().map(|x| x * x).sum::<f64>().sqrt();
-                if !(pose.iter().all(|x| x.is_finite()) && q_len > 0.5 && q_len < 2.0) {
-                    return Err(XcheckError::Pose {
-                        frame: f,
-                        body: b,
-                        reason: format!(
-                            "needs finite numbers and a unit quaternion (w first), got {pose:?}"
-                        ),
-                    });
-                }
+                check_pose(pose).map_err(|reason| XcheckError::Pose {
+                    frame: f,
+                    body: b,
+                    reason,
+                })?;
             }
         }
         Ok(())
     }
+}
+
+/// A pose `[x, y, z, qw, qx, qy, qz]`: finite, its quaternion unit within
+/// [`ROTATION_LENGTH_TOLERANCE`] (loose enough for 6-digit text; readers normalise it).
+fn check_pose(pose: &[f64; 7]) -> Result<(), String> {
+    let q_len = pose[3..].iter().map(|x| x * x).sum::<f64>().sqrt();
+    let tolerance = f64::from(ROTATION_LENGTH_TOLERANCE);
+    if pose.iter().all(|x| x.is_finite()) && (q_len - 1.0).abs() <= tolerance {
+        Ok(())
+    } else {
+        Err(format!(
+            "needs finite numbers and a unit quaternion (w first), got {pose:?}"
+        ))
+    }
+}
+
+fn check_hfield(h: &HFieldSpec) -> Result<(), String> {
+    if h.rows < 2 || h.columns < 2 {
+        return Err(format!(
+            "needs at least 2 × 2 samples, got {} × {}",
+            h.rows, h.columns
+        ));
+    }
+    match h.rows.checked_mul(h.columns) {
+        Some(n) if n <= MAX_HFIELD_SAMPLES => {
+            if h.heights.len() != n {
+                return Err(format!(
+                    "{} × {} samples need {n} heights, got {}",
+                    h.rows,
+                    h.columns,
+                    h.heights.len()
+                ));
+            }
+        }
+        _ => {
+            return Err(format!(
+                "{} × {} samples, at most {MAX_HFIELD_SAMPLES} are supported",
+                h.rows, h.columns
+            ))
+        }
+    }
+    if !(h.cell.is_finite() && h.cell > 0.0) {
+        return Err(format!("cell must be finite and positive, got {}", h.cell));
+    }
+    if let Some(i) = h.heights.iter().position(|x| !x.is_finite()) {
+        return Err(format!("height {i} is not finite"));
+    }
+    check_pose(&h.pose).map_err(|e| format!("pose {e}"))
 }
 
 fn check_shape(shape: &ShapeSpec) -> Result<(), String> {
@@ -205,6 +347,21 @@ fn check_shape(shape: &ShapeSpec) -> Result<(), String> {
                 ));
             }
             vertices.iter().try_for_each(|v| finite(v, "convex vertex"))
+        }
+        ShapeSpec::Compound { geoms } => {
+            if geoms.len() < 2 || geoms.len() > MAX_GEOMS {
+                return Err(format!(
+                    "a compound needs 2 to {MAX_GEOMS} geoms, got {}",
+                    geoms.len()
+                ));
+            }
+            geoms.iter().enumerate().try_for_each(|(i, g)| {
+                if matches!(g.shape, ShapeSpec::Compound { .. }) {
+                    return Err(format!("geom {i}: a compound cannot hold a compound"));
+                }
+                check_pose(&g.pose).map_err(|e| format!("geom {i}: pose {e}"))?;
+                check_shape(&g.shape).map_err(|e| format!("geom {i}: {e}"))
+            })
         }
     }
 }

@@ -5,7 +5,8 @@ use glam::{Quat, Vec3};
 use impact_narrow::contact::{contact, Shape};
 use impact_narrow::{Capsule, Kdop, Pose, Sphere};
 use impact_xcheck::{
-    compare, detect, export, Tolerances, XcheckError, XcheckResult, XcheckScene, GROUND,
+    compare, detect, export, ShapeSpec, Tolerances, XcheckError, XcheckResult, XcheckScene, GROUND,
+    HFIELD, IDENTITY_POSE, SCENE_FORMAT, SCENE_FORMAT_2,
 };
 use std::sync::Arc;
 
@@ -20,10 +21,202 @@ const BALL: &str = r#"[{"name": "ball", "shape": {"type": "sphere", "radius": 0.
 
 #[test]
 fn wrong_format_tag_is_rejected() {
-    let text = scene(BALL, "[]").replace("xcheck-scene/1", "xcheck-scene/2");
+    let text = scene(BALL, "[]").replace("xcheck-scene/1", "xcheck-scene/3");
     let err = XcheckScene::from_json(&text).unwrap_err();
     assert!(matches!(err, XcheckError::Format { .. }), "{err}");
-    assert!(err.to_string().contains("xcheck-scene/2"));
+    assert!(err.to_string().contains("xcheck-scene/3"));
+}
+
+/// A z-up scene (`/2`) with a 3 × 4 heightfield turned from its own y-up frame onto z
+/// and moved, and the bodies given.
+fn hfield_scene(heights: &str, bodies: &str, frames: &str) -> String {
+    let h = std::f64::consts::FRAC_1_SQRT_2;
+    format!(
+        r#"{{"format": "xcheck-scene/2",
+            "hfield": {{"rows": 3, "columns": 4, "cell": 0.5, "heights": {heights},
+                        "pose": [-1, 1, 0.25, {h}, {h}, 0, 0]}},
+            "bodies": {bodies}, "frames": {frames}}}"#
+    )
+}
+
+const TILTED: &str = "[0, 0.1, 0.2, 0.3, 0, 0.1, 0.2, 0.3, 0, 0.1, 0.2, 0.3]";
+
+#[test]
+fn hfield_and_compound_round_trip_exactly() {
+    let bodies = r#"[{"name": "dumbbell", "shape": {"type": "compound", "geoms": [
+        {"pose": [-0.3, 0, 0, 1, 0, 0, 0], "shape": {"type": "sphere", "radius": 0.1}},
+        {"pose": [0.3, 0, 0, 0.9238795325112867, 0, 0.3826834323650898, 0],
+         "shape": {"type": "box", "half_extents": [0.1, 0.1, 0.1]}},
+        {"shape": {"type": "capsule", "radius": 0.02, "a": [-0.3, 0, 0], "b": [0.3, 0, 0]}}]}}]"#;
+    let text = hfield_scene(TILTED, bodies, "[[[0, 0, 1, 1, 0, 0, 0]]]");
+    let read = XcheckScene::from_json(&text).unwrap();
+    assert_eq!(read.format, SCENE_FORMAT_2);
+    assert_eq!(read.required_format(), SCENE_FORMAT_2);
+    let hfield = read.hfield.as_ref().unwrap();
+    assert_eq!((hfield.rows, hfield.columns, hfield.cell), (3, 4, 0.5));
+    assert_eq!(hfield.heights[3].to_bits(), 0.3f64.to_bits());
+    let ShapeSpec::Compound { geoms } = &read.bodies[0].shape else {
+        panic!("a compound body")
+    };
+    assert_eq!(geoms.len(), 3);
+    assert_eq!(geoms[2].pose, IDENTITY_POSE); // absent pose: the identity
+    assert_eq!(read.bodies[0].shape.kind(), "compound");
+    // Bounding radius: the box geom's centre 0.3 out plus its half diagonal.
+    let r = read.bodies[0].shape.bounding_radius();
+    assert!((r - (0.3 + 0.1 * 3f64.sqrt())).abs() < 1e-12, "{r}");
+    let again = XcheckScene::from_json(&read.to_json()).unwrap();
+    assert_eq!(again, read);
+    // The identity pose of the third geom is not written back.
+    assert_eq!(read.to_json().matches("\"pose\"").count(), 3);
+}
+
+#[test]
+fn scene_of_version_1_reads_and_writes_unchanged() {
+    let text = scene(BALL, "[[[0, 0, 0.49, 1, 0, 0, 0]]]");
+    let read = XcheckScene::from_json(&text).unwrap();
+    assert_eq!(
+        (read.format.as_str(), read.required_format()),
+        (SCENE_FORMAT, SCENE_FORMAT)
+    );
+    assert!(read.hfield.is_none());
+    let written = read.to_json();
+    assert!(!written.contains("hfield") && written.contains("xcheck-scene/1"));
+}
+
+#[test]
+fn version_1_scene_with_an_hfield_or_a_compound_is_rejected() {
+    let text = hfield_scene(TILTED, BALL, "[[[0, 0, 1, 1, 0, 0, 0]]]")
+        .replace("xcheck-scene/2", "xcheck-scene/1");
+    let err = XcheckScene::from_json(&text).unwrap_err();
+    assert!(
+        matches!(&err, XcheckError::Format { expected, found } if *expected == SCENE_FORMAT_2 && found == SCENE_FORMAT),
+        "{err}"
+    );
+    let pair = r#"[{"shape": {"type": "compound", "geoms": [
+        {"shape": {"type": "sphere", "radius": 0.1}}, {"shape": {"type": "sphere", "radius": 0.2}}]}}]"#;
+    let err = XcheckScene::from_json(&scene(pair, "[[[0, 0, 1, 1, 0, 0, 0]]]")).unwrap_err();
+    assert!(matches!(err, XcheckError::Format { .. }), "{err}");
+}
+
+#[test]
+fn bad_hfields_are_typed_errors() {
+    let frames = "[[[0, 0, 1, 1, 0, 0, 0]]]";
+    let good = hfield_scene(TILTED, BALL, frames);
+    assert!(XcheckScene::from_json(&good).is_ok());
+    for (bad, says) in [
+        (good.replace(TILTED, "[0, 0.1, 0.2]"), "need 12 heights"),
+        (good.replace("\"rows\": 3", "\"rows\": 1"), "at least 2 × 2"),
+        (good.replace("\"cell\": 0.5", "\"cell\": -0.5"), "cell"),
+        (good.replace("\"cell\": 0.5", "\"cell\": 0"), "cell"),
+        (
+            good.replace("\"rows\": 3", "\"rows\": 4294967296")
+                .replace("\"columns\": 4", "\"columns\": 4294967296"),
+            "at most",
+        ),
+        (good.replace("[-1, 1, 0.25,", "[-1, 1, 0.25, 0,"), "JSON"),
+        (
+            good.replace("[-1, 1, 0.25, 0.7", "[-1, 1, 0.25, 0.2"),
+            "quaternion",
+        ),
+    ] {
+        let err = XcheckScene::from_json(&bad).unwrap_err();
+        assert!(err.to_string().contains(says), "{bad}: {err}");
+    }
+    let unknown = good.replace("\"cell\": 0.5", "\"cell\": 0.5, \"base\": 1");
+    assert!(matches!(
+        XcheckScene::from_json(&unknown),
+        Err(XcheckError::Json(_))
+    ));
+    // Finite in f64, infinite in f32: the reader passes it, detection says why not.
+    let huge = XcheckScene::from_json(&good.replace("0.3]", "1e300]")).unwrap();
+    assert!(matches!(detect(&huge), Err(XcheckError::HField(_))));
+}
+
+#[test]
+fn bad_compounds_are_typed_errors() {
+    let frames = "[[[0, 0, 1, 1, 0, 0, 0]]]";
+    let geom = r#"{"shape": {"type": "sphere", "radius": 0.1}}"#;
+    let body =
+        |geoms: &str| format!(r#"[{{"shape": {{"type": "compound", "geoms": [{geoms}]}}}}]"#);
+    let one = hfield_scene(TILTED, &body(geom), frames);
+    let nested = hfield_scene(
+        TILTED,
+        &body(&format!(
+            r#"{geom}, {{"shape": {{"type": "compound", "geoms": [{geom}, {geom}]}}}}"#
+        )),
+        frames,
+    );
+    let bad_pose = hfield_scene(
+        TILTED,
+        &body(&format!(
+            r#"{geom}, {{"pose": [0, 0, 0, 2, 0, 0, 0], "shape": {{"type": "sphere", "radius": 0.1}}}}"#
+        )),
+        frames,
+    );
+    let bad_child = hfield_scene(
+        TILTED,
+        &body(&format!(
+            r#"{geom}, {{"shape": {{"type": "box", "half_extents": [1, 0, 1]}}}}"#
+        )),
+        frames,
+    );
+    for (text, says) in [
+        (one, "2 to 64 geoms"),
+        (nested, "geom 1: a compound cannot hold a compound"),
+        (bad_pose, "geom 1: pose"),
+        (bad_child, "geom 1: box half extent"),
+    ] {
+        let err = XcheckScene::from_json(&text).unwrap_err();
+        assert!(
+            matches!(&err, XcheckError::Shape { body: Some(0), reason } if reason.contains(says)),
+            "{says}: {err}"
+        );
+    }
+}
+
+/// Sample `(row, column)` of the tilted heightfield is at world
+/// `(-1 + 0.5 column, 1 - 0.5 row, 0.25 + 0.1 column)` (its y turned onto z): a sphere
+/// of radius 0.1 above a cell centre, 1 mm into the surface, touches it (index -2) with
+/// depth 1 mm along the slope's normal; a dumbbell lying over the ground pairs with both.
+#[test]
+fn hfield_pairs_take_the_hfield_index_and_the_surface_depth() {
+    let slope = 0.2f64; // 0.1 m per 0.5 m cell
+    let cos = 1.0 / (1.0 + slope * slope).sqrt();
+    let (x, y) = (-1.0 + 0.75, 1.0 - 0.25);
+    let surface = 0.25 + slope * (x + 1.0);
+    let z = surface + (0.1 - 1e-3) / cos;
+    let bodies = r#"[{"shape": {"type": "sphere", "radius": 0.1}},
+        {"shape": {"type": "compound", "geoms": [
+            {"pose": [-0.3, 0, 0, 1, 0, 0, 0], "shape": {"type": "sphere", "radius": 0.1}},
+            {"pose": [0.3, 0, 0, 1, 0, 0, 0], "shape": {"type": "box", "half_extents": [0.1, 0.1, 0.1]}}]}}]"#;
+    let frames = format!("[[[{x}, {y}, {z}, 1, 0, 0, 0], [5, 0, 0.099, 1, 0, 0, 0]]]");
+    let text = hfield_scene(TILTED, bodies, &frames).replace(
+        r#""hfield""#,
+        r#""ground": {"normal": [0, 0, 1], "offset": 0}, "hfield""#,
+    );
+    let result = detect(&XcheckScene::from_json(&text).unwrap()).unwrap();
+    let pairs: Vec<(i64, i64, u64)> = result.frames[0]
+        .pairs
+        .iter()
+        .map(|p| (p.a, p.b, p.contacts))
+        .collect();
+    // The dumbbell's sphere (1) and box (4 corners) both 1 mm into the ground.
+    assert_eq!(pairs, vec![(HFIELD, 0, 1), (GROUND, 1, 5)]);
+    let depth = result.frames[0].pairs[0].min_dist;
+    assert!((depth + 1e-3).abs() < 1e-5, "{depth}");
+    assert!((result.frames[0].pairs[1].min_dist + 1e-3).abs() < 1e-5);
+}
+
+#[test]
+fn results_take_the_hfield_index_only_below_a_body() {
+    let ok = r#"{"format": "xcheck-result/1", "frames": [{"ncon": 2, "pairs": [[-2, 0, 1, -0.1], [-1, 0, 1, -0.2]]}]}"#;
+    assert!(XcheckResult::from_json(ok).is_ok());
+    for bad in [
+        ok.replace("[-1, 0,", "[-2, -1,"),
+        ok.replace("[-2, 0,", "[-3, 0,"),
+    ] {
+        assert!(XcheckResult::from_json(&bad).is_err(), "{bad} accepted");
+    }
 }
 
 #[test]
