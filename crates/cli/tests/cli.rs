@@ -381,11 +381,11 @@ fn contacts_reads_scenes_it_did_not_write_and_matches_the_library() {
     assert_eq!(pairs(1), [(-1, 3, 3)]);
     std::fs::write(
         &input,
-        HAND_WRITTEN.replace("xcheck-scene/1", "xcheck-scene/2"),
+        HAND_WRITTEN.replace("xcheck-scene/1", "xcheck-scene/3"),
     )
     .unwrap();
     let (ok, _, err) = impact(&["contacts", &arg(&input), "-o", &arg(&out)]);
-    assert!(!ok && err.contains("xcheck-scene/2"), "{err}");
+    assert!(!ok && err.contains("xcheck-scene/3"), "{err}");
     let _ = std::fs::remove_file(&input);
     let _ = std::fs::remove_file(&out);
 }
