@@ -272,6 +272,15 @@ def run(scene_path, out_path):
         if body < 0:
             body = HFIELD if m.geom_type[g] == mujoco.mjtGeom.mjGEOM_HFIELD else GROUND
         owner.append(body)
+    # Geom index within its body (0 for a primitive body and for world geoms).
+    local = [0 if owner[g] < 0 else g - int(m.body_geomadr[m.geom_bodyid[g]]) for g in range(m.ngeom)]
+    compound = {i for i, b in enumerate(scene["bodies"]) if b["shape"]["type"] == "compound"}
+
+    def keyed(g1, g2):
+        """((a, b), (a, i, b, j)) for a geom pair, the lower scene index first."""
+        (a, i), (b, j) = sorted(((owner[g1], local[g1]), (owner[g2], local[g2])))
+        return (a, b), (a, i, b, j)
+
     m_wide = mujoco.MjModel.from_xml_string(build_mjcf(scene))
     m_wide.geom_margin[:] = NEAR_CUTOFF
     d_wide = mujoco.MjData(m_wide)
@@ -282,13 +291,16 @@ def run(scene_path, out_path):
         d.qpos[:] = np.asarray(frame, dtype=np.float64).reshape(-1)
         mujoco.mj_kinematics(m, d)
         mujoco.mj_collision(m, d)
-        pairs = {}
+        pairs, parts = {}, {}
         for c in range(d.ncon):
-            g1, g2 = d.contact.geom[c]
-            a, b = sorted((owner[g1], owner[g2]))
+            g1, g2 = (int(g) for g in d.contact.geom[c])
+            (a, b), part = keyed(g1, g2)
             dist = float(d.contact.dist[c])
             n, low = pairs.get((a, b), (0, math.inf))
             pairs[(a, b)] = (n + 1, min(low, dist))
+            if a in compound or b in compound:
+                n, low = parts.get(part, (0, math.inf))
+                parts[part] = (n + 1, min(low, dist))
         t2 = time.perf_counter()
         # Near list: candidates are the pairs a second collision pass with every margin
         # set to NEAR_CUTOFF reports (all pairs closer than 2 NEAR_CUTOFF, with their
@@ -302,18 +314,25 @@ def run(scene_path, out_path):
             g1, g2 = (int(g) for g in d_wide.contact.geom[c])
             key = (g1, g2) if g1 < g2 else (g2, g1)
             wide[key] = min(wide.get(key, math.inf), float(d_wide.contact.dist[c]))
-        closest = {}
+        closest, near_parts = {}, []
         for (g1, g2), low in sorted(wide.items()):
             if abs(low) > 2.0 * NEAR_CUTOFF:
                 continue
             dist = float(mujoco.mj_geomDistance(m, d, g1, g2, NEAR_CUTOFF, None))
-            key = tuple(sorted((owner[g1], owner[g2])))
+            key, part = keyed(g1, g2)
             closest[key] = min(closest.get(key, math.inf), dist)
+            if (key[0] in compound or key[1] in compound) and abs(dist) < NEAR_CUTOFF:
+                near_parts.append([*part, dist])
         near = sorted([a, b, dist] for (a, b), dist in closest.items() if abs(dist) < NEAR_CUTOFF)
         t_collide += t2 - t1
         t_near += time.perf_counter() - t2
         out = sorted([a, b, n, low] for (a, b), (n, low) in pairs.items())
-        frames.append({"ncon": sum(p[2] for p in out), "pairs": out, "near": near})
+        result_frame = {"ncon": sum(p[2] for p in out), "pairs": out, "near": near}
+        if parts:
+            result_frame["parts"] = sorted([*k, n, low] for k, (n, low) in parts.items())
+        if near_parts:
+            result_frame["near_parts"] = sorted(near_parts)
+        frames.append(result_frame)
     result = {
         "format": RESULT_FORMAT,
         "engine": f"mujoco {mujoco.__version__}",
@@ -397,54 +416,111 @@ def plane_count(scene, s, t, q, band):
     return None
 
 
-def count_rule(scene, f, a, b, band):
-    """Mirror of compare::count_rule: (rule name, count) or None."""
-    if a == HFIELD:
+def element(scene, f, b, i):
+    """Mirror of compare::element: "plane", "hfield", or (shape, t, q) of geom i of body b."""
+    if b == GROUND:
+        return "plane"
+    if b == HFIELD:
+        return "hfield"
+    t, q = pose(scene, f, b)
+    s = scene["bodies"][b]["shape"]
+    if s["type"] == "compound":
+        if i >= len(s["geoms"]):
+            return None
+        g = s["geoms"][i]
+        gt, gq = geom_pose(g)
+        return g["shape"], add(t, rotate(q, gt)), quat_mul(q, gq)
+    return (s, t, q) if i == 0 else None
+
+
+def element_kind(e):
+    return e if isinstance(e, str) else e[0]["type"]
+
+
+def element_rule(scene, ea, eb, band):
+    """Mirror of compare::element_rule: (rule name, count) or None."""
+    if ea == "hfield" or eb == "hfield":
         return None
-    spec = lambda i: None if i < 0 else scene["bodies"][i]["shape"]
-    sa, sb = spec(a), spec(b)
-    is_type = lambda s, name: s is not None and s["type"] == name
-    if not is_type(sa, "compound") and not is_type(sb, "compound") and (is_type(sa, "sphere") or is_type(sb, "sphere")):
+    if element_kind(ea) == "sphere" or element_kind(eb) == "sphere":
         return "sphere-anything: 1", 1
-    if a == GROUND:
-        t, q = pose(scene, f, b)
-        if sb["type"] == "compound":
-            total = 0
-            for g in sb["geoms"]:
-                gt, gq = geom_pose(g)
-                n = plane_count(scene, g["shape"], add(t, rotate(q, gt)), quat_mul(q, gq), band)
-                if n is None:
-                    return None
-                total += n
-            return ("compound-plane: sum of the geoms' rules", total) if total else None
-        n = plane_count(scene, sb, t, q, band)
+    if ea == "plane" and element_kind(eb) in ("box", "capsule"):
+        s, t, q = eb
+        n = plane_count(scene, s, t, q, band)
         if not n:
             return None
-        if sb["type"] == "box":
-            return "box-plane: min(corners below, 4)", n
-        if sb["type"] == "capsule":
-            return "capsule-plane: ends below", n
-        return None
-    if is_type(sa, "capsule") and is_type(sb, "capsule"):
-        u = rotate(pose(scene, f, a)[1], sub(sa["b"], sa["a"]))
-        v = rotate(pose(scene, f, b)[1], sub(sb["b"], sb["a"]))
+        return ("box-plane: min(corners below, 4)", n) if s["type"] == "box" else ("capsule-plane: ends below", n)
+    if element_kind(ea) == "capsule" and element_kind(eb) == "capsule":
+        (sa, _, qa), (sb, _, qb) = ea, eb
+        u = rotate(qa, sub(sa["b"], sa["a"]))
+        v = rotate(qb, sub(sb["b"], sb["a"]))
         sin = norm(cross(u, v)) / (norm(u) * norm(v))
         if sin > 0.02:
             return "capsule-capsule crossing: 1", 1
     return None
 
 
+def count_rule(scene, f, a, b, band):
+    """Mirror of compare::count_rule: (rule name, count) or None; compound pairs have
+    their rules per geom pair."""
+    if any(i >= 0 and scene["bodies"][i]["shape"]["type"] == "compound" for i in (a, b)):
+        return None
+    return element_rule(scene, element(scene, f, a, 0), element(scene, f, b, 0), band)
+
+
+class Judge:
+    """Mirror of compare::judge and the Comparison it fills."""
+
+    def __init__(self, cutoff):
+        self.cutoff = cutoff
+        self.failures = []
+        self.common = self.excused = self.compound_pairs = self.prism_shallower = 0
+        self.worst_depth = self.worst_prism = 0.0
+        self.rules = defaultdict(int)
+        self.histogram = defaultdict(lambda: defaultdict(int))
+
+    def __call__(self, label, kind, po, pr, near, hfield, rule, whole, scale):
+        band = BAND_RELATIVE * scale + BAND_ABSOLUTE
+        if po is not None and pr is not None:
+            if not whole:
+                return
+            (co, do), (cr, dr) = po, pr
+            depth_tol = DEPTH_RELATIVE * scale + DEPTH_ABSOLUTE
+            if kind.removeprefix("compound geoms ") in FACE_PREFERENCE_KINDS:
+                depth_tol += (FACE_PREFERENCE - 1.0) * abs(dr)
+            diff = abs(do - dr)
+            if hfield and do < dr - depth_tol:
+                # MuJoCo's prism depth may be shallower than the surface's, never deeper
+                # (compare.rs, Comparison::prism_shallower).
+                self.prism_shallower += 1
+                self.worst_prism = max(self.worst_prism, diff)
+                diff = 0.0
+            self.worst_depth = max(self.worst_depth, diff / depth_tol)
+            if not diff <= depth_tol:
+                self.failures.append(f"{label}: deepest {do} vs reference {dr} (tolerance {depth_tol:.2e})")
+            if rule is not None:
+                name, n = rule
+                self.rules[name] += 1
+                if co != n or cr != n:
+                    self.failures.append(f"{label}: rule '{name}' says {n}, ours {co}, reference {cr}")
+            else:
+                self.histogram[kind][co - cr] += 1
+        else:
+            who = "ours only" if po is not None else "reference only"
+            if near is not None and abs(near) <= band and band <= self.cutoff:
+                self.excused += 1
+            elif near is not None:
+                self.failures.append(f"{label}: touching in {who}, reference signed distance {near:.3e} "
+                                     f"outside the band {band:.2e}")
+            else:
+                self.failures.append(f"{label}: touching in {who}, reference signed distance "
+                                     f"beyond {self.cutoff:.1e}")
+
+
 def compare(scene, ours, ref):
-    failures = []
-    common = excused = 0
-    rule_checked = defaultdict(int)
-    histogram = defaultdict(lambda: defaultdict(int))
-    worst_depth = 0.0
-    prism_shallower, worst_prism = 0, 0.0
     if not (len(ours["frames"]) == len(ref["frames"]) == len(scene["frames"])):
         return [f"frame counts differ: scene {len(scene['frames'])}, ours {len(ours['frames'])}, "
                 f"reference {len(ref['frames'])}"], {}
-    cutoff = ref.get("near_cutoff") or 0.0
+    judge = Judge(ref.get("near_cutoff") or 0.0)
     nbody = len(scene["bodies"])
     for f, (o, r) in enumerate(zip(ours["frames"], ref["frames"])):
         merged = defaultdict(lambda: [None, None])
@@ -453,66 +529,59 @@ def compare(scene, ours, ref):
         for p in r["pairs"]:
             merged[(p[0], p[1])][1] = p
         near = {(p[0], p[1]): p[2] for p in r.get("near", [])}
+        parts = defaultdict(lambda: defaultdict(lambda: [None, None]))
+        for side, result in ((0, o), (1, r)):
+            for p in result.get("parts", []):
+                parts[(p[0], p[2])][(p[1], p[3])][side] = (p[4], p[5])
+        has_parts = [{(p[0], p[2]) for p in result.get("parts", [])} for result in (o, r)]
+        near_parts = {tuple(p[:4]): p[4] for p in r.get("near_parts", [])}
         for (a, b) in sorted(merged):
             po, pr = merged[(a, b)]
             static_missing = (a == GROUND and scene.get("ground") is None) or (a == HFIELD and scene.get("hfield") is None)
             if a < HFIELD or b < 0 or b >= nbody or a >= b or static_missing:
-                failures.append(f"frame {f}: pair ({a}, {b}) is not a pair of this scene")
+                judge.failures.append(f"frame {f}: pair ({a}, {b}) is not a pair of this scene")
                 continue
             k = pair_kind(scene, a, b)
             scale = length_scale(scene, f, a, b)
             band = BAND_RELATIVE * scale + BAND_ABSOLUTE
-            if po is not None and pr is not None:
-                common += 1
-                depth_tol = DEPTH_RELATIVE * scale + DEPTH_ABSOLUTE
-                if k in FACE_PREFERENCE_KINDS:
-                    depth_tol += (FACE_PREFERENCE - 1.0) * abs(pr[3])
-                diff = abs(po[3] - pr[3])
-                if a == HFIELD and po[3] < pr[3] - depth_tol:
-                    # MuJoCo's prism depth may be shallower than the surface's, never deeper
-                    # (compare.rs, Comparison::prism_shallower).
-                    prism_shallower += 1
-                    worst_prism = max(worst_prism, diff)
-                    diff = 0.0
-                worst_depth = max(worst_depth, diff / depth_tol)
-                if not diff <= depth_tol:
-                    failures.append(f"frame {f} {k} ({a}, {b}): deepest {po[3]} vs reference {pr[3]} "
-                                    f"(tolerance {depth_tol:.2e})")
-                rule = count_rule(scene, f, a, b, band)
-                if rule is not None:
-                    name, n = rule
-                    rule_checked[name] += 1
-                    if po[2] != n or pr[2] != n:
-                        failures.append(f"frame {f} {k} ({a}, {b}): rule '{name}' says {n}, ours {po[2]}, "
-                                        f"reference {pr[2]}")
-                else:
-                    histogram[k][po[2] - pr[2]] += 1
-            else:
-                who = "ours only" if po is not None else "reference only"
-                dist = near.get((a, b))
-                if dist is not None and abs(dist) <= band and band <= cutoff:
-                    excused += 1
-                elif dist is not None:
-                    failures.append(f"frame {f} {k} ({a}, {b}): touching in {who}, reference signed distance "
-                                    f"{dist:.3e} outside the band {band:.2e}")
-                else:
-                    failures.append(f"frame {f} {k} ({a}, {b}): touching in {who}, reference signed distance "
-                                    f"beyond {cutoff:.1e}")
+            both = po is not None and pr is not None
+            judge.common += both
+            by_parts = both and (a, b) in has_parts[0] and (a, b) in has_parts[1]
+            touch = lambda p: None if p is None else (p[2], p[3])
+            judge(f"frame {f} {k} ({a}, {b})", k, touch(po), touch(pr), near.get((a, b)), a == HFIELD,
+                  count_rule(scene, f, a, b, band), not by_parts, scale)
+            if not by_parts:
+                continue
+            judge.compound_pairs += 1
+            for (i, j), (qo, qr) in sorted(parts[(a, b)].items()):
+                ea, eb = element(scene, f, a, i), element(scene, f, b, j)
+                if ea is None or eb is None:
+                    judge.failures.append(f"frame {f} {k} ({a}.{i}, {b}.{j}): no such geoms")
+                    continue
+                ka, kb = element_kind(ea), element_kind(eb)
+                if KIND_RANK[ka] > KIND_RANK[kb]:
+                    ka, kb = kb, ka
+                pk = f"compound geoms {ka}-{kb}"
+                judge(f"frame {f} {pk} ({a}.{i}, {b}.{j})", pk, qo, qr, near_parts.get((a, i, b, j)), a == HFIELD,
+                      element_rule(scene, ea, eb, band), True, scale)
     summary = {
-        "common": common,
-        "excused": excused,
-        "worst_depth": worst_depth,
-        "prism_shallower": prism_shallower,
-        "worst_prism": worst_prism,
-        "rules": dict(rule_checked),
-        "histogram": {k: dict(sorted(v.items())) for k, v in sorted(histogram.items())},
+        "common": judge.common,
+        "excused": judge.excused,
+        "worst_depth": judge.worst_depth,
+        "compound_pairs": judge.compound_pairs,
+        "prism_shallower": judge.prism_shallower,
+        "worst_prism": judge.worst_prism,
+        "rules": dict(judge.rules),
+        "histogram": {k: dict(sorted(v.items())) for k, v in sorted(judge.histogram.items())},
     }
-    return failures, summary
+    return judge.failures, summary
 
 
 def print_comparison(label, failures, summary):
     print(f"{label}: common pairs {summary.get('common', 0)}, excused in band {summary.get('excused', 0)}, "
           f"worst depth difference {summary.get('worst_depth', 0.0):.3f} of tolerance")
+    if summary.get("compound_pairs"):
+        print(f"  compound pairs judged geom pair by geom pair: {summary['compound_pairs']}")
     if summary.get("prism_shallower"):
         print(f"  hfield pairs with the reference's prism depth shallower than ours: {summary['prism_shallower']} "
               f"(worst by {summary['worst_prism']:.3e} m)")
@@ -537,7 +606,7 @@ def same(fresh_path, committed_path):
     if len(fresh["frames"]) != len(committed["frames"]):
         problems.append(f"{len(fresh['frames'])} frames vs {len(committed['frames'])}")
     for f, (x, y) in enumerate(zip(fresh["frames"], committed["frames"])):
-        for field in ("pairs", "near"):
+        for field in ("pairs", "near", "parts", "near_parts"):
             px, py = x.get(field, []), y.get(field, [])
             keys_x = [tuple(p[:-1]) for p in px]
             keys_y = [tuple(p[:-1]) for p in py]

@@ -64,6 +64,9 @@ pub struct Comparison {
     pub prism_shallower: usize,
     /// The largest of those depth differences (metres).
     pub worst_prism_shallower: f64,
+    /// Pairs with a compound body judged geom pair by geom pair (their counts are
+    /// checked there, not as a whole).
+    pub compound_pairs: usize,
 }
 
 impl Comparison {
@@ -80,6 +83,13 @@ impl Comparison {
             "common pairs {}, excused in band {}, worst depth difference {:.3} of tolerance",
             self.common_pairs, self.excused_in_band, self.worst_depth_ratio
         );
+        if self.compound_pairs > 0 {
+            let _ = writeln!(
+                s,
+                "  compound pairs judged geom pair by geom pair: {}",
+                self.compound_pairs
+            );
+        }
         if self.prism_shallower > 0 {
             let _ = writeln!(
                 s,
@@ -109,7 +119,7 @@ impl Comparison {
 /// best edge axis (hysteresis against manifolds flipping between 4 points and 1), where
 /// MuJoCo reports the minimum; other pair types have no preference.
 pub fn face_preference_slack(kind: &str) -> f64 {
-    match kind {
+    match kind.trim_start_matches("compound geoms ") {
         "box-box" | "capsule-convex" | "box-convex" | "convex-convex" => {
             (FACE_PREFERENCE - 1.0) as f64
         }
@@ -170,13 +180,41 @@ pub fn length_scale(scene: &XcheckScene, f: usize, a: i64, b: i64) -> f64 {
     ra + rb + pa.max(pb)
 }
 
-/// The contact count MuJoCo's colliders give by rule for this pair, `None` where there
-/// is no rule (or the configuration is within `band` of switching between two counts).
-/// Returns the rule's name with the count.
-///
-/// A compound on the ground sums its geoms' plane rules (MuJoCo collides each geom on
-/// its own); a heightfield pair has no rule (MuJoCo's heightfield collider gives a
-/// contact per prism the geom meets, up to 50).
+/// One side of a pair for the counting rules: the ground, the heightfield, or one
+/// primitive at its world pose (a primitive body, or one geom of a compound).
+#[derive(Clone, Copy, Debug)]
+pub enum Element<'a> {
+    /// The ground half-space.
+    Ground,
+    /// The heightfield.
+    HField,
+    /// A primitive at a world translation and rotation.
+    Geom(&'a ShapeSpec, DVec3, DQuat),
+}
+
+/// Geom `i` of body `b` in frame `f` (the body itself for a primitive body), or the
+/// ground or heightfield for a negative `b`; `None` for a geom index the body lacks.
+pub fn element(scene: &XcheckScene, f: usize, b: i64, i: u32) -> Option<Element<'_>> {
+    match b {
+        GROUND => return Some(Element::Ground),
+        HFIELD => return Some(Element::HField),
+        _ => {}
+    }
+    let (t, q) = pose(scene, f, b);
+    match &scene.bodies.get(b as usize)?.shape {
+        ShapeSpec::Compound { geoms } => {
+            let g = geoms.get(i as usize)?;
+            let (gt, gq) = pose_of(&g.pose);
+            Some(Element::Geom(&g.shape, t + q * gt, q * gq))
+        }
+        shape => (i == 0).then_some(Element::Geom(shape, t, q)),
+    }
+}
+
+/// The contact count MuJoCo's colliders give by rule for this body pair, `None` where
+/// there is no rule (or the configuration is within `band` of switching between two
+/// counts). Returns the rule's name with the count. A pair with a compound body has its
+/// rules per geom pair ([`element_rule`]).
 pub fn count_rule(
     scene: &XcheckScene,
     f: usize,
@@ -184,52 +222,59 @@ pub fn count_rule(
     b: i64,
     band: f64,
 ) -> Option<(&'static str, u64)> {
-    if a == HFIELD {
+    let compound =
+        |i: i64| i >= 0 && matches!(scene.bodies[i as usize].shape, ShapeSpec::Compound { .. });
+    if compound(a) || compound(b) {
         return None;
     }
-    let spec = |i: i64| (i >= 0).then(|| &scene.bodies[i as usize].shape);
-    let (sa, sb) = (spec(a), spec(b));
-    let compound = |s: Option<&ShapeSpec>| matches!(s, Some(ShapeSpec::Compound { .. }));
-    let sphere = |s: Option<&ShapeSpec>| matches!(s, Some(ShapeSpec::Sphere { .. }));
-    if !compound(sa) && !compound(sb) && (sphere(sa) || sphere(sb)) {
-        return Some(("sphere-anything: 1", 1));
-    }
-    if a == GROUND {
-        let (t, q) = pose(scene, f, b);
-        return match sb? {
-            ShapeSpec::Compound { geoms } => {
-                let mut total = 0;
-                for g in geoms {
-                    let (gt, gq) = pose_of(&g.pose);
-                    total += plane_count(scene, &g.shape, t + q * gt, q * gq, band)?;
-                }
-                (total > 0).then_some(("compound-plane: sum of the geoms' rules", total))
-            }
-            shape @ ShapeSpec::Box { .. } => plane_count(scene, shape, t, q, band)
-                .filter(|&n| n > 0)
-                .map(|n| ("box-plane: min(corners below, 4)", n)),
-            shape @ ShapeSpec::Capsule { .. } => plane_count(scene, shape, t, q, band)
-                .filter(|&n| n > 0)
-                .map(|n| ("capsule-plane: ends below", n)),
-            _ => None,
-        };
-    }
-    if let (
-        Some(ShapeSpec::Capsule { a: a0, b: b0, .. }),
-        Some(ShapeSpec::Capsule { a: a1, b: b1, .. }),
-    ) = (sa, sb)
-    {
-        let axis = |i: i64, p: &[f64; 3], q: &[f64; 3]| {
-            pose(scene, f, i).1 * (DVec3::from_array(*q) - DVec3::from_array(*p))
-        };
-        let (u, v) = (axis(a, a0, b0), axis(b, a1, b1));
-        let sin = u.cross(v).length() / (u.length() * v.length());
-        // Crossing: clearly outside our 0.6° "lying along" band (contact::PARALLEL_SIN).
-        if sin > 0.02 {
-            return Some(("capsule-capsule crossing: 1", 1));
+    element_rule(
+        scene,
+        element(scene, f, a, 0)?,
+        element(scene, f, b, 0)?,
+        band,
+    )
+}
+
+/// The count rule for two elements: sphere–anything 1 (heightfield excepted), box–plane
+/// `min(corners below, 4)`, capsule–plane the segment ends within the radius,
+/// capsule–capsule crossing 1. A heightfield pair has no rule: MuJoCo's heightfield
+/// collider gives contacts per prism the geom meets, up to 50.
+pub fn element_rule(
+    scene: &XcheckScene,
+    a: Element,
+    b: Element,
+    band: f64,
+) -> Option<(&'static str, u64)> {
+    use Element as E;
+    match (a, b) {
+        (E::HField, _) | (_, E::HField) => None,
+        (_, E::Geom(ShapeSpec::Sphere { .. }, ..)) | (E::Geom(ShapeSpec::Sphere { .. }, ..), _) => {
+            Some(("sphere-anything: 1", 1))
         }
+        (E::Ground, E::Geom(shape @ ShapeSpec::Box { .. }, t, q)) => {
+            plane_count(scene, shape, t, q, band)
+                .filter(|&n| n > 0)
+                .map(|n| ("box-plane: min(corners below, 4)", n))
+        }
+        (E::Ground, E::Geom(shape @ ShapeSpec::Capsule { .. }, t, q)) => {
+            plane_count(scene, shape, t, q, band)
+                .filter(|&n| n > 0)
+                .map(|n| ("capsule-plane: ends below", n))
+        }
+        (
+            E::Geom(ShapeSpec::Capsule { a: a0, b: b0, .. }, _, q0),
+            E::Geom(ShapeSpec::Capsule { a: a1, b: b1, .. }, _, q1),
+        ) => {
+            let axis = |q: DQuat, p: &[f64; 3], r: &[f64; 3]| {
+                q * (DVec3::from_array(*r) - DVec3::from_array(*p))
+            };
+            let (u, v) = (axis(q0, a0, b0), axis(q1, a1, b1));
+            let sin = u.cross(v).length() / (u.length() * v.length());
+            // Crossing: clearly outside our 0.6° "lying along" band (contact::PARALLEL_SIN).
+            (sin > 0.02).then_some(("capsule-capsule crossing: 1", 1))
+        }
+        _ => None,
     }
-    None
 }
 
 /// The contacts MuJoCo's plane colliders give a primitive at `(t, q)` against the
@@ -281,16 +326,118 @@ fn plane_count(
     }
 }
 
+/// The name of an element's type, as in [`pair_kind`].
+fn element_kind(e: Element) -> &'static str {
+    match e {
+        Element::Ground => "plane",
+        Element::HField => "hfield",
+        Element::Geom(shape, ..) => shape.kind(),
+    }
+}
+
+/// `(contacts, deepest signed distance)` of a pair in one result.
+type Touch = (u64, f64);
+
 /// A pair as our result and the reference's report it (`None`: not touching there).
 type Sides<'a> = (Option<&'a TouchingPair>, Option<&'a TouchingPair>);
+
+/// One pair (of bodies, or of two geoms of a compound pair) as both results see it.
+struct Judged<'a> {
+    /// `frame F KIND (a, b)` or `... (a.i, b.j)`, for the failure lines.
+    label: String,
+    /// The pair type, for the histogram and the depth slack.
+    kind: String,
+    /// Ours and the reference's (`None`: not touching there).
+    sides: (Option<Touch>, Option<Touch>),
+    /// The reference's signed distance when within its near cutoff.
+    near: Option<f64>,
+    /// Whether one side is the heightfield (one-sided depth).
+    hfield: bool,
+    /// The count rule, if any.
+    rule: Option<(&'a str, u64)>,
+    /// Whether depth and counts are judged at this level (a compound pair broken down
+    /// by geom has them judged per geom pair).
+    whole: bool,
+}
+
+/// Applies rules 1–4 to one pair at length scale `scale` (band, depth, rule, histogram).
+fn judge(out: &mut Comparison, p: Judged, scale: f64, cutoff: f64, tol: &Tolerances) {
+    let band = tol.band_relative * scale + tol.band_absolute;
+    match p.sides {
+        (Some(_), Some(_)) if !p.whole => {}
+        (Some((co, dmo)), Some((cr, dmr))) => {
+            let depth_tol = tol.depth_relative * scale
+                + tol.depth_absolute
+                + face_preference_slack(&p.kind) * dmr.abs();
+            let mut diff = (dmo - dmr).abs();
+            if p.hfield && dmo < dmr - depth_tol {
+                // MuJoCo separates a geom from one prism at a time, and near a prism's
+                // top edge sideways is cheaper than off the surface: its depth may be
+                // shallower than the surface's, never deeper.
+                out.prism_shallower += 1;
+                out.worst_prism_shallower = out.worst_prism_shallower.max(diff);
+                diff = 0.0;
+            }
+            out.worst_depth_ratio = out.worst_depth_ratio.max(diff / depth_tol);
+            if diff.is_nan() || diff > depth_tol {
+                out.failures.push(format!(
+                    "{}: deepest {dmo} vs reference {dmr} (tolerance {depth_tol:.2e})",
+                    p.label
+                ));
+            }
+            match p.rule {
+                Some((rule, n)) => {
+                    *out.rule_checked.entry(rule.to_string()).or_default() += 1;
+                    if co != n || cr != n {
+                        out.failures.push(format!(
+                            "{}: rule '{rule}' says {n}, ours {co}, reference {cr}",
+                            p.label
+                        ));
+                    }
+                }
+                None => {
+                    let d = co as i64 - cr as i64;
+                    *out.count_differences
+                        .entry(p.kind)
+                        .or_default()
+                        .entry(d)
+                        .or_default() += 1;
+                }
+            }
+        }
+        (po, _) => {
+            let who = if po.is_some() {
+                "ours only"
+            } else {
+                "reference only"
+            };
+            match p.near {
+                Some(d) if d.abs() <= band && band <= cutoff => out.excused_in_band += 1,
+                Some(d) => out.failures.push(format!(
+                    "{}: touching in {who}, reference signed distance {d:.3e} outside the band {band:.2e}",
+                    p.label
+                )),
+                None => out.failures.push(format!(
+                    "{}: touching in {who}, reference signed distance beyond {cutoff:.1e}",
+                    p.label
+                )),
+            }
+        }
+    }
+}
 
 /// Compares our result with the reference's on `scene`:
 ///
 /// 1. per frame the touching pair sets are equal, except pairs whose reference signed
 ///    distance (from the reference's `near` list) is within the band of 0;
-/// 2. pairs both report have deepest signed distances within the depth tolerance;
+/// 2. pairs both report have deepest signed distances within the depth tolerance
+///    (heightfield pairs one-sided: see [`Comparison::prism_shallower`]);
 /// 3. where [`count_rule`] has a rule, both counts equal the rule's;
 /// 4. elsewhere count differences go to a histogram by pair type.
+///
+/// A pair with a compound body that both results break down by geom (`parts`) is also
+/// judged per geom pair by the same four rules (band from `near_parts`, counts by
+/// [`element_rule`]); its counts are checked there, not as a whole.
 pub fn compare(
     scene: &XcheckScene,
     ours: &XcheckResult,
@@ -318,6 +465,21 @@ pub fn compare(
             merged.entry(key(p)).or_default().1 = Some(p);
         }
         let near: BTreeMap<(i64, i64), f64> = r.near.iter().map(|p| ((p.a, p.b), p.dist)).collect();
+        type PartSides = (Option<Touch>, Option<Touch>);
+        let mut parts: BTreeMap<(i64, i64), BTreeMap<(u32, u32), PartSides>> = BTreeMap::new();
+        for p in &o.parts {
+            let e = parts.entry((p.a, p.b)).or_default();
+            e.entry((p.i, p.j)).or_default().0 = Some((p.contacts, p.min_dist));
+        }
+        for p in &r.parts {
+            let e = parts.entry((p.a, p.b)).or_default();
+            e.entry((p.i, p.j)).or_default().1 = Some((p.contacts, p.min_dist));
+        }
+        let near_parts: BTreeMap<(i64, u32, i64, u32), f64> = r
+            .near_parts
+            .iter()
+            .map(|p| ((p.a, p.i, p.b, p.j), p.dist))
+            .collect();
         for ((a, b), sides) in merged {
             let static_missing =
                 (a == GROUND && scene.ground.is_none()) || (a == HFIELD && scene.hfield.is_none());
@@ -329,65 +491,62 @@ pub fn compare(
             }
             let kind = pair_kind(scene, a, b);
             let scale = length_scale(scene, f, a, b);
+            let both = matches!(sides, (Some(_), Some(_)));
+            out.common_pairs += usize::from(both);
+            let by_parts = both
+                && o.parts.iter().any(|p| (p.a, p.b) == (a, b))
+                && r.parts.iter().any(|p| (p.a, p.b) == (a, b));
             let band = tol.band_relative * scale + tol.band_absolute;
-            match sides {
-                (Some(po), Some(pr)) => {
-                    out.common_pairs += 1;
-                    let depth_tol = tol.depth_relative * scale
-                        + tol.depth_absolute
-                        + face_preference_slack(&kind) * pr.min_dist.abs();
-                    let mut diff = (po.min_dist - pr.min_dist).abs();
-                    if a == HFIELD && po.min_dist < pr.min_dist - depth_tol {
-                        // MuJoCo separates a geom from one prism at a time, and near a
-                        // prism's top edge sideways is cheaper than off the surface: its
-                        // depth may be shallower than the surface's, never deeper.
-                        out.prism_shallower += 1;
-                        out.worst_prism_shallower = out.worst_prism_shallower.max(diff);
-                        diff = 0.0;
-                    }
-                    out.worst_depth_ratio = out.worst_depth_ratio.max(diff / depth_tol);
-                    if diff.is_nan() || diff > depth_tol {
-                        out.failures.push(format!(
-                            "frame {f} {kind} ({a}, {b}): deepest {} vs reference {} (tolerance {depth_tol:.2e})",
-                            po.min_dist, pr.min_dist
-                        ));
-                    }
-                    match count_rule(scene, f, a, b, band) {
-                        Some((rule, n)) => {
-                            *out.rule_checked.entry(rule.to_string()).or_default() += 1;
-                            if po.contacts != n || pr.contacts != n {
-                                out.failures.push(format!(
-                                    "frame {f} {kind} ({a}, {b}): rule '{rule}' says {n}, ours {}, reference {}",
-                                    po.contacts, pr.contacts
-                                ));
-                            }
-                        }
-                        None => {
-                            let d = po.contacts as i64 - pr.contacts as i64;
-                            *out.count_differences
-                                .entry(kind)
-                                .or_default()
-                                .entry(d)
-                                .or_default() += 1;
-                        }
-                    }
-                }
-                (po, _) => {
-                    let who = if po.is_some() {
-                        "ours only"
-                    } else {
-                        "reference only"
-                    };
-                    match near.get(&(a, b)) {
-                        Some(d) if d.abs() <= band && band <= cutoff => out.excused_in_band += 1,
-                        Some(d) => out.failures.push(format!(
-                            "frame {f} {kind} ({a}, {b}): touching in {who}, reference signed distance {d:.3e} outside the band {band:.2e}"
-                        )),
-                        None => out.failures.push(format!(
-                            "frame {f} {kind} ({a}, {b}): touching in {who}, reference signed distance beyond {cutoff:.1e}"
-                        )),
-                    }
-                }
+            let touch = |p: Option<&TouchingPair>| p.map(|p| (p.contacts, p.min_dist));
+            judge(
+                &mut out,
+                Judged {
+                    label: format!("frame {f} {kind} ({a}, {b})"),
+                    kind: kind.clone(),
+                    sides: (touch(sides.0), touch(sides.1)),
+                    near: near.get(&(a, b)).copied(),
+                    hfield: a == HFIELD,
+                    rule: count_rule(scene, f, a, b, band),
+                    whole: !by_parts,
+                },
+                scale,
+                cutoff,
+                tol,
+            );
+            if !by_parts {
+                continue;
+            }
+            out.compound_pairs += 1;
+            for (&(i, j), &part_sides) in parts.get(&(a, b)).into_iter().flatten() {
+                let (Some(ea), Some(eb)) = (element(scene, f, a, i), element(scene, f, b, j))
+                else {
+                    out.failures.push(format!(
+                        "frame {f} {kind} ({a}.{i}, {b}.{j}): no such geoms"
+                    ));
+                    continue;
+                };
+                let (ka, kb) = (element_kind(ea), element_kind(eb));
+                let (ka, kb) = if kind_rank(ka) > kind_rank(kb) {
+                    (kb, ka)
+                } else {
+                    (ka, kb)
+                };
+                let part_kind = format!("compound geoms {ka}-{kb}");
+                judge(
+                    &mut out,
+                    Judged {
+                        label: format!("frame {f} {part_kind} ({a}.{i}, {b}.{j})"),
+                        kind: part_kind,
+                        sides: part_sides,
+                        near: near_parts.get(&(a, i, b, j)).copied(),
+                        hfield: a == HFIELD,
+                        rule: element_rule(scene, ea, eb, band),
+                        whole: true,
+                    },
+                    scale,
+                    cutoff,
+                    tol,
+                );
             }
         }
     }

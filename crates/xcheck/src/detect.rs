@@ -1,6 +1,8 @@
 //! Our collision detection on every frame of a scene.
 
-use crate::result::{ResultFrame, TouchingPair, XcheckResult, GROUND, HFIELD, RESULT_FORMAT};
+use crate::result::{
+    PartPair, ResultFrame, TouchingPair, XcheckResult, GROUND, HFIELD, RESULT_FORMAT,
+};
 use crate::scene::{HFieldSpec, ShapeSpec, XcheckScene};
 use crate::XcheckError;
 use glam::{DVec3, Quat, Vec3};
@@ -9,6 +11,7 @@ use impact_accel::{Compound, HeightField};
 use impact_narrow::contact::Shape;
 use impact_narrow::polytope::ConvexPolytope;
 use impact_narrow::{fit, Capsule, Kdop, Pose, ShapeError, Sphere};
+use std::collections::BTreeMap;
 use std::sync::Arc;
 
 /// The most distinct face planes [`ConvexPolytope::from_planes`] uses.
@@ -94,19 +97,30 @@ impl DetectScene {
     /// skipped without a query.
     pub fn frame(&self, poses: &[Pose]) -> ResultFrame {
         let mut pairs = Vec::new();
+        let mut parts = Vec::new();
         let mut manifolds = Vec::new();
         let options = ContactOptions::default();
         let mut push = |a: i64, b: i64, ca: Collider, pa: &Pose, cb: Collider, pb: &Pose| {
             manifolds.clear();
             contacts(ca, pa, cb, pb, &options, &mut manifolds);
-            let mut count = 0;
-            let mut deepest: Option<f32> = None;
+            // Geom pairs: a compound's part is its child; a triangle is not a geom.
+            let geom = |c: &Collider, part: u32| match c {
+                Collider::Compound(_) => part,
+                _ => 0,
+            };
+            let by_geoms =
+                matches!(ca, Collider::Compound(_)) || matches!(cb, Collider::Compound(_));
+            let mut per_geom: BTreeMap<(u32, u32), (u64, f32)> = BTreeMap::new();
             for m in &manifolds {
-                count += m.manifold.points.len() as u64;
                 if let Some(d) = m.manifold.deepest() {
-                    deepest = Some(deepest.map_or(d, |e| e.min(d)));
+                    let key = (geom(&ca, m.part_a), geom(&cb, m.part_b));
+                    let e = per_geom.entry(key).or_insert((0, d));
+                    e.0 += m.manifold.points.len() as u64;
+                    e.1 = e.1.min(d);
                 }
             }
+            let count = per_geom.values().map(|v| v.0).sum();
+            let deepest = per_geom.values().map(|v| v.1).min_by(f32::total_cmp);
             if let Some(min_dist) = deepest {
                 pairs.push(TouchingPair {
                     a,
@@ -114,6 +128,16 @@ impl DetectScene {
                     contacts: count,
                     min_dist: min_dist as f64,
                 });
+                if by_geoms {
+                    parts.extend(per_geom.iter().map(|(&(i, j), &(contacts, d))| PartPair {
+                        a,
+                        i,
+                        b,
+                        j,
+                        contacts,
+                        min_dist: d as f64,
+                    }));
+                }
             }
         };
         let n = self.bodies.len().min(poses.len());
@@ -159,11 +183,14 @@ impl DetectScene {
                 }
             }
         }
-        // Heightfield pairs, then ground pairs, then body pairs in (i, j) order: sorted.
+        // Heightfield pairs, then ground pairs, then body pairs in (i, j) order, each
+        // pair's parts by geom: sorted.
         ResultFrame {
             ncon: pairs.iter().map(|p| p.contacts).sum(),
             pairs,
             near: Vec::new(),
+            parts,
+            near_parts: Vec::new(),
         }
     }
 }

@@ -34,7 +34,8 @@ pub use compare::{compare, Comparison, Tolerances};
 pub use detect::{detect, to_pose, to_shape, DetectScene, ShapeSpecError, ENGINE};
 pub use export::export;
 pub use result::{
-    NearPair, ResultFrame, TouchingPair, XcheckResult, GROUND, HFIELD, RESULT_FORMAT,
+    NearPair, NearPartPair, PartPair, ResultFrame, TouchingPair, XcheckResult, GROUND, HFIELD,
+    RESULT_FORMAT,
 };
 pub use scene::{
     Body, Geom, Ground, HFieldSpec, ShapeSpec, XcheckScene, IDENTITY_POSE, MAX_GEOMS,

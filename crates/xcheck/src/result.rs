@@ -3,6 +3,7 @@
 
 use crate::XcheckError;
 use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
 
 /// The format tag of a result document.
 pub const RESULT_FORMAT: &str = "xcheck-result/1";
@@ -52,6 +53,83 @@ pub struct ResultFrame {
     /// result's `near_cutoff` of zero; sorted by `(a, b)`.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub near: Vec<NearPair>,
+    /// The geom pairs of every touching pair with a compound body: `[a, i, b, j, ...]`
+    /// for geom `i` of `a` and geom `j` of `b` (0 for a primitive body, the ground and
+    /// the heightfield), sorted by `(a, i, b, j)`. Their counts sum to the pair's.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub parts: Vec<PartPair>,
+    /// The geom pairs of compound bodies whose signed distance is within the result's
+    /// `near_cutoff` of zero, touching or not; sorted by `(a, i, b, j)`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub near_parts: Vec<NearPartPair>,
+}
+
+/// `[a, i, b, j, contacts, min_dist]`: geom `i` of `a` touching geom `j` of `b`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(
+    from = "(i64, u32, i64, u32, u64, f64)",
+    into = "(i64, u32, i64, u32, u64, f64)"
+)]
+pub struct PartPair {
+    /// Lower index, as in [`TouchingPair::a`].
+    pub a: i64,
+    /// The geom of `a` (0 for a primitive, the ground or the heightfield).
+    pub i: u32,
+    /// Higher index (a body).
+    pub b: i64,
+    /// The geom of `b`.
+    pub j: u32,
+    /// Number of contact points between the two geoms.
+    pub contacts: u64,
+    /// Signed distance of their deepest point.
+    pub min_dist: f64,
+}
+
+impl From<(i64, u32, i64, u32, u64, f64)> for PartPair {
+    fn from((a, i, b, j, contacts, min_dist): (i64, u32, i64, u32, u64, f64)) -> Self {
+        PartPair {
+            a,
+            i,
+            b,
+            j,
+            contacts,
+            min_dist,
+        }
+    }
+}
+
+impl From<PartPair> for (i64, u32, i64, u32, u64, f64) {
+    fn from(p: PartPair) -> Self {
+        (p.a, p.i, p.b, p.j, p.contacts, p.min_dist)
+    }
+}
+
+/// `[a, i, b, j, dist]`: two geoms near touching and their signed distance.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(from = "(i64, u32, i64, u32, f64)", into = "(i64, u32, i64, u32, f64)")]
+pub struct NearPartPair {
+    /// Lower index.
+    pub a: i64,
+    /// The geom of `a`.
+    pub i: u32,
+    /// Higher index (a body).
+    pub b: i64,
+    /// The geom of `b`.
+    pub j: u32,
+    /// Signed distance between the two geoms.
+    pub dist: f64,
+}
+
+impl From<(i64, u32, i64, u32, f64)> for NearPartPair {
+    fn from((a, i, b, j, dist): (i64, u32, i64, u32, f64)) -> Self {
+        NearPartPair { a, i, b, j, dist }
+    }
+}
+
+impl From<NearPartPair> for (i64, u32, i64, u32, f64) {
+    fn from(p: NearPartPair) -> Self {
+        (p.a, p.i, p.b, p.j, p.dist)
+    }
 }
 
 /// `[a, b, contacts, min_dist]`: a touching pair.
@@ -157,8 +235,42 @@ impl XcheckResult {
             }
             if frame.pairs.iter().any(|p| !p.min_dist.is_finite())
                 || frame.near.iter().any(|p| !p.dist.is_finite())
+                || frame.parts.iter().any(|p| !p.min_dist.is_finite())
+                || frame.near_parts.iter().any(|p| !p.dist.is_finite())
             {
                 return Err(bad("distances must be finite".into()));
+            }
+            let part_keys = frame.parts.iter().map(|p| (p.a, p.i, p.b, p.j));
+            let near_part_keys = frame.near_parts.iter().map(|p| (p.a, p.i, p.b, p.j));
+            for (what, keys) in [
+                ("parts", part_keys.collect::<Vec<_>>()),
+                ("near_parts", near_part_keys.collect()),
+            ] {
+                if keys
+                    .iter()
+                    .any(|&(a, _, b, _)| a >= b || a < HFIELD || b < 0)
+                {
+                    return Err(bad(format!(
+                        "{what}: every pair needs -2 <= a < b and b >= 0"
+                    )));
+                }
+                if keys.windows(2).any(|w| w[0] >= w[1]) {
+                    return Err(bad(format!("{what}: pairs must be sorted and unique")));
+                }
+            }
+            // Each pair's parts add up to it.
+            let mut sums: BTreeMap<(i64, i64), u64> = BTreeMap::new();
+            for p in &frame.parts {
+                let sum = sums.entry((p.a, p.b)).or_default();
+                *sum = sum.saturating_add(p.contacts);
+            }
+            for ((a, b), sum) in sums {
+                let pair = frame.pairs.iter().find(|p| (p.a, p.b) == (a, b));
+                if pair.map(|p| p.contacts) != Some(sum) {
+                    return Err(bad(format!(
+                        "parts of ({a}, {b}) have {sum} contacts, not those of a touching pair"
+                    )));
+                }
             }
         }
         Ok(())

@@ -393,3 +393,75 @@ fn exported_scene_detects_like_our_shapes() {
     assert!(c.passed(), "{}", c.report());
     assert_eq!(c.common_pairs, 3);
 }
+
+#[test]
+fn parts_of_a_result_round_trip_and_add_up_to_their_pair() {
+    let ok = r#"{"format": "xcheck-result/1", "near_cutoff": 0.0001, "frames": [{"ncon": 5,
+        "pairs": [[-2, 0, 2, -0.01], [-1, 0, 3, -0.02]],
+        "parts": [[-2, 0, 0, 0, 1, -0.01], [-2, 0, 0, 2, 1, -0.004], [-1, 0, 0, 1, 3, -0.02]],
+        "near_parts": [[0, 1, 1, 0, 5e-5]]}]}"#;
+    let read = XcheckResult::from_json(ok).unwrap();
+    assert_eq!(read.frames[0].parts[1].j, 2);
+    assert_eq!(read.frames[0].near_parts[0].dist, 5e-5);
+    assert_eq!(XcheckResult::from_json(&read.to_json()).unwrap(), read);
+    for (bad, says) in [
+        (
+            ok.replace("[-1, 0, 0, 1, 3,", "[-1, 0, 0, 1, 2,"),
+            "parts of (-1, 0)",
+        ),
+        (
+            ok.replace("[-2, 0, 0, 2, 1,", "[-2, 0, 0, 0, 1,"),
+            "sorted and unique",
+        ),
+        (
+            ok.replace("[0, 1, 1, 0, 5e-5]", "[1, 0, 0, 1, 5e-5]"),
+            "near_parts",
+        ),
+        (
+            ok.replace("[-1, 0, 0, 1, 3,", "[-1, 0, 4, 1, 3,"),
+            "parts of (-1, 4)",
+        ),
+    ] {
+        let err = XcheckResult::from_json(&bad).unwrap_err();
+        assert!(
+            matches!(&err, XcheckError::Result { frame: 0, reason } if reason.contains(says)),
+            "{says}: {err}"
+        );
+    }
+}
+
+/// A dumbbell (sphere, box) over the ground: our result breaks the pair down by geom,
+/// and a comparison with a reference that counts the box differently fails on the box
+/// geom's plane rule, naming the geom pair.
+#[test]
+fn compound_pairs_are_judged_geom_by_geom() {
+    let bodies = r#"[{"shape": {"type": "compound", "geoms": [
+        {"pose": [-0.3, 0, 0, 1, 0, 0, 0], "shape": {"type": "sphere", "radius": 0.1}},
+        {"pose": [0.3, 0, 0, 1, 0, 0, 0], "shape": {"type": "box", "half_extents": [0.1, 0.1, 0.1]}}]}}]"#;
+    let text =
+        scene(bodies, "[[[0, 0, 0.099, 1, 0, 0, 0]]]").replace("xcheck-scene/1", "xcheck-scene/2");
+    let scene = XcheckScene::from_json(&text).unwrap();
+    let ours = detect(&scene).unwrap();
+    let parts: Vec<(i64, u32, i64, u32, u64)> = ours.frames[0]
+        .parts
+        .iter()
+        .map(|p| (p.a, p.i, p.b, p.j, p.contacts))
+        .collect();
+    assert_eq!(parts, vec![(GROUND, 0, 0, 0, 1), (GROUND, 0, 0, 1, 4)]);
+    let same = compare(&scene, &ours, &ours, &Tolerances::default());
+    assert!(same.passed(), "{}", same.report());
+    assert_eq!(
+        (
+            same.compound_pairs,
+            same.rule_checked.values().sum::<usize>()
+        ),
+        (1, 2)
+    );
+    let mut reference = ours.clone();
+    reference.frames[0].parts[1].contacts = 2;
+    reference.frames[0].pairs[0].contacts = 3;
+    reference.frames[0].ncon = 3;
+    let c = compare(&scene, &ours, &reference, &Tolerances::default());
+    assert_eq!(c.failures.len(), 1, "{}", c.report());
+    assert!(c.failures[0].contains("(-1.0, 0.1)") && c.failures[0].contains("box-plane"));
+}
