@@ -266,6 +266,19 @@ pub fn time_of_impact(
     if let Some(r) = closed_form(a, &sweep_a, b, &sweep_b, &options) {
         return r;
     }
+    general(a, &sweep_a, b, &sweep_b, &options)
+}
+
+/// Every pair and every input: validation, the closed forms on checked sweeps, then
+/// conservative advancement.
+#[inline(never)]
+fn general(
+    a: &Shape,
+    sweep_a: &Sweep,
+    b: &Shape,
+    sweep_b: &Sweep,
+    options: &ToiOptions,
+) -> ToiResult {
     let (ca, ra) = Core::of(a);
     let (cb, rb) = Core::of(b);
     let (Some(mut sa), Some(mut sb)) = (sweep_a.checked(), sweep_b.checked()) else {
@@ -285,13 +298,13 @@ pub fn time_of_impact(
     if sa.rotation == Vec3::ZERO && sb.rotation == Vec3::ZERO {
         match (ca, cb) {
             (Core::Plane { normal, offset }, _) => {
-                return plane_cast(normal, offset, &cb, rb, &sb, &options, false)
+                return plane_cast(normal, offset, &cb, rb, &sb, options, false)
             }
             (_, Core::Plane { normal, offset }) => {
-                return plane_cast(normal, offset, &ca, ra, &sa, &options, true)
+                return plane_cast(normal, offset, &ca, ra, &sa, options, true)
             }
             (Core::Point(p), Core::Point(q)) => {
-                return sphere_sphere(p, ra, q, rb, &sa, &sb, &options)
+                return sphere_sphere(p, ra, q, rb, &sa, &sb, options)
             }
             _ => {}
         }
@@ -308,19 +321,20 @@ pub fn time_of_impact(
     };
     // The distance pairs take the lower rank first.
     if ca.rank() > cb.rank() {
-        let mut r = advance(&b, &a, &options);
+        let mut r = advance(&b, &a, options);
         r.normal = -r.normal;
         return r;
     }
-    advance(&a, &b, &options)
+    advance(&a, &b, options)
 }
 
-/// The closed-form pairs (a plane against anything, sphere against sphere) on sweeps
-/// that [`Sweep::checked`] would pass through unchanged and that do not turn, straight to
-/// their closed form, without the general path's copies and checks; `None` sends
+/// The closed-form pairs (sphere against sphere, a plane against a shape that is not a
+/// plane) on input that [`general`] would pass through its checks unchanged — every
+/// number finite, neither sweep turning, both start rotations unit to f32 precision —
+/// straight to their closed form, with one branch for all of the checks; `None` sends
 /// everything else (invalid input included) down the general path, which answers the
 /// same for these.
-#[inline]
+#[inline(always)]
 fn closed_form(
     a: &Shape,
     sa: &Sweep,
@@ -328,15 +342,13 @@ fn closed_form(
     sb: &Sweep,
     options: &ToiOptions,
 ) -> Option<ToiResult> {
-    let usable = || {
-        let slop_ok = options
-            .linear_slop
-            .is_none_or(|s| s.is_finite() && s >= 0.0);
-        plain(sa) && plain(sb) && options.t_max.is_finite() && slop_ok
-    };
+    let slop = options.linear_slop.unwrap_or(0.0);
+    let numbers = Vec3A::new(options.t_max, slop, 0.0);
     match (a, b) {
         (Shape::Sphere(p), Shape::Sphere(q)) => {
-            if !(usable() && p.center.is_finite() && q.center.is_finite()) {
+            let shapes = Vec3A::from(p.center) + Vec3A::from(q.center);
+            let radii = Vec3A::new(p.radius, q.radius, 0.0);
+            if !(plain_pair(sa, sb, shapes + radii + numbers) && slop >= 0.0) {
                 return None;
             }
             Some(sphere_sphere(
@@ -344,18 +356,21 @@ fn closed_form(
             ))
         }
         (Shape::Plane { normal, offset }, other) | (other, Shape::Plane { normal, offset }) => {
-            let flip = matches!(b, Shape::Plane { .. }) && !matches!(a, Shape::Plane { .. });
+            let flip = matches!(b, Shape::Plane { .. });
             let (core, radius) = Core::of(other);
-            let plane_ok = normal.is_finite() && offset.is_finite();
-            if !(usable() && plane_ok && core.is_finite()) {
+            let plane = Vec3A::from(*normal) + Vec3A::new(*offset, radius, 0.0);
+            let core_numbers = match core {
+                Core::Point(p) => Vec3A::from(p),
+                Core::Segment(p, q) => Vec3A::from(p) + Vec3A::from(q),
+                Core::Box(h) => Vec3A::from(h),
+                Core::Convex(_) => Vec3A::ZERO,
+                // Plane against plane: the general path.
+                Core::Plane { .. } => return None,
+            };
+            if !(plain_pair(sa, sb, plane + core_numbers + numbers) && slop >= 0.0) {
                 return None;
             }
             let sweep = if flip { sa } else { sb };
-            let sweep = if matches!(core, Core::Plane { .. }) {
-                &Sweep::still(Pose::IDENTITY)
-            } else {
-                sweep
-            };
             Some(plane_cast(
                 *normal, *offset, &core, radius, sweep, options, flip,
             ))
@@ -364,22 +379,29 @@ fn closed_form(
     }
 }
 
-/// Finite, not turning, and a start rotation of unit length to f32 precision: a sweep
-/// [`Sweep::checked`] returns unchanged.
+/// Whether [`Sweep::checked`] returns both sweeps unchanged, neither turns, and every
+/// number of both and of `extra` is finite, in one comparison: the sum of finite numbers
+/// is finite unless it overflows (then the general path is taken, which answers the
+/// same), and of anything else NaN or ∞, so `sum · 0` is zero exactly when all are
+/// finite; a turn adds its magnitude, which only zero keeps at zero.
 #[inline(always)]
-fn plain(s: &Sweep) -> bool {
-    // The `x · 0 = 0` test of `checked`, three lanes at a time.
-    let zero = Vec3A::ZERO;
-    let zeros = Vec3A::from(s.local_center) * zero
-        + Vec3A::from(s.start.translation) * zero
-        + Vec3A::from(s.translation) * zero;
-    s.rotation == Vec3::ZERO
-        && zeros.cmpeq(zero).all()
-        && (s.start.rotation.length_squared() - 1.0).abs() <= 4.0 * f32::EPSILON
+fn plain_pair(sa: &Sweep, sb: &Sweep, extra: Vec3A) -> bool {
+    let v = Vec3A::from;
+    let sum = v(sa.local_center)
+        + v(sa.start.translation)
+        + v(sa.translation)
+        + v(sb.local_center)
+        + v(sb.start.translation)
+        + v(sb.translation)
+        + extra;
+    let turns = v(sa.rotation).abs() + v(sb.rotation).abs();
+    let zeros = sum * Vec3A::ZERO + turns;
+    let unit = |q: Quat| (q.length_squared() - 1.0).abs() <= 4.0 * f32::EPSILON;
+    zeros.cmpeq(Vec3A::ZERO).all() & unit(sa.start.rotation) & unit(sb.start.rotation)
 }
 
 /// Sphere–sphere by translation: [`point_point`] on the centres.
-#[inline]
+#[inline(always)]
 fn sphere_sphere(
     p: Vec3,
     ra: f32,
@@ -396,7 +418,7 @@ fn sphere_sphere(
     let cast = PointCast {
         start: pb - pa,
         velocity: sb.translation - sa.translation,
-        target: slop.max(ra + rb - slop),
+        target: at_least(slop, ra + rb - slop),
         tolerance: 0.25 * slop,
         t_max: options.t_max.clamp(0.0, 1.0),
     };
@@ -592,6 +614,7 @@ fn advance(a: &Body, b: &Body, options: &ToiOptions) -> ToiResult {
 /// A translated core against a static plane in closed form: the core's deepest point
 /// does not change without rotation, so its height falls linearly. `flip` when the plane
 /// is shape b (the normal then points from the core to the plane).
+#[inline(always)]
 fn plane_cast(
     normal: Vec3,
     offset: f32,
@@ -619,14 +642,14 @@ fn plane_cast(
             (deepest, extent)
         }
         _ => {
-            let (support, extent) = core.support_and_extent(pose.rotation.inverse() * -normal);
-            (pose.transform_point(support), extent)
+            let support = core.support(pose.rotation.inverse() * -normal);
+            (pose.transform_point(support), core.extent())
         }
     };
     let slop = options.linear_slop.unwrap_or_else(|| {
         default_slop(f32::INFINITY, slop_size(core, extent, radius), None, sweep)
     });
-    let target = slop.max(radius - slop);
+    let target = at_least(slop, radius - slop);
     let tolerance = 0.25 * slop;
     let t_max = options.t_max.clamp(0.0, 1.0);
     let height = normal.dot(deepest) - offset;
@@ -660,7 +683,7 @@ fn plane_cast(
 /// the rotation, which would add exact zeros.
 #[inline]
 fn place(pose: &Pose, p: Vec3) -> Vec3 {
-    if p == Vec3::ZERO {
+    if Vec3A::from(p).cmpeq(Vec3A::ZERO).all() {
         pose.translation
     } else {
         pose.transform_point(p)
@@ -719,25 +742,40 @@ fn slop_size(core: &Core, extent: f32, radius: f32) -> f32 {
 /// at the origin).
 #[inline]
 fn default_slop(za: f32, zb: f32, sa: Option<&Sweep>, sb: &Sweep) -> f32 {
-    let smaller = za.min(zb);
-    let size = if smaller > 0.0 && smaller.is_finite() {
+    let (smaller, larger) = if zb < za { (zb, za) } else { (za, zb) };
+    // `x < ∞` is `is_finite` for a positive x, in one comparison.
+    let size = if smaller > 0.0 && smaller < f32::INFINITY {
         smaller
+    } else if larger.abs() < f32::INFINITY {
+        // A point: its partner's size.
+        larger
     } else {
-        // A point: its partner's size, or nothing.
-        let larger = za.max(zb);
-        if larger.is_finite() {
-            larger
-        } else {
-            0.0
-        }
+        0.0
     };
-    // Bounds every coordinate the sweep reaches.
-    let bound =
-        |s: &Sweep| Vec3A::from(s.start.translation).abs() + Vec3A::from(s.translation).abs();
-    let mut reach = bound(sb);
+    let mut reach = reach(sb);
     if let Some(sa) = sa {
-        reach = reach.max(bound(sa));
+        reach = reach.max(self::reach(sa));
     }
-    let magnitude = reach.max_element().max(size);
-    (DEFAULT_SLOP_FRACTION * size).max(32.0 * f32::EPSILON * magnitude.max(f32::MIN_POSITIVE))
+    let magnitude = at_least(reach.max_element(), size);
+    at_least(
+        DEFAULT_SLOP_FRACTION * size,
+        32.0 * f32::EPSILON * at_least(magnitude, f32::MIN_POSITIVE),
+    )
+}
+
+/// Bounds every coordinate the sweep reaches, per axis (the slop rule's magnitude).
+#[inline(always)]
+fn reach(s: &Sweep) -> Vec3A {
+    Vec3A::from(s.start.translation).abs() + Vec3A::from(s.translation).abs()
+}
+
+/// The larger of `a` and `b`, `a` when `b` is NaN: `f32::max` in one comparison where
+/// `a` is a number.
+#[inline(always)]
+fn at_least(a: f32, b: f32) -> f32 {
+    if b > a {
+        b
+    } else {
+        a
+    }
 }

@@ -73,20 +73,6 @@ impl<'a> Core<'a> {
         }
     }
 
-    /// [`support`](Self::support) along `d` and [`extent`](Self::extent), a polytope's
-    /// in one pass over its vertices.
-    #[inline]
-    pub fn support_and_extent(&self, d: Vec3) -> (Vec3, f32) {
-        match *self {
-            Core::Convex(c) => {
-                let mut bounds = Bounds::EMPTY;
-                let support = convex_support_with(c, d, |block| bounds.add(block));
-                (support, bounds.diagonal())
-            }
-            _ => (self.support(d), self.extent()),
-        }
-    }
-
     /// The largest distance from `center` to a core point: bounds how fast a core point
     /// moves when the body turns about `center`. Planes do not move.
     pub fn reach_from(&self, center: Vec3) -> f32 {
@@ -118,13 +104,7 @@ impl<'a> Core<'a> {
             Core::Point(_) | Core::Plane { .. } => 0.0,
             Core::Segment(a, b) => a.distance(b),
             Core::Box(h) => 2.0 * h.length(),
-            Core::Convex(c) => {
-                let mut bounds = Bounds::EMPTY;
-                for block in c.columns() {
-                    bounds.add(block);
-                }
-                bounds.diagonal()
-            }
+            Core::Convex(c) => c.diagonal(),
         }
     }
 
@@ -169,48 +149,11 @@ impl<'a> Placed<'a> {
     }
 }
 
-/// Four-wide running bounds of vertex columns.
-#[derive(Clone, Copy)]
-struct Bounds {
-    lo: [Vec4; 3],
-    hi: [Vec4; 3],
-}
-
-impl Bounds {
-    const EMPTY: Bounds = Bounds {
-        lo: [Vec4::INFINITY; 3],
-        hi: [Vec4::NEG_INFINITY; 3],
-    };
-
-    #[inline]
-    fn add(&mut self, block: &[Vec4; 3]) {
-        for ((lo, hi), column) in self.lo.iter_mut().zip(&mut self.hi).zip(block) {
-            *lo = lo.min(*column);
-            *hi = hi.max(*column);
-        }
-    }
-
-    /// The length of the box's diagonal; 0 when empty.
-    #[inline]
-    fn diagonal(&self) -> f32 {
-        let size = Vec3::from_array(
-            [0, 1, 2].map(|k| (self.hi[k].max_element() - self.lo[k].min_element()).max(0.0)),
-        );
-        size.length()
-    }
-}
-
 /// The vertex of `c` furthest along `d` from its four-wide vertex columns, the lowest
 /// index on ties (the column padding repeats vertex 0, which ties resolve to it). A
 /// polytope without vertices answers the origin.
 #[inline]
 fn convex_support(c: &ConvexPolytope, d: Vec3) -> Vec3 {
-    convex_support_with(c, d, |_| {})
-}
-
-/// [`convex_support`], showing each column block to `visit` on the way.
-#[inline]
-fn convex_support_with(c: &ConvexPolytope, d: Vec3, mut visit: impl FnMut(&[Vec4; 3])) -> Vec3 {
     let cols = c.columns();
     if cols.is_empty() {
         return Vec3::ZERO;
@@ -221,7 +164,6 @@ fn convex_support_with(c: &ConvexPolytope, d: Vec3, mut visit: impl FnMut(&[Vec4
     let mut index = Vec4::ZERO;
     let mut k = Vec4::ZERO;
     for block in cols {
-        visit(block);
         let [bx, by, bz] = block;
         let p = *bx * x + *by * y + *bz * z;
         let better = p.cmpgt(best);

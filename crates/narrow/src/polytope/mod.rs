@@ -74,6 +74,10 @@ pub struct ConvexPolytope {
     /// block padded with copies of vertex 0: projections on an axis take a step per four
     /// vertices.
     columns: SmallVec<[[Vec4; 3]; 12]>,
+    /// The length of the vertices' bounding box diagonal, set with `columns`: the size
+    /// the distance and time-of-impact queries scale their tolerances by, once rather
+    /// than a pass over the vertices per query.
+    diagonal: f32,
     tolerance: f32,
 }
 
@@ -314,7 +318,7 @@ impl ConvexPolytope {
         poly.tolerance = tol as f32;
         poly.edge_dirs = build::distinct_directions(&poly.vertices, &poly.edges);
         poly.edge_faces.extend_from_slice(&EDGE_FACES);
-        poly.columns = columns_of(&poly.vertices);
+        poly.set_columns();
         poly
     }
 
@@ -340,7 +344,7 @@ impl ConvexPolytope {
             edge_faces.push(at);
         }
         self.edge_faces = edge_faces;
-        self.columns = columns_of(&self.vertices);
+        self.set_columns();
     }
 
     /// For each edge (as in [`edges`](Self::edges)), the indices of the two faces
@@ -374,6 +378,19 @@ impl ConvexPolytope {
             lo = lo.min(*bx * x + *by * y + *bz * z);
         }
         lo.min_element()
+    }
+
+    /// The vertex columns and the bounding box diagonal, from the vertices.
+    fn set_columns(&mut self) {
+        self.columns = columns_of(&self.vertices);
+        let b = self.aabb();
+        self.diagonal = (b.max - b.min).max(Vec3::ZERO).length();
+    }
+
+    /// The length of the vertices' bounding box diagonal (0 without vertices).
+    #[inline]
+    pub(crate) fn diagonal(&self) -> f32 {
+        self.diagonal
     }
 
     /// The vertex columns (see the field).
@@ -552,7 +569,7 @@ impl ConvexPolytope {
         for e in out.edge_dirs.iter_mut() {
             *e = pose.transform_vector(*e);
         }
-        out.columns = columns_of(&out.vertices);
+        out.set_columns();
         let magnitude = out.aabb().min.abs().max(out.aabb().max.abs()).max_element();
         out.tolerance = self
             .tolerance
