@@ -4,6 +4,7 @@ use super::{inflated, moved, shape_aabb, triangle_contact, ContactOptions, PartC
 use crate::contact::internal_edges::EdgeNormals;
 use crate::error::MeshError;
 use crate::{BuildOptions, Bvh, TriMesh};
+use glam::Vec3;
 use impact_narrow::contact::triangle::TriangleQuery;
 use impact_narrow::contact::Shape;
 use impact_narrow::{Aabb, Pose};
@@ -15,6 +16,8 @@ pub struct MeshShape {
     mesh: TriMesh,
     bvh: Bvh<Aabb>,
     edges: EdgeNormals,
+    /// Per triangle, whether it has zero area (exactly, in f64): worked out once.
+    degenerate: Vec<bool>,
 }
 
 impl MeshShape {
@@ -22,7 +25,18 @@ impl MeshShape {
     pub fn new(mesh: TriMesh) -> Result<MeshShape, MeshError> {
         let bvh = Bvh::build(&mesh, BuildOptions::default())?;
         let edges = EdgeNormals::new(&mesh);
-        Ok(MeshShape { mesh, bvh, edges })
+        let degenerate = (0..mesh.triangles().len())
+            .map(|i| {
+                let [a, b, c] = mesh.corners(i);
+                crate::is_degenerate(a, b, c)
+            })
+            .collect();
+        Ok(MeshShape {
+            mesh,
+            bvh,
+            edges,
+            degenerate,
+        })
     }
 
     /// The mesh.
@@ -53,17 +67,32 @@ pub fn shape_mesh(
     part: u32,
     out: &mut Vec<PartContact>,
 ) {
-    shape_mesh_with(
-        shape,
-        pose,
-        mesh,
-        mesh_pose,
-        options,
-        part,
-        &mut Vec::new(),
-        out,
-    );
+    let Some(q) = MeshQuery::new(shape, pose, mesh_pose, options) else {
+        return;
+    };
+    // A shape touches a few dozen triangles at most: a stack buffer spares the
+    // allocation per query; a larger set takes the growable path.
+    let mut stack = [0u32; STACK_CANDIDATES];
+    let mut len = 0;
+    mesh.bvh.for_each_candidate(&q.bounds, |i| {
+        if let Some(slot) = stack.get_mut(len) {
+            *slot = i;
+        }
+        len += 1;
+    });
+    if len > STACK_CANDIDATES {
+        let mut candidates = Vec::new();
+        mesh.bvh.candidates(&q.bounds, &mut candidates);
+        q.triangles(mesh, &candidates, options, part, out);
+        return;
+    }
+    let candidates = &mut stack[..len];
+    candidates.sort_unstable();
+    q.triangles(mesh, candidates, options, part, out);
 }
+
+/// The most candidate triangles [`shape_mesh`] keeps on the stack.
+const STACK_CANDIDATES: usize = 64;
 
 /// [`shape_mesh`] with the buffer for the triangles under the shape's box given
 /// (cleared first), so that a caller that keeps it allocates nothing once it has grown.
@@ -78,25 +107,74 @@ pub fn shape_mesh_with(
     candidates: &mut Vec<u32>,
     out: &mut Vec<PartContact>,
 ) {
-    let local = mesh_pose.inverse().mul_pose(pose);
-    let Some(bounds) = shape_aabb(shape, &local) else {
+    candidates.clear();
+    let Some(q) = MeshQuery::new(shape, pose, mesh_pose, options) else {
         return;
     };
-    let centre = (bounds.min + bounds.max) * 0.5;
-    let query = TriangleQuery::new(shape, &local);
-    mesh.bvh
-        .candidates(&inflated(bounds, options.margin()), candidates);
-    for &i in candidates.iter() {
-        let i = i as usize;
-        let tri = mesh.mesh.corners(i);
-        if crate::is_degenerate(tri[0], tri[1], tri[2]) {
-            continue;
+    mesh.bvh.candidates(&q.bounds, candidates);
+    q.triangles(mesh, candidates, options, part, out);
+}
+
+/// A shape placed in a mesh's frame, with the box that finds its candidate triangles.
+struct MeshQuery<'a> {
+    query: TriangleQuery<'a>,
+    bounds: Aabb,
+    centre: Vec3,
+    mesh_pose: Pose,
+}
+
+impl<'a> MeshQuery<'a> {
+    fn new(
+        shape: &'a Shape,
+        pose: &Pose,
+        mesh_pose: &Pose,
+        options: &ContactOptions,
+    ) -> Option<MeshQuery<'a>> {
+        let local = mesh_pose.inverse().mul_pose(pose);
+        let bounds = shape_aabb(shape, &local)?;
+        Some(MeshQuery {
+            query: TriangleQuery::new(shape, &local),
+            bounds: inflated(bounds, options.margin()),
+            centre: (bounds.min + bounds.max) * 0.5,
+            mesh_pose: *mesh_pose,
+        })
+    }
+
+    /// The contacts of the candidate triangles, in the order given.
+    fn triangles(
+        &self,
+        mesh: &MeshShape,
+        candidates: &[u32],
+        options: &ContactOptions,
+        part: u32,
+        out: &mut Vec<PartContact>,
+    ) {
+        for &i in candidates {
+            self.triangle(mesh, i, options, part, out);
         }
-        if let Some(m) = triangle_contact(&query, centre, &tri, || mesh.edges.of(i), options) {
+    }
+
+    /// The contact of triangle `i`, if any, appended to `out`.
+    #[inline]
+    fn triangle(
+        &self,
+        mesh: &MeshShape,
+        i: u32,
+        options: &ContactOptions,
+        part: u32,
+        out: &mut Vec<PartContact>,
+    ) {
+        let i = i as usize;
+        if mesh.degenerate[i] {
+            return;
+        }
+        let tri = mesh.mesh.corners(i);
+        let neighbours = || mesh.edges.of(i);
+        if let Some(m) = triangle_contact(&self.query, self.centre, &tri, neighbours, options) {
             out.push(PartContact {
                 part_a: part,
                 part_b: i as u32,
-                manifold: moved(m, mesh_pose),
+                manifold: moved(m, &self.mesh_pose),
             });
         }
     }
