@@ -191,34 +191,79 @@ enum Verdict {
     Drop,
 }
 
+/// Rounding of normals computed from different corners: a hair of slack (radians) in
+/// the convex-edge verdict.
+const EDGE_SLACK: f32 = 1e-4;
+
 /// The verdict for surface normal `v` (from the triangle to the shape) at the edge
 /// `a → b` of a triangle with face normal `n` and neighbour normal `g` (zero: border).
 fn edge_verdict(v: Vec3, n: Vec3, g: Vec3, a: Vec3, b: Vec3) -> Verdict {
     let t = (b - a).normalize_or_zero();
     let out = t.cross(n);
-    // The angles only where they decide: a flat or concave edge needs none.
-    let phi = || v.dot(out).atan2(v.dot(n));
+    // φ = atan2(y, x) in the plane across the edge.
+    let (y, x) = (v.dot(out), v.dot(n));
     if g == Vec3::ZERO {
-        return if phi() >= 0.0 {
-            Verdict::Keep
+        // φ ≥ 0 is y's sign wherever y is not a zero or NaN.
+        let keep = if y > 0.0 && !x.is_nan() {
+            true
+        } else if y < 0.0 && !x.is_nan() {
+            false
         } else {
-            Verdict::Face
+            y.atan2(x) >= 0.0
         };
+        return if keep { Verdict::Keep } else { Verdict::Face };
     }
     let fold = n.cross(g).dot(t);
     if fold <= FLAT_SIN {
         return Verdict::Face;
     }
-    let (phi, theta) = (phi(), g.dot(out).atan2(g.dot(n)));
-    // Rounding of normals computed from different corners: a hair of slack.
-    let slack = 1e-4;
-    if phi < -slack {
-        Verdict::Face
-    } else if phi > theta + slack {
-        Verdict::Drop
-    } else {
-        Verdict::Keep
+    let (gy, gx) = (g.dot(out), g.dot(n));
+    convex_verdict_by_signs(y, x, gy, gx).unwrap_or_else(|| {
+        let (phi, theta) = (y.atan2(x), gy.atan2(gx));
+        if phi < -EDGE_SLACK {
+            Verdict::Face
+        } else if phi > theta + EDGE_SLACK {
+            Verdict::Drop
+        } else {
+            Verdict::Keep
+        }
+    })
+}
+
+/// The convex-edge verdict of [`edge_verdict`] (φ = atan2(y, x) below −slack: face;
+/// above θ = atan2(gy, gx) plus slack: drop; else keep) from products and signs alone,
+/// where they settle it beyond any rounding of the angles: the angles are within an
+/// ulp or two of exact, and these tests leave a factor of two of the slack either way.
+/// `None` near a threshold, for a normal along the edge and for NaN: the caller then
+/// takes the angles themselves, so the verdict is always the angles' one.
+#[inline]
+fn convex_verdict_by_signs(y: f32, x: f32, gy: f32, gx: f32) -> Option<Verdict> {
+    // Both angles within (−π/2, π/2), so their difference has no wrap-around, and
+    // lengths far from underflow.
+    if !(x > 0.0 && gx > 0.0 && x * x + y * y >= 1e-20 && gx * gx + gy * gy >= 1e-20) {
+        return None;
     }
+    // tan φ = y / x against tan(−slack) ≈ −slack.
+    if -y > 2.0 * EDGE_SLACK * x {
+        return Some(Verdict::Face);
+    }
+    if -y >= 0.5 * EDGE_SLACK * x {
+        return None;
+    }
+    // tan(φ − θ) = cross / dot of the two directions (both in the right half-plane,
+    // the difference is within (−π, π) and its cosine is what `dot` says).
+    let cross = gx * y - gy * x;
+    let dot = gx * x + gy * y;
+    if cross <= 0.0 {
+        return Some(Verdict::Keep);
+    }
+    if dot <= 0.0 || cross > 2.0 * EDGE_SLACK * dot {
+        return Some(Verdict::Drop);
+    }
+    if cross < 0.5 * EDGE_SLACK * dot {
+        return Some(Verdict::Keep);
+    }
+    None
 }
 
 /// The contact after internal-edge handling: kept, replaced by the face contact, or
@@ -272,6 +317,7 @@ pub fn corrected_with(
 pub(crate) struct Judgement {
     verdict: Verdict,
     side: f32,
+    feature: TriangleFeature,
 }
 
 impl Judgement {
@@ -296,6 +342,7 @@ pub(crate) fn judge(
         return Judgement {
             verdict: Verdict::Drop,
             side: 1.0,
+            feature,
         };
     }
     let v = -normal;
@@ -340,7 +387,11 @@ pub(crate) fn judge(
             }
         }
     };
-    Judgement { verdict, side }
+    Judgement {
+        verdict,
+        side,
+        feature,
+    }
 }
 
 /// The contact after its judgement: `manifold` kept, the face contact made in its
@@ -355,8 +406,19 @@ pub(crate) fn apply(
     match judgement.verdict {
         Verdict::Keep => Some(manifold),
         // Corners as seen from the contact's side, so that edges keep their numbering.
-        Verdict::Face if judgement.side > 0.0 => query.face(tri, margin),
-        Verdict::Face => query.face(&[tri[0], tri[2], tri[1]], margin),
+        Verdict::Face if judgement.side > 0.0 => {
+            query.face_replacing(tri, margin, judgement.feature)
+        }
+        // Reversed, edge k (corner k to k + 1) is edge 2 − k and corner k is corner
+        // (3 − k) mod 3.
+        Verdict::Face => {
+            let feature = match judgement.feature {
+                TriangleFeature::Edge(k) => TriangleFeature::Edge(2 - k.min(2)),
+                TriangleFeature::Vertex(k) => TriangleFeature::Vertex((3 - k.min(2)) % 3),
+                f => f,
+            };
+            query.face_replacing(&[tri[0], tri[2], tri[1]], margin, feature)
+        }
         Verdict::Drop => None,
     }
 }

@@ -185,6 +185,7 @@ impl<'a> TriangleQuery<'a> {
     ) -> Option<TriangleContact> {
         let margin = if margin > 0.0 { margin } else { 0.0 };
         match &self.placed {
+            Placed::Rounded { p, q, r, .. } if p == q => sphere(*p, *r, tri, margin, wanted),
             Placed::Rounded { p, q, r, .. } => {
                 let mut c = rounded(*p, *q, *r, tri, margin)?;
                 if !wanted(c.manifold.normal, c.feature) {
@@ -199,29 +200,59 @@ impl<'a> TriangleQuery<'a> {
     }
 
     /// [`shape_triangle_face`] of this shape and pose.
+    #[inline]
     pub fn face(&self, tri: &[Vec3; 3], margin: f32) -> Option<Manifold> {
+        self.face_from(tri, margin, 0)
+    }
+
+    /// [`face`](Self::face) in place of a contact on `feature` of `tri`: the same
+    /// manifold, found sooner. A sphere whose closest point is on an edge or corner
+    /// has its centre outside that edge's side of the prism, so that side is tested
+    /// first (for a point the sides' verdicts do not depend on their order).
+    #[inline]
+    pub fn face_replacing(
+        &self,
+        tri: &[Vec3; 3],
+        margin: f32,
+        feature: TriangleFeature,
+    ) -> Option<Manifold> {
+        let first = match feature {
+            TriangleFeature::Face => 0,
+            TriangleFeature::Edge(k) | TriangleFeature::Vertex(k) => k as usize % 3,
+        };
+        self.face_from(tri, margin, first)
+    }
+
+    /// [`face`](Self::face) testing a sphere's centre against prism side `first` first.
+    fn face_from(&self, tri: &[Vec3; 3], margin: f32, first: usize) -> Option<Manifold> {
         let margin = if margin > 0.0 { margin } else { 0.0 };
         let n = front_normal(tri);
         if n == Vec3::ZERO {
             return None;
         }
+        // A sphere's one point is known before its manifold is made.
+        if let Placed::Rounded {
+            p,
+            r,
+            capsule: false,
+            ..
+        } = &self.placed
+        {
+            let (c, r) = (*p, *r);
+            if !point_in_prism(c, tri, n, first) {
+                return None;
+            }
+            let d = (c - tri[0]).dot(n) - r;
+            if !(d <= margin) {
+                return None;
+            }
+            let mut m = Manifold::with_normal(-n);
+            m.push(c - n * (r + 0.5 * d), d, pair(WHOLE, face(0)));
+            return Some(m);
+        }
         let mut m = Manifold::with_normal(-n);
         match &self.placed {
-            Placed::Rounded {
-                p,
-                r,
-                capsule: false,
-                ..
-            } => {
-                let (c, r) = (*p, *r);
-                let mut seg = [c, c];
-                if clip_segment_to_prism(&mut seg, tri, n) {
-                    let d = (c - tri[0]).dot(n) - r;
-                    if d <= margin {
-                        m.push(c - n * (r + 0.5 * d), d, pair(WHOLE, face(0)));
-                    }
-                }
-            }
+            Placed::Rounded { capsule: false, .. } => {}
             Placed::Rounded { p, q, r, .. } => {
                 let (p, q, r) = (*p, *q, *r);
                 let mut seg = [p, q];
@@ -302,6 +333,27 @@ fn clip_segment_to_prism(seg: &mut [Vec3; 2], t: &[Vec3; 3], n: Vec3) -> bool {
             (false, false) => {}
             (true, false) => seg[0] = seg[0] + (seg[1] - seg[0]) * (d0 / (d0 - d1)),
             (false, true) => seg[1] = seg[0] + (seg[1] - seg[0]) * (d0 / (d0 - d1)),
+        }
+    }
+    true
+}
+
+/// Whether `clip_segment_to_prism` keeps the point `c` (the segment `[c, c]`): the
+/// same test per side, starting with side `first`.
+fn point_in_prism(c: Vec3, t: &[Vec3; 3], n: Vec3, first: usize) -> bool {
+    let size = size_of(t, 0.0);
+    for j in 0..3 {
+        let k = (first + j) % 3;
+        let (a, b) = (t[k], t[(k + 1) % 3]);
+        let out = (b - a).cross(n);
+        let len = out.length();
+        if len == 0.0 {
+            continue;
+        }
+        let out = out / len;
+        let tol = 1e-6 * size;
+        if (c - a).dot(out) - tol > 0.0 {
+            return false;
         }
     }
     true
@@ -404,6 +456,57 @@ fn segment_triangle_closest(
         }
     }
     best
+}
+
+/// A sphere (centre `c`, radius `r`) against the triangle: [`rounded`]'s contact for
+/// `p == q`, with `wanted` asked before the point is made. Only a centre on the
+/// triangle itself (no normal from the closest point) takes [`rounded`]'s
+/// separating-axis path.
+#[inline]
+fn sphere(
+    c: Vec3,
+    r: f32,
+    t: &[Vec3; 3],
+    margin: f32,
+    wanted: impl FnOnce(Vec3, TriangleFeature) -> bool,
+) -> Option<TriangleContact> {
+    let (y, feature) = closest_on_triangle(c, t);
+    let d2 = c.distance_squared(y);
+    let reach = r + margin;
+    if !(d2 <= reach * reach) {
+        return None;
+    }
+    // `rounded`'s size for a point core: the reach is `r + 0.0`.
+    let d = d2.sqrt();
+    if !(d > 1e-6 * size_of(t, r + 0.0)) {
+        let mut c = rounded(c, c, r, t, margin)?;
+        if !wanted(c.manifold.normal, c.feature) {
+            c.manifold.points.clear();
+        }
+        return Some(c);
+    }
+    let u = (y - c) / d;
+    let distance = d - r;
+    if !(distance <= margin) {
+        return None;
+    }
+    let mut m = Manifold::with_normal(u);
+    if wanted(u, feature) {
+        let tri_feature = match feature {
+            TriangleFeature::Face => face(0),
+            TriangleFeature::Edge(k) => edge(k as u16),
+            TriangleFeature::Vertex(k) => vertex(k as u16),
+        };
+        m.push(
+            c + u * (r + 0.5 * distance),
+            distance,
+            pair(WHOLE, tri_feature),
+        );
+    }
+    Some(TriangleContact {
+        manifold: m,
+        feature,
+    })
 }
 
 /// Sphere (`p == q`) or capsule core `[p, q]` with radius `r` against the triangle.
