@@ -187,6 +187,9 @@ impl<'a> TriangleQuery<'a> {
         match &self.placed {
             Placed::Rounded { p, q, r, .. } if p == q => sphere(*p, *r, tri, margin, wanted),
             Placed::Rounded { p, q, r, .. } => {
+                if out_of_reach(*p, *q, *r + margin, tri) {
+                    return None;
+                }
                 let mut c = rounded(*p, *q, *r, tri, margin)?;
                 if !wanted(c.manifold.normal, c.feature) {
                     c.manifold.points.clear();
@@ -509,6 +512,27 @@ fn sphere(
     })
 }
 
+/// Whether the segment `[p, q]` is surely further than `reach` from the triangle, by
+/// the ball around the triangle's centroid through its furthest corner: a test of a
+/// few products that spares most of a mesh's far candidates the five closest-point
+/// problems of [`segment_triangle_closest`]. The slack (relative to the coordinates'
+/// size, far above their rounding) keeps it to triangles that
+/// [`rounded`] rejects too, so it changes no answer.
+#[inline]
+fn out_of_reach(p: Vec3, q: Vec3, reach: f32, t: &[Vec3; 3]) -> bool {
+    let centroid = (t[0] + t[1] + t[2]) / 3.0;
+    let ball = centroid
+        .distance_squared(t[0])
+        .max(centroid.distance_squared(t[1]))
+        .max(centroid.distance_squared(t[2]))
+        .sqrt();
+    let d = q - p;
+    let s = ((centroid - p).dot(d) / d.length_squared()).clamp(0.0, 1.0);
+    let gap = (p + d * s).distance(centroid) - ball;
+    let scale = centroid.abs().max_element() + p.abs().max(q.abs()).max_element() + ball + reach;
+    gap > reach + 1e-4 * scale
+}
+
 /// Sphere (`p == q`) or capsule core `[p, q]` with radius `r` against the triangle.
 fn rounded(p: Vec3, q: Vec3, r: f32, t: &[Vec3; 3], margin: f32) -> Option<TriangleContact> {
     // A sphere's closest point needs no normal; most triangles under a query's box
@@ -666,6 +690,29 @@ trait Hull {
     fn centre(&self) -> Vec3;
     /// The distance of the furthest corner from the origin.
     fn reach(&self) -> f32;
+    /// The separating-axis test of the hull and the triangle `t` (normal `n`) in the
+    /// hull's frame: [`best_axis`].
+    #[inline]
+    fn best_axis(
+        &self,
+        t: &[Vec3; 3],
+        n: Vec3,
+        limit: f32,
+        size: f32,
+    ) -> Option<(BestAxis, Option<BestAxis>)> {
+        best_axis(
+            |u| self.interval(u),
+            self.centre(),
+            self.faces(),
+            self.edge_dirs(),
+            self.edge_dir_lengths(),
+            t,
+            n,
+            limit,
+            size,
+            false,
+        )
+    }
     /// The face whose normal is most along `u` (the last of equals, as `max_by` picks),
     /// its index and corner cycle.
     fn incident_face(&self, u: Vec3) -> Option<(usize, &[u8])> {
@@ -716,6 +763,16 @@ const BOX_EDGES: [[u8; 2]; 12] = [
 
 const BOX_DIRS: [Vec3; 3] = [Vec3::X, Vec3::Y, Vec3::Z];
 
+/// The box's face normals in feature order, as [`BoxHull`]'s faces make them.
+const BOX_FACE_NORMALS: [Vec3; 6] = [
+    Vec3::new(-1.0, 0.0, 0.0),
+    Vec3::X,
+    Vec3::new(0.0, -1.0, 0.0),
+    Vec3::Y,
+    Vec3::new(0.0, 0.0, -1.0),
+    Vec3::Z,
+];
+
 impl BoxHull {
     fn new(h: Vec3) -> BoxHull {
         let v = std::array::from_fn(|i| {
@@ -763,6 +820,32 @@ impl Hull for BoxHull {
     }
     fn reach(&self) -> f32 {
         self.h.length()
+    }
+    /// [`box_best_axis`] where its closed forms hold (half extents far from zero, a
+    /// finite triangle), the general test elsewhere.
+    #[inline]
+    fn best_axis(
+        &self,
+        t: &[Vec3; 3],
+        n: Vec3,
+        limit: f32,
+        size: f32,
+    ) -> Option<(BestAxis, Option<BestAxis>)> {
+        if self.h.min_element() >= 1e-30 && t.iter().all(|p| p.is_finite()) {
+            return box_best_axis(self.h, t, n, limit, size);
+        }
+        best_axis(
+            |u| self.interval(u),
+            Vec3::ZERO,
+            self.faces(),
+            &BOX_DIRS,
+            &[1.0; 3],
+            t,
+            n,
+            limit,
+            size,
+            false,
+        )
     }
 }
 
@@ -893,25 +976,7 @@ fn best_axis<'a>(
     size: f32,
     in_plane: bool,
 ) -> Option<(BestAxis, Option<BestAxis>)> {
-    let mut face_best: Option<BestAxis> = None;
-    if n != Vec3::ZERO {
-        let d = n.dot(t[0]);
-        let (lo, hi) = interval(n);
-        let (front, back) = (lo - d, d - hi);
-        let (sep, normal) = if front >= back {
-            (front, -n)
-        } else {
-            (back, n)
-        };
-        if !(sep <= limit) {
-            return None;
-        }
-        face_best = Some(BestAxis {
-            normal,
-            sep,
-            kind: Axis::TriFace,
-        });
-    }
+    let mut face_best = tri_face_axis(&interval, t, n, limit)?;
     // Hull faces lose exact ties to the triangle face (resting on a floor both are the
     // same plane), and win only by more than rounding.
     let tie = 1e-5 * size;
@@ -975,6 +1040,178 @@ fn best_axis<'a>(
             }
         }
     }
+    pick(face_best, edge_best, in_plane, size)
+}
+
+/// [`best_axis`] of a box with positive half extents and a finite triangle, in closed
+/// form: along a box face normal `±e_k` the triangle's extent is its corners' `k`
+/// coordinates, and an edge axis `e_j × te` has one zero component, so its length,
+/// the box's reach and the triangle's projections drop that component's terms. Those
+/// terms are products with zero, which the general test adds without changing any sum
+/// but a zero's sign, and no separation or its comparison depends on that sign (every
+/// separation subtracts a nonzero reach); the winning edge axis's normal is then made
+/// as the general test makes it. Same axes, same separations, same normal bits.
+fn box_best_axis(
+    h: Vec3,
+    t: &[Vec3; 3],
+    n: Vec3,
+    limit: f32,
+    size: f32,
+) -> Option<(BestAxis, Option<BestAxis>)> {
+    let interval = |u: Vec3| {
+        let r = (h.x * u.x).abs() + (h.y * u.y).abs() + (h.z * u.z).abs();
+        (-r, r)
+    };
+    let mut face_best = tri_face_axis(interval, t, n, limit)?;
+    let tie = 1e-5 * size;
+    let (lo, hi) = (t[0].min(t[1]).min(t[2]), t[0].max(t[1]).max(t[2]));
+    let seps = [
+        -hi.x - h.x,
+        lo.x - h.x,
+        -hi.y - h.y,
+        lo.y - h.y,
+        -hi.z - h.z,
+        lo.z - h.z,
+    ];
+    for (i, (&sep, &normal)) in seps.iter().zip(&BOX_FACE_NORMALS).enumerate() {
+        if !(sep <= limit) {
+            return None;
+        }
+        if face_best.is_none_or(|b| sep > b.sep + tie) {
+            face_best = Some(BestAxis {
+                normal,
+                sep,
+                kind: Axis::HullFace(i),
+            });
+        }
+    }
+    // (separation, whether the normal is +u, box axis, triangle edge, |e_j × te|)
+    let mut edge_best: Option<(f32, bool, usize, usize, f32)> = None;
+    let centre = (t[0] + t[1] + t[2]) / 3.0;
+    let (xs, ys, zs) = (
+        [t[0].x, t[1].x, t[2].x],
+        [t[0].y, t[1].y, t[2].y],
+        [t[0].z, t[1].z, t[2].z],
+    );
+    // The axis whose nonzero components (p, q) sit at the coordinates with half
+    // extents (ha, hb), the corners' coordinates (ca, cb) and the centre's (ma, mb):
+    // `false` when it separates.
+    let mut axis = |(ha, hb): (f32, f32),
+                    (ca, cb): ([f32; 3], [f32; 3]),
+                    (ma, mb): (f32, f32),
+                    (p, q): (f32, f32),
+                    min_len: f32,
+                    j: usize,
+                    k: usize| {
+        let len = (p * p + q * q).sqrt();
+        if !(len > min_len) {
+            return true;
+        }
+        let (ua, ub) = (p / len, q / len);
+        let r = (ha * ua).abs() + (hb * ub).abs();
+        let (d0, d1, d2) = (
+            ca[0] * ua + cb[0] * ub,
+            ca[1] * ua + cb[1] * ub,
+            ca[2] * ua + cb[2] * ub,
+        );
+        let (tl, th) = (d0.min(d1).min(d2), d0.max(d1).max(d2));
+        let (above, below) = (tl - r, -r - th);
+        let positive = above > below || (above == below && ma * ua + mb * ub >= 0.0);
+        let sep = if positive { above } else { below };
+        if !(sep <= limit) {
+            return false;
+        }
+        if edge_best.is_none_or(|e| sep > e.0) {
+            edge_best = Some((sep, positive, j, k, len));
+        }
+        true
+    };
+    for k in 0..3 {
+        let te = t[(k + 1) % 3] - t[k];
+        let min_len = EDGE_AXIS_MIN_SIN * 1.0 * te.length();
+        // e_x × te = (0, −te_z, te_y), e_y × te = (te_z, 0, −te_x),
+        // e_z × te = (−te_y, te_x, 0).
+        if !axis(
+            (h.y, h.z),
+            (ys, zs),
+            (centre.y, centre.z),
+            (-te.z, te.y),
+            min_len,
+            0,
+            k,
+        ) || !axis(
+            (h.x, h.z),
+            (xs, zs),
+            (centre.x, centre.z),
+            (te.z, -te.x),
+            min_len,
+            1,
+            k,
+        ) || !axis(
+            (h.x, h.y),
+            (xs, ys),
+            (centre.x, centre.y),
+            (-te.y, te.x),
+            min_len,
+            2,
+            k,
+        ) {
+            return None;
+        }
+    }
+    let edge_best = edge_best.map(|(sep, positive, j, k, len)| {
+        let u = BOX_DIRS[j].cross(t[(k + 1) % 3] - t[k]) / len;
+        BestAxis {
+            normal: if positive { u } else { -u },
+            sep,
+            kind: Axis::Edge {
+                hull_dir: j,
+                tri_edge: k,
+            },
+        }
+    });
+    pick(face_best, edge_best, false, size)
+}
+
+/// The triangle-normal axis of the separating-axis test: `None` when it separates by
+/// more than `limit`, `Some(None)` for a zero-area triangle (no normal).
+#[inline]
+fn tri_face_axis(
+    interval: impl Fn(Vec3) -> (f32, f32),
+    t: &[Vec3; 3],
+    n: Vec3,
+    limit: f32,
+) -> Option<Option<BestAxis>> {
+    if n == Vec3::ZERO {
+        return Some(None);
+    }
+    let d = n.dot(t[0]);
+    let (lo, hi) = interval(n);
+    let (front, back) = (lo - d, d - hi);
+    let (sep, normal) = if front >= back {
+        (front, -n)
+    } else {
+        (back, n)
+    };
+    if !(sep <= limit) {
+        return None;
+    }
+    Some(Some(BestAxis {
+        normal,
+        sep,
+        kind: Axis::TriFace,
+    }))
+}
+
+/// The face axis or the edge axis, whichever the test ends with (see [`best_axis`]).
+#[inline]
+fn pick(
+    face_best: Option<BestAxis>,
+    edge_best: Option<BestAxis>,
+    in_plane: bool,
+    size: f32,
+) -> Option<(BestAxis, Option<BestAxis>)> {
+    let tie = 1e-5 * size;
     match (face_best, edge_best) {
         (Some(f), Some(e)) => {
             // The preference keeps resting hulls on their faces; a rounded core (whose
@@ -1102,18 +1339,7 @@ fn hull_triangle(
     let t = local_triangle(pose, tri);
     let n = front_normal(&t);
     let size = size_of(&t, hull.reach());
-    let (axis, edge) = best_axis(
-        |u| hull.interval(u),
-        hull.centre(),
-        hull.faces(),
-        hull.edge_dirs(),
-        hull.edge_dir_lengths(),
-        &t,
-        n,
-        margin,
-        size,
-        false,
-    )?;
+    let (axis, edge) = hull.best_axis(&t, n, margin, size)?;
     // With no second axis to fall back on, the normal and feature are known before
     // any clipping: a caller that will not keep the points is spared them.
     if edge.is_none() {
