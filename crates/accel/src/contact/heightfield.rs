@@ -49,14 +49,13 @@ pub fn shape_heightfield(
                 if tlo.cmpgt(b.max).any() || thi.cmplt(b.min).any() {
                     continue;
                 }
-                let neighbours = || {
-                    field.neighbours(id).map(|n| {
-                        n.and_then(|n| field.triangle(n))
-                            .map(|[a, b, c]| (b - a).cross(c - a).normalize_or_zero())
-                            .unwrap_or(Vec3::ZERO)
-                    })
+                let neighbour = |k: usize| {
+                    field.neighbours(id)[k]
+                        .and_then(|n| field.triangle(n))
+                        .map(|[a, b, c]| (b - a).cross(c - a).normalize_or_zero())
+                        .unwrap_or(Vec3::ZERO)
                 };
-                if let Some(m) = triangle_contact(&query, centre, &tri, neighbours, options) {
+                if let Some(m) = triangle_contact(&query, centre, &tri, neighbour, options) {
                     out.push(PartContact {
                         part_a: part,
                         part_b: id,

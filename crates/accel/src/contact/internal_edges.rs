@@ -303,7 +303,7 @@ pub fn corrected_with(
     let judgement = judge(
         centre,
         tri,
-        neighbours,
+        |k| neighbours[k],
         contact.manifold.normal,
         contact.feature,
     );
@@ -329,11 +329,12 @@ impl Judgement {
 }
 
 /// The judgement of [`corrected`] on a contact with `normal` (from the shape to the
-/// triangle) on `feature`.
+/// triangle) on `feature`; `neighbour(k)` is the neighbour normal across edge `k`,
+/// asked only for the edges the feature touches (a heightfield makes it on demand).
 pub(crate) fn judge(
     centre: Vec3,
     tri: &[Vec3; 3],
-    neighbours: &[Vec3; 3],
+    neighbour: impl Fn(usize) -> Vec3,
     normal: Vec3,
     feature: TriangleFeature,
 ) -> Judgement {
@@ -354,18 +355,14 @@ pub(crate) fn judge(
         -1.0
     };
     let n = front * side;
-    let g = [
-        neighbours[0] * side,
-        neighbours[1] * side,
-        neighbours[2] * side,
-    ];
+    let g = |k: usize| neighbour(k) * side;
     let edge = |k: usize| {
         let (a, b) = (tri[k], tri[(k + 1) % 3]);
         // On the back side the edge runs the other way round the reversed normal.
         if side > 0.0 {
-            edge_verdict(v, n, g[k], a, b)
+            edge_verdict(v, n, g(k), a, b)
         } else {
-            edge_verdict(v, n, g[k], b, a)
+            edge_verdict(v, n, g(k), b, a)
         }
     };
     let verdict = match feature {
@@ -376,7 +373,7 @@ pub(crate) fn judge(
             let incident = [k, (k + 2) % 3];
             let cos = v.dot(n);
             let open = incident.iter().any(|&e| {
-                let ge = g[e];
+                let ge = g(e);
                 let convex = ge == Vec3::ZERO || n.cross(ge).dot(edge_dir(tri, e, side)) > FLAT_SIN;
                 convex && (ge == Vec3::ZERO || cos >= ge.dot(n) - 1e-4)
             });

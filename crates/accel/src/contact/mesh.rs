@@ -169,8 +169,8 @@ impl<'a> MeshQuery<'a> {
             return;
         }
         let tri = mesh.mesh.corners(i);
-        let neighbours = || mesh.edges.of(i);
-        if let Some(m) = triangle_contact(&self.query, self.centre, &tri, neighbours, options) {
+        let neighbour = |k: usize| mesh.edges.of(i)[k];
+        if let Some(m) = triangle_contact(&self.query, self.centre, &tri, neighbour, options) {
             out.push(PartContact {
                 part_a: part,
                 part_b: i as u32,

@@ -219,7 +219,7 @@ pub(crate) fn triangle_contact(
     query: &TriangleQuery,
     centre: Vec3,
     tri: &[Vec3; 3],
-    neighbours: impl FnOnce() -> [Vec3; 3],
+    neighbour: impl Fn(usize) -> Vec3,
     options: &ContactOptions,
 ) -> Option<Manifold> {
     let margin = options.margin();
@@ -233,7 +233,7 @@ pub(crate) fn triangle_contact(
         if feature == TriangleFeature::Face {
             return true;
         }
-        let j = internal_edges::judge(centre, tri, &neighbours(), normal, feature);
+        let j = internal_edges::judge(centre, tri, &neighbour, normal, feature);
         judgement = Some(j);
         j.keeps()
     })?;
