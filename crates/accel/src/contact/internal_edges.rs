@@ -393,6 +393,7 @@ pub(crate) fn judge(
 
 /// The contact after its judgement: `manifold` kept, the face contact made in its
 /// place, or nothing.
+#[inline]
 pub(crate) fn apply(
     query: &TriangleQuery,
     tri: &[Vec3; 3],

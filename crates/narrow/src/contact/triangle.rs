@@ -733,6 +733,10 @@ trait Hull {
 struct BoxHull {
     v: [Vec3; 8],
     h: Vec3,
+    /// Whether the half extents are far enough from zero for [`box_best_axis`].
+    closed_form: bool,
+    /// `|h|`, the furthest corner's distance.
+    reach: f32,
 }
 
 /// Box faces in feature order (face `2k + 1` is `+k`), corners counter-clockwise seen
@@ -782,7 +786,12 @@ impl BoxHull {
                 if i & 4 != 0 { h.z } else { -h.z },
             )
         });
-        BoxHull { v, h }
+        BoxHull {
+            v,
+            h,
+            closed_form: h.cmpge(Vec3::splat(1e-30)).all(),
+            reach: h.length(),
+        }
     }
 }
 
@@ -819,7 +828,7 @@ impl Hull for BoxHull {
         Vec3::ZERO
     }
     fn reach(&self) -> f32 {
-        self.h.length()
+        self.reach
     }
     /// [`box_best_axis`] where its closed forms hold (half extents far from zero, a
     /// finite triangle), the general test elsewhere.
@@ -831,7 +840,9 @@ impl Hull for BoxHull {
         limit: f32,
         size: f32,
     ) -> Option<(BestAxis, Option<BestAxis>)> {
-        if self.h.min_element() >= 1e-30 && t.iter().all(|p| p.is_finite()) {
+        // A sum of magnitudes is finite only if every coordinate is (an overflow just
+        // takes the general test).
+        if self.closed_form && (t[0].abs() + t[1].abs() + t[2].abs()).is_finite() {
             return box_best_axis(self.h, t, n, limit, size);
         }
         best_axis(
@@ -1344,9 +1355,10 @@ fn hull_triangle(
     // any clipping: a caller that will not keep the points is spared them.
     if edge.is_none() {
         let feature = axis_feature(&t, &axis, size);
-        if !wanted(pose.transform_vector(axis.normal), feature) {
+        let normal = pose.transform_vector(axis.normal);
+        if !wanted(normal, feature) {
             return Some(TriangleContact {
-                manifold: Manifold::with_normal(pose.transform_vector(axis.normal)),
+                manifold: Manifold::with_normal(normal),
                 feature,
             });
         }
