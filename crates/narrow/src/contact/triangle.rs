@@ -1314,12 +1314,16 @@ impl Clipper {
             Some(0) => (&a[..self.len], b, 1),
             Some(_) => (&b[..self.len], a, 0),
         };
-        let len = poly.len();
         let mut n = 0;
-        for i in 0..len {
-            let (p, fp) = poly[i];
-            let (q, _) = poly[if i + 1 == len { 0 } else { i + 1 }];
-            let (dp, dq) = ((p - origin).dot(out), (q - origin).dot(out));
+        // Each corner's side is found once and carried to the next edge.
+        let side = |p: Vec3| (p - origin).dot(out);
+        let first = poly.first().map_or(0.0, |c| side(c.0));
+        let mut dp = first;
+        for (i, &(p, fp)) in poly.iter().enumerate() {
+            let (q, dq) = match poly.get(i + 1) {
+                Some(&(q, _)) => (q, side(q)),
+                None => (poly[0].0, first),
+            };
             if dp <= 0.0 {
                 next[n] = (p, fp);
                 n += 1;
@@ -1331,6 +1335,7 @@ impl Clipper {
             if n >= CLIP_MAX {
                 break;
             }
+            dp = dq;
         }
         self.len = n;
         self.current = Some(into);
