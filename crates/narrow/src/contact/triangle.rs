@@ -512,24 +512,22 @@ fn sphere(
     })
 }
 
-/// Whether the segment `[p, q]` is surely further than `reach` from the triangle, by
-/// the ball around the triangle's centroid through its furthest corner: a test of a
-/// few products that spares most of a mesh's far candidates the five closest-point
+/// Whether the segment `[p, q]` is surely further than `reach` from the triangle: a
+/// separating axis from the segment's point nearest the triangle's centroid towards
+/// it (the triangle's corners all beyond the segment's ends along it), a test of a few
+/// products that spares most of a mesh's far candidates the five closest-point
 /// problems of [`segment_triangle_closest`]. The slack (relative to the coordinates'
-/// size, far above their rounding) keeps it to triangles that
-/// [`rounded`] rejects too, so it changes no answer.
-#[inline]
+/// size, far above their rounding) keeps it to triangles that [`rounded`] rejects
+/// too, so it changes no answer.
+#[inline(always)]
 fn out_of_reach(p: Vec3, q: Vec3, reach: f32, t: &[Vec3; 3]) -> bool {
-    let centroid = (t[0] + t[1] + t[2]) / 3.0;
-    let ball = centroid
-        .distance_squared(t[0])
-        .max(centroid.distance_squared(t[1]))
-        .max(centroid.distance_squared(t[2]))
-        .sqrt();
+    let centroid = (t[0] + t[1] + t[2]) * (1.0 / 3.0);
     let d = q - p;
     let s = ((centroid - p).dot(d) / d.length_squared()).clamp(0.0, 1.0);
-    let gap = (p + d * s).distance(centroid) - ball;
-    let scale = centroid.abs().max_element() + p.abs().max(q.abs()).max_element() + ball + reach;
+    let w = (centroid - (p + d * s)).normalize_or_zero();
+    let near = t[0].dot(w).min(t[1].dot(w)).min(t[2].dot(w));
+    let gap = near - p.dot(w).max(q.dot(w));
+    let scale = centroid.abs().max_element() + p.abs().max(q.abs()).max_element() + reach;
     gap > reach + 1e-4 * scale
 }
 
