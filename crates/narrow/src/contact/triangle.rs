@@ -828,6 +828,19 @@ impl Hull for BoxHull {
     fn reach(&self) -> f32 {
         self.reach
     }
+    /// The general rule over the six face normals as [`faces`](Hull::faces) makes
+    /// them, without walking the faces.
+    #[inline]
+    fn incident_face(&self, u: Vec3) -> Option<(usize, &[u8])> {
+        let mut best = (0, BOX_FACE_NORMALS[0].dot(u));
+        for (i, n) in BOX_FACE_NORMALS.iter().enumerate().skip(1) {
+            let d = n.dot(u);
+            if best.1.total_cmp(&d) != std::cmp::Ordering::Greater {
+                best = (i, d);
+            }
+        }
+        Some((best.0, &BOX_FACES[best.0][..]))
+    }
     /// [`box_best_axis`] where its closed forms hold (half extents far from zero, a
     /// finite triangle), the general test elsewhere.
     #[inline]
