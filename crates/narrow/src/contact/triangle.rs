@@ -185,7 +185,11 @@ impl<'a> TriangleQuery<'a> {
     ) -> Option<TriangleContact> {
         let margin = if margin > 0.0 { margin } else { 0.0 };
         match &self.placed {
+            Placed::Rounded { p, q, r, .. } if p == q => sphere(*p, *r, tri, margin, wanted),
             Placed::Rounded { p, q, r, .. } => {
+                if out_of_reach(*p, *q, *r + margin, tri) {
+                    return None;
+                }
                 let mut c = rounded(*p, *q, *r, tri, margin)?;
                 if !wanted(c.manifold.normal, c.feature) {
                     c.manifold.points.clear();
@@ -199,29 +203,59 @@ impl<'a> TriangleQuery<'a> {
     }
 
     /// [`shape_triangle_face`] of this shape and pose.
+    #[inline]
     pub fn face(&self, tri: &[Vec3; 3], margin: f32) -> Option<Manifold> {
+        self.face_from(tri, margin, 0)
+    }
+
+    /// [`face`](Self::face) in place of a contact on `feature` of `tri`: the same
+    /// manifold, found sooner. A sphere whose closest point is on an edge or corner
+    /// has its centre outside that edge's side of the prism, so that side is tested
+    /// first (for a point the sides' verdicts do not depend on their order).
+    #[inline]
+    pub fn face_replacing(
+        &self,
+        tri: &[Vec3; 3],
+        margin: f32,
+        feature: TriangleFeature,
+    ) -> Option<Manifold> {
+        let first = match feature {
+            TriangleFeature::Face => 0,
+            TriangleFeature::Edge(k) | TriangleFeature::Vertex(k) => k as usize % 3,
+        };
+        self.face_from(tri, margin, first)
+    }
+
+    /// [`face`](Self::face) testing a sphere's centre against prism side `first` first.
+    fn face_from(&self, tri: &[Vec3; 3], margin: f32, first: usize) -> Option<Manifold> {
         let margin = if margin > 0.0 { margin } else { 0.0 };
         let n = front_normal(tri);
         if n == Vec3::ZERO {
             return None;
         }
+        // A sphere's one point is known before its manifold is made.
+        if let Placed::Rounded {
+            p,
+            r,
+            capsule: false,
+            ..
+        } = &self.placed
+        {
+            let (c, r) = (*p, *r);
+            if !point_in_prism(c, tri, n, first) {
+                return None;
+            }
+            let d = (c - tri[0]).dot(n) - r;
+            if !(d <= margin) {
+                return None;
+            }
+            let mut m = Manifold::with_normal(-n);
+            m.push(c - n * (r + 0.5 * d), d, pair(WHOLE, face(0)));
+            return Some(m);
+        }
         let mut m = Manifold::with_normal(-n);
         match &self.placed {
-            Placed::Rounded {
-                p,
-                r,
-                capsule: false,
-                ..
-            } => {
-                let (c, r) = (*p, *r);
-                let mut seg = [c, c];
-                if clip_segment_to_prism(&mut seg, tri, n) {
-                    let d = (c - tri[0]).dot(n) - r;
-                    if d <= margin {
-                        m.push(c - n * (r + 0.5 * d), d, pair(WHOLE, face(0)));
-                    }
-                }
-            }
+            Placed::Rounded { capsule: false, .. } => {}
             Placed::Rounded { p, q, r, .. } => {
                 let (p, q, r) = (*p, *q, *r);
                 let mut seg = [p, q];
@@ -302,6 +336,27 @@ fn clip_segment_to_prism(seg: &mut [Vec3; 2], t: &[Vec3; 3], n: Vec3) -> bool {
             (false, false) => {}
             (true, false) => seg[0] = seg[0] + (seg[1] - seg[0]) * (d0 / (d0 - d1)),
             (false, true) => seg[1] = seg[0] + (seg[1] - seg[0]) * (d0 / (d0 - d1)),
+        }
+    }
+    true
+}
+
+/// Whether `clip_segment_to_prism` keeps the point `c` (the segment `[c, c]`): the
+/// same test per side, starting with side `first`.
+fn point_in_prism(c: Vec3, t: &[Vec3; 3], n: Vec3, first: usize) -> bool {
+    let size = size_of(t, 0.0);
+    for j in 0..3 {
+        let k = (first + j) % 3;
+        let (a, b) = (t[k], t[(k + 1) % 3]);
+        let out = (b - a).cross(n);
+        let len = out.length();
+        if len == 0.0 {
+            continue;
+        }
+        let out = out / len;
+        let tol = 1e-6 * size;
+        if (c - a).dot(out) - tol > 0.0 {
+            return false;
         }
     }
     true
@@ -404,6 +459,76 @@ fn segment_triangle_closest(
         }
     }
     best
+}
+
+/// A sphere (centre `c`, radius `r`) against the triangle: [`rounded`]'s contact for
+/// `p == q`, with `wanted` asked before the point is made. Only a centre on the
+/// triangle itself (no normal from the closest point) takes [`rounded`]'s
+/// separating-axis path.
+#[inline]
+fn sphere(
+    c: Vec3,
+    r: f32,
+    t: &[Vec3; 3],
+    margin: f32,
+    wanted: impl FnOnce(Vec3, TriangleFeature) -> bool,
+) -> Option<TriangleContact> {
+    let (y, feature) = closest_on_triangle(c, t);
+    let d2 = c.distance_squared(y);
+    let reach = r + margin;
+    if !(d2 <= reach * reach) {
+        return None;
+    }
+    // `rounded`'s size for a point core: the reach is `r + 0.0`.
+    let d = d2.sqrt();
+    if !(d > 1e-6 * size_of(t, r + 0.0)) {
+        let mut c = rounded(c, c, r, t, margin)?;
+        if !wanted(c.manifold.normal, c.feature) {
+            c.manifold.points.clear();
+        }
+        return Some(c);
+    }
+    let u = (y - c) / d;
+    let distance = d - r;
+    if !(distance <= margin) {
+        return None;
+    }
+    let mut m = Manifold::with_normal(u);
+    if wanted(u, feature) {
+        let tri_feature = match feature {
+            TriangleFeature::Face => face(0),
+            TriangleFeature::Edge(k) => edge(k as u16),
+            TriangleFeature::Vertex(k) => vertex(k as u16),
+        };
+        m.push(
+            c + u * (r + 0.5 * distance),
+            distance,
+            pair(WHOLE, tri_feature),
+        );
+    }
+    Some(TriangleContact {
+        manifold: m,
+        feature,
+    })
+}
+
+/// Whether the segment `[p, q]` is surely further than `reach` from the triangle: a
+/// separating axis from the segment's point nearest the triangle's centroid towards
+/// it (the triangle's corners all beyond the segment's ends along it), a test of a few
+/// products that spares most of a mesh's far candidates the five closest-point
+/// problems of [`segment_triangle_closest`]. The slack (relative to the coordinates'
+/// size, far above their rounding) keeps it to triangles that [`rounded`] rejects
+/// too, so it changes no answer.
+#[inline(always)]
+fn out_of_reach(p: Vec3, q: Vec3, reach: f32, t: &[Vec3; 3]) -> bool {
+    let centroid = (t[0] + t[1] + t[2]) * (1.0 / 3.0);
+    let d = q - p;
+    let s = ((centroid - p).dot(d) / d.length_squared()).clamp(0.0, 1.0);
+    let w = (centroid - (p + d * s)).normalize_or_zero();
+    let near = t[0].dot(w).min(t[1].dot(w)).min(t[2].dot(w));
+    let gap = near - p.dot(w).max(q.dot(w));
+    let scale = centroid.abs().max_element() + p.abs().max(q.abs()).max_element() + reach;
+    gap > reach + 1e-4 * scale
 }
 
 /// Sphere (`p == q`) or capsule core `[p, q]` with radius `r` against the triangle.
@@ -563,6 +688,29 @@ trait Hull {
     fn centre(&self) -> Vec3;
     /// The distance of the furthest corner from the origin.
     fn reach(&self) -> f32;
+    /// The separating-axis test of the hull and the triangle `t` (normal `n`) in the
+    /// hull's frame: [`best_axis`].
+    #[inline]
+    fn best_axis(
+        &self,
+        t: &[Vec3; 3],
+        n: Vec3,
+        limit: f32,
+        size: f32,
+    ) -> Option<(BestAxis, Option<BestAxis>)> {
+        best_axis(
+            |u| self.interval(u),
+            self.centre(),
+            self.faces(),
+            self.edge_dirs(),
+            self.edge_dir_lengths(),
+            t,
+            n,
+            limit,
+            size,
+            false,
+        )
+    }
     /// The face whose normal is most along `u` (the last of equals, as `max_by` picks),
     /// its index and corner cycle.
     fn incident_face(&self, u: Vec3) -> Option<(usize, &[u8])> {
@@ -583,6 +731,10 @@ trait Hull {
 struct BoxHull {
     v: [Vec3; 8],
     h: Vec3,
+    /// Whether the half extents are far enough from zero for [`box_best_axis`].
+    closed_form: bool,
+    /// `|h|`, the furthest corner's distance.
+    reach: f32,
 }
 
 /// Box faces in feature order (face `2k + 1` is `+k`), corners counter-clockwise seen
@@ -613,6 +765,16 @@ const BOX_EDGES: [[u8; 2]; 12] = [
 
 const BOX_DIRS: [Vec3; 3] = [Vec3::X, Vec3::Y, Vec3::Z];
 
+/// The box's face normals in feature order, as [`BoxHull`]'s faces make them.
+const BOX_FACE_NORMALS: [Vec3; 6] = [
+    Vec3::new(-1.0, 0.0, 0.0),
+    Vec3::X,
+    Vec3::new(0.0, -1.0, 0.0),
+    Vec3::Y,
+    Vec3::new(0.0, 0.0, -1.0),
+    Vec3::Z,
+];
+
 impl BoxHull {
     fn new(h: Vec3) -> BoxHull {
         let v = std::array::from_fn(|i| {
@@ -622,7 +784,12 @@ impl BoxHull {
                 if i & 4 != 0 { h.z } else { -h.z },
             )
         });
-        BoxHull { v, h }
+        BoxHull {
+            v,
+            h,
+            closed_form: h.cmpge(Vec3::splat(1e-30)).all(),
+            reach: h.length(),
+        }
     }
 }
 
@@ -659,7 +826,48 @@ impl Hull for BoxHull {
         Vec3::ZERO
     }
     fn reach(&self) -> f32 {
-        self.h.length()
+        self.reach
+    }
+    /// The general rule over the six face normals as [`faces`](Hull::faces) makes
+    /// them, without walking the faces.
+    #[inline]
+    fn incident_face(&self, u: Vec3) -> Option<(usize, &[u8])> {
+        let mut best = (0, BOX_FACE_NORMALS[0].dot(u));
+        for (i, n) in BOX_FACE_NORMALS.iter().enumerate().skip(1) {
+            let d = n.dot(u);
+            if best.1.total_cmp(&d) != std::cmp::Ordering::Greater {
+                best = (i, d);
+            }
+        }
+        Some((best.0, &BOX_FACES[best.0][..]))
+    }
+    /// [`box_best_axis`] where its closed forms hold (half extents far from zero, a
+    /// finite triangle), the general test elsewhere.
+    #[inline]
+    fn best_axis(
+        &self,
+        t: &[Vec3; 3],
+        n: Vec3,
+        limit: f32,
+        size: f32,
+    ) -> Option<(BestAxis, Option<BestAxis>)> {
+        // A sum of magnitudes is finite only if every coordinate is (an overflow just
+        // takes the general test).
+        if self.closed_form && (t[0].abs() + t[1].abs() + t[2].abs()).is_finite() {
+            return box_best_axis(self.h, t, n, limit, size);
+        }
+        best_axis(
+            |u| self.interval(u),
+            Vec3::ZERO,
+            self.faces(),
+            &BOX_DIRS,
+            &[1.0; 3],
+            t,
+            n,
+            limit,
+            size,
+            false,
+        )
     }
 }
 
@@ -790,25 +998,7 @@ fn best_axis<'a>(
     size: f32,
     in_plane: bool,
 ) -> Option<(BestAxis, Option<BestAxis>)> {
-    let mut face_best: Option<BestAxis> = None;
-    if n != Vec3::ZERO {
-        let d = n.dot(t[0]);
-        let (lo, hi) = interval(n);
-        let (front, back) = (lo - d, d - hi);
-        let (sep, normal) = if front >= back {
-            (front, -n)
-        } else {
-            (back, n)
-        };
-        if !(sep <= limit) {
-            return None;
-        }
-        face_best = Some(BestAxis {
-            normal,
-            sep,
-            kind: Axis::TriFace,
-        });
-    }
+    let mut face_best = tri_face_axis(&interval, t, n, limit)?;
     // Hull faces lose exact ties to the triangle face (resting on a floor both are the
     // same plane), and win only by more than rounding.
     let tie = 1e-5 * size;
@@ -872,6 +1062,178 @@ fn best_axis<'a>(
             }
         }
     }
+    pick(face_best, edge_best, in_plane, size)
+}
+
+/// [`best_axis`] of a box with positive half extents and a finite triangle, in closed
+/// form: along a box face normal `±e_k` the triangle's extent is its corners' `k`
+/// coordinates, and an edge axis `e_j × te` has one zero component, so its length,
+/// the box's reach and the triangle's projections drop that component's terms. Those
+/// terms are products with zero, which the general test adds without changing any sum
+/// but a zero's sign, and no separation or its comparison depends on that sign (every
+/// separation subtracts a nonzero reach); the winning edge axis's normal is then made
+/// as the general test makes it. Same axes, same separations, same normal bits.
+fn box_best_axis(
+    h: Vec3,
+    t: &[Vec3; 3],
+    n: Vec3,
+    limit: f32,
+    size: f32,
+) -> Option<(BestAxis, Option<BestAxis>)> {
+    let interval = |u: Vec3| {
+        let r = (h.x * u.x).abs() + (h.y * u.y).abs() + (h.z * u.z).abs();
+        (-r, r)
+    };
+    let mut face_best = tri_face_axis(interval, t, n, limit)?;
+    let tie = 1e-5 * size;
+    let (lo, hi) = (t[0].min(t[1]).min(t[2]), t[0].max(t[1]).max(t[2]));
+    let seps = [
+        -hi.x - h.x,
+        lo.x - h.x,
+        -hi.y - h.y,
+        lo.y - h.y,
+        -hi.z - h.z,
+        lo.z - h.z,
+    ];
+    for (i, (&sep, &normal)) in seps.iter().zip(&BOX_FACE_NORMALS).enumerate() {
+        if !(sep <= limit) {
+            return None;
+        }
+        if face_best.is_none_or(|b| sep > b.sep + tie) {
+            face_best = Some(BestAxis {
+                normal,
+                sep,
+                kind: Axis::HullFace(i),
+            });
+        }
+    }
+    // (separation, whether the normal is +u, box axis, triangle edge, |e_j × te|)
+    let mut edge_best: Option<(f32, bool, usize, usize, f32)> = None;
+    let centre = (t[0] + t[1] + t[2]) / 3.0;
+    let (xs, ys, zs) = (
+        [t[0].x, t[1].x, t[2].x],
+        [t[0].y, t[1].y, t[2].y],
+        [t[0].z, t[1].z, t[2].z],
+    );
+    // The axis whose nonzero components (p, q) sit at the coordinates with half
+    // extents (ha, hb), the corners' coordinates (ca, cb) and the centre's (ma, mb):
+    // `false` when it separates.
+    let mut axis = |(ha, hb): (f32, f32),
+                    (ca, cb): ([f32; 3], [f32; 3]),
+                    (ma, mb): (f32, f32),
+                    (p, q): (f32, f32),
+                    min_len: f32,
+                    j: usize,
+                    k: usize| {
+        let len = (p * p + q * q).sqrt();
+        if !(len > min_len) {
+            return true;
+        }
+        let (ua, ub) = (p / len, q / len);
+        let r = (ha * ua).abs() + (hb * ub).abs();
+        let (d0, d1, d2) = (
+            ca[0] * ua + cb[0] * ub,
+            ca[1] * ua + cb[1] * ub,
+            ca[2] * ua + cb[2] * ub,
+        );
+        let (tl, th) = (d0.min(d1).min(d2), d0.max(d1).max(d2));
+        let (above, below) = (tl - r, -r - th);
+        let positive = above > below || (above == below && ma * ua + mb * ub >= 0.0);
+        let sep = if positive { above } else { below };
+        if !(sep <= limit) {
+            return false;
+        }
+        if edge_best.is_none_or(|e| sep > e.0) {
+            edge_best = Some((sep, positive, j, k, len));
+        }
+        true
+    };
+    for k in 0..3 {
+        let te = t[(k + 1) % 3] - t[k];
+        let min_len = EDGE_AXIS_MIN_SIN * 1.0 * te.length();
+        // e_x × te = (0, −te_z, te_y), e_y × te = (te_z, 0, −te_x),
+        // e_z × te = (−te_y, te_x, 0).
+        if !axis(
+            (h.y, h.z),
+            (ys, zs),
+            (centre.y, centre.z),
+            (-te.z, te.y),
+            min_len,
+            0,
+            k,
+        ) || !axis(
+            (h.x, h.z),
+            (xs, zs),
+            (centre.x, centre.z),
+            (te.z, -te.x),
+            min_len,
+            1,
+            k,
+        ) || !axis(
+            (h.x, h.y),
+            (xs, ys),
+            (centre.x, centre.y),
+            (-te.y, te.x),
+            min_len,
+            2,
+            k,
+        ) {
+            return None;
+        }
+    }
+    let edge_best = edge_best.map(|(sep, positive, j, k, len)| {
+        let u = BOX_DIRS[j].cross(t[(k + 1) % 3] - t[k]) / len;
+        BestAxis {
+            normal: if positive { u } else { -u },
+            sep,
+            kind: Axis::Edge {
+                hull_dir: j,
+                tri_edge: k,
+            },
+        }
+    });
+    pick(face_best, edge_best, false, size)
+}
+
+/// The triangle-normal axis of the separating-axis test: `None` when it separates by
+/// more than `limit`, `Some(None)` for a zero-area triangle (no normal).
+#[inline]
+fn tri_face_axis(
+    interval: impl Fn(Vec3) -> (f32, f32),
+    t: &[Vec3; 3],
+    n: Vec3,
+    limit: f32,
+) -> Option<Option<BestAxis>> {
+    if n == Vec3::ZERO {
+        return Some(None);
+    }
+    let d = n.dot(t[0]);
+    let (lo, hi) = interval(n);
+    let (front, back) = (lo - d, d - hi);
+    let (sep, normal) = if front >= back {
+        (front, -n)
+    } else {
+        (back, n)
+    };
+    if !(sep <= limit) {
+        return None;
+    }
+    Some(Some(BestAxis {
+        normal,
+        sep,
+        kind: Axis::TriFace,
+    }))
+}
+
+/// The face axis or the edge axis, whichever the test ends with (see [`best_axis`]).
+#[inline]
+fn pick(
+    face_best: Option<BestAxis>,
+    edge_best: Option<BestAxis>,
+    in_plane: bool,
+    size: f32,
+) -> Option<(BestAxis, Option<BestAxis>)> {
+    let tie = 1e-5 * size;
     match (face_best, edge_best) {
         (Some(f), Some(e)) => {
             // The preference keeps resting hulls on their faces; a rounded core (whose
@@ -963,12 +1325,16 @@ impl Clipper {
             Some(0) => (&a[..self.len], b, 1),
             Some(_) => (&b[..self.len], a, 0),
         };
-        let len = poly.len();
         let mut n = 0;
-        for i in 0..len {
-            let (p, fp) = poly[i];
-            let (q, _) = poly[if i + 1 == len { 0 } else { i + 1 }];
-            let (dp, dq) = ((p - origin).dot(out), (q - origin).dot(out));
+        // Each corner's side is found once and carried to the next edge.
+        let side = |p: Vec3| (p - origin).dot(out);
+        let first = poly.first().map_or(0.0, |c| side(c.0));
+        let mut dp = first;
+        for (i, &(p, fp)) in poly.iter().enumerate() {
+            let (q, dq) = match poly.get(i + 1) {
+                Some(&(q, _)) => (q, side(q)),
+                None => (poly[0].0, first),
+            };
             if dp <= 0.0 {
                 next[n] = (p, fp);
                 n += 1;
@@ -980,6 +1346,7 @@ impl Clipper {
             if n >= CLIP_MAX {
                 break;
             }
+            dp = dq;
         }
         self.len = n;
         self.current = Some(into);
@@ -999,25 +1366,15 @@ fn hull_triangle(
     let t = local_triangle(pose, tri);
     let n = front_normal(&t);
     let size = size_of(&t, hull.reach());
-    let (axis, edge) = best_axis(
-        |u| hull.interval(u),
-        hull.centre(),
-        hull.faces(),
-        hull.edge_dirs(),
-        hull.edge_dir_lengths(),
-        &t,
-        n,
-        margin,
-        size,
-        false,
-    )?;
+    let (axis, edge) = hull.best_axis(&t, n, margin, size)?;
     // With no second axis to fall back on, the normal and feature are known before
     // any clipping: a caller that will not keep the points is spared them.
     if edge.is_none() {
         let feature = axis_feature(&t, &axis, size);
-        if !wanted(pose.transform_vector(axis.normal), feature) {
+        let normal = pose.transform_vector(axis.normal);
+        if !wanted(normal, feature) {
             return Some(TriangleContact {
-                manifold: Manifold::with_normal(pose.transform_vector(axis.normal)),
+                manifold: Manifold::with_normal(normal),
                 feature,
             });
         }
