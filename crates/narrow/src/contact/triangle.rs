@@ -316,18 +316,24 @@ pub fn shape_triangle_face(
     TriangleQuery::new(shape, pose).face(tri, margin)
 }
 
+/// The prism's side through edge `k`: a point on it and its unit outward normal; `None`
+/// for a zero-length edge, which bounds nothing.
+#[inline(always)]
+fn prism_side(t: &[Vec3; 3], n: Vec3, k: usize) -> Option<(Vec3, Vec3)> {
+    let a = t[k];
+    let out = (t[(k + 1) % 3] - a).cross(n);
+    let len = out.length();
+    (len != 0.0).then(|| (a, out / len))
+}
+
 /// Cuts the segment to the triangle's prism (the three side planes through its edges,
 /// perpendicular to the face); `false` when nothing is left.
 fn clip_segment_to_prism(seg: &mut [Vec3; 2], t: &[Vec3; 3], n: Vec3) -> bool {
     let size = size_of(t, 0.0);
     for k in 0..3 {
-        let (a, b) = (t[k], t[(k + 1) % 3]);
-        let out = (b - a).cross(n);
-        let len = out.length();
-        if len == 0.0 {
+        let Some((a, out)) = prism_side(t, n, k) else {
             continue;
-        }
-        let out = out / len;
+        };
         // Closed: a point on the edge itself is kept, within rounding of the size.
         let tol = 1e-6 * size;
         let (d0, d1) = ((seg[0] - a).dot(out) - tol, (seg[1] - a).dot(out) - tol);
@@ -346,14 +352,9 @@ fn clip_segment_to_prism(seg: &mut [Vec3; 2], t: &[Vec3; 3], n: Vec3) -> bool {
 fn point_in_prism(c: Vec3, t: &[Vec3; 3], n: Vec3, first: usize) -> bool {
     let size = size_of(t, 0.0);
     for j in 0..3 {
-        let k = (first + j) % 3;
-        let (a, b) = (t[k], t[(k + 1) % 3]);
-        let out = (b - a).cross(n);
-        let len = out.length();
-        if len == 0.0 {
+        let Some((a, out)) = prism_side(t, n, (first + j) % 3) else {
             continue;
-        }
-        let out = out / len;
+        };
         let tol = 1e-6 * size;
         if (c - a).dot(out) - tol > 0.0 {
             return false;
