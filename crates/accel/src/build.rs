@@ -1,7 +1,7 @@
 //! Topology of the hierarchy: median or binned-SAH splits over the triangles' centroids,
 //! nodes in pre-order (a parent before its children, so a reverse sweep is bottom-up).
 
-use glam::{Vec3, Vec3A};
+use glam::Vec3A;
 use impact_narrow::Aabb;
 
 /// How nodes are split.
@@ -10,7 +10,8 @@ pub enum Split {
     /// Object median along the widest axis of the centroids' box: fast, balanced.
     Median,
     /// Binned surface-area heuristic (Wald 2007, "On fast Construction of SAH-based
-    /// Bounding Volume Hierarchies"): the best of `bins − 1` planes per axis.
+    /// Bounding Volume Hierarchies"): the best of `bins − 1` planes, on all three axes
+    /// for nodes of 4,096 triangles or more and on the centroids' widest axis below.
     Sah {
         /// Bins per axis, 2 to 64.
         bins: u32,
@@ -60,35 +61,32 @@ pub(crate) struct Topology {
     pub root: Link,
 }
 
-/// A triangle as the builder sees it: its box, centroid and index, kept together and
-/// partitioned in place so every pass reads memory in order.
+/// A triangle as the builder sees it: its box, in two aligned lanes each read with one
+/// load (the `w` lanes are zero and stay so). Partitioned in place, beside its mesh
+/// index in [`Builder::ids`], so every pass reads memory in order.
 #[derive(Clone, Copy)]
-#[repr(C, align(16))]
 struct Prim {
-    lo: Vec3,
-    id: u32,
-    hi: Vec3,
-    _pad: u32,
+    lo: Vec3A,
+    hi: Vec3A,
 }
 
 impl Prim {
-    #[inline(always)]
-    fn lo(&self) -> Vec3A {
-        self.lo.into()
-    }
-    #[inline(always)]
-    fn hi(&self) -> Vec3A {
-        self.hi.into()
-    }
     /// Twice the centroid (the factor ½ cancels in every comparison and bin).
     #[inline(always)]
     fn centroid2(&self) -> Vec3A {
-        self.lo() + self.hi()
+        self.lo + self.hi
+    }
+    /// One coordinate of [`Prim::centroid2`], read without the vector's per-axis match.
+    #[inline(always)]
+    fn centroid2_on(&self, axis: usize) -> f32 {
+        self.lo.as_ref()[axis] + self.hi.as_ref()[axis]
     }
 }
 
 struct Builder {
     prims: Vec<Prim>,
+    /// `ids[i]` is the mesh index of `prims[i]`.
+    ids: Vec<u32>,
     bins: Box<Bins>,
     nodes: Vec<[Link; 2]>,
     options: BuildOptions,
@@ -104,16 +102,14 @@ fn half_area(lo: Vec3A, hi: Vec3A) -> f32 {
 pub(crate) fn build(boxes: &[Aabb], options: BuildOptions) -> Topology {
     let prims = boxes
         .iter()
-        .enumerate()
-        .map(|(i, b)| Prim {
-            lo: b.min,
-            id: i as u32,
-            hi: b.max,
-            _pad: 0,
+        .map(|b| Prim {
+            lo: b.min.into(),
+            hi: b.max.into(),
         })
         .collect();
     let mut b = Builder {
         prims,
+        ids: (0..boxes.len() as u32).collect(),
         bins: Box::new(Bins {
             lo: [[Vec3A::INFINITY; MAX_BINS]; 3],
             hi: [[Vec3A::NEG_INFINITY; MAX_BINS]; 3],
@@ -133,13 +129,21 @@ pub(crate) fn build(boxes: &[Aabb], options: BuildOptions) -> Topology {
     let (clo, chi) = centroid_bounds(&b.prims);
     let root = b.split(0, boxes.len(), 0, clo, chi);
     Topology {
-        order: b.prims.iter().map(|p| p.id).collect(),
+        order: b.ids,
         nodes: b.nodes,
         root,
     }
 }
 
 const MAX_BINS: usize = 64;
+
+/// Nodes of at least this many triangles are binned on all three axes, smaller ones on
+/// the widest axis of their centroids only (Wald 2007). A pass over a large node streams
+/// from memory, so the two extra axes cost little time there, and the top splits shape
+/// the tree most; further down, where the pass runs from cache and binning is the
+/// build's dominant cost, one axis triples its speed for a tree that traces within a few
+/// per cent of the all-axes one.
+const ALL_AXES_FROM: usize = 4096;
 
 /// Per-axis bins of the SAH sweep.
 struct Bins {
@@ -169,6 +173,9 @@ impl Builder {
                 match self.sah(lo, hi, clo, chi, (bins as usize).min(count.max(4))) {
                     Some(Some(split)) => split,
                     Some(None) => return leaf,
+                    // Coincident centroids (the two halves of a quad share their box):
+                    // a small node stays a leaf, as no plane can separate it.
+                    None if count <= self.options.max_leaf as usize => return leaf,
                     None => median(self),
                 }
             }
@@ -192,11 +199,21 @@ impl Builder {
     fn median(&mut self, lo: usize, hi: usize, clo: Vec3A, chi: Vec3A) -> usize {
         let axis = (chi - clo).max_position();
         let mid = lo + (hi - lo) / 2;
-        self.prims[lo..hi].select_nth_unstable_by(mid - lo, |a, b| {
-            a.centroid2()[axis]
-                .total_cmp(&b.centroid2()[axis])
-                .then(a.id.cmp(&b.id))
+        // Rare (deep or degenerate nodes): pair each box with its index to select on both.
+        let mut pairs: Vec<(Prim, u32)> = self.prims[lo..hi]
+            .iter()
+            .copied()
+            .zip(self.ids[lo..hi].iter().copied())
+            .collect();
+        pairs.select_nth_unstable_by(mid - lo, |a, b| {
+            a.0.centroid2_on(axis)
+                .total_cmp(&b.0.centroid2_on(axis))
+                .then(a.1.cmp(&b.1))
         });
+        for (i, (p, id)) in pairs.into_iter().enumerate() {
+            self.prims[lo + i] = p;
+            self.ids[lo + i] = id;
+        }
         mid
     }
 
@@ -219,29 +236,42 @@ impl Builder {
             Vec3A::splat(bins as f32) / extent,
             Vec3A::ZERO,
         );
+        let last = (bins - 1) as f32;
+        let widest = extent.max_position();
+        let axes = if count >= ALL_AXES_FROM {
+            0..3
+        } else {
+            widest..widest + 1
+        };
         let b = &mut *self.bins;
-        for axis in 0..3 {
+        for axis in axes.clone() {
             b.lo[axis][..bins].fill(Vec3A::INFINITY);
             b.hi[axis][..bins].fill(Vec3A::NEG_INFINITY);
             b.n[axis][..bins].fill(0);
         }
-        // One pass bins every axis.
-        for p in &self.prims[lo..hi] {
-            // The scaled offsets are ≥ 0, so the one-instruction signed conversion is
-            // exact where the unsigned one would go component by component.
-            let k = ((p.centroid2() - clo) * scale)
-                .as_ivec3()
-                .clamp(glam::IVec3::ZERO, glam::IVec3::splat(bins as i32 - 1));
-            for axis in 0..3 {
-                let k = k[axis] as usize;
-                b.lo[axis][k] = b.lo[axis][k].min(p.lo());
-                b.hi[axis][k] = b.hi[axis][k].max(p.hi());
-                b.n[axis][k] += 1;
+        if axes.len() == 3 {
+            // One pass bins every axis.
+            for p in &self.prims[lo..hi] {
+                let k = bins_of(p.centroid2(), clo, scale, last);
+                for (axis, &k) in k.iter().enumerate() {
+                    b.lo[axis][k] = b.lo[axis][k].min(p.lo);
+                    b.hi[axis][k] = b.hi[axis][k].max(p.hi);
+                    b.n[axis][k] += 1;
+                }
+            }
+        } else {
+            let (bl, bh, bn) = (&mut b.lo[widest], &mut b.hi[widest], &mut b.n[widest]);
+            let (origin, scale) = (clo[widest], scale[widest]);
+            for p in &self.prims[lo..hi] {
+                let k = bin_of(p.centroid2_on(widest), origin, scale, last);
+                bl[k] = bl[k].min(p.lo);
+                bh[k] = bh[k].max(p.hi);
+                bn[k] += 1;
             }
         }
         let mut best = (f32::INFINITY, 0usize, 0usize);
         let (mut parent_lo, mut parent_hi) = (Vec3A::INFINITY, Vec3A::NEG_INFINITY);
-        for axis in 0..3 {
+        for axis in axes {
             if extent[axis].is_nan() || extent[axis] <= 0.0 {
                 continue;
             }
@@ -291,15 +321,16 @@ impl Builder {
         }
         let (_, axis, plane) = best;
         // The partition also bounds both sides' centroids, saving a pass over each.
-        let slice = &mut self.prims[lo..hi];
+        let (slice, ids) = (&mut self.prims[lo..hi], &mut self.ids[lo..hi]);
         let mut left = 0;
         let (mut llo, mut lhi) = (Vec3A::INFINITY, Vec3A::NEG_INFINITY);
         let (mut rlo, mut rhi) = (Vec3A::INFINITY, Vec3A::NEG_INFINITY);
         let (origin, scale) = (clo[axis], scale[axis]);
         for j in 0..slice.len() {
             let c = slice[j].centroid2();
-            if bin_of(c[axis], origin, scale, bins) < plane {
+            if bin_of(slice[j].centroid2_on(axis), origin, scale, last) < plane {
                 slice.swap(left, j);
+                ids.swap(left, j);
                 left += 1;
                 llo = llo.min(c);
                 lhi = lhi.max(c);
@@ -323,9 +354,28 @@ fn centroid_bounds(prims: &[Prim]) -> (Vec3A, Vec3A) {
     (lo, hi)
 }
 
-/// The bin of a coordinate, converted as the binning pass does (`as_ivec3`, clamped), so
-/// the partition agrees with the counts the split was chosen on.
-#[inline]
-fn bin_of(x: f32, origin: f32, scale: f32, bins: usize) -> usize {
-    (((x - origin) * scale) as i32).clamp(0, bins as i32 - 1) as usize
+/// The bins of a (doubled) centroid on the three axes.
+#[inline(always)]
+fn bins_of(c2: Vec3A, origin: Vec3A, scale: Vec3A, last: f32) -> [usize; 3] {
+    let x: [f32; 3] = ((c2 - origin) * scale).into();
+    x.map(|x| bin_index(x, last))
+}
+
+/// The bin of one coordinate, by the same operations as [`bins_of`] on its lane, so the
+/// partition agrees with the counts the split was chosen on.
+#[inline(always)]
+fn bin_of(c2: f32, origin: f32, scale: f32, last: f32) -> usize {
+    bin_index((c2 - origin) * scale, last)
+}
+
+/// A scaled offset clamped to the bins `0..=last` in floating point (a NaN, from
+/// coordinates near the float range's end, lands in bin 0), so the conversion needs no
+/// saturation.
+#[inline(always)]
+fn bin_index(x: f32, last: f32) -> usize {
+    let x = if x > 0.0 { x } else { 0.0 };
+    let x = if x < last { x } else { last };
+    // SAFETY: `x` is in [0, last] with `last` < 64, so it fits in `u32` and the
+    // conversion is an exact truncation.
+    unsafe { x.to_int_unchecked::<u32>() as usize }
 }
