@@ -20,8 +20,11 @@
 //! cargo bench --bench accel -- 'accel/teapot-in-stadium/ray_first'
 //! ```
 
+#[path = "accel_scenes.rs"]
+mod accel_scenes;
+
 use criterion::{criterion_group, criterion_main, BenchmarkGroup, Criterion, Throughput};
-use glam::{Vec3, Vec3A};
+use glam::Vec3;
 use impact_accel::{
     generate, structure_name, BoundingVolume, BspOptions, BspTree, BuildOptions, Bvh, Grid,
     GridOptions, KdOptions, KdTree, MeshQuery, Octree, OctreeOptions, TriMesh,
@@ -32,56 +35,9 @@ use parry3d::query::RayCast;
 use std::hint::black_box;
 use std::time::Duration;
 
-struct Scene {
-    name: &'static str,
-    mesh: TriMesh,
-    coherent: Vec<Ray>,
-    incoherent: Vec<Ray>,
-    /// Every kind, or only the kinds whose parents merge their children (fast to build on
-    /// the large meshes).
-    all_kinds: bool,
-}
-
-fn scenes() -> Vec<Scene> {
-    let camera = |eye: Vec3, target: Vec3| generate::camera_rays(eye, target, 0.9, 256, 256);
-    let incoherent = |b: Aabb| generate::random_rays(&b, 65_536, 7);
-    let teapot = generate::teapot_in_stadium(250_000).unwrap();
-    let terrain = generate::terrain(708, 708, 100.0, 12.0, 1).unwrap();
-    let torus = generate::torus_with_triangles(10_000).unwrap();
-    let around = |m: &TriMesh| {
-        let b = m.aabb();
-        Aabb {
-            min: b.center() - b.half_extents() * 1.2,
-            max: b.center() + b.half_extents() * 1.2,
-        }
-    };
-    vec![
-        Scene {
-            name: "teapot-in-stadium",
-            coherent: camera(Vec3::new(0.0, -5.0, 1.5), Vec3::ZERO),
-            incoherent: incoherent(Aabb {
-                min: Vec3::splat(-3.0),
-                max: Vec3::splat(3.0),
-            }),
-            mesh: teapot,
-            all_kinds: false,
-        },
-        Scene {
-            name: "terrain",
-            coherent: camera(Vec3::new(50.0, -30.0, 50.0), Vec3::new(50.0, 50.0, 0.0)),
-            incoherent: incoherent(around(&terrain)),
-            mesh: terrain,
-            all_kinds: false,
-        },
-        Scene {
-            name: "torus",
-            coherent: camera(Vec3::new(0.0, -4.0, 2.0), Vec3::ZERO),
-            incoherent: incoherent(around(&torus)),
-            mesh: torus,
-            all_kinds: true,
-        },
-    ]
-}
+use accel_scenes::{
+    obvhs_build, obvhs_triangles, parry_mesh, parry_ray_first, scenes, ObvhsMesh, Scene,
+};
 
 fn configure<'a>(
     c: &'a mut Criterion,
@@ -276,13 +232,9 @@ fn membership_100k(c: &mut Criterion) {
 }
 
 fn parry(c: &mut Criterion, s: &Scene, segments: &[(Ray, f32)], points: &[Vec3]) {
-    let build = || {
-        parry3d::shape::TriMesh::new(s.mesh.vertices().to_vec(), s.mesh.triangles().to_vec())
-            .unwrap()
-    };
+    let build = || parry_mesh(&s.mesh);
     let mesh = build();
-    let cast =
-        |r: &Ray, t: f32| mesh.cast_local_ray(&parry3d::query::Ray::new(r.origin, r.dir), t, false);
+    let cast = |r: &Ray, t: f32| parry_ray_first(&mesh, r, t);
     for (query, rays) in [
         ("ray_first_coherent", &s.coherent),
         ("ray_first_incoherent", &s.incoherent),
@@ -336,61 +288,24 @@ fn parry(c: &mut Criterion, s: &Scene, segments: &[(Ray, f32)], points: &[Vec3])
 }
 
 fn obvhs_peer(c: &mut Criterion, s: &Scene) {
-    use obvhs::{
-        cwbvh::builder::build_cwbvh_from_tris, ray::RayHit, triangle::Triangle, BvhBuildParams,
-    };
-    let a = |v: Vec3| Vec3A::from_array(v.to_array());
-    let tris: Vec<Triangle> = (0..s.mesh.triangles().len())
-        .map(|i| {
-            let [p, q, r] = s.mesh.corners(i);
-            Triangle {
-                v0: a(p),
-                v1: a(q),
-                v2: a(r),
-            }
-        })
-        .collect();
-    let build = || {
-        build_cwbvh_from_tris(
-            &tris,
-            BvhBuildParams::medium_build(),
-            &mut Duration::default(),
-        )
-    };
-    let bvh = build();
-    // Triangles in the BVH's order, as obvhs's own examples do, so no index lookup.
-    let ordered: Vec<Triangle> = bvh
-        .primitive_indices
-        .iter()
-        .map(|&i| tris[i as usize])
-        .collect();
+    let peer = ObvhsMesh::new(&s.mesh);
     for (query, rays) in [
         ("ray_first_coherent", &s.coherent),
         ("ray_first_incoherent", &s.incoherent),
     ] {
         let mut g = configure(c, format!("accel/{}/{query}", s.name), rays.len());
         g.bench_function("obvhs", |b| {
-            b.iter(|| {
-                rays.iter()
-                    .filter(|r| {
-                        let mut hit = RayHit::none();
-                        bvh.ray_traverse(
-                            obvhs::ray::Ray::new_inf(a(r.origin), a(r.dir)),
-                            &mut hit,
-                            |ray, id| ordered[id].intersect(ray),
-                        )
-                    })
-                    .count()
-            })
+            b.iter(|| rays.iter().filter(|r| peer.hits(r)).count())
         });
         g.finish();
     }
+    let tris = obvhs_triangles(&s.mesh);
     let mut g = configure(
         c,
         format!("accel/{}/build", s.name),
         s.mesh.triangles().len(),
     );
-    g.bench_function("obvhs", |b| b.iter(build));
+    g.bench_function("obvhs", |b| b.iter(|| obvhs_build(&tris)));
     g.finish();
 }
 

@@ -13,7 +13,10 @@
 //! 10⁴; the meshes of `benches/accel.rs`), side (`impact`, `parry3d`, or `both` to time
 //! them interleaved), rounds (default 1).
 
-use impact_accel::{generate, BuildOptions, Bvh, TriMesh};
+#[path = "../benches/accel_scenes.rs"]
+mod accel_scenes;
+
+use impact_accel::{BuildOptions, Bvh, TriMesh};
 use impact_narrow::Aabb;
 use std::hint::black_box;
 use std::process::ExitCode;
@@ -56,16 +59,10 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    let mesh = match name.as_str() {
-        "terrain" => generate::terrain(708, 708, 100.0, 12.0, 1),
-        "teapot-in-stadium" => generate::teapot_in_stadium(250_000),
-        "torus" => generate::torus_with_triangles(10_000),
-        _ => {
-            eprintln!("{usage}");
-            return ExitCode::from(2);
-        }
-    }
-    .expect("generator parameters are valid");
+    let Some(mesh) = accel_scenes::scene_mesh(name) else {
+        eprintln!("{usage}");
+        return ExitCode::from(2);
+    };
     let (mut ours, mut theirs) = (Duration::MAX, Duration::MAX);
     for _ in 0..rounds {
         match side.as_str() {
