@@ -2,7 +2,7 @@
 //! made on the fly.
 
 use super::{inflated, moved, shape_aabb, triangle_contact, ContactOptions, PartContact};
-use crate::HeightField;
+use crate::{triangle_normal, HeightField};
 use glam::Vec3;
 use impact_narrow::contact::triangle::TriangleQuery;
 use impact_narrow::contact::Shape;
@@ -49,13 +49,14 @@ pub fn shape_heightfield(
                 if tlo.cmpgt(b.max).any() || thi.cmplt(b.min).any() {
                     continue;
                 }
+                let front = || triangle_normal(tri[0], tri[1], tri[2]);
                 let neighbour = |k: usize| {
                     field.neighbours(id)[k]
                         .and_then(|n| field.triangle(n))
                         .map(|[a, b, c]| (b - a).cross(c - a).normalize_or_zero())
                         .unwrap_or(Vec3::ZERO)
                 };
-                if let Some(m) = triangle_contact(&query, centre, &tri, neighbour, options) {
+                if let Some(m) = triangle_contact(&query, centre, &tri, front, neighbour, options) {
                     out.push(PartContact {
                         part_a: part,
                         part_b: id,

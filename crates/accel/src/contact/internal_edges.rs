@@ -25,9 +25,9 @@
 //! middle of another triangle's edge) is an internal edge, not a border, which is where
 //! Jolt's active-edge detection fails.
 
-use crate::mesh::TriMesh;
+use crate::mesh::{triangle_normal, TriMesh};
 use glam::Vec3;
-use impact_narrow::contact::triangle::{TriangleContact, TriangleFeature, TriangleQuery};
+use impact_narrow::contact::triangle::{Judged, TriangleContact, TriangleFeature, TriangleQuery};
 use impact_narrow::contact::{Manifold, Shape};
 use impact_narrow::Pose;
 
@@ -303,6 +303,7 @@ pub fn corrected_with(
     let judgement = judge(
         centre,
         tri,
+        triangle_normal(tri[0], tri[1], tri[2]),
         |k| neighbours[k],
         contact.manifold.normal,
         contact.feature,
@@ -318,32 +319,42 @@ pub(crate) struct Judgement {
     verdict: Verdict,
     side: f32,
     feature: TriangleFeature,
+    front: Vec3,
 }
 
 impl Judgement {
-    /// Whether the contact's own points are kept.
+    /// The judgement as the triangle query takes it.
     #[inline]
-    pub(crate) fn keeps(&self) -> bool {
-        self.verdict == Verdict::Keep
+    pub(crate) fn judged(&self) -> Judged {
+        match self.verdict {
+            Verdict::Keep => Judged::Keep,
+            Verdict::Face => Judged::Face {
+                front: self.front,
+                back: self.side < 0.0,
+            },
+            Verdict::Drop => Judged::Drop,
+        }
     }
 }
 
 /// The judgement of [`corrected`] on a contact with `normal` (from the shape to the
-/// triangle) on `feature`; `neighbour(k)` is the neighbour normal across edge `k`,
+/// triangle) on `feature`; `front` is the triangle's front normal
+/// ([`triangle_normal`]) and `neighbour(k)` the neighbour normal across edge `k`,
 /// asked only for the edges the feature touches (a heightfield makes it on demand).
 pub(crate) fn judge(
     centre: Vec3,
     tri: &[Vec3; 3],
+    front: Vec3,
     neighbour: impl Fn(usize) -> Vec3,
     normal: Vec3,
     feature: TriangleFeature,
 ) -> Judgement {
-    let front = (tri[1] - tri[0]).cross(tri[2] - tri[0]).normalize_or_zero();
     if front == Vec3::ZERO {
         return Judgement {
             verdict: Verdict::Drop,
             side: 1.0,
             feature,
+            front,
         };
     }
     let v = -normal;
@@ -388,13 +399,14 @@ pub(crate) fn judge(
         verdict,
         side,
         feature,
+        front,
     }
 }
 
 /// The contact after its judgement: `manifold` kept, the face contact made in its
 /// place, or nothing.
 #[inline]
-pub(crate) fn apply(
+fn apply(
     query: &TriangleQuery,
     tri: &[Vec3; 3],
     judgement: Judgement,
@@ -404,19 +416,7 @@ pub(crate) fn apply(
     match judgement.verdict {
         Verdict::Keep => Some(manifold),
         // Corners as seen from the contact's side, so that edges keep their numbering.
-        Verdict::Face if judgement.side > 0.0 => {
-            query.face_replacing(tri, margin, judgement.feature)
-        }
-        // Reversed, edge k (corner k to k + 1) is edge 2 − k and corner k is corner
-        // (3 − k) mod 3.
-        Verdict::Face => {
-            let feature = match judgement.feature {
-                TriangleFeature::Edge(k) => TriangleFeature::Edge(2 - k.min(2)),
-                TriangleFeature::Vertex(k) => TriangleFeature::Vertex((3 - k.min(2)) % 3),
-                f => f,
-            };
-            query.face_replacing(&[tri[0], tri[2], tri[1]], margin, feature)
-        }
+        Verdict::Face => query.face_for(tri, margin, judgement.feature, judgement.side < 0.0),
         Verdict::Drop => None,
     }
 }

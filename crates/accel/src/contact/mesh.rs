@@ -18,6 +18,9 @@ pub struct MeshShape {
     edges: EdgeNormals,
     /// Per triangle, whether it has zero area (exactly, in f64): worked out once.
     degenerate: Vec<bool>,
+    /// Per triangle, its front normal ([`TriMesh::normal`]): what judging every edge
+    /// or vertex contact starts from, worked out once.
+    normals: Vec<Vec3>,
 }
 
 impl MeshShape {
@@ -31,11 +34,15 @@ impl MeshShape {
                 crate::is_degenerate(a, b, c)
             })
             .collect();
+        let normals = (0..mesh.triangles().len())
+            .map(|i| mesh.normal(i))
+            .collect();
         Ok(MeshShape {
             mesh,
             bvh,
             edges,
             degenerate,
+            normals,
         })
     }
 
@@ -169,8 +176,10 @@ impl<'a> MeshQuery<'a> {
             return;
         }
         let tri = mesh.mesh.corners(i);
+        let front = || mesh.normals[i];
         let neighbour = |k: usize| mesh.edges.of(i)[k];
-        if let Some(m) = triangle_contact(&self.query, self.centre, &tri, neighbour, options) {
+        let c = triangle_contact(&self.query, self.centre, &tri, front, neighbour, options);
+        if let Some(m) = c {
             out.push(PartContact {
                 part_a: part,
                 part_b: i as u32,

@@ -36,7 +36,7 @@ pub use mesh::{shape_mesh, shape_mesh_with, MeshShape};
 
 use crate::{Compound, HeightField};
 use glam::Vec3;
-use impact_narrow::contact::triangle::{TriangleFeature, TriangleQuery};
+use impact_narrow::contact::triangle::{Judged, TriangleFeature, TriangleQuery};
 use impact_narrow::contact::{contact, Manifold, Shape};
 use impact_narrow::{Aabb, Pose};
 
@@ -213,12 +213,15 @@ pub(crate) fn moved(mut m: Manifold, pose: &Pose) -> Manifold {
 }
 
 /// One triangle's contact with the internal-edge rule applied when asked: the work
-/// shared by meshes and heightfields, in the surface's frame.
+/// shared by meshes and heightfields, in the surface's frame. `front()` is the
+/// triangle's front normal ([`triangle_normal`](crate::mesh::triangle_normal)), asked
+/// only for an edge or vertex contact.
 #[inline]
 pub(crate) fn triangle_contact(
     query: &TriangleQuery,
     centre: Vec3,
     tri: &[Vec3; 3],
+    front: impl FnOnce() -> Vec3,
     neighbour: impl Fn(usize) -> Vec3,
     options: &ContactOptions,
 ) -> Option<Manifold> {
@@ -228,17 +231,10 @@ pub(crate) fn triangle_contact(
     }
     // Judged before the points are made: an edge contact that the face contact
     // replaces, or that is dropped, costs no clipping.
-    let mut judgement = None;
-    let c = query.contact_with(tri, margin, |normal, feature| {
+    query.contact_judged(tri, margin, |normal, feature| {
         if feature == TriangleFeature::Face {
-            return true;
+            return Judged::Keep;
         }
-        let j = internal_edges::judge(centre, tri, &neighbour, normal, feature);
-        judgement = Some(j);
-        j.keeps()
-    })?;
-    match judgement {
-        None => Some(c.manifold),
-        Some(j) => internal_edges::apply(query, tri, j, c.manifold, margin),
-    }
+        internal_edges::judge(centre, tri, front(), &neighbour, normal, feature).judged()
+    })
 }

@@ -45,6 +45,39 @@ pub struct TriangleContact {
     pub feature: TriangleFeature,
 }
 
+/// What a caller (a mesh's internal-edge rule) makes of a contact on a triangle feature,
+/// decided from the contact's normal and feature before its points are made.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Judged {
+    /// The contact as found.
+    Keep,
+    /// The contact with the triangle's face alone in its place: the
+    /// [`face`](TriangleQuery::face) contact of the triangle as given, or with its
+    /// corners reversed when `back` (the shape is behind it). `front` is the
+    /// triangle's front normal `((b − a) × (c − a))` normalised, as the caller worked it
+    /// out for its judgement; the face contact is made along it (reversed when `back`).
+    Face {
+        /// The unit front normal of the triangle as given.
+        front: Vec3,
+        /// Whether the shape is on the back side.
+        back: bool,
+    },
+    /// No contact.
+    Drop,
+}
+
+/// The feature of a triangle with its corners reversed (`[a, c, b]`) that is `f` of
+/// the triangle as given: edge `k` (corner `k` to `k + 1`) is edge `2 − k`, corner `k`
+/// is corner `(3 − k) mod 3`.
+#[inline]
+fn reversed_feature(f: TriangleFeature) -> TriangleFeature {
+    match f {
+        TriangleFeature::Edge(k) => TriangleFeature::Edge(2 - k.min(2)),
+        TriangleFeature::Vertex(k) => TriangleFeature::Vertex((3 - k.min(2)) % 3),
+        f => f,
+    }
+}
+
 /// The triangle in the frame `pose` places the shape in: `inverse_transform_point` of
 /// each corner, written out (`array::map` does not fold away on this path).
 #[inline]
@@ -60,14 +93,26 @@ fn front_normal(t: &[Vec3; 3]) -> Vec3 {
     (t[1] - t[0]).cross(t[2] - t[0]).normalize_or_zero()
 }
 
-/// A length for tolerances: the triangle's longest edge plus the shape's reach.
+/// A length for tolerances: the triangle's longest edge or the shape's reach, whichever
+/// is longer.
 #[inline]
 fn size_of(t: &[Vec3; 3], reach: f32) -> f32 {
-    let e = (t[1] - t[0])
+    size_with(longest_edge(t), reach)
+}
+
+/// The triangle's longest edge (the same for its corners in any order).
+#[inline]
+fn longest_edge(t: &[Vec3; 3]) -> f32 {
+    (t[1] - t[0])
         .length()
         .max((t[2] - t[1]).length())
-        .max((t[0] - t[2]).length());
-    e.max(reach).max(f32::MIN_POSITIVE)
+        .max((t[0] - t[2]).length())
+}
+
+/// [`size_of`] from the triangle's [`longest_edge`].
+#[inline]
+fn size_with(longest: f32, reach: f32) -> f32 {
+    longest.max(reach).max(f32::MIN_POSITIVE)
 }
 
 /// The contact between `shape` at `pose` and the triangle `tri` (world space), or
@@ -167,38 +212,84 @@ impl<'a> TriangleQuery<'a> {
     /// [`shape_triangle`] of this shape and pose.
     #[inline]
     pub fn contact(&self, tri: &[Vec3; 3], margin: f32) -> Option<TriangleContact> {
-        self.contact_with(tri, margin, |_, _| true)
+        self.judged(tri, margin, |_, _| Judged::Keep)
     }
 
-    /// [`contact`](Self::contact), asking `wanted` (world normal, triangle feature)
-    /// whether its points are wanted before they are made: when not, the manifold
-    /// comes back with its normal and no points. For a caller that may throw the
-    /// contact away or replace it by [`face`](Self::face) (a mesh's internal edges),
-    /// which for a box or polytope is then spared the clipping. `wanted` is asked
-    /// once, about the contact [`contact`](Self::contact) would return.
+    /// The manifold of [`contact`](Self::contact) after `judge` (world normal, triangle
+    /// feature) has said what becomes of it: kept, replaced by the face contact
+    /// ([`face_for`](Self::face_for)), or dropped. `judge` is asked once, about the
+    /// contact [`contact`](Self::contact) would return, before its points are made:
+    /// a contact that is dropped or replaced costs no clipping, and the face contact is
+    /// made from what the test of the triangle already worked out (for a box or
+    /// polytope, the triangle in the hull's frame) instead of starting over.
     #[inline]
-    pub fn contact_with(
+    pub fn contact_judged(
         &self,
         tri: &[Vec3; 3],
         margin: f32,
-        wanted: impl FnOnce(Vec3, TriangleFeature) -> bool,
+        judge: impl FnOnce(Vec3, TriangleFeature) -> Judged,
+    ) -> Option<Manifold> {
+        self.judged(tri, margin, judge).map(|c| c.manifold)
+    }
+
+    /// [`contact_judged`](Self::contact_judged) with the feature of the contact found
+    /// (a face contact put in its place is on the face).
+    #[inline]
+    fn judged(
+        &self,
+        tri: &[Vec3; 3],
+        margin: f32,
+        judge: impl FnOnce(Vec3, TriangleFeature) -> Judged,
     ) -> Option<TriangleContact> {
         let margin = if margin > 0.0 { margin } else { 0.0 };
         match &self.placed {
-            Placed::Rounded { p, q, r, .. } if p == q => sphere(*p, *r, tri, margin, wanted),
+            Placed::Rounded { p, q, r, .. } if p == q => sphere(self, *p, *r, tri, margin, judge),
             Placed::Rounded { p, q, r, .. } => {
                 if out_of_reach(*p, *q, *r + margin, tri) {
                     return None;
                 }
-                let mut c = rounded(*p, *q, *r, tri, margin)?;
-                if !wanted(c.manifold.normal, c.feature) {
-                    c.manifold.points.clear();
-                }
-                Some(c)
+                let c = rounded(*p, *q, *r, tri, margin)?;
+                self.resolve(tri, margin, c, judge)
             }
-            Placed::Box(hull) => hull_triangle(hull, &self.pose, tri, margin, wanted),
-            Placed::Convex(hull) => hull_triangle(hull, &self.pose, tri, margin, wanted),
+            Placed::Box(hull) => hull_triangle(hull, &self.pose, tri, margin, judge),
+            Placed::Convex(hull) => hull_triangle(hull, &self.pose, tri, margin, judge),
             Placed::Plane => None,
+        }
+    }
+
+    /// `c` after `judge`'s verdict on it, the face contact made the general way.
+    #[inline]
+    fn resolve(
+        &self,
+        tri: &[Vec3; 3],
+        margin: f32,
+        c: TriangleContact,
+        judge: impl FnOnce(Vec3, TriangleFeature) -> Judged,
+    ) -> Option<TriangleContact> {
+        match judge(c.manifold.normal, c.feature) {
+            Judged::Keep => Some(c),
+            Judged::Face { back, .. } => self
+                .face_for(tri, margin, c.feature, back)
+                .map(face_contact),
+            Judged::Drop => None,
+        }
+    }
+
+    /// The face contact in place of a contact on `feature` of `tri`: the
+    /// [`face_replacing`](Self::face_replacing) contact of the triangle as given, or of
+    /// its corners reversed (`[a, c, b]`, the feature renumbered to match) when `back`.
+    #[inline]
+    pub fn face_for(
+        &self,
+        tri: &[Vec3; 3],
+        margin: f32,
+        feature: TriangleFeature,
+        back: bool,
+    ) -> Option<Manifold> {
+        if back {
+            self.face_replacing(&[tri[0], tri[2], tri[1]], margin, reversed_feature(feature))
+        } else {
+            self.face_replacing(tri, margin, feature)
         }
     }
 
@@ -241,17 +332,7 @@ impl<'a> TriangleQuery<'a> {
             ..
         } = &self.placed
         {
-            let (c, r) = (*p, *r);
-            if !point_in_prism(c, tri, n, first) {
-                return None;
-            }
-            let d = (c - tri[0]).dot(n) - r;
-            if !(d <= margin) {
-                return None;
-            }
-            let mut m = Manifold::with_normal(-n);
-            m.push(c - n * (r + 0.5 * d), d, pair(WHOLE, face(0)));
-            return Some(m);
+            return sphere_face(*p, *r, tri, n, first, size_of(tri, 0.0), margin);
         }
         let mut m = Manifold::with_normal(-n);
         match &self.placed {
@@ -348,9 +429,9 @@ fn clip_segment_to_prism(seg: &mut [Vec3; 2], t: &[Vec3; 3], n: Vec3) -> bool {
 }
 
 /// Whether `clip_segment_to_prism` keeps the point `c` (the segment `[c, c]`): the
-/// same test per side, starting with side `first`.
-fn point_in_prism(c: Vec3, t: &[Vec3; 3], n: Vec3, first: usize) -> bool {
-    let size = size_of(t, 0.0);
+/// same test per side, starting with side `first`; `size` is the triangle's
+/// [`size_of`] with reach 0.
+fn point_in_prism(c: Vec3, t: &[Vec3; 3], n: Vec3, first: usize, size: f32) -> bool {
     for j in 0..3 {
         let Some((a, out)) = prism_side(t, n, (first + j) % 3) else {
             continue;
@@ -462,17 +543,17 @@ fn segment_triangle_closest(
     best
 }
 
-/// A sphere (centre `c`, radius `r`) against the triangle: [`rounded`]'s contact for
-/// `p == q`, with `wanted` asked before the point is made. Only a centre on the
-/// triangle itself (no normal from the closest point) takes [`rounded`]'s
-/// separating-axis path.
+/// A sphere (centre `c`, radius `r`) of `query` against the triangle: [`rounded`]'s
+/// contact for `p == q`, judged before the point is made. Only a centre on the triangle
+/// itself (no normal from the closest point) takes [`rounded`]'s separating-axis path.
 #[inline]
 fn sphere(
+    query: &TriangleQuery,
     c: Vec3,
     r: f32,
     t: &[Vec3; 3],
     margin: f32,
-    wanted: impl FnOnce(Vec3, TriangleFeature) -> bool,
+    judge: impl FnOnce(Vec3, TriangleFeature) -> Judged,
 ) -> Option<TriangleContact> {
     let (y, feature) = closest_on_triangle(c, t);
     let d2 = c.distance_squared(y);
@@ -480,37 +561,90 @@ fn sphere(
     if !(d2 <= reach * reach) {
         return None;
     }
-    // `rounded`'s size for a point core: the reach is `r + 0.0`.
+    // `rounded`'s size for a point core: the reach is `r + 0.0`. The longest edge
+    // serves the face contact's prism test too.
     let d = d2.sqrt();
-    if !(d > 1e-6 * size_of(t, r + 0.0)) {
-        let mut c = rounded(c, c, r, t, margin)?;
-        if !wanted(c.manifold.normal, c.feature) {
-            c.manifold.points.clear();
-        }
-        return Some(c);
+    let longest = longest_edge(t);
+    if !(d > 1e-6 * size_with(longest, r + 0.0)) {
+        let contact = rounded(c, c, r, t, margin)?;
+        return query.resolve(t, margin, contact, judge);
     }
     let u = (y - c) / d;
     let distance = d - r;
     if !(distance <= margin) {
         return None;
     }
-    let mut m = Manifold::with_normal(u);
-    if wanted(u, feature) {
-        let tri_feature = match feature {
-            TriangleFeature::Face => face(0),
-            TriangleFeature::Edge(k) => edge(k as u16),
-            TriangleFeature::Vertex(k) => vertex(k as u16),
-        };
-        m.push(
-            c + u * (r + 0.5 * distance),
-            distance,
-            pair(WHOLE, tri_feature),
-        );
+    match judge(u, feature) {
+        Judged::Keep => {}
+        Judged::Drop => return None,
+        // `face_for`'s contact, with the normal the judge found (on the back side
+        // the reversed triangle's own: the reversed cross product is the negated
+        // one but for zeros' signs) and the edge this centre is beyond tested first
+        // (see `face_replacing`).
+        Judged::Face { front, back } => {
+            let (tri, n, f) = if back {
+                let r = [t[0], t[2], t[1]];
+                (r, front_normal(&r), reversed_feature(feature))
+            } else {
+                (*t, front, feature)
+            };
+            let first = match f {
+                TriangleFeature::Face => 0,
+                TriangleFeature::Edge(k) | TriangleFeature::Vertex(k) => k as usize % 3,
+            };
+            let size = size_with(longest, 0.0);
+            return sphere_face(c, r, &tri, n, first, size, margin).map(face_contact);
+        }
     }
+    let mut m = Manifold::with_normal(u);
+    let tri_feature = match feature {
+        TriangleFeature::Face => face(0),
+        TriangleFeature::Edge(k) => edge(k as u16),
+        TriangleFeature::Vertex(k) => vertex(k as u16),
+    };
+    m.push(
+        c + u * (r + 0.5 * distance),
+        distance,
+        pair(WHOLE, tri_feature),
+    );
     Some(TriangleContact {
         manifold: m,
         feature,
     })
+}
+
+/// A face contact as a triangle contact: it lies on the face.
+#[inline]
+fn face_contact(manifold: Manifold) -> TriangleContact {
+    TriangleContact {
+        manifold,
+        feature: TriangleFeature::Face,
+    }
+}
+
+/// The face contact of a sphere (centre `c`, radius `r`) with the triangle of unit
+/// front normal `n` and [`size_of`] `size` (reach 0): its one point when the centre is
+/// over the triangle (prism side `first` tested first) and within `margin`.
+#[inline]
+fn sphere_face(
+    c: Vec3,
+    r: f32,
+    tri: &[Vec3; 3],
+    n: Vec3,
+    first: usize,
+    size: f32,
+    margin: f32,
+) -> Option<Manifold> {
+    if !point_in_prism(c, tri, n, first, size) {
+        return None;
+    }
+    let d = (c - tri[0]).dot(n) - r;
+    if !(d <= margin) {
+        return None;
+    }
+    let mut m = Manifold::with_normal(-n);
+    m.push(c - n * (r + 0.5 * d), d, pair(WHOLE, face(0)));
+    Some(m)
 }
 
 /// Whether the segment `[p, q]` is surely further than `reach` from the triangle: a
@@ -689,6 +823,13 @@ trait Hull {
     fn centre(&self) -> Vec3;
     /// The distance of the furthest corner from the origin.
     fn reach(&self) -> f32;
+    /// Whether [`best_axis`](Hull::best_axis) surely finds the triangle `t` more than
+    /// `limit` beyond one of the hull's faces (and so returns `None`), told without
+    /// the triangle's normal: `false` when not sure.
+    #[inline]
+    fn beyond_a_face(&self, _t: &[Vec3; 3], _limit: f32) -> bool {
+        false
+    }
     /// The separating-axis test of the hull and the triangle `t` (normal `n`) in the
     /// hull's frame: [`best_axis`].
     #[inline]
@@ -841,6 +982,11 @@ impl Hull for BoxHull {
             }
         }
         Some((best.0, &BOX_FACES[best.0][..]))
+    }
+    /// [`box_best_axis`]'s own face test, where its closed forms hold.
+    #[inline]
+    fn beyond_a_face(&self, t: &[Vec3; 3], limit: f32) -> bool {
+        self.closed_form && box_beyond_a_face(self.h, t, limit)
     }
     /// [`box_best_axis`] where its closed forms hold (half extents far from zero, a
     /// finite triangle), the general test elsewhere.
@@ -1087,16 +1233,11 @@ fn box_best_axis(
     };
     let mut face_best = tri_face_axis(interval, t, n, limit)?;
     let tie = 1e-5 * size;
-    let (lo, hi) = (t[0].min(t[1]).min(t[2]), t[0].max(t[1]).max(t[2]));
-    let seps = [
-        -hi.x - h.x,
-        lo.x - h.x,
-        -hi.y - h.y,
-        lo.y - h.y,
-        -hi.z - h.z,
-        lo.z - h.z,
-    ];
-    for (i, (&sep, &normal)) in seps.iter().zip(&BOX_FACE_NORMALS).enumerate() {
+    for (i, (&sep, &normal)) in box_face_seps(h, t)
+        .iter()
+        .zip(&BOX_FACE_NORMALS)
+        .enumerate()
+    {
         if !(sep <= limit) {
             return None;
         }
@@ -1194,6 +1335,30 @@ fn box_best_axis(
         }
     });
     pick(face_best, edge_best, false, size)
+}
+
+/// The separations of the triangle from the box's faces, in [`BOX_FACE_NORMALS`] order:
+/// along `±e_k` the triangle's extent is its corners' `k` coordinates.
+#[inline]
+fn box_face_seps(h: Vec3, t: &[Vec3; 3]) -> [f32; 6] {
+    let (lo, hi) = (t[0].min(t[1]).min(t[2]), t[0].max(t[1]).max(t[2]));
+    [
+        -hi.x - h.x,
+        lo.x - h.x,
+        -hi.y - h.y,
+        lo.y - h.y,
+        -hi.z - h.z,
+        lo.z - h.z,
+    ]
+}
+
+/// Whether one of [`box_best_axis`]'s face axes separates the box and the triangle by
+/// more than `limit` (then it returns `None`, whatever the other axes say): the same
+/// separations and comparisons, for a finite triangle.
+#[inline]
+fn box_beyond_a_face(h: Vec3, t: &[Vec3; 3], limit: f32) -> bool {
+    (t[0].abs() + t[1].abs() + t[2].abs()).is_finite()
+        && box_face_seps(h, t).iter().any(|&sep| !(sep <= limit))
 }
 
 /// The triangle-normal axis of the separating-axis test: `None` when it separates by
@@ -1362,42 +1527,61 @@ fn hull_triangle(
     pose: &Pose,
     tri: &[Vec3; 3],
     margin: f32,
-    wanted: impl FnOnce(Vec3, TriangleFeature) -> bool,
+    judge: impl FnOnce(Vec3, TriangleFeature) -> Judged,
 ) -> Option<TriangleContact> {
     let t = local_triangle(pose, tri);
+    // Most of a mesh query's candidates lie beyond one of a box's face planes, which
+    // the test finds without the triangle's normal or size.
+    if hull.beyond_a_face(&t, margin) {
+        return None;
+    }
     let n = front_normal(&t);
     let size = size_of(&t, hull.reach());
     let (axis, edge) = hull.best_axis(&t, n, margin, size)?;
     // With no second axis to fall back on, the normal and feature are known before
-    // any clipping: a caller that will not keep the points is spared them.
-    if edge.is_none() {
+    // any clipping: a contact that is dropped or replaced is spared it.
+    let (c, judged) = if edge.is_none() {
         let feature = axis_feature(&t, &axis, size);
-        let normal = pose.transform_vector(axis.normal);
-        if !wanted(normal, feature) {
-            return Some(TriangleContact {
-                manifold: Manifold::with_normal(normal),
-                feature,
-            });
+        let judged = judge(pose.transform_vector(axis.normal), feature);
+        if judged != Judged::Keep {
+            (None, judged)
+        } else {
+            let c = hull_points(hull, pose, &t, n, axis, None, margin, size);
+            return Some(c);
         }
-        return Some(hull_points(hull, pose, &t, axis, None, margin, size));
-    }
-    let c = hull_points(hull, pose, &t, axis, edge, margin, size);
-    if wanted(c.manifold.normal, c.feature) {
-        Some(c)
     } else {
-        Some(TriangleContact {
-            manifold: Manifold::with_normal(c.manifold.normal),
-            feature: c.feature,
-        })
+        let c = hull_points(hull, pose, &t, n, axis, edge, margin, size);
+        let judged = judge(c.manifold.normal, c.feature);
+        (Some(c), judged)
+    };
+    match judged {
+        Judged::Keep => c,
+        Judged::Drop => None,
+        // `face_for`'s contact from the triangle already in the hull's frame: its
+        // corners reversed with it on the back side, and the normals worked out anew
+        // there (the reversed cross product is the negated one but for zeros' signs).
+        Judged::Face { front, back } => {
+            let (t, n, n_world) = if back {
+                let r = [t[0], t[2], t[1]];
+                (r, front_normal(&r), front_normal(&[tri[0], tri[2], tri[1]]))
+            } else {
+                (t, n, front)
+            };
+            let mut m = Manifold::with_normal(-n_world);
+            hull_face_points(hull, pose, &t, n, n_world, margin, &mut m);
+            m.non_empty().map(face_contact)
+        }
     }
 }
 
 /// The points of the best axis (or of the second one, when the first one's clipped
 /// points do not reach its depth), world space.
+#[allow(clippy::too_many_arguments)]
 fn hull_points(
     hull: &impl Hull,
     pose: &Pose,
     t: &[Vec3; 3],
+    n: Vec3,
     axis: BestAxis,
     edge: Option<BestAxis>,
     margin: f32,
@@ -1405,10 +1589,10 @@ fn hull_points(
 ) -> TriangleContact {
     let reaches =
         |m: &Manifold, axis: &BestAxis| m.deepest().is_some_and(|d| d <= axis.sep + 1e-5 * size);
-    let (mut m, mut feature) = hull_manifold(hull, t, &axis, margin, size);
+    let (mut m, mut feature) = hull_manifold(hull, t, n, &axis, margin, size);
     let mut axis = axis;
     if let Some(e) = edge.filter(|_| !reaches(&m, &axis)) {
-        (m, feature) = hull_manifold(hull, t, &e, margin, size);
+        (m, feature) = hull_manifold(hull, t, n, &e, margin, size);
         axis = e;
     }
     let u = axis.normal;
@@ -1447,10 +1631,11 @@ fn axis_feature(t: &[Vec3; 3], axis: &BestAxis, size: f32) -> TriangleFeature {
 }
 
 /// The manifold of one axis of a hull–triangle pair, in the hull's frame, and the
-/// triangle feature it lies on.
+/// triangle feature it lies on; `n` is the triangle's front normal.
 fn hull_manifold(
     hull: &impl Hull,
     t: &[Vec3; 3],
+    n: Vec3,
     axis: &BestAxis,
     margin: f32,
     size: f32,
@@ -1459,7 +1644,7 @@ fn hull_manifold(
     let mut m = Manifold::with_normal(u);
     match axis.kind {
         Axis::TriFace => {
-            clip_incident_hull_face(hull, t, u, margin, |p, s, f| m.push(p, s, f));
+            clip_incident_hull_face(hull, t, n, u, margin, |p, s, f| m.push(p, s, f));
         }
         Axis::HullFace(i) => clip_triangle_to_hull_face(hull, i, t, margin, &mut m),
         Axis::Edge { hull_dir, tri_edge } => {
@@ -1481,17 +1666,32 @@ fn hull_face_contact(
     m: &mut Manifold,
 ) {
     let t = local_triangle(pose, tri);
+    hull_face_points(hull, pose, &t, front_normal(&t), n_world, margin, m);
+}
+
+/// [`hull_face_contact`] of the triangle `t` in the hull's frame, with its front normal
+/// `n` there and `n_world` in the world.
+fn hull_face_points(
+    hull: &impl Hull,
+    pose: &Pose,
+    t: &[Vec3; 3],
+    n: Vec3,
+    n_world: Vec3,
+    margin: f32,
+    m: &mut Manifold,
+) {
     let u = pose.rotation.inverse() * -n_world;
-    clip_incident_hull_face(hull, &t, u, margin, |p, s, f| {
+    clip_incident_hull_face(hull, t, n, u, margin, |p, s, f| {
         m.push(pose.transform_point(p), s, f)
     });
 }
 
-/// The triangle as reference face (normal `u` from the hull to it): the hull face most
-/// along `u` clipped to the triangle's prism.
+/// The triangle (front normal `n`) as reference face (normal `u` from the hull to it):
+/// the hull face most along `u` clipped to the triangle's prism.
 fn clip_incident_hull_face(
     hull: &impl Hull,
     t: &[Vec3; 3],
+    n: Vec3,
     u: Vec3,
     margin: f32,
     mut emit: impl FnMut(Vec3, f32, u32),
@@ -1506,7 +1706,6 @@ fn clip_incident_hull_face(
             .map(|&i| (v[i as usize], pair(vertex(i as u16), face(0)))),
     );
     // The prism's side planes face outward whichever side of the triangle the hull is.
-    let n = front_normal(t);
     for k in 0..3 {
         let (a, b) = (t[k], t[(k + 1) % 3]);
         let out = (b - a).cross(n);
