@@ -77,25 +77,57 @@ pub fn shape_mesh(
     let Some(q) = MeshQuery::new(shape, pose, mesh_pose, options) else {
         return;
     };
+    // Built here rather than in `MeshQuery`: a polytope's lanes make it large, and
+    // each move would copy them.
+    let query = TriangleQuery::new(shape, &q.local);
     // A shape touches a few dozen triangles at most: a stack buffer spares the
     // allocation per query; a larger set takes the growable path.
     let mut stack = [0u32; STACK_CANDIDATES];
-    let mut len = 0;
+    let (mut len, mut lo, mut hi) = (0, u32::MAX, 0);
     mesh.bvh.for_each_candidate(&q.bounds, |i| {
         if let Some(slot) = stack.get_mut(len) {
             *slot = i;
         }
         len += 1;
+        lo = lo.min(i);
+        hi = hi.max(i);
     });
     if len > STACK_CANDIDATES {
         let mut candidates = Vec::new();
         mesh.bvh.candidates(&q.bounds, &mut candidates);
-        q.triangles(mesh, &candidates, options, part, out);
+        q.triangles(&query, mesh, &candidates, options, part, out);
         return;
     }
     let candidates = &mut stack[..len];
-    candidates.sort_unstable();
-    q.triangles(mesh, candidates, options, part, out);
+    ascending(candidates, lo, hi);
+    q.triangles(&query, mesh, candidates, options, part, out);
+}
+
+/// Sorts the distinct `candidates`, all within `lo..=hi`. They are a few dozen
+/// triangles of one neighbourhood, so their indices mostly span a short range: marked
+/// in a bit set over it and read back in order, a few steps per candidate instead of a
+/// sort.
+fn ascending(candidates: &mut [u32], lo: u32, hi: u32) {
+    if candidates.is_empty() || hi - lo >= 256 {
+        candidates.sort_unstable();
+        return;
+    }
+    let mut bits = [0u64; 4];
+    for &i in candidates.iter() {
+        let d = i - lo;
+        bits[(d >> 6) as usize & 3] |= 1 << (d & 63);
+    }
+    // As many bits as slots, the candidates being distinct.
+    let mut slots = candidates.iter_mut();
+    for (w, mut word) in (0u32..).zip(bits) {
+        while word != 0 {
+            let Some(slot) = slots.next() else {
+                return;
+            };
+            *slot = lo + 64 * w + word.trailing_zeros();
+            word &= word - 1;
+        }
+    }
 }
 
 /// The most candidate triangles [`shape_mesh`] keeps on the stack.
@@ -118,38 +150,41 @@ pub fn shape_mesh_with(
     let Some(q) = MeshQuery::new(shape, pose, mesh_pose, options) else {
         return;
     };
+    let query = TriangleQuery::new(shape, &q.local);
     mesh.bvh.candidates(&q.bounds, candidates);
-    q.triangles(mesh, candidates, options, part, out);
+    q.triangles(&query, mesh, candidates, options, part, out);
 }
 
-/// A shape placed in a mesh's frame, with the box that finds its candidate triangles.
-struct MeshQuery<'a> {
-    query: TriangleQuery<'a>,
+/// A shape's pose in a mesh's frame, with the box that finds its candidate triangles.
+struct MeshQuery {
+    local: Pose,
     bounds: Aabb,
     centre: Vec3,
     mesh_pose: Pose,
 }
 
-impl<'a> MeshQuery<'a> {
+impl MeshQuery {
     fn new(
-        shape: &'a Shape,
+        shape: &Shape,
         pose: &Pose,
         mesh_pose: &Pose,
         options: &ContactOptions,
-    ) -> Option<MeshQuery<'a>> {
+    ) -> Option<MeshQuery> {
         let local = mesh_pose.inverse().mul_pose(pose);
         let bounds = shape_aabb(shape, &local)?;
         Some(MeshQuery {
-            query: TriangleQuery::new(shape, &local),
+            local,
             bounds: inflated(bounds, options.margin()),
             centre: (bounds.min + bounds.max) * 0.5,
             mesh_pose: *mesh_pose,
         })
     }
 
-    /// The contacts of the candidate triangles, in the order given.
+    /// The contacts of the candidate triangles with the shape placed as `query`, in
+    /// the order given.
     fn triangles(
         &self,
+        query: &TriangleQuery,
         mesh: &MeshShape,
         candidates: &[u32],
         options: &ContactOptions,
@@ -157,7 +192,7 @@ impl<'a> MeshQuery<'a> {
         out: &mut Vec<PartContact>,
     ) {
         for &i in candidates {
-            self.triangle(mesh, i, options, part, out);
+            self.triangle(query, mesh, i, options, part, out);
         }
     }
 
@@ -165,6 +200,7 @@ impl<'a> MeshQuery<'a> {
     #[inline]
     fn triangle(
         &self,
+        query: &TriangleQuery,
         mesh: &MeshShape,
         i: u32,
         options: &ContactOptions,
@@ -178,7 +214,7 @@ impl<'a> MeshQuery<'a> {
         let tri = mesh.mesh.corners(i);
         let front = || mesh.normals[i];
         let neighbour = |k: usize| mesh.edges.of(i)[k];
-        let c = triangle_contact(&self.query, self.centre, &tri, front, neighbour, options);
+        let c = triangle_contact(query, self.centre, &tri, front, neighbour, options);
         if let Some(m) = c {
             out.push(PartContact {
                 part_a: part,

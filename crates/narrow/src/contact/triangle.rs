@@ -182,6 +182,7 @@ enum Placed<'a> {
 
 impl<'a> TriangleQuery<'a> {
     /// `shape` placed at `pose`.
+    #[inline]
     pub fn new(shape: &'a Shape, pose: &Pose) -> TriangleQuery<'a> {
         let placed = match shape {
             Shape::Sphere(s) => {
@@ -1278,7 +1279,7 @@ fn box_best_axis(
             ca[1] * ua + cb[1] * ub,
             ca[2] * ua + cb[2] * ub,
         );
-        let (tl, th) = (d0.min(d1).min(d2), d0.max(d1).max(d2));
+        let (tl, th) = (min3(d0, d1, d2), max3(d0, d1, d2));
         let (above, below) = (tl - r, -r - th);
         let positive = above > below || (above == below && ma * ua + mb * ub >= 0.0);
         let sep = if positive { above } else { below };
@@ -1337,11 +1338,46 @@ fn box_best_axis(
     pick(face_best, edge_best, false, size)
 }
 
+/// The least of three values none of which is NaN, by comparisons (one instruction
+/// each, where `f32::min` spends several on NaN). Of equal values it may pick another
+/// than `f32::min` would, which shows only as the sign of a zero: the closed-form box
+/// test subtracts a nonzero half extent from every extent it takes this of, which
+/// makes the same separation of either zero.
+#[inline(always)]
+fn min3(a: f32, b: f32, c: f32) -> f32 {
+    let m = if a < b { a } else { b };
+    if m < c {
+        m
+    } else {
+        c
+    }
+}
+
+/// The greatest of three values none of which is NaN: [`min3`]'s mirror.
+#[inline(always)]
+fn max3(a: f32, b: f32, c: f32) -> f32 {
+    let m = if a > b { a } else { b };
+    if m > c {
+        m
+    } else {
+        c
+    }
+}
+
 /// The separations of the triangle from the box's faces, in [`BOX_FACE_NORMALS`] order:
 /// along `±e_k` the triangle's extent is its corners' `k` coordinates.
 #[inline]
 fn box_face_seps(h: Vec3, t: &[Vec3; 3]) -> [f32; 6] {
-    let (lo, hi) = (t[0].min(t[1]).min(t[2]), t[0].max(t[1]).max(t[2]));
+    let lo = Vec3::new(
+        min3(t[0].x, t[1].x, t[2].x),
+        min3(t[0].y, t[1].y, t[2].y),
+        min3(t[0].z, t[1].z, t[2].z),
+    );
+    let hi = Vec3::new(
+        max3(t[0].x, t[1].x, t[2].x),
+        max3(t[0].y, t[1].y, t[2].y),
+        max3(t[0].z, t[1].z, t[2].z),
+    );
     [
         -hi.x - h.x,
         lo.x - h.x,
