@@ -78,6 +78,17 @@ fn reversed_feature(f: TriangleFeature) -> TriangleFeature {
     }
 }
 
+/// The prism side a sphere's face contact in place of a contact on `feature` tests
+/// first: a centre whose closest point is on an edge or corner is beyond that edge's
+/// side (see [`TriangleQuery::face_replacing`]).
+#[inline]
+fn side_first(feature: TriangleFeature) -> usize {
+    match feature {
+        TriangleFeature::Face => 0,
+        TriangleFeature::Edge(k) | TriangleFeature::Vertex(k) => k as usize % 3,
+    }
+}
+
 /// The triangle in the frame `pose` places the shape in: `inverse_transform_point` of
 /// each corner, written out (`array::map` does not fold away on this path).
 #[inline]
@@ -311,11 +322,7 @@ impl<'a> TriangleQuery<'a> {
         margin: f32,
         feature: TriangleFeature,
     ) -> Option<Manifold> {
-        let first = match feature {
-            TriangleFeature::Face => 0,
-            TriangleFeature::Edge(k) | TriangleFeature::Vertex(k) => k as usize % 3,
-        };
-        self.face_from(tri, margin, first)
+        self.face_from(tri, margin, side_first(feature))
     }
 
     /// [`face`](Self::face) testing a sphere's centre against prism side `first` first.
@@ -589,12 +596,8 @@ fn sphere(
             } else {
                 (*t, front, feature)
             };
-            let first = match f {
-                TriangleFeature::Face => 0,
-                TriangleFeature::Edge(k) | TriangleFeature::Vertex(k) => k as usize % 3,
-            };
             let size = size_with(longest, 0.0);
-            return sphere_face(c, r, &tri, n, first, size, margin).map(face_contact);
+            return sphere_face(c, r, &tri, n, side_first(f), size, margin).map(face_contact);
         }
     }
     let mut m = Manifold::with_normal(u);
