@@ -24,6 +24,8 @@
 //! endpoints is matched to a collinear overlapping edge: a T-junction (a vertex in the
 //! middle of another triangle's edge) is an internal edge, not a border, which is where
 //! Jolt's active-edge detection fails.
+//!
+//! [`shape_triangle_face`]: impact_narrow::contact::triangle::shape_triangle_face
 
 use crate::mesh::{triangle_normal, TriMesh};
 use glam::Vec3;
