@@ -224,3 +224,32 @@ impl MeshQuery {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::ascending;
+
+    #[test]
+    fn candidates_come_out_ascending_by_bit_set_or_sort() {
+        // Spans under 256 take the bit set (its word edges included), wider ones the sort.
+        let sets: [&[u32]; 6] = [
+            &[70, 3, 255, 64, 63, 4, 128],
+            &[1000, 3, 77, 2],
+            &[259, 4, 3],
+            &[42],
+            &[],
+            &[u32::MAX, 0, u32::MAX - 1],
+        ];
+        for set in sets {
+            let mut got = set.to_vec();
+            let (lo, hi) = (
+                set.iter().copied().min().unwrap_or(u32::MAX),
+                set.iter().copied().max().unwrap_or(0),
+            );
+            ascending(&mut got, lo, hi);
+            let mut want = set.to_vec();
+            want.sort_unstable();
+            assert_eq!(got, want, "{set:?}");
+        }
+    }
+}
