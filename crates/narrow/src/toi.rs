@@ -33,7 +33,7 @@ use crate::distance::support::{Core, Placed};
 use crate::distance::{
     gjk_cast, local_core_distance, uses_gjk, CastEnd, CoreDistance, GJK_TOLERANCE,
 };
-use crate::{Pose, ROTATION_LENGTH_TOLERANCE};
+use crate::{Pose, Sphere, ROTATION_LENGTH_TOLERANCE};
 use glam::{Mat3, Quat, Vec3, Vec3A};
 
 /// The default linear slop as a fraction of the smaller shape's bounding radius: 0.5 %,
@@ -236,8 +236,8 @@ pub struct ToiResult {
 /// moving by `sweep_b` come within the target separation (see the [module](self) docs),
 /// by conservative advancement on the exact distance.
 ///
-/// A plane is static: its sweep is ignored. Deterministic; never NaN: a non-finite
-/// input answers [`ToiFailure::InvalidInput`].
+/// A plane is static: its sweep is not read (so not checked). Deterministic; never NaN:
+/// a non-finite input answers [`ToiFailure::InvalidInput`].
 ///
 /// ```
 /// use impact_narrow::contact::Shape;
@@ -263,10 +263,15 @@ pub fn time_of_impact(
     sweep_b: Sweep,
     options: ToiOptions,
 ) -> ToiResult {
-    if let Some(r) = closed_form(a, &sweep_a, b, &sweep_b, &options) {
-        return r;
+    match (a, b) {
+        (Shape::Sphere(p), Shape::Sphere(q)) => {
+            sphere_pair((a, p), &sweep_a, (b, q), &sweep_b, &options)
+        }
+        (Shape::Plane { .. }, _) | (_, Shape::Plane { .. }) => {
+            plane_pair(a, &sweep_a, b, &sweep_b, &options)
+        }
+        _ => general(a, &sweep_a, b, &sweep_b, &options),
     }
-    general(a, &sweep_a, b, &sweep_b, &options)
 }
 
 /// Every pair and every input: validation, the closed forms on checked sweeps, then
@@ -281,19 +286,20 @@ fn general(
 ) -> ToiResult {
     let (ca, ra) = Core::of(a);
     let (cb, rb) = Core::of(b);
-    let (Some(mut sa), Some(mut sb)) = (sweep_a.checked(), sweep_b.checked()) else {
+    // A plane does not move: its sweep is not read, so not checked.
+    let checked = |core: &Core, sweep: &Sweep| match core {
+        Core::Plane { .. } => Some(Sweep::still(Pose::IDENTITY)),
+        _ => sweep.checked(),
+    };
+    let (Some(sa), Some(sb)) = (checked(&ca, sweep_a), checked(&cb, sweep_b)) else {
         return ToiResult::invalid();
     };
     let slop_ok = options
         .linear_slop
         .is_none_or(|s| s.is_finite() && s >= 0.0);
-    if !ca.is_finite() || !cb.is_finite() || !options.t_max.is_finite() || !slop_ok {
+    let radii = ra.is_finite() && rb.is_finite();
+    if !ca.is_finite() || !cb.is_finite() || !radii || !options.t_max.is_finite() || !slop_ok {
         return ToiResult::invalid();
-    }
-    for (core, sweep) in [(&ca, &mut sa), (&cb, &mut sb)] {
-        if matches!(core, Core::Plane { .. }) {
-            *sweep = Sweep::still(Pose::IDENTITY);
-        }
     }
     if sa.rotation == Vec3::ZERO && sb.rotation == Vec3::ZERO {
         match (ca, cb) {
@@ -328,55 +334,103 @@ fn general(
     advance(&a, &b, options)
 }
 
-/// The closed-form pairs (sphere against sphere, a plane against a shape that is not a
-/// plane) on input that [`general`] would pass through its checks unchanged — every
-/// number finite, neither sweep turning, both start rotations unit to f32 precision —
-/// straight to their closed form, with one branch for all of the checks; `None` sends
-/// everything else (invalid input included) down the general path, which answers the
+/// A plane against a shape that is not a plane from the top: on input that [`general`]
+/// would pass through its checks unchanged — every number finite, the shape's sweep not
+/// turning, its start rotation unit to f32 precision ([`plain`]; the plane's sweep is not
+/// read) — the closed form, with one branch for all of the checks; anything else
+/// (invalid input and plane against plane included) the general path, which answers the
 /// same for these.
-#[inline(always)]
-fn closed_form(
-    a: &Shape,
-    sa: &Sweep,
-    b: &Shape,
-    sb: &Sweep,
-    options: &ToiOptions,
-) -> Option<ToiResult> {
-    let slop = options.linear_slop.unwrap_or(0.0);
-    let numbers = Vec3A::new(options.t_max, slop, 0.0);
-    match (a, b) {
-        (Shape::Sphere(p), Shape::Sphere(q)) => {
-            let shapes = Vec3A::from(p.center) + Vec3A::from(q.center);
-            let radii = Vec3A::new(p.radius, q.radius, 0.0);
-            if !(plain_pair(sa, sb, shapes + radii + numbers) && slop >= 0.0) {
-                return None;
-            }
-            Some(sphere_sphere(
-                p.center, p.radius, q.center, q.radius, sa, sb, options,
-            ))
-        }
-        (Shape::Plane { normal, offset }, other) | (other, Shape::Plane { normal, offset }) => {
-            let flip = matches!(b, Shape::Plane { .. });
-            let (core, radius) = Core::of(other);
-            let plane = Vec3A::from(*normal) + Vec3A::new(*offset, radius, 0.0);
-            let core_numbers = match core {
-                Core::Point(p) => Vec3A::from(p),
-                Core::Segment(p, q) => Vec3A::from(p) + Vec3A::from(q),
-                Core::Box(h) => Vec3A::from(h),
-                Core::Convex(_) => Vec3A::ZERO,
-                // Plane against plane: the general path.
-                Core::Plane { .. } => return None,
-            };
-            if !(plain_pair(sa, sb, plane + core_numbers + numbers) && slop >= 0.0) {
-                return None;
-            }
-            let sweep = if flip { sa } else { sb };
-            Some(plane_cast(
-                *normal, *offset, &core, radius, sweep, options, flip,
-            ))
-        }
-        _ => None,
+#[inline(never)]
+fn plane_pair(a: &Shape, sa: &Sweep, b: &Shape, sb: &Sweep, options: &ToiOptions) -> ToiResult {
+    let flip = matches!(b, Shape::Plane { .. });
+    let (plane, other, sweep) = if flip { (b, a, sa) } else { (a, b, sb) };
+    let Shape::Plane { normal, offset } = plane else {
+        return general(a, sa, b, sb, options);
+    };
+    // One arm per shape so that each closed form is compiled for its core.
+    let v = Vec3A::from;
+    let plane = (*normal, *offset);
+    let pair = (a, sa, b, sb);
+    match other {
+        Shape::Sphere(s) => plane_core(
+            pair,
+            plane,
+            Core::Point(s.center),
+            s.radius,
+            v(s.center),
+            sweep,
+            options,
+            flip,
+        ),
+        Shape::Capsule(c) => plane_core(
+            pair,
+            plane,
+            Core::Segment(c.a, c.b),
+            c.radius,
+            v(c.a) + v(c.b),
+            sweep,
+            options,
+            flip,
+        ),
+        Shape::Box { half_extents } => plane_core(
+            pair,
+            plane,
+            Core::Box(*half_extents),
+            0.0,
+            v(*half_extents),
+            sweep,
+            options,
+            flip,
+        ),
+        Shape::Convex(c) => plane_core(
+            pair,
+            plane,
+            Core::Convex(c),
+            0.0,
+            Vec3A::ZERO,
+            sweep,
+            options,
+            flip,
+        ),
+        Shape::Plane { .. } => general(a, sa, b, sb, options),
     }
+}
+
+/// [`plane_pair`] on a known core, whose `numbers` are summed into the checks.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn plane_core(
+    (a, sa, b, sb): (&Shape, &Sweep, &Shape, &Sweep),
+    (normal, offset): (Vec3, f32),
+    core: Core,
+    radius: f32,
+    numbers: Vec3A,
+    sweep: &Sweep,
+    options: &ToiOptions,
+    flip: bool,
+) -> ToiResult {
+    let slop = options.linear_slop.unwrap_or(0.0);
+    let numbers = numbers + Vec3A::from(normal) + Vec3A::new(offset + options.t_max, radius, slop);
+    if !(plain(sweep, numbers) && slop >= 0.0) {
+        return general(a, sa, b, sb, options);
+    }
+    plane_cast(normal, offset, &core, radius, sweep, options, flip)
+}
+
+/// Whether [`Sweep::checked`] returns the sweep unchanged, it does not turn, and every
+/// number of it and of `extra` is finite, in one comparison (see [`plain_pair`]).
+#[inline(always)]
+fn plain(s: &Sweep, extra: Vec3A) -> bool {
+    let v = Vec3A::from;
+    let sum = v(s.local_center) + v(s.start.translation) + v(s.translation) + extra;
+    let zeros = sum * Vec3A::ZERO + v(s.rotation).abs();
+    zeros.cmpeq(Vec3A::ZERO).all() & unit(s.start.rotation)
+}
+
+/// Unit to f32 precision: what [`Sweep::checked`] leaves as it is.
+#[inline(always)]
+fn unit(q: Quat) -> bool {
+    (q.length_squared() - 1.0).abs() <= 4.0 * f32::EPSILON
 }
 
 /// Whether [`Sweep::checked`] returns both sweeps unchanged, neither turns, and every
@@ -396,12 +450,11 @@ fn plain_pair(sa: &Sweep, sb: &Sweep, extra: Vec3A) -> bool {
         + extra;
     let turns = v(sa.rotation).abs() + v(sb.rotation).abs();
     let zeros = sum * Vec3A::ZERO + turns;
-    let unit = |q: Quat| (q.length_squared() - 1.0).abs() <= 4.0 * f32::EPSILON;
     zeros.cmpeq(Vec3A::ZERO).all() & unit(sa.start.rotation) & unit(sb.start.rotation)
 }
 
-/// Sphere–sphere by translation: [`point_point`] on the centres.
-#[inline(always)]
+/// Sphere–sphere by translation (after the general path's checks): [`point_point`] on
+/// the centres.
 fn sphere_sphere(
     p: Vec3,
     ra: f32,
@@ -415,12 +468,72 @@ fn sphere_sphere(
         .linear_slop
         .unwrap_or_else(|| default_slop(ra, rb, Some(sa), sb));
     let (pa, pb) = (place(&sa.start, p), place(&sb.start, q));
+    let (va, vb) = (sa.translation.into(), sb.translation.into());
+    spheres_placed(pa.into(), ra, pb.into(), rb, va, vb, slop, options.t_max)
+}
+
+/// Sphere–sphere from the top: on input that [`general`] would pass through its checks
+/// unchanged ([`plain_pair`]) the closed form, with the slop rule worked out for two
+/// finite radii; anything else (invalid input included) the general path, which answers
+/// the same.
+#[inline(never)]
+fn sphere_pair(
+    (a, p): (&Shape, &Sphere),
+    sa: &Sweep,
+    (b, q): (&Shape, &Sphere),
+    sb: &Sweep,
+    options: &ToiOptions,
+) -> ToiResult {
+    let given = options.linear_slop;
+    let slop = given.unwrap_or(0.0);
+    let (ra, rb) = (p.radius, q.radius);
+    let (ca, cb) = (Vec3A::from(p.center), Vec3A::from(q.center));
+    if !(plain_pair(sa, sb, ca + cb + Vec3A::new(ra, rb, options.t_max + slop)) && slop >= 0.0) {
+        return general(a, sa, b, sb, options);
+    }
+    let (va, vb) = (Vec3A::from(sa.translation), Vec3A::from(sb.translation));
+    let slop = match given {
+        Some(s) => s,
+        // `default_slop` on finite radii: the smaller unless it is not positive.
+        None => {
+            let (lo, hi) = if rb < ra { (rb, ra) } else { (ra, rb) };
+            let size = if lo > 0.0 { lo } else { hi };
+            let reach = reach(sa).max(reach(sb)).max_element();
+            let magnitude = at_least(at_least(reach, size), f32::MIN_POSITIVE);
+            at_least(
+                DEFAULT_SLOP_FRACTION * size,
+                32.0 * f32::EPSILON * magnitude,
+            )
+        }
+    };
+    // Centred spheres (the usual case) skip both rotations at once.
+    let (pa, pb) = if (ca.cmpeq(Vec3A::ZERO) & cb.cmpeq(Vec3A::ZERO)).all() {
+        (sa.start.translation, sb.start.translation)
+    } else {
+        (place(&sa.start, p.center), place(&sb.start, q.center))
+    };
+    spheres_placed(pa.into(), ra, pb.into(), rb, va, vb, slop, options.t_max)
+}
+
+/// Sphere–sphere on placed centres moving by `va` and `vb`, with the slop worked out.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn spheres_placed(
+    pa: Vec3A,
+    ra: f32,
+    pb: Vec3A,
+    rb: f32,
+    va: Vec3A,
+    vb: Vec3A,
+    slop: f32,
+    t_max: f32,
+) -> ToiResult {
     let cast = PointCast {
         start: pb - pa,
-        velocity: sb.translation - sa.translation,
+        velocity: vb - va,
         target: at_least(slop, ra + rb - slop),
         tolerance: 0.25 * slop,
-        t_max: options.t_max.clamp(0.0, 1.0),
+        t_max: t_max.clamp(0.0, 1.0),
     };
     let (state, t, gap) = point_point(&cast).unwrap_or((
         ToiState::Separated,
@@ -431,14 +544,14 @@ fn sphere_sphere(
     let normal = if length > 0.0 {
         gap / length
     } else {
-        Vec3::ZERO
+        Vec3A::ZERO
     };
-    let centre = pa + sa.translation * t;
+    let centre = pa + va * t;
     ToiResult {
         state,
         t,
-        point: centre + normal * (0.5 * (length + ra - rb)),
-        normal,
+        point: (centre + normal * (0.5 * (length + ra - rb))).into(),
+        normal: normal.into(),
         distance: length - ra - rb,
         iterations: 1,
     }
@@ -642,41 +755,60 @@ fn plane_cast(
             (deepest, extent)
         }
         _ => {
-            let support = core.support(pose.rotation.inverse() * -normal);
+            let d = pose.rotation.inverse() * -normal;
+            // A box's support inline (the same as `Core::support`'s).
+            let support = match *core {
+                Core::Box(h) => Vec3::select(d.cmpge(Vec3::ZERO), h, -h),
+                _ => core.support(d),
+            };
             (pose.transform_point(support), core.extent())
         }
     };
+    // `default_slop` against a plane, which has no size and does not move.
     let slop = options.linear_slop.unwrap_or_else(|| {
-        default_slop(f32::INFINITY, slop_size(core, extent, radius), None, sweep)
+        let size = slop_size(core, extent, radius);
+        let size = if size > 0.0 && size < f32::INFINITY {
+            size
+        } else {
+            0.0
+        };
+        let magnitude = at_least(
+            at_least(reach(sweep).max_element(), size),
+            f32::MIN_POSITIVE,
+        );
+        at_least(
+            DEFAULT_SLOP_FRACTION * size,
+            32.0 * f32::EPSILON * magnitude,
+        )
     });
     let target = at_least(slop, radius - slop);
     let tolerance = 0.25 * slop;
     let t_max = options.t_max.clamp(0.0, 1.0);
     let height = normal.dot(deepest) - offset;
-    let result = |state, t: f32, height: f32| {
-        let core_point = deepest + sweep.translation * t;
-        ToiResult {
-            state,
-            t,
-            point: core_point - normal * (0.5 * (height + radius)),
-            normal: if flip { -normal } else { normal },
-            distance: height - radius,
-            iterations: 1,
+    let (state, t, height) = if height < target - tolerance {
+        (ToiState::Overlapping, 0.0, height)
+    } else if height <= target + tolerance {
+        (ToiState::Hit, 0.0, height)
+    } else {
+        let rate = -normal.dot(sweep.translation);
+        let t = (height - target) / rate;
+        // Also false for NaN (no approach).
+        if !(rate > 0.0) || !(t <= t_max) {
+            (ToiState::Separated, t_max, height - rate * t_max)
+        } else {
+            (ToiState::Hit, t, target)
         }
     };
-    if height < target - tolerance {
-        return result(ToiState::Overlapping, 0.0, height);
+    let core_point = deepest + sweep.translation * t;
+    let sign = if flip { -1.0 } else { 1.0 };
+    ToiResult {
+        state,
+        t,
+        point: core_point - normal * (0.5 * (height + radius)),
+        normal: normal * sign,
+        distance: height - radius,
+        iterations: 1,
     }
-    if height <= target + tolerance {
-        return result(ToiState::Hit, 0.0, height);
-    }
-    let rate = -normal.dot(sweep.translation);
-    let t = (height - target) / rate;
-    // Also false for NaN (no approach).
-    if !(rate > 0.0) || !(t <= t_max) {
-        return result(ToiState::Separated, t_max, height - rate * t_max);
-    }
-    result(ToiState::Hit, t, target)
 }
 
 /// `pose` applied to `p`; a point at the local origin (a sphere's usual centre) skips
@@ -692,8 +824,8 @@ fn place(pose: &Pose, p: Vec3) -> Vec3 {
 
 /// A point moving along a line relative to another: [`point_point`]'s input.
 struct PointCast {
-    start: Vec3,
-    velocity: Vec3,
+    start: Vec3A,
+    velocity: Vec3A,
     target: f32,
     tolerance: f32,
     t_max: f32,
@@ -702,7 +834,7 @@ struct PointCast {
 /// Sphere–sphere by translation in closed form: the first root of
 /// `|start + velocity t| = target`. Returns the state, time and the offset between the
 /// centres then, or `None` when the spheres stay apart.
-fn point_point(c: &PointCast) -> Option<(ToiState, f32, Vec3)> {
+fn point_point(c: &PointCast) -> Option<(ToiState, f32, Vec3A)> {
     let d0_squared = c.start.length_squared();
     let (low, high) = (c.target - c.tolerance, c.target + c.tolerance);
     if d0_squared < low * low {

@@ -300,3 +300,146 @@ fn iteration_cap_answers_the_last_safe_time() {
     assert!(r.t < full.t && r.t > 0.0);
     assert!(r.distance > 0.0);
 }
+
+#[test]
+fn invalid_input_of_the_closed_forms_fails_typed_sphere_sphere_and_plane_pairs() {
+    // Sphere–sphere and a plane against a shape are answered without the general path;
+    // bad input must still answer the general path's typed error, never a number.
+    let plane = Shape::plane(Vec3::Y, 0.0).unwrap();
+    let capsule = Shape::Capsule(
+        Capsule::new(Vec3::new(0.0, -0.5, 0.0), Vec3::new(0.0, 0.5, 0.0), 0.1).unwrap(),
+    );
+    let cube = Shape::cuboid(Vec3::splat(0.5)).unwrap();
+    let good = Sweep::linear(
+        Pose::from_translation(Vec3::new(0.0, 3.0, 0.0)),
+        -Vec3::Y * 4.0,
+    );
+    let other = Sweep::still(Pose::from_translation(Vec3::new(0.0, 0.5, 0.0)));
+    let pose = |translation: Vec3, rotation: Quat| Pose {
+        translation,
+        rotation,
+    };
+    let bad = [
+        Sweep::still(pose(Vec3::new(f32::NAN, 3.0, 0.0), Quat::IDENTITY)),
+        Sweep::still(pose(Vec3::new(0.0, f32::INFINITY, 0.0), Quat::IDENTITY)),
+        Sweep::still(pose(Vec3::Y * 3.0, Quat::from_xyzw(0.0, 0.0, 0.0, 0.0))),
+        Sweep::still(pose(
+            Vec3::Y * 3.0,
+            Quat::from_xyzw(f32::NAN, 0.0, 0.0, 1.0),
+        )),
+        Sweep::still(pose(Vec3::Y * 3.0, Quat::from_xyzw(0.0, 0.0, 0.0, 1.1))),
+        Sweep::linear(Pose::IDENTITY, Vec3::new(0.0, f32::NEG_INFINITY, 0.0)),
+        Sweep::from_velocity(Pose::IDENTITY, Vec3::ZERO, Vec3::Y, Vec3::NAN, 1.0),
+        Sweep {
+            local_center: Vec3::NAN,
+            ..good
+        },
+    ];
+    let invalid = |r: impact_narrow::toi::ToiResult| {
+        assert_eq!(r.state, ToiState::Failed(ToiFailure::InvalidInput), "{r:?}");
+        assert!(finite(&r), "{r:?}");
+    };
+    for sweep in bad {
+        for (sa, sb) in [(sweep, other), (other, sweep)] {
+            invalid(time_of_impact(
+                &ball(0.1),
+                sa,
+                &ball(0.2),
+                sb,
+                ToiOptions::default(),
+            ));
+        }
+        for shape in [ball(0.1), capsule.clone(), cube.clone()] {
+            let options = ToiOptions::default();
+            invalid(time_of_impact(&plane, other, &shape, sweep, options));
+            invalid(time_of_impact(&shape, sweep, &plane, other, options));
+        }
+    }
+    // Shapes built by hand with a NaN radius or centre, and bad options.
+    let nan_radius = Shape::Sphere(Sphere {
+        center: Vec3::ZERO,
+        radius: f32::NAN,
+    });
+    let nan_centre = Shape::Sphere(Sphere {
+        center: Vec3::NAN,
+        radius: 0.1,
+    });
+    for shape in [&nan_radius, &nan_centre] {
+        invalid(time_of_impact(
+            shape,
+            good,
+            &ball(0.1),
+            other,
+            ToiOptions::default(),
+        ));
+        invalid(time_of_impact(
+            &plane,
+            other,
+            shape,
+            good,
+            ToiOptions::default(),
+        ));
+    }
+    let nan_plane = Shape::Plane {
+        normal: Vec3::NAN,
+        offset: 0.0,
+    };
+    invalid(time_of_impact(
+        &nan_plane,
+        other,
+        &cube,
+        good,
+        ToiOptions::default(),
+    ));
+    for options in [
+        ToiOptions {
+            linear_slop: Some(f32::NAN),
+            ..ToiOptions::default()
+        },
+        ToiOptions {
+            linear_slop: Some(f32::INFINITY),
+            ..ToiOptions::default()
+        },
+        ToiOptions {
+            linear_slop: Some(-1.0),
+            ..ToiOptions::default()
+        },
+        ToiOptions {
+            t_max: f32::NAN,
+            ..ToiOptions::default()
+        },
+    ] {
+        invalid(time_of_impact(&ball(0.1), good, &ball(0.2), other, options));
+        invalid(time_of_impact(&plane, other, &capsule, good, options));
+    }
+}
+
+#[test]
+fn plane_sweep_is_not_read_so_a_nan_one_changes_nothing() {
+    // A plane is static: whatever its sweep says, the answer is the still plane's.
+    let plane = Shape::plane(Vec3::Y, 0.0).unwrap();
+    let shot = Sweep::linear(
+        Pose::from_translation(Vec3::new(0.0, 3.0, 0.0)),
+        -Vec3::Y * 4.0,
+    );
+    let still = Sweep::still(Pose::IDENTITY);
+    let nan = Sweep::from_velocity(
+        Pose {
+            translation: Vec3::NAN,
+            rotation: Quat::from_xyzw(0.0, 0.0, 0.0, 0.0),
+        },
+        Vec3::NAN,
+        Vec3::NAN,
+        Vec3::NAN,
+        1.0,
+    );
+    for shape in [ball(0.1), Shape::cuboid(Vec3::splat(0.5)).unwrap()] {
+        let expected = time_of_impact(&plane, still, &shape, shot, ToiOptions::default());
+        assert_eq!(expected.state, ToiState::Hit);
+        let r = time_of_impact(&plane, nan, &shape, shot, ToiOptions::default());
+        assert_eq!(r, expected);
+        let flipped = time_of_impact(&shape, shot, &plane, nan, ToiOptions::default());
+        assert_eq!((flipped.state, flipped.t), (expected.state, expected.t));
+        assert_eq!(flipped.normal, -expected.normal);
+    }
+}
