@@ -34,7 +34,7 @@ use crate::distance::{
     gjk_cast, local_core_distance, uses_gjk, CastEnd, CoreDistance, GJK_TOLERANCE,
 };
 use crate::{Pose, Sphere, ROTATION_LENGTH_TOLERANCE};
-use glam::{Mat3, Quat, Vec3, Vec3A};
+use glam::{Mat3, Quat, Vec3, Vec3A, Vec4, Vec4Swizzles};
 
 /// The default linear slop as a fraction of the smaller shape's bounding radius: 0.5 %,
 /// Box2D's 5 mm on a 1 m body.
@@ -450,7 +450,21 @@ fn plain_pair(sa: &Sweep, sb: &Sweep, extra: Vec3A) -> bool {
         + extra;
     let turns = v(sa.rotation).abs() + v(sb.rotation).abs();
     let zeros = sum * Vec3A::ZERO + turns;
-    zeros.cmpeq(Vec3A::ZERO).all() & unit(sa.start.rotation) & unit(sb.start.rotation)
+    zeros.cmpeq(Vec3A::ZERO).all() & units(sa.start.rotation, sb.start.rotation)
+}
+
+/// [`unit`] of two rotations at once: both squared lengths summed in the order of
+/// `Quat::length_squared` (`(x² + z²) + (y² + w²)`), so the answer is the same.
+#[inline(always)]
+fn units(p: Quat, q: Quat) -> bool {
+    let (m, n) = (Vec4::from(p) * Vec4::from(p), Vec4::from(q) * Vec4::from(q));
+    // Lanes: x²+z² of p, of q, y²+w² of p, of q.
+    let pairs = Vec4::new(m.x, n.x, m.y, n.y) + Vec4::new(m.z, n.z, m.w, n.w);
+    let lengths = pairs + pairs.zwxy();
+    let off = (lengths - Vec4::ONE)
+        .abs()
+        .cmple(Vec4::splat(4.0 * f32::EPSILON));
+    off.bitmask() & 0b11 == 0b11
 }
 
 /// Sphere–sphere by translation (after the general path's checks): [`point_point`] on

@@ -151,39 +151,42 @@ impl<'a> Placed<'a> {
 
 /// The vertex of `c` furthest along `d` from its four-wide vertex columns, the lowest
 /// index on ties (the column padding repeats vertex 0, which ties resolve to it). A
-/// polytope without vertices answers the origin.
+/// polytope without vertices, or a direction along which no projection is a number
+/// above −∞, answers vertex 0 (the origin without vertices).
+///
+/// Two passes: the largest projection, then the first vertex whose projection (the same
+/// arithmetic) equals it; cheaper than carrying an index per lane through the scan.
 #[inline]
 fn convex_support(c: &ConvexPolytope, d: Vec3) -> Vec3 {
     let cols = c.columns();
-    if cols.is_empty() {
+    let Some(first) = cols.first() else {
         return Vec3::ZERO;
-    }
+    };
     let (x, y, z) = (Vec4::splat(d.x), Vec4::splat(d.y), Vec4::splat(d.z));
+    let project = |[bx, by, bz]: &[Vec4; 3]| *bx * x + *by * y + *bz * z;
+    let vertex = |[bx, by, bz]: &[Vec4; 3], lane: usize| {
+        Vec3::new(
+            bx.to_array()[lane],
+            by.to_array()[lane],
+            bz.to_array()[lane],
+        )
+    };
+    // `max` keeps its second operand where the first is NaN: NaN never wins, and `best`
+    // is never NaN.
     let mut best = Vec4::NEG_INFINITY;
-    // Block indices as f32 (exact below 2^24) so that the lane select stays in SIMD.
-    let mut index = Vec4::ZERO;
-    let mut k = Vec4::ZERO;
     for block in cols {
-        let [bx, by, bz] = block;
-        let p = *bx * x + *by * y + *bz * z;
-        let better = p.cmpgt(best);
-        best = Vec4::select(better, p, best);
-        index = Vec4::select(better, k, index);
-        k += Vec4::ONE;
+        best = project(block).max(best);
     }
-    let block = index.to_array().map(|b| b as usize);
-    let values = best.to_array();
-    let mut lane = 0;
-    for l in 1..4 {
-        let (v, w) = (values[l], values[lane]);
-        if v > w || (v == w && block[l] * 4 + l < block[lane] * 4 + lane) {
-            lane = l;
+    let best = best.max_element();
+    if best == f32::NEG_INFINITY {
+        return vertex(first, 0);
+    }
+    let target = Vec4::splat(best);
+    for block in cols {
+        let hits = project(block).cmpeq(target).bitmask();
+        if hits != 0 {
+            return vertex(block, hits.trailing_zeros() as usize);
         }
     }
-    let [bx, by, bz] = cols[block[lane]];
-    Vec3::new(
-        bx.to_array()[lane],
-        by.to_array()[lane],
-        bz.to_array()[lane],
-    )
+    vertex(first, 0)
 }
