@@ -141,22 +141,37 @@ impl Simplex {
     /// with that point's weights; returns the point, or `None` when the origin is inside
     /// the tetrahedron.
     fn solve(&mut self) -> Option<Vec3> {
+        let (sub, p) = self.closest()?;
+        self.keep(sub);
+        Some(p)
+    }
+
+    /// The smallest face holding the simplex's point closest to the origin and that
+    /// point, the simplex unchanged; `None` when the origin is inside the tetrahedron.
+    fn closest(&self) -> Option<(Sub, Vec3)> {
         let w = |k: usize| self.v[k].w;
-        let (ids, weights, n) = match self.len {
+        let sub = match self.len {
             1 => VERTEX_0,
             2 => segment(w(0), w(1), [0, 1]),
             3 => triangle(w(0), w(1), w(2)),
             _ => tetrahedron(w(0), w(1), w(2), w(3))?,
         };
-        let old = self.v;
         let mut p = Vec3::ZERO;
-        for k in 0..n {
-            self.v[k] = old[ids[k]];
-            self.weight[k] = weights[k];
-            p += old[ids[k]].w * weights[k];
+        for k in 0..sub.2 {
+            p += self.v[sub.0[k]].w * sub.1[k];
+        }
+        Some((sub, p))
+    }
+
+    /// Keeps the face `sub` with its weights (only its vertices are copied, not the
+    /// whole simplex).
+    fn keep(&mut self, (ids, weights, n): Sub) {
+        let picked = ids.map(|k| self.v[k]);
+        for (k, (vertex, weight)) in picked.into_iter().zip(weights).take(n).enumerate() {
+            self.v[k] = vertex;
+            self.weight[k] = weight;
         }
         self.len = n;
-        Some(p)
     }
 }
 
@@ -407,12 +422,14 @@ pub(crate) fn gjk_cast(
             return out(CastEnd::Stalled, t, &s, iterations);
         }
         let before = v.length_squared();
-        let saved = s;
+        // The simplex before this step is `s` cut back to `kept` vertices: the new one
+        // goes past them and nothing else changes until a face is kept.
+        let kept = s.len;
         if !repeat {
             s.v[s.len] = w;
             s.len += 1;
         }
-        match s.solve() {
+        match s.closest() {
             // The origin inside the moved difference: only reachable through rounding
             // once t > 0, as every advance keeps the target's gap.
             None => {
@@ -421,12 +438,15 @@ pub(crate) fn gjk_cast(
                 } else {
                     CastEnd::Stalled
                 };
-                return out(end, t, &saved, iterations);
+                s.len = kept;
+                return out(end, t, &s, iterations);
             }
-            Some(next) => {
+            Some((sub, next)) => {
                 if !advanced && !(next.length_squared() < before) {
-                    return out(CastEnd::Stalled, t, &saved, iterations);
+                    s.len = kept;
+                    return out(CastEnd::Stalled, t, &s, iterations);
                 }
+                s.keep(sub);
                 v = next;
             }
         }
