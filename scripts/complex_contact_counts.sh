@@ -7,7 +7,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 calls="${1:-2560}"
 cargo build --release --example complex_contact_profile >/dev/null 2>&1
-bin=target/release/examples/complex_contact_profile
+bin="${CARGO_TARGET_DIR:-target}/release/examples/complex_contact_profile"
 tmp="$(mktemp -d)"
 trap 'rm -rf "$tmp"' EXIT
 count() {
