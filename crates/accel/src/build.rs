@@ -98,10 +98,11 @@ fn half_area(lo: Vec3A, hi: Vec3A) -> f32 {
     d.x * d.y + d.y * d.z + d.z * d.x
 }
 
-/// Builds the topology over triangles given by their boxes.
-pub(crate) fn build(boxes: &[Aabb], options: BuildOptions) -> Topology {
-    let prims = boxes
-        .iter()
+/// Builds the topology over triangles given by their boxes (read once, straight into
+/// the builder's own array).
+pub(crate) fn build(boxes: impl ExactSizeIterator<Item = Aabb>, options: BuildOptions) -> Topology {
+    let count = boxes.len();
+    let prims: Vec<Prim> = boxes
         .map(|b| Prim {
             lo: b.min.into(),
             hi: b.max.into(),
@@ -109,13 +110,15 @@ pub(crate) fn build(boxes: &[Aabb], options: BuildOptions) -> Topology {
         .collect();
     let mut b = Builder {
         prims,
-        ids: (0..boxes.len() as u32).collect(),
+        ids: (0..count as u32).collect(),
         bins: Box::new(Bins {
             lo: [[Vec3A::INFINITY; MAX_BINS]; 3],
             hi: [[Vec3A::NEG_INFINITY; MAX_BINS]; 3],
             n: [[0; MAX_BINS]; 3],
         }),
-        nodes: Vec::with_capacity(2 * boxes.len() / options.max_leaf.max(1) as usize + 1),
+        // A binary tree over `count` leaves has fewer nodes; unused capacity is never
+        // touched, so never paged in.
+        nodes: Vec::with_capacity(count),
         options: BuildOptions {
             max_leaf: options.max_leaf.clamp(1, 16),
             split: match options.split {
@@ -127,7 +130,7 @@ pub(crate) fn build(boxes: &[Aabb], options: BuildOptions) -> Topology {
         },
     };
     let (clo, chi) = centroid_bounds(&b.prims);
-    let root = b.split(0, boxes.len(), 0, clo, chi);
+    let root = b.split(0, count, 0, clo, chi);
     Topology {
         order: b.ids,
         nodes: b.nodes,

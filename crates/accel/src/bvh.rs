@@ -104,17 +104,14 @@ pub struct Bvh<V> {
 impl<V: BoundingVolume> Bvh<V> {
     /// Builds the hierarchy over `mesh`.
     pub fn build(mesh: &TriMesh, options: BuildOptions) -> Result<Bvh<V>, MeshError> {
-        let boxes: Vec<Aabb> = (0..mesh.triangles().len())
-            .map(|i| {
-                let [a, b, c] = mesh.corners(i);
-                Aabb {
-                    min: a.min(b).min(c),
-                    max: a.max(b).max(c),
-                }
-            })
-            .collect();
-        let topology = build(&boxes, options);
-        drop(boxes);
+        let boxes = (0..mesh.triangles().len()).map(|i| {
+            let [a, b, c] = mesh.corners(i);
+            Aabb {
+                min: a.min(b).min(c),
+                max: a.max(b).max(c),
+            }
+        });
+        let topology = build(boxes, options);
         let tris = topology
             .order
             .iter()
