@@ -96,14 +96,7 @@ fn scene(ground_up: DVec3, specs: Vec<ShapeSpec>, frames: Vec<Vec<[f64; 7]>>) ->
             offset: 0.0,
         }),
         hfield: None,
-        bodies: specs
-            .into_iter()
-            .enumerate()
-            .map(|(i, shape)| Body {
-                name: format!("b{i}"),
-                shape,
-            })
-            .collect(),
+        bodies: named(specs),
         frames,
     }
 }
@@ -613,14 +606,7 @@ fn hfield_mixed(rng: &mut Rng) -> XcheckScene {
             offset: ground,
         }),
         hfield: Some(hfield),
-        bodies: specs
-            .into_iter()
-            .enumerate()
-            .map(|(i, shape)| Body {
-                name: format!("b{i}"),
-                shape,
-            })
-            .collect(),
+        bodies: named(specs),
         frames,
     }
 }
@@ -688,4 +674,16 @@ fn main() {
             text.len() as f64 / 1e6
         );
     }
+}
+
+/// The bodies of a scene, named `b0`, `b1`, … in order.
+fn named(specs: Vec<ShapeSpec>) -> Vec<Body> {
+    specs
+        .into_iter()
+        .enumerate()
+        .map(|(i, shape)| Body {
+            name: format!("b{i}"),
+            shape,
+        })
+        .collect()
 }

@@ -210,11 +210,19 @@ fn hfield_pairs_take_the_hfield_index_and_the_surface_depth() {
 #[test]
 fn results_take_the_hfield_index_only_below_a_body() {
     let ok = r#"{"format": "xcheck-result/1", "frames": [{"ncon": 2, "pairs": [[-2, 0, 1, -0.1], [-1, 0, 1, -0.2]]}]}"#;
+    accepts_only(
+        ok,
+        [
+            ok.replace("[-1, 0,", "[-2, -1,"),
+            ok.replace("[-2, 0,", "[-3, 0,"),
+        ],
+    );
+}
+
+/// `ok` is a valid result document and every one of `bad` is rejected.
+fn accepts_only(ok: &str, bad: impl IntoIterator<Item = String>) {
     assert!(XcheckResult::from_json(ok).is_ok());
-    for bad in [
-        ok.replace("[-1, 0,", "[-2, -1,"),
-        ok.replace("[-2, 0,", "[-3, 0,"),
-    ] {
+    for bad in bad {
         assert!(XcheckResult::from_json(&bad).is_err(), "{bad} accepted");
     }
 }
@@ -278,18 +286,18 @@ fn zero_quaternion_and_bad_shapes_are_rejected() {
 #[test]
 fn bad_result_documents_are_rejected() {
     let ok = r#"{"format": "xcheck-result/1", "frames": [{"ncon": 2, "pairs": [[-1, 0, 1, -0.1], [0, 1, 1, -0.2]]}]}"#;
-    assert!(XcheckResult::from_json(ok).is_ok());
-    for bad in [
-        ok.replace("\"ncon\": 2", "\"ncon\": 3"),
-        ok.replace("[0, 1, 1, -0.2]", "[1, 0, 1, -0.2]"),
-        ok.replace(
-            "[-1, 0, 1, -0.1], [0, 1, 1, -0.2]",
-            "[0, 1, 1, -0.2], [-1, 0, 1, -0.1]",
-        ),
-        ok.replace("xcheck-result/1", "xcheck-scene/1"),
-    ] {
-        assert!(XcheckResult::from_json(&bad).is_err(), "{bad} accepted");
-    }
+    accepts_only(
+        ok,
+        [
+            ok.replace("\"ncon\": 2", "\"ncon\": 3"),
+            ok.replace("[0, 1, 1, -0.2]", "[1, 0, 1, -0.2]"),
+            ok.replace(
+                "[-1, 0, 1, -0.1], [0, 1, 1, -0.2]",
+                "[0, 1, 1, -0.2], [-1, 0, 1, -0.1]",
+            ),
+            ok.replace("xcheck-result/1", "xcheck-scene/1"),
+        ],
+    );
 }
 
 #[test]
