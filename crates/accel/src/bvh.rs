@@ -21,11 +21,12 @@ use crate::error::MeshError;
 use crate::mesh::{triangle_normal, TriMesh};
 use crate::triangle::{cross, intersect, Crossing, PreparedRay};
 use crate::wide::{
-    collapse, leaf_packets, stack_bound, with_stack, BinaryChild, Node4, Packet, WideRay,
-    MAX_PACKETS, MAX_WIDE_STACK, ORDERS, PACKET, SLOTS,
+    collapse, leaf_packets, BinaryChild, FirstHit, Node4, Packet, WideRay, MAX_PACKETS,
+    MAX_WIDE_STACK, ORDERS, PACKET, SLOTS,
 };
 use glam::Vec3;
 use impact_narrow::{Aabb, Pose, Ray, Volume};
+use std::mem::MaybeUninit;
 
 /// A ray's hit on a mesh.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -94,8 +95,6 @@ pub struct Bvh<V> {
     wide: Vec<Node4>,
     /// The wide tree's leaves, four triangles to a packet.
     packets: Vec<Packet>,
-    /// Entries a traversal of `wide` may keep on its stack.
-    wide_stack: usize,
     pad: f32,
     scale: f32,
     options: BuildOptions,
@@ -140,7 +139,6 @@ impl<V: BoundingVolume> Bvh<V> {
             tris,
             wide: Vec::new(),
             packets: Vec::new(),
-            wide_stack: 0,
             pad: 0.0,
             scale: 0.0,
             options,
@@ -208,7 +206,7 @@ impl<V: BoundingVolume> Bvh<V> {
         };
         if V::WIDE && self.root.count == 0 {
             let (nodes, spans) = (&self.nodes, &spans);
-            let (wide, packets, depth) = collapse(
+            let (wide, packets) = collapse(
                 self.root.index,
                 &|b| {
                     nodes[b as usize].children.map(|c| {
@@ -230,7 +228,6 @@ impl<V: BoundingVolume> Bvh<V> {
                 &self.tris,
             );
             self.wide = wide;
-            self.wide_stack = stack_bound(depth);
             self.packets = packets;
             // Links address at most `MAX_PACKETS` packets; past that (meshes of over
             // 2²⁹ triangles) first hits take the binary descent.
@@ -403,6 +400,7 @@ impl<V: BoundingVolume> Bvh<V> {
     }
 
     /// The first hit through the 4-wide layout (same answers as the binary traversal).
+    #[inline(always)]
     fn ray_first_wide(
         &self,
         pr: &PreparedRay,
@@ -410,80 +408,48 @@ impl<V: BoundingVolume> Bvh<V> {
         stats: &mut TraversalStats,
     ) -> Option<MeshHit> {
         self.root.volume.ray_entry(pr, max_t)?;
-        // The stack is sized to the tree (zeroing one sized for the deepest possible
-        // tree costs more than a shallow tree's whole traversal), a power of two so that
-        // masking the index stands in for bounds checks.
-        let zero = (0u32, 0f32);
-        match self.wide_stack {
-            0..=32 => self.ray_first_wide_in(pr, max_t, stats, &mut [zero; 32]),
-            33..=64 => self.ray_first_wide_in(pr, max_t, stats, &mut [zero; 64]),
-            65..=128 => self.ray_first_wide_in(pr, max_t, stats, &mut [zero; 128]),
-            _ => self.ray_first_wide_in(pr, max_t, stats, &mut Box::new([zero; MAX_WIDE_STACK])),
-        }
-    }
-
-    /// [`ray_first_wide`](Self::ray_first_wide) on a zeroed stack of at least
-    /// `wide_stack` entries: (wide link, entry `t`).
-    #[inline(always)]
-    fn ray_first_wide_in<const N: usize>(
-        &self,
-        pr: &PreparedRay,
-        max_t: f32,
-        stats: &mut TraversalStats,
-        stack: &mut [(u32, f32); N],
-    ) -> Option<MeshHit> {
-        let mut best_t = max_t;
-        let mut best: Option<usize> = None;
-        let mut best_id = u32::MAX;
+        let mut best = FirstHit::none(max_t);
         let ray = WideRay::new(pr);
+        // (wide link, entry `t`) per entry; left uninitialised, as zeroing a stack sized
+        // for the deepest tree costs more than a shallow tree's whole traversal. A power
+        // of two, so that masking the index stands in for bounds checks.
+        let mut stack = [MaybeUninit::<(u32, f32)>::uninit(); MAX_WIDE_STACK];
         // Counted in registers, stored once.
         let (mut nodes, mut triangles) = (0u64, 0u64);
         let mut sp = 0;
         // The entry being visited; the root first.
-        let mut current = stack[0];
+        let mut current = (0u32, 0f32);
         loop {
             let (link, entry) = current;
-            if entry <= best_t {
+            if entry <= best.t {
                 if let Some(packets) = leaf_packets(link) {
                     for p in &self.packets[packets] {
                         triangles += p.len() as u64;
-                        let (t, mut hit, mut exact) = p.hits(&ray, best_t);
-                        // Rays through an edge or a vertex: the scalar test decides.
-                        while exact != 0 {
-                            let pos = p.pos[exact.trailing_zeros() as usize & 3] as usize;
-                            exact &= exact - 1;
-                            let [a, b, c] = self.tris[pos];
-                            if let Some(h) = intersect(pr, a, b, c, best_t) {
-                                let id = self.order[pos];
-                                if before(h.t, id, best_t, best_id) {
-                                    (best_t, best_id, best) = (h.t, id, Some(pos));
-                                }
-                            }
-                        }
-                        while hit != 0 {
-                            let lane = hit.trailing_zeros() as usize & 3;
-                            hit &= hit - 1;
-                            let pos = p.pos[lane] as usize;
-                            let id = self.order[pos];
-                            if before(t[lane], id, best_t, best_id) {
-                                (best_t, best_id, best) = (t[lane], id, Some(pos));
-                            }
-                        }
+                        p.fold_first(&ray, pr, &self.tris, |pos| self.order[pos], &mut best);
                     }
                 } else {
                     nodes += 1;
                     let node = &self.wide[link as usize];
-                    let (near, mask) = node.entries(&ray, best_t);
+                    let (near, mask) = node.entries(&ray, best.t);
                     let near = near.to_array();
-                    // The hit lanes pushed far to near in the ray's octant: the nearest
-                    // ends on top, with no sorting of distances.
+                    // The entered lanes far to near in the ray's octant, with no sorting
+                    // of distances: the farther ones pushed, the nearest visited next.
                     let order = node.order[ray.octant & 7] as usize & 31;
                     let mut slots = SLOTS[order][mask as usize & 15];
-                    while slots != 0 {
-                        let lane = ORDERS[order][slots.trailing_zeros() as usize & 3] as usize & 3;
-                        slots &= slots - 1;
-                        stack[sp & (N - 1)] = (node.link[lane], near[lane]);
-                        sp += 1;
+                    if slots != 0 {
+                        loop {
+                            let slot = slots.trailing_zeros() as usize & 3;
+                            let lane = ORDERS[order][slot] as usize & 3;
+                            slots &= slots - 1;
+                            if slots == 0 {
+                                current = (node.link[lane], near[lane]);
+                                break;
+                            }
+                            stack[sp & (MAX_WIDE_STACK - 1)] =
+                                MaybeUninit::new((node.link[lane], near[lane]));
+                            sp += 1;
+                        }
+                        continue;
                     }
                 }
             }
@@ -491,15 +457,21 @@ impl<V: BoundingVolume> Bvh<V> {
                 break;
             }
             sp -= 1;
-            current = stack[sp & (N - 1)];
+            // SAFETY: `sp` is below the number of pushes, and the push that raised it past
+            // this slot wrote it (the tree is shallower than the stack, so the mask never
+            // wraps; if it did, every slot would have been written).
+            current = unsafe { stack[sp & (MAX_WIDE_STACK - 1)].assume_init() };
         }
         stats.nodes += nodes;
         stats.triangles += triangles;
-        // The lanes give `t` bit for bit as the scalar test, which also gives the
-        // barycentrics: run once on the winner.
-        let pos = best?;
-        let [a, b, c] = self.tris[pos];
-        intersect(pr, a, b, c, f32::INFINITY).map(|h| self.hit_at(pos, h.t, h.barycentric))
+        self.finish_first(&best)
+    }
+
+    /// The hit of the first-hit search's winner.
+    #[inline]
+    fn finish_first(&self, best: &FirstHit) -> Option<MeshHit> {
+        best.pos
+            .map(|pos| self.hit_at(pos, best.t, best.barycentric))
     }
 
     /// Visits every leaf the ray's segment `[0, max_t]` may touch; `leaf` returns `true`
@@ -511,32 +483,37 @@ impl<V: BoundingVolume> Bvh<V> {
                 return;
             }
             let ray = WideRay::new(pr);
-            with_stack(self.wide_stack, 0u32, |stack| {
-                let mut sp = 1;
-                while sp > 0 {
-                    sp -= 1;
-                    let link = stack[sp];
-                    if let Some(packets) = leaf_packets(link) {
-                        // A leaf's positions are contiguous, in its packets' lanes.
-                        let packets = &self.packets[packets];
-                        let lo = packets[0].pos[0] as usize;
-                        let hi = packets.iter().map(|p| p.len()).sum::<usize>() + lo;
-                        if leaf(lo, hi) {
-                            return;
-                        }
-                        continue;
+            // Left uninitialised, as in `ray_first_wide`.
+            let mut stack = [MaybeUninit::<u32>::uninit(); MAX_WIDE_STACK];
+            let mut link = 0u32;
+            let mut sp = 0;
+            loop {
+                if let Some(packets) = leaf_packets(link) {
+                    // A leaf's positions are contiguous, in its packets' lanes.
+                    let packets = &self.packets[packets];
+                    let lo = packets[0].pos[0] as usize;
+                    let hi = packets.iter().map(|p| p.len()).sum::<usize>() + lo;
+                    if leaf(lo, hi) {
+                        return;
                     }
+                } else {
                     let node = &self.wide[link as usize];
                     let (_, mut mask) = node.entries(&ray, max_t);
                     while mask != 0 {
                         let lane = mask.trailing_zeros() as usize & 3;
                         mask &= mask - 1;
-                        stack[sp] = node.link[lane];
+                        stack[sp & (MAX_WIDE_STACK - 1)] = MaybeUninit::new(node.link[lane]);
                         sp += 1;
                     }
                 }
-            });
-            return;
+                if sp == 0 {
+                    return;
+                }
+                sp -= 1;
+                // SAFETY: as in `ray_first_wide`, the slot was written by the push that
+                // raised `sp` past it.
+                link = unsafe { stack[sp & (MAX_WIDE_STACK - 1)].assume_init() };
+            }
         }
         self.descend(|v| v.ray_entry(pr, max_t).is_some(), leaf);
     }

@@ -16,7 +16,7 @@ use crate::error::MeshError;
 use crate::mesh::triangle_normal;
 use crate::mesh::TriMesh;
 use crate::space::{box_interval, boxes_meet, lanes, pad_for, partition_queries, Partition, WIDEN};
-use crate::triangle::{intersect, PreparedRay};
+use crate::triangle::PreparedRay;
 use crate::wide::{packet_of_ids, FirstHit, Packet, WideRay, PACKET};
 use glam::{DVec3, Vec3};
 use impact_narrow::{Aabb, Ray, Volume};
@@ -406,11 +406,7 @@ impl KdCore {
         tris: &[[Vec3; 3]],
     ) -> Option<MeshHit> {
         let ray = WideRay::new(pr);
-        let mut best = FirstHit {
-            t: max_t,
-            id: u32::MAX,
-            pos: None,
-        };
+        let mut best = FirstHit::none(max_t);
         let mut triangles = 0u64;
         self.walk_leaves(pr, max_t, stats, |leaf| {
             let leaf = self.leaves[leaf];
@@ -423,14 +419,12 @@ impl KdCore {
             best.t
         });
         stats.triangles += triangles;
-        // The lanes give `t` bit for bit as the scalar test, which also gives the
-        // barycentrics: run once on the winner.
         let id = best.pos?;
         let [a, b, c] = tris[id];
-        intersect(pr, a, b, c, f32::INFINITY).map(|h| MeshHit {
-            t: h.t,
+        Some(MeshHit {
+            t: best.t,
             triangle: id as u32,
-            barycentric: h.barycentric,
+            barycentric: best.barycentric,
             normal: triangle_normal(a, b, c),
         })
     }

@@ -26,7 +26,7 @@ pub(crate) struct Node4 {
     /// unused lane holds the inverted empty box (`+∞` minima, `−∞` maxima), which no
     /// ray enters through the sign-ordered test (a min/max slab test would take it for
     /// the whole space).
-    planes: [Vec4; 6],
+    pub planes: [Vec4; 6],
     /// Each lane's link: a wide-node index, or a [`leaf_link`].
     pub link: [u32; 4],
     /// Per direction octant (bit `a` set when the direction's component `a` is
@@ -92,21 +92,20 @@ pub(crate) struct BinaryChild {
 
 /// Collapses the binary tree (children of each node via `children`) below the inner root
 /// node `root` into wide nodes, the root wide node 0, and its leaves into packets of the
-/// triangles `tris` (in leaf order). Also returns the number of wide levels, which
-/// bounds the traversal stacks.
+/// triangles `tris` (in leaf order).
 pub(crate) fn collapse(
     root: u32,
     children: &dyn Fn(u32) -> [BinaryChild; 2],
     tris: &[[Vec3; 3]],
-) -> (Vec<Node4>, Vec<Packet>, usize) {
+) -> (Vec<Node4>, Vec<Packet>) {
     let mut out = Collapsed {
         nodes: vec![empty()],
         packets: Vec::new(),
         children,
         tris,
     };
-    let depth = out.fill(0, root);
-    (out.nodes, out.packets, depth)
+    out.fill(0, root);
+    (out.nodes, out.packets)
 }
 
 struct Collapsed<'a> {
@@ -126,20 +125,6 @@ pub(crate) const fn stack_bound(depth: usize) -> usize {
 /// wide tree is no deeper than the binary one).
 pub(crate) const MAX_WIDE_STACK: usize = 512;
 const _: () = assert!(stack_bound(STACK) <= MAX_WIDE_STACK);
-
-/// Runs `f` on a zeroed traversal stack of at least `need` entries. The stack lives on
-/// the call stack and is sized to the tree, because zeroing a stack sized for the
-/// deepest possible tree costs more than a whole traversal of a shallow one.
-#[inline(always)]
-pub(crate) fn with_stack<T: Copy, R>(need: usize, zero: T, f: impl FnOnce(&mut [T]) -> R) -> R {
-    if need <= 32 {
-        f(&mut [zero; 32])
-    } else if need <= 96 {
-        f(&mut [zero; 96])
-    } else {
-        f(&mut vec![zero; need])
-    }
-}
 
 fn empty() -> Node4 {
     let (lo, hi) = (Vec4::INFINITY, Vec4::NEG_INFINITY);
@@ -203,7 +188,7 @@ const fn order_of_code() -> [u8; 256] {
 }
 
 impl Collapsed<'_> {
-    fn fill(&mut self, slot: usize, binary: u32) -> usize {
+    fn fill(&mut self, slot: usize, binary: u32) {
         let children = self.children;
         let [first, second] = children(binary);
         let mut kids = [first, second, first, first];
@@ -249,11 +234,9 @@ impl Collapsed<'_> {
         }
         node.order = octant_orders(&centres[..n]);
         self.nodes[slot] = node;
-        let mut below = 0;
         for &(slot, binary) in &pending[..inner] {
-            below = below.max(self.fill(slot, binary));
+            self.fill(slot, binary);
         }
-        1 + below
     }
 }
 
@@ -319,12 +302,12 @@ impl Packet {
 
     /// The watertight test of [`triangle::cross`](crate::triangle::cross) on four
     /// triangles at once, with the same f32 operations in the same order, so a lane's
-    /// `t` is bit for bit the scalar test's. Returns each lane's `t`, the mask of lanes
-    /// hit within `[0, max_t]`, and the mask of lanes the lanes cannot decide: those with
-    /// an edge function exactly zero (the ray through an edge or vertex, or an edge-on
-    /// triangle), which need the scalar test's f64 recomputation and tie rules.
+    /// `t` and barycentrics are bit for bit the scalar test's. Lanes the lanes cannot
+    /// decide are marked `exact`: those with an edge function exactly zero (the ray
+    /// through an edge or vertex, or an edge-on triangle), which need the scalar test's
+    /// f64 recomputation and tie rules.
     #[inline(always)]
-    pub fn hits(&self, ray: &WideRay, max_t: f32) -> (Vec4, u32, u32) {
+    pub fn hits(&self, ray: &WideRay, max_t: f32) -> LaneHits {
         let [kx, ky, kz] = ray.k;
         let [sx, sy, sz] = ray.shear;
         let o = &ray.origin;
@@ -342,6 +325,17 @@ impl Packet {
         let exact = u.cmpeq(zero) | v.cmpeq(zero) | w.cmpeq(zero);
         let inside = (u.cmpgt(zero) & v.cmpgt(zero) & w.cmpgt(zero))
             | (u.cmplt(zero) & v.cmplt(zero) & w.cmplt(zero));
+        let mut out = LaneHits {
+            t: zero,
+            hit: 0,
+            exact: exact.bitmask(),
+            uvw: [u, v, w],
+            det: zero,
+        };
+        // Most packets a ray reaches have no lane around it: skip the distances.
+        if inside.bitmask() == 0 {
+            return out;
+        }
         let det = u + v + w;
         let flip = Vec4::select(det.cmplt(zero), Vec4::NEG_ONE, Vec4::ONE);
         let t_scaled = (u * az + v * bz + w * cz) * flip;
@@ -353,7 +347,33 @@ impl Packet {
             & t_scaled.cmple(max * det_abs)
             & t.cmpge(zero)
             & t.cmple(max);
-        (t, hit.bitmask(), exact.bitmask())
+        out.t = t;
+        out.hit = hit.bitmask();
+        out.det = det;
+        out
+    }
+}
+
+/// What [`Packet::hits`] found in each lane.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct LaneHits {
+    /// Each hit lane's `t`.
+    pub t: Vec4,
+    /// Lanes hit within `[0, max_t]`.
+    pub hit: u32,
+    /// Lanes for the scalar test.
+    pub exact: u32,
+    uvw: [Vec4; 3],
+    det: Vec4,
+}
+
+impl LaneHits {
+    /// A hit lane's barycentrics, as the scalar test computes them.
+    #[inline(always)]
+    pub fn barycentric(&self, lane: usize) -> Vec3 {
+        let inv = 1.0 / self.det[lane];
+        let [u, v, w] = self.uvw;
+        Vec3::new(u[lane] * inv, v[lane] * inv, w[lane] * inv)
     }
 }
 
@@ -371,12 +391,26 @@ pub(crate) fn packet_of_ids(ids: &[u32], tris: &[[Vec3; 3]]) -> Packet {
     p
 }
 
-/// The best first hit so far: `t`, triangle index, and the winner's position.
+/// The best first hit so far: `t`, triangle index, the winner's position and its
+/// barycentrics.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct FirstHit {
     pub t: f32,
     pub id: u32,
     pub pos: Option<usize>,
+    pub barycentric: Vec3,
+}
+
+impl FirstHit {
+    /// No hit yet, within `max_t`.
+    pub fn none(max_t: f32) -> FirstHit {
+        FirstHit {
+            t: max_t,
+            id: u32::MAX,
+            pos: None,
+            barycentric: Vec3::ZERO,
+        }
+    }
 }
 
 impl Packet {
@@ -392,7 +426,8 @@ impl Packet {
         id_of: impl Fn(usize) -> u32,
         best: &mut FirstHit,
     ) {
-        let (t, mut hit, mut exact) = self.hits(ray, best.t);
+        let lanes = self.hits(ray, best.t);
+        let (mut hit, mut exact) = (lanes.hit, lanes.exact);
         while exact != 0 {
             let pos = self.pos[exact.trailing_zeros() as usize & 3] as usize;
             exact &= exact - 1;
@@ -404,6 +439,7 @@ impl Packet {
                         t: h.t,
                         id,
                         pos: Some(pos),
+                        barycentric: h.barycentric,
                     };
                 }
             }
@@ -413,11 +449,12 @@ impl Packet {
             hit &= hit - 1;
             let pos = self.pos[lane] as usize;
             let id = id_of(pos);
-            if crate::bvh::before(t[lane], id, best.t, best.id) {
+            if crate::bvh::before(lanes.t[lane], id, best.t, best.id) {
                 *best = FirstHit {
-                    t: t[lane],
+                    t: lanes.t[lane],
                     id,
                     pos: Some(pos),
+                    barycentric: lanes.barycentric(lane),
                 };
             }
         }
@@ -448,7 +485,8 @@ impl WideRay {
             origin: [Vec4::splat(o.x), Vec4::splat(o.y), Vec4::splat(o.z)],
             inv: [Vec4::splat(i.x), Vec4::splat(i.y), Vec4::splat(i.z)],
             entry: [neg & 1, 2 + ((neg >> 1) & 1), 4 + ((neg >> 2) & 1)],
-            k: ray.k.map(|k| k % 3),
+            // `min` proves the range to the compiler with a compare, not a division.
+            k: ray.k.map(|k| k.min(2)),
             shear: [
                 Vec4::splat(ray.shear.x),
                 Vec4::splat(ray.shear.y),
