@@ -474,48 +474,49 @@ impl<V: BoundingVolume> Bvh<V> {
             .map(|pos| self.hit_at(pos, best.t, best.barycentric))
     }
 
-    /// Visits every leaf the ray's segment `[0, max_t]` may touch; `leaf` returns `true`
-    /// to stop.
+    /// Visits every leaf of the binary tree the ray's segment `[0, max_t]` may touch, as
+    /// leaf positions `lo..hi`; `leaf` returns `true` to stop. (With a wide layout the
+    /// queries walk [`ray_packets`](Self::ray_packets) instead.)
     #[inline]
-    fn ray_leaves(&self, pr: &PreparedRay, max_t: f32, mut leaf: impl FnMut(usize, usize) -> bool) {
-        if !self.wide.is_empty() {
-            if self.root.volume.ray_entry(pr, max_t).is_none() {
-                return;
-            }
-            let ray = WideRay::new(pr);
-            // Left uninitialised, as in `ray_first_wide`.
-            let mut stack = [MaybeUninit::<u32>::uninit(); MAX_WIDE_STACK];
-            let mut link = 0u32;
-            let mut sp = 0;
-            loop {
-                if let Some(packets) = leaf_packets(link) {
-                    // A leaf's positions are contiguous, in its packets' lanes.
-                    let packets = &self.packets[packets];
-                    let lo = packets[0].pos[0] as usize;
-                    let hi = packets.iter().map(|p| p.len()).sum::<usize>() + lo;
-                    if leaf(lo, hi) {
-                        return;
-                    }
-                } else {
-                    let node = &self.wide[link as usize];
-                    let (_, mut mask) = node.entries(&ray, max_t);
-                    while mask != 0 {
-                        let lane = mask.trailing_zeros() as usize & 3;
-                        mask &= mask - 1;
-                        stack[sp & (MAX_WIDE_STACK - 1)] = MaybeUninit::new(node.link[lane]);
-                        sp += 1;
-                    }
-                }
-                if sp == 0 {
+    fn ray_leaves(&self, pr: &PreparedRay, max_t: f32, leaf: impl FnMut(usize, usize) -> bool) {
+        self.descend(|v| v.ray_entry(pr, max_t).is_some(), leaf);
+    }
+
+    /// Visits the packets of every leaf of the wide tree the ray's segment `[0, max_t]`
+    /// may touch; `leaf` returns `true` to stop.
+    #[inline]
+    fn ray_packets(&self, pr: &PreparedRay, max_t: f32, mut leaf: impl FnMut(&[Packet]) -> bool) {
+        if self.root.volume.ray_entry(pr, max_t).is_none() {
+            return;
+        }
+        let ray = WideRay::new(pr);
+        // Left uninitialised, as in `ray_first_wide`.
+        let mut stack = [MaybeUninit::<u32>::uninit(); MAX_WIDE_STACK];
+        let mut link = 0u32;
+        let mut sp = 0;
+        loop {
+            if let Some(packets) = leaf_packets(link) {
+                if leaf(&self.packets[packets]) {
                     return;
                 }
-                sp -= 1;
-                // SAFETY: as in `ray_first_wide`, the slot was written by the push that
-                // raised `sp` past it.
-                link = unsafe { stack[sp & (MAX_WIDE_STACK - 1)].assume_init() };
+            } else {
+                let node = &self.wide[link as usize];
+                let (_, mut mask) = node.entries(&ray, max_t);
+                while mask != 0 {
+                    let lane = mask.trailing_zeros() as usize & 3;
+                    mask &= mask - 1;
+                    stack[sp & (MAX_WIDE_STACK - 1)] = MaybeUninit::new(node.link[lane]);
+                    sp += 1;
+                }
             }
+            if sp == 0 {
+                return;
+            }
+            sp -= 1;
+            // SAFETY: as in `ray_first_wide`, the slot was written by the push that
+            // raised `sp` past it.
+            link = unsafe { stack[sp & (MAX_WIDE_STACK - 1)].assume_init() };
         }
-        self.descend(|v| v.ray_entry(pr, max_t).is_some(), leaf);
     }
 
     /// Whether any triangle is hit within `[0, max_t]` (shadow rays: stops at the first
@@ -526,6 +527,21 @@ impl<V: BoundingVolume> Bvh<V> {
             return false;
         }
         let mut hit = false;
+        if !self.wide.is_empty() {
+            let ray = WideRay::new(&pr);
+            self.ray_packets(&pr, max_t, |packets| {
+                hit = packets.iter().any(|p| {
+                    let lanes = p.hits(&ray, max_t);
+                    lanes.hit != 0
+                        || self.exact_lanes(p, lanes.exact, |pos| {
+                            let [a, b, c] = self.tris[pos];
+                            intersect(&pr, a, b, c, max_t).is_some()
+                        })
+                });
+                hit
+            });
+            return hit;
+        }
         self.ray_leaves(&pr, max_t, |lo, hi| {
             hit = self.tris[lo..hi]
                 .iter()
@@ -535,6 +551,20 @@ impl<V: BoundingVolume> Bvh<V> {
         hit
     }
 
+    /// Whether `test` holds for the leaf position of one of the packet's `exact` lanes
+    /// (those the lanes cannot decide, for the scalar test), in lane order.
+    #[inline(always)]
+    fn exact_lanes(&self, p: &Packet, mut exact: u32, mut test: impl FnMut(usize) -> bool) -> bool {
+        while exact != 0 {
+            let pos = p.pos[exact.trailing_zeros() as usize & 3] as usize;
+            exact &= exact - 1;
+            if test(pos) {
+                return true;
+            }
+        }
+        false
+    }
+
     /// Every hit within `[0, max_t]`, sorted by `t` then triangle, into `out` (cleared).
     pub fn ray_all(&self, ray: &Ray, max_t: f32, out: &mut Vec<MeshHit>) {
         out.clear();
@@ -542,15 +572,39 @@ impl<V: BoundingVolume> Bvh<V> {
         if !pr.valid || max_t.is_nan() || max_t < 0.0 {
             return;
         }
-        self.ray_leaves(&pr, max_t, |lo, hi| {
-            for pos in lo..hi {
-                let [a, b, c] = self.tris[pos];
-                if let Some(h) = intersect(&pr, a, b, c, max_t) {
-                    out.push(self.hit_at(pos, h.t, h.barycentric));
+        if !self.wide.is_empty() {
+            let ray = WideRay::new(&pr);
+            self.ray_packets(&pr, max_t, |packets| {
+                for p in packets {
+                    let lanes = p.hits(&ray, max_t);
+                    let mut hit = lanes.hit;
+                    while hit != 0 {
+                        let lane = hit.trailing_zeros() as usize & 3;
+                        hit &= hit - 1;
+                        let pos = p.pos[lane] as usize;
+                        out.push(self.hit_at(pos, lanes.t[lane], lanes.barycentric(lane)));
+                    }
+                    self.exact_lanes(p, lanes.exact, |pos| {
+                        let [a, b, c] = self.tris[pos];
+                        if let Some(h) = intersect(&pr, a, b, c, max_t) {
+                            out.push(self.hit_at(pos, h.t, h.barycentric));
+                        }
+                        false
+                    });
                 }
-            }
-            false
-        });
+                false
+            });
+        } else {
+            self.ray_leaves(&pr, max_t, |lo, hi| {
+                for pos in lo..hi {
+                    let [a, b, c] = self.tris[pos];
+                    if let Some(h) = intersect(&pr, a, b, c, max_t) {
+                        out.push(self.hit_at(pos, h.t, h.barycentric));
+                    }
+                }
+                false
+            });
+        }
         out.sort_unstable_by(|x, y| x.t.total_cmp(&y.t).then(x.triangle.cmp(&y.triangle)));
     }
 
@@ -559,6 +613,31 @@ impl<V: BoundingVolume> Bvh<V> {
     pub(crate) fn crossings(&self, ray: &Ray) -> (u32, bool) {
         let pr = PreparedRay::new(ray);
         let (mut count, mut edge_on) = (0, false);
+        if !pr.valid {
+            return (0, false);
+        }
+        if !self.wide.is_empty() {
+            // A lane the lanes decide is a plain hit or miss (an edge-on triangle has an
+            // edge function of zero, so it is one of the exact lanes).
+            let ray = WideRay::new(&pr);
+            self.ray_packets(&pr, f32::INFINITY, |packets| {
+                for p in packets {
+                    let lanes = p.hits(&ray, f32::INFINITY);
+                    count += lanes.hit.count_ones();
+                    self.exact_lanes(p, lanes.exact, |pos| {
+                        let [a, b, c] = self.tris[pos];
+                        match cross(&pr, a, b, c, f32::INFINITY) {
+                            Crossing::Hit(_) => count += 1,
+                            Crossing::EdgeOn => edge_on = true,
+                            Crossing::Miss => {}
+                        }
+                        false
+                    });
+                }
+                false
+            });
+            return (count, edge_on);
+        }
         self.ray_leaves(&pr, f32::INFINITY, |lo, hi| {
             for &[a, b, c] in &self.tris[lo..hi] {
                 match cross(&pr, a, b, c, f32::INFINITY) {
