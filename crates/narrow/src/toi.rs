@@ -29,12 +29,12 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 use crate::contact::Shape;
-use crate::distance::support::{Core, Placed};
+use crate::distance::support::{BoxCore, Core, Placed};
 use crate::distance::{
     gjk_cast, local_core_distance, uses_gjk, CastEnd, CoreDistance, GJK_TOLERANCE,
 };
 use crate::{Pose, Sphere, ROTATION_LENGTH_TOLERANCE};
-use glam::{Mat3, Quat, Vec3, Vec3A, Vec4, Vec4Swizzles};
+use glam::{Mat3, Mat3A, Quat, Vec3, Vec3A, Vec4, Vec4Swizzles};
 
 /// The default linear slop as a fraction of the smaller shape's bounding radius: 0.5 %,
 /// Box2D's 5 mm on a 1 m body.
@@ -256,6 +256,8 @@ pub struct ToiResult {
 /// assert!((front - 4.95).abs() < 1e-3);
 /// assert_eq!(hit.normal, Vec3::X);
 /// ```
+// Not inlined: the dispatch is one call however many pairs a caller's code names.
+#[inline(never)]
 pub fn time_of_impact(
     a: &Shape,
     sweep_a: Sweep,
@@ -269,6 +271,9 @@ pub fn time_of_impact(
         }
         (Shape::Plane { .. }, _) | (_, Shape::Plane { .. }) => {
             plane_pair(a, &sweep_a, b, &sweep_b, &options)
+        }
+        (Shape::Box { .. } | Shape::Convex(_), Shape::Box { .. } | Shape::Convex(_)) => {
+            polytope_pair(a, &sweep_a, b, &sweep_b, &options)
         }
         _ => general(a, &sweep_a, b, &sweep_b, &options),
     }
@@ -332,6 +337,38 @@ fn general(
         return r;
     }
     advance(&a, &b, options)
+}
+
+/// Two polytopes (boxes or convex polytopes) from the top: on input that [`general`]
+/// would pass through its checks unchanged ([`plain_pair`]; a polytope's vertices are
+/// checked when it is built, a box's half extents are summed into the check) the
+/// advancement straight away, by GJK ray casting for a translation; anything else
+/// (invalid input included) the general path, which answers the same.
+#[inline(never)]
+fn polytope_pair(a: &Shape, sa: &Sweep, b: &Shape, sb: &Sweep, options: &ToiOptions) -> ToiResult {
+    let (ca, _) = Core::of(a);
+    let (cb, _) = Core::of(b);
+    let half = |core: &Core| match *core {
+        Core::Box(h) => Vec3A::from(h),
+        _ => Vec3A::ZERO,
+    };
+    let slop = options.linear_slop.unwrap_or(0.0);
+    let numbers = half(&ca) + half(&cb) + Vec3A::new(0.0, 0.0, options.t_max + slop);
+    if !(plain_pair(sa, sb, numbers) && slop >= 0.0) {
+        return general(a, sa, b, sb, options);
+    }
+    let body = |core, sweep: &Sweep| Body {
+        core,
+        radius: 0.0,
+        sweep: *sweep,
+    };
+    // The distance pairs take the lower rank first.
+    if ca.rank() > cb.rank() {
+        let mut r = advance(&body(cb, sb), &body(ca, sa), options);
+        r.normal = -r.normal;
+        return r;
+    }
+    advance(&body(ca, sa), &body(cb, sb), options)
 }
 
 /// A plane against a shape that is not a plane from the top: on input that [`general`]
@@ -592,10 +629,14 @@ struct Body<'a> {
 }
 
 impl Body<'_> {
-    /// The rotation matrix and translation at `t`.
+    /// The rotation matrix and translation at `t` (at 0 the start pose as given).
     #[inline]
     fn frame(&self, t: f32) -> (Mat3, Vec3) {
-        let pose = self.sweep.pose_at(t);
+        let pose = if t == 0.0 {
+            self.sweep.start
+        } else {
+            self.sweep.pose_at(t)
+        };
         (Mat3::from_quat(pose.rotation), pose.translation)
     }
 }
@@ -626,14 +667,29 @@ fn advance(a: &Body, b: &Body, options: &ToiOptions) -> ToiResult {
     };
     let relative = b.sweep.translation - a.sweep.translation;
 
+    let mut t = 0.0f32;
+    let mut hint = Vec3::ZERO;
+    let mut iterations = 0;
+    if linear && uses_gjk(ca, cb) {
+        match cast_translation(a, b, target, tolerance, t_max, options.max_iterations) {
+            Ok(done) => return done,
+            // Measured, and continued if need be, on the exact distance.
+            Err(stop) => (t, iterations, hint) = stop,
+        }
+    }
+
     // a's frame at t = 0, and b placed in it; updated per step when turning.
     let (mut rot_a, mut pos_a) = a.frame(0.0);
     let (rot_b, pos_b) = b.frame(0.0);
     let mut rotation = rot_a.transpose() * rot_b;
     let start_translation = rot_a.transpose() * (pos_b - pos_a);
-    let mut translation = start_translation;
     let local_relative = rot_a.transpose() * relative;
     let start_a = pos_a;
+    let mut translation = start_translation;
+    if linear {
+        translation = start_translation + local_relative * t;
+        pos_a = start_a + a.sweep.translation * t;
+    }
 
     let finish = |state, t: f32, d: &CoreDistance, rot_a: Mat3, pos_a: Vec3, iterations| {
         let w = d.moved(rot_a, pos_a);
@@ -647,38 +703,6 @@ fn advance(a: &Body, b: &Body, options: &ToiOptions) -> ToiResult {
         }
     };
 
-    let mut t = 0.0f32;
-    let mut hint = Vec3::ZERO;
-    let mut iterations = 0;
-    if linear && uses_gjk(ca, cb) {
-        let placed_b = Placed::new(*cb, rotation, translation);
-        let cast = gjk_cast(
-            ca,
-            &placed_b,
-            local_relative,
-            target,
-            tolerance,
-            t_max,
-            -local_relative,
-            options.max_iterations,
-        );
-        let d = CoreDistance::between(cast.point_a, cast.point_b);
-        let at_a = start_a + a.sweep.translation * cast.t;
-        match cast.end {
-            CastEnd::Hit => return finish(ToiState::Hit, cast.t, &d, rot_a, at_a, cast.iterations),
-            CastEnd::Miss => {
-                return finish(ToiState::Separated, t_max, &d, rot_a, at_a, cast.iterations)
-            }
-            // Measured, and continued if need be, on the exact distance.
-            CastEnd::AtStart | CastEnd::Stalled => {
-                t = cast.t;
-                iterations = cast.iterations;
-                translation = start_translation + local_relative * t;
-                pos_a = at_a;
-                hint = d.normal;
-            }
-        }
-    }
     loop {
         let d = local_core_distance(ca, cb, rotation, translation, hint, gjk_tol);
         iterations += 1;
@@ -736,6 +760,73 @@ fn advance(a: &Body, b: &Body, options: &ToiOptions) -> ToiResult {
             hint = ra.transpose() * world_hint;
         }
     }
+}
+
+/// A translation of a pair that goes through GJK, by GJK ray casting in a's frame: the
+/// answer on a hit or a miss, else where the cast stopped (time, support points taken
+/// and the normal there, in a's frame) for the stepping on the exact distance to go on
+/// from. Box and polytope cores get their own support maps.
+fn cast_translation(
+    a: &Body,
+    b: &Body,
+    target: f32,
+    tolerance: f32,
+    t_max: f32,
+    max_iterations: u32,
+) -> Result<ToiResult, (f32, u32, Vec3)> {
+    let (sa, sb) = (&a.sweep, &b.sweep);
+    let rot_a = Mat3A::from_quat(sa.start.rotation);
+    let inverse = rot_a.transpose();
+    let rotation = inverse * Mat3A::from_quat(sb.start.rotation);
+    let translation = inverse * Vec3A::from(sb.start.translation - sa.start.translation);
+    let r = inverse * Vec3A::from(sb.translation - sa.translation);
+    macro_rules! run {
+        ($a:expr, $b:expr) => {
+            gjk_cast(
+                &$a,
+                &Placed::new($b, rotation, translation),
+                r,
+                target,
+                tolerance,
+                t_max,
+                -r,
+                max_iterations,
+            )
+        };
+    }
+    let cast = match (a.core, b.core) {
+        (Core::Box(p), Core::Box(q)) => run!(BoxCore(p.into()), BoxCore(q.into())),
+        (Core::Box(p), Core::Convex(q)) => run!(BoxCore(p.into()), q),
+        (Core::Convex(p), Core::Convex(q)) => run!(p, q),
+        (ca, cb) => run!(ca, cb),
+    };
+    let gap = cast.point_b - cast.point_a;
+    let length = gap.length();
+    let apart = length > 0.0;
+    let normal = if apart { gap / length } else { Vec3A::ZERO };
+    let state = match cast.end {
+        CastEnd::Hit => ToiState::Hit,
+        CastEnd::Miss => ToiState::Separated,
+        CastEnd::AtStart | CastEnd::Stalled => {
+            return Err((cast.t, cast.iterations, normal.into()));
+        }
+    };
+    let t = if state == ToiState::Hit {
+        cast.t
+    } else {
+        t_max
+    };
+    let at_a = Vec3A::from(sa.start.translation) + Vec3A::from(sa.translation) * cast.t;
+    let world_normal = rot_a * normal;
+    let middle = 0.5 * (cast.point_a + cast.point_b);
+    Ok(ToiResult {
+        state,
+        t,
+        point: (rot_a * middle + at_a + world_normal * (0.5 * (a.radius - b.radius))).into(),
+        normal: world_normal.into(),
+        distance: if apart { length } else { 0.0 } - (a.radius + b.radius),
+        iterations: cast.iterations,
+    })
 }
 
 /// A translated core against a static plane in closed form: the core's deepest point

@@ -15,8 +15,8 @@
 // `x <= 0.0` would not.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-use super::support::{Core, Placed};
-use glam::Vec3;
+use super::support::{Placed, SupportMap};
+use glam::{Vec3, Vec3A};
 
 /// The stopping gap between GJK's upper and lower distance bounds, relative to the sum of
 /// both cores' extents (their diameters): 1e-5 is about 100 f32 ulps of a coordinate of
@@ -31,9 +31,9 @@ pub const GJK_MAX_ITERATIONS: u32 = 32;
 /// One simplex vertex: the support points on a and b and their difference.
 #[derive(Clone, Copy, Debug, Default)]
 struct Vertex {
-    a: Vec3,
-    b: Vec3,
-    w: Vec3,
+    a: Vec3A,
+    b: Vec3A,
+    w: Vec3A,
 }
 
 /// Up to four vertices with the barycentric weights of the closest point.
@@ -60,16 +60,22 @@ pub(crate) struct GjkOutput {
 /// Distance between core `a` (at the query frame's origin) and placed core `b`, to within `tol` ([`GJK_TOLERANCE`] × the sum of
 /// the cores' extents); `hint` (any non-zero vector, e.g. the previous normal) seeds the
 /// first search direction.
-pub(crate) fn gjk(a: &Core, b: &Placed, hint: Vec3, tol: f32) -> GjkOutput {
+pub(crate) fn gjk<A: SupportMap, B: SupportMap>(
+    a: &A,
+    b: &Placed<B>,
+    hint: Vec3,
+    tol: f32,
+) -> GjkOutput {
+    let hint = Vec3A::from(hint);
     let mut dir = if hint.length_squared() > 0.0 && hint.is_finite() {
         hint
     } else {
         b.translation
     };
     if !(dir.length_squared() > 0.0) {
-        dir = Vec3::X;
+        dir = Vec3A::X;
     }
-    let support = |d: Vec3| {
+    let support = |d: Vec3A| {
         // Support of B − A along d.
         let pa = a.support(-d);
         let pb = b.support(d);
@@ -119,17 +125,17 @@ pub(crate) fn gjk(a: &Core, b: &Placed, hint: Vec3, tol: f32) -> GjkOutput {
     }
     let (point_a, point_b) = s.witnesses();
     GjkOutput {
-        point_a,
-        point_b,
+        point_a: point_a.into(),
+        point_b: point_b.into(),
         distance: if overlap { 0.0 } else { v.length() },
         overlap,
     }
 }
 
 impl Simplex {
-    fn witnesses(&self) -> (Vec3, Vec3) {
-        let mut pa = Vec3::ZERO;
-        let mut pb = Vec3::ZERO;
+    fn witnesses(&self) -> (Vec3A, Vec3A) {
+        let mut pa = Vec3A::ZERO;
+        let mut pb = Vec3A::ZERO;
         for k in 0..self.len {
             pa += self.v[k].a * self.weight[k];
             pb += self.v[k].b * self.weight[k];
@@ -140,7 +146,7 @@ impl Simplex {
     /// Keeps the smallest face of the simplex holding its point closest to the origin,
     /// with that point's weights; returns the point, or `None` when the origin is inside
     /// the tetrahedron.
-    fn solve(&mut self) -> Option<Vec3> {
+    fn solve(&mut self) -> Option<Vec3A> {
         let (sub, p) = self.closest()?;
         self.keep(sub);
         Some(p)
@@ -148,7 +154,7 @@ impl Simplex {
 
     /// The smallest face holding the simplex's point closest to the origin and that
     /// point, the simplex unchanged; `None` when the origin is inside the tetrahedron.
-    fn closest(&self) -> Option<(Sub, Vec3)> {
+    fn closest(&self) -> Option<(Sub, Vec3A)> {
         let w = |k: usize| self.v[k].w;
         let sub = match self.len {
             1 => VERTEX_0,
@@ -156,7 +162,7 @@ impl Simplex {
             3 => triangle(w(0), w(1), w(2)),
             _ => tetrahedron(w(0), w(1), w(2), w(3))?,
         };
-        let mut p = Vec3::ZERO;
+        let mut p = Vec3A::ZERO;
         for k in 0..sub.2 {
             p += self.v[sub.0[k]].w * sub.1[k];
         }
@@ -164,13 +170,13 @@ impl Simplex {
     }
 
     /// Keeps the face `sub` with its weights (only its vertices are copied, not the
-    /// whole simplex).
+    /// whole simplex, and none when the face is the simplex's first vertices in order).
     fn keep(&mut self, (ids, weights, n): Sub) {
-        let picked = ids.map(|k| self.v[k]);
-        for (k, (vertex, weight)) in picked.into_iter().zip(weights).take(n).enumerate() {
-            self.v[k] = vertex;
-            self.weight[k] = weight;
+        if ids.iter().take(n).enumerate().any(|(k, &id)| id != k) {
+            let picked = ids.map(|k| self.v[k]);
+            self.v[..n].copy_from_slice(&picked[..n]);
         }
+        self.weight[..n].copy_from_slice(&weights[..n]);
         self.len = n;
     }
 }
@@ -180,8 +186,8 @@ type Sub = ([usize; 3], [f32; 3], usize);
 
 /// The point a sub-simplex of `pts` stands for.
 #[inline]
-fn point_of(sub: &Sub, pts: &[Vec3]) -> Vec3 {
-    let mut p = Vec3::ZERO;
+fn point_of(sub: &Sub, pts: &[Vec3A]) -> Vec3A {
+    let mut p = Vec3A::ZERO;
     for k in 0..sub.2 {
         p += pts[sub.0[k]] * sub.1[k];
     }
@@ -192,7 +198,7 @@ const VERTEX_0: Sub = ([0, 0, 0], [1.0, 0.0, 0.0], 1);
 
 /// Closest point of segment `a–b` to the origin.
 #[inline]
-fn segment(a: Vec3, b: Vec3, id: [usize; 2]) -> Sub {
+fn segment(a: Vec3A, b: Vec3A, id: [usize; 2]) -> Sub {
     let ab = b - a;
     let t = -a.dot(ab);
     let dd = ab.length_squared();
@@ -208,7 +214,7 @@ fn segment(a: Vec3, b: Vec3, id: [usize; 2]) -> Sub {
 
 /// Closest point of triangle `a b c` to the origin (RTCD 5.1.5, the query point at the
 /// origin); indices 0, 1, 2 name a, b, c. A collinear triangle answers its best edge.
-fn triangle(a: Vec3, b: Vec3, c: Vec3) -> Sub {
+fn triangle(a: Vec3A, b: Vec3A, c: Vec3A) -> Sub {
     let ab = b - a;
     let ac = c - a;
     let d1 = -ab.dot(a);
@@ -272,7 +278,7 @@ fn triangle(a: Vec3, b: Vec3, c: Vec3) -> Sub {
 /// tried first and `a b c` only if rounding put the origin outside none of them. A flat
 /// tetrahedron counts the origin as outside every face, so it answers its best face
 /// rather than a false overlap.
-fn tetrahedron(a: Vec3, b: Vec3, c: Vec3, d: Vec3) -> Option<Sub> {
+fn tetrahedron(a: Vec3A, b: Vec3A, c: Vec3A, d: Vec3A) -> Option<Sub> {
     const FACES: [([usize; 3], usize); 4] = [
         ([0, 2, 3], 1),
         ([0, 3, 1], 2),
@@ -325,8 +331,8 @@ pub(crate) enum CastEnd {
 pub(crate) struct CastOutput {
     pub end: CastEnd,
     pub t: f32,
-    pub point_a: Vec3,
-    pub point_b: Vec3,
+    pub point_a: Vec3A,
+    pub point_b: Vec3A,
     pub iterations: u32,
 }
 
@@ -337,14 +343,14 @@ pub(crate) struct CastOutput {
 /// plane is `target` away, and the simplex is kept, shifted with `b`, rather than
 /// restarted (every shifted vertex is still a point of the moved difference).
 #[allow(clippy::too_many_arguments)]
-pub(crate) fn gjk_cast(
-    a: &Core,
-    b: &Placed,
-    r: Vec3,
+pub(crate) fn gjk_cast<A: SupportMap, B: SupportMap>(
+    a: &A,
+    b: &Placed<B>,
+    r: Vec3A,
     target: f32,
     tolerance: f32,
     t_max: f32,
-    hint: Vec3,
+    hint: Vec3A,
     max_iterations: u32,
 ) -> CastOutput {
     let mut dir = if hint.length_squared() > 0.0 && hint.is_finite() {
@@ -353,15 +359,16 @@ pub(crate) fn gjk_cast(
         b.translation
     };
     if !(dir.length_squared() > 0.0) {
-        dir = Vec3::X;
+        dir = Vec3A::X;
     }
-    let support = |d: Vec3, t: f32| {
+    // A vertex of the difference at t = 0; `w` is moved to the current t by the caller.
+    let support = |d: Vec3A| {
         let pa = a.support(-d);
         let pb = b.support(d);
         Vertex {
             a: pa,
             b: pb,
-            w: pb + r * t - pa,
+            w: pb - pa,
         }
     };
     let mut t = 0.0f32;
@@ -369,9 +376,8 @@ pub(crate) fn gjk_cast(
         len: 1,
         ..Default::default()
     };
-    s.v[0] = support(-dir, 0.0);
+    s.v[0] = support(-dir);
     s.weight[0] = 1.0;
-    let mut v = s.v[0].w;
     let mut iterations = 0;
     let out = |end, t, s: &Simplex, iterations| {
         let (point_a, point_b) = s.witnesses();
@@ -384,24 +390,30 @@ pub(crate) fn gjk_cast(
         }
     };
     let limit = target + tolerance;
-    while v.length_squared() > limit * limit {
+    let mut v = s.v[0].w;
+    let mut vv = v.length_squared();
+    while vv > limit * limit {
         if iterations >= max_iterations {
             return out(CastEnd::Stalled, t, &s, iterations);
         }
         iterations += 1;
-        let n = v.normalize();
-        let w = support(-v, t);
-        // Lowest point of the moved difference along n. Past the hit band the plane
-        // proves a gap and t advances to where it closes to the target; within it, the
-        // simplex is refined until |v| settles whether this t is already a hit.
-        let along = n.dot(w.w);
-        let advanced = along > limit;
+        let len = vv.sqrt();
+        let mut w = support(-v);
+        let at_zero = w.w;
+        w.w = at_zero + r * t;
+        // Lowest point of the moved difference along v, times |v| (no normalisation).
+        // Past the hit band the plane proves a gap and t advances to where it closes to
+        // the target; within it, the simplex is refined until |v| settles whether this t
+        // is already a hit.
+        let along = v.dot(w.w);
+        let advanced = along > limit * len;
         if advanced {
-            let rate = -n.dot(r);
+            // The approach rate along v, times |v|.
+            let rate = -v.dot(r);
             if !(rate > 0.0) {
                 return out(CastEnd::Miss, t, &s, iterations);
             }
-            let next = t + (along - target) / rate;
+            let next = t + (along - target * len) / rate;
             if !(next <= t_max) {
                 return out(CastEnd::Miss, t_max, &s, iterations);
             }
@@ -409,19 +421,16 @@ pub(crate) fn gjk_cast(
                 return out(CastEnd::Stalled, t, &s, iterations);
             }
             t = next;
-            for k in 0..s.len {
-                s.v[k].w = s.v[k].b + r * t - s.v[k].a;
+            let shift = r * t;
+            for x in &mut s.v[..s.len] {
+                x.w = (x.b - x.a) + shift;
             }
+            w.w = at_zero + shift;
         }
-        let w = Vertex {
-            w: w.b + r * t - w.a,
-            ..w
-        };
         let repeat = s.v[..s.len].iter().any(|x| x.a == w.a && x.b == w.b);
         if repeat && !advanced {
             return out(CastEnd::Stalled, t, &s, iterations);
         }
-        let before = v.length_squared();
         // The simplex before this step is `s` cut back to `kept` vertices: the new one
         // goes past them and nothing else changes until a face is kept.
         let kept = s.len;
@@ -442,12 +451,14 @@ pub(crate) fn gjk_cast(
                 return out(end, t, &s, iterations);
             }
             Some((sub, next)) => {
-                if !advanced && !(next.length_squared() < before) {
+                let next_vv = next.length_squared();
+                if !advanced && !(next_vv < vv) {
                     s.len = kept;
                     return out(CastEnd::Stalled, t, &s, iterations);
                 }
                 s.keep(sub);
                 v = next;
+                vv = next_vv;
             }
         }
     }

@@ -9,7 +9,7 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 use super::gjk::{gjk, GjkOutput, GJK_TOLERANCE};
-use super::support::{Core, Placed};
+use super::support::{Core, Placed, SupportMap};
 use super::{closest_point_on_segment, closest_points_segments};
 use crate::contact::Shape;
 use crate::error::ShapeError;
@@ -186,7 +186,7 @@ pub(crate) fn local_core_distance(
                         q
                     }
                 }
-                _ => placed.support(-normal),
+                _ => placed.support((-normal).into()).into(),
             };
             let s = normal.dot(deepest) - offset;
             CoreDistance {

@@ -6,7 +6,7 @@
 
 use crate::contact::Shape;
 use crate::polytope::ConvexPolytope;
-use glam::{Mat3, Vec3, Vec4};
+use glam::{Mat3A, Vec3, Vec3A, Vec4};
 
 /// The core of a shape in its body's local frame.
 #[derive(Clone, Copy, Debug)]
@@ -58,19 +58,7 @@ impl<'a> Core<'a> {
     /// answer is deterministic). A plane has no support point; it answers the origin.
     #[inline]
     pub fn support(&self, d: Vec3) -> Vec3 {
-        match *self {
-            Core::Point(p) => p,
-            Core::Segment(a, b) => {
-                if d.dot(b - a) > 0.0 {
-                    b
-                } else {
-                    a
-                }
-            }
-            Core::Box(h) => Vec3::select(d.cmpge(Vec3::ZERO), h, -h),
-            Core::Convex(c) => convex_support(c, d),
-            Core::Plane { .. } => Vec3::ZERO,
-        }
+        SupportMap::support(self, d.into()).into()
     }
 
     /// The largest distance from `center` to a core point: bounds how fast a core point
@@ -121,30 +109,85 @@ impl<'a> Core<'a> {
     }
 }
 
-/// A core placed by a rotation and a translation (in the frame the query runs in).
-#[derive(Clone, Copy, Debug)]
-pub(crate) struct Placed<'a> {
-    pub core: Core<'a>,
-    pub rotation: Mat3,
-    /// `rotation` transposed, once rather than per support call.
-    pub inverse: Mat3,
-    pub translation: Vec3,
+/// A convex set given by the point furthest along a direction, in its own frame: what
+/// GJK reads of a core. The pairs GJK runs most (box and polytope cores) have their own
+/// maps, so that their queries are compiled without the dispatch on the core's kind.
+pub(crate) trait SupportMap {
+    /// The point furthest along `d`, the first on ties.
+    fn support(&self, d: Vec3A) -> Vec3A;
 }
 
-impl<'a> Placed<'a> {
+impl SupportMap for Core<'_> {
     #[inline]
-    pub fn new(core: Core<'a>, rotation: Mat3, translation: Vec3) -> Self {
+    fn support(&self, d: Vec3A) -> Vec3A {
+        match *self {
+            Core::Point(p) => p.into(),
+            Core::Segment(a, b) => {
+                if d.dot(Vec3A::from(b - a)) > 0.0 {
+                    b.into()
+                } else {
+                    a.into()
+                }
+            }
+            Core::Box(h) => BoxCore(h.into()).support(d),
+            Core::Convex(c) => convex_support(c, d),
+            Core::Plane { .. } => Vec3A::ZERO,
+        }
+    }
+}
+
+/// A box core `[-half, half]`: its support is a sign-select of the half extents.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct BoxCore(pub Vec3A);
+
+impl SupportMap for BoxCore {
+    #[inline]
+    fn support(&self, d: Vec3A) -> Vec3A {
+        Vec3A::select(d.cmpge(Vec3A::ZERO), self.0, -self.0)
+    }
+}
+
+impl SupportMap for ConvexPolytope {
+    #[inline]
+    fn support(&self, d: Vec3A) -> Vec3A {
+        convex_support(self, d)
+    }
+}
+
+impl<S: SupportMap + ?Sized> SupportMap for &S {
+    #[inline]
+    fn support(&self, d: Vec3A) -> Vec3A {
+        (**self).support(d)
+    }
+}
+
+/// A core placed by a rotation and a translation (in the frame the query runs in).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Placed<S> {
+    pub core: S,
+    pub rotation: Mat3A,
+    /// `rotation` transposed, once rather than per support call.
+    pub inverse: Mat3A,
+    pub translation: Vec3A,
+}
+
+impl<S: SupportMap> Placed<S> {
+    #[inline]
+    pub fn new(core: S, rotation: impl Into<Mat3A>, translation: impl Into<Vec3A>) -> Self {
+        let rotation = rotation.into();
         Placed {
             core,
             rotation,
             inverse: rotation.transpose(),
-            translation,
+            translation: translation.into(),
         }
     }
+}
 
+impl<S: SupportMap> SupportMap for Placed<S> {
     /// The placed core's point furthest along `d`.
     #[inline]
-    pub fn support(&self, d: Vec3) -> Vec3 {
+    fn support(&self, d: Vec3A) -> Vec3A {
         self.rotation * self.core.support(self.inverse * d) + self.translation
     }
 }
@@ -157,15 +200,15 @@ impl<'a> Placed<'a> {
 /// Two passes: the largest projection, then the first vertex whose projection (the same
 /// arithmetic) equals it; cheaper than carrying an index per lane through the scan.
 #[inline]
-fn convex_support(c: &ConvexPolytope, d: Vec3) -> Vec3 {
+fn convex_support(c: &ConvexPolytope, d: Vec3A) -> Vec3A {
     let cols = c.columns();
     let Some(first) = cols.first() else {
-        return Vec3::ZERO;
+        return Vec3A::ZERO;
     };
     let (x, y, z) = (Vec4::splat(d.x), Vec4::splat(d.y), Vec4::splat(d.z));
     let project = |[bx, by, bz]: &[Vec4; 3]| *bx * x + *by * y + *bz * z;
     let vertex = |[bx, by, bz]: &[Vec4; 3], lane: usize| {
-        Vec3::new(
+        Vec3A::new(
             bx.to_array()[lane],
             by.to_array()[lane],
             bz.to_array()[lane],
