@@ -169,14 +169,13 @@ impl Simplex {
         Some((sub, p))
     }
 
-    /// Keeps the face `sub` with its weights (only its vertices are copied, not the
-    /// whole simplex, and none when the face is the simplex's first vertices in order).
+    /// Keeps the face `sub` with its weights: a fixed copy of three vertices without
+    /// branches (the slots past the face's count are unused).
+    #[inline]
     fn keep(&mut self, (ids, weights, n): Sub) {
-        if ids.iter().take(n).enumerate().any(|(k, &id)| id != k) {
-            let picked = ids.map(|k| self.v[k]);
-            self.v[..n].copy_from_slice(&picked[..n]);
-        }
-        self.weight[..n].copy_from_slice(&weights[..n]);
+        let picked = ids.map(|k| self.v[k]);
+        self.v[..3].copy_from_slice(&picked);
+        self.weight = [weights[0], weights[1], weights[2], 0.0];
         self.len = n;
     }
 }
@@ -214,6 +213,7 @@ fn segment(a: Vec3A, b: Vec3A, id: [usize; 2]) -> Sub {
 
 /// Closest point of triangle `a b c` to the origin (RTCD 5.1.5, the query point at the
 /// origin); indices 0, 1, 2 name a, b, c. A collinear triangle answers its best edge.
+#[inline(always)]
 fn triangle(a: Vec3A, b: Vec3A, c: Vec3A) -> Sub {
     let ab = b - a;
     let ac = c - a;
