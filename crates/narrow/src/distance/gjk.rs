@@ -296,9 +296,11 @@ fn tetrahedron(a: Vec3A, b: Vec3A, c: Vec3A, d: Vec3A) -> Option<Sub> {
         let n = (q - p).cross(r - p);
         let sign_origin = -p.dot(n);
         let sign_opposite = (o - p).dot(n);
-        let flat =
-            sign_opposite * sign_opposite <= 1e-10 * n.length_squared() * (o - p).length_squared();
-        if !(sign_origin * sign_opposite < 0.0 || flat) {
+        // The flatness test only where the signs alone would skip the face.
+        if !(sign_origin * sign_opposite < 0.0)
+            && !(sign_opposite * sign_opposite
+                <= 1e-10 * n.length_squared() * (o - p).length_squared())
+        {
             continue;
         }
         let local = triangle(p, q, r);
