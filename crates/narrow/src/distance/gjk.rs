@@ -471,3 +471,76 @@ pub(crate) fn gjk_cast<A: SupportMap, B: SupportMap>(
     };
     out(end, t, &s, iterations)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::distance::support::{BoxCore, Core};
+    use crate::polytope::ConvexPolytope;
+    use crate::Kdop;
+    use glam::Mat3;
+    use impact_rng::SplitMix64;
+
+    fn point(rng: &mut SplitMix64) -> Vec3 {
+        Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) - 0.5
+    }
+
+    /// The box and polytope support maps that the polytope pairs are compiled with
+    /// answer what the dispatch on the core answers, so a cast through them is the
+    /// same cast, bit for bit, as through `Core`.
+    #[test]
+    fn cast_with_own_support_maps_matches_the_core_dispatch_bit_for_bit() {
+        let mut rng = SplitMix64::new(77);
+        let mut hits = 0;
+        for _ in 0..2000 {
+            let h = (point(&mut rng) + 0.6).abs();
+            let points: Vec<Vec3> = (0..10).map(|_| point(&mut rng)).collect();
+            let poly = ConvexPolytope::from_kdop(&Kdop::<18>::from_points(points).unwrap());
+            let rotation = Mat3::from_quat(rng.next_rotation());
+            let translation = point(&mut rng) * 6.0;
+            let r = Vec3A::from(-translation + point(&mut rng));
+            let cast = |a: &dyn Fn() -> CastOutput, b: &dyn Fn() -> CastOutput| {
+                let (x, y) = (a(), b());
+                assert_eq!(x.end, y.end);
+                assert_eq!(x.t.to_bits(), y.t.to_bits());
+                assert_eq!(x.iterations, y.iterations);
+                for (p, q) in [(x.point_a, y.point_a), (x.point_b, y.point_b)] {
+                    assert_eq!(
+                        p.to_array().map(f32::to_bits),
+                        q.to_array().map(f32::to_bits)
+                    );
+                }
+                x.end == CastEnd::Hit
+            };
+            let own_bb = || {
+                let b = Placed::new(BoxCore(h.into()), rotation, translation);
+                gjk_cast(&BoxCore(h.into()), &b, r, 0.01, 0.0025, 1.0, -r, 32)
+            };
+            let core_bb = || {
+                let b = Placed::new(Core::Box(h), rotation, translation);
+                gjk_cast(&Core::Box(h), &b, r, 0.01, 0.0025, 1.0, -r, 32)
+            };
+            let own_bc = || {
+                let b = Placed::new(&poly, rotation, translation);
+                gjk_cast(&BoxCore(h.into()), &b, r, 0.01, 0.0025, 1.0, -r, 32)
+            };
+            let core_bc = || {
+                let b = Placed::new(Core::Convex(&poly), rotation, translation);
+                gjk_cast(&Core::Box(h), &b, r, 0.01, 0.0025, 1.0, -r, 32)
+            };
+            let own_cc = || {
+                let b = Placed::new(&poly, rotation, translation);
+                gjk_cast(&&poly, &b, r, 0.01, 0.0025, 1.0, -r, 32)
+            };
+            let core_cc = || {
+                let b = Placed::new(Core::Convex(&poly), rotation, translation);
+                gjk_cast(&Core::Convex(&poly), &b, r, 0.01, 0.0025, 1.0, -r, 32)
+            };
+            hits += cast(&own_bb, &core_bb) as u32;
+            hits += cast(&own_bc, &core_bc) as u32;
+            hits += cast(&own_cc, &core_cc) as u32;
+        }
+        // Most casts aim at the other core: the comparison covers hits, not only misses.
+        assert!(hits > 3000, "{hits} hits");
+    }
+}
