@@ -17,7 +17,7 @@ if [[ ! -x .venv/bin/python ]] || ! .venv/bin/python -c 'import mujoco' 2>/dev/n
 fi
 
 cargo build --release -q -p impact-cli
-impact=target/release/impact
+impact="${CARGO_TARGET_DIR:-target}/release/impact"
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 
