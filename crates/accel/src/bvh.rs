@@ -19,7 +19,7 @@ use crate::closest::{
 };
 use crate::error::MeshError;
 use crate::mesh::{triangle_normal, TriMesh};
-use crate::triangle::{cross, intersect, Crossing, PreparedRay};
+use crate::triangle::{cross, intersect, Crossing, PreparedRay, TriangleHit};
 use crate::wide::{
     collapse, leaf_packets, BinaryChild, FirstHit, Node4, Packet, WideRay, MAX_PACKETS,
     MAX_WIDE_STACK, ORDERS, PACKET, SLOTS,
@@ -474,18 +474,37 @@ impl<V: BoundingVolume> Bvh<V> {
             .map(|pos| self.hit_at(pos, best.t, best.barycentric))
     }
 
-    /// Visits every leaf of the binary tree the ray's segment `[0, max_t]` may touch, as
-    /// leaf positions `lo..hi`; `leaf` returns `true` to stop. (With a wide layout the
-    /// queries walk [`ray_packets`](Self::ray_packets) instead.)
+    /// Hands every triangle the ray's segment `[0, max_t]` crosses or sees edge-on to
+    /// `visit`, as (leaf position, what the watertight test of [`cross`] says: never
+    /// [`Crossing::Miss`]), in no particular order; `visit` returns `true` to stop.
+    ///
+    /// Through the wide layout, four triangles at a time in a packet's lanes, which
+    /// decide a lane as the scalar test would (same f32 operations; an edge-on triangle
+    /// has an edge function of zero, so it is among the lanes left to the scalar test);
+    /// otherwise through the binary tree, one triangle at a time.
     #[inline]
-    fn ray_leaves(&self, pr: &PreparedRay, max_t: f32, leaf: impl FnMut(usize, usize) -> bool) {
-        self.descend(|v| v.ray_entry(pr, max_t).is_some(), leaf);
-    }
-
-    /// Visits the packets of every leaf of the wide tree the ray's segment `[0, max_t]`
-    /// may touch; `leaf` returns `true` to stop.
-    #[inline]
-    fn ray_packets(&self, pr: &PreparedRay, max_t: f32, mut leaf: impl FnMut(&[Packet]) -> bool) {
+    fn ray_crossings(
+        &self,
+        pr: &PreparedRay,
+        max_t: f32,
+        mut visit: impl FnMut(usize, Crossing) -> bool,
+    ) {
+        let scalar = |pos: usize| {
+            let [a, b, c] = self.tris[pos];
+            cross(pr, a, b, c, max_t)
+        };
+        if self.wide.is_empty() {
+            self.descend(
+                |v| v.ray_entry(pr, max_t).is_some(),
+                |lo, hi| {
+                    (lo..hi).any(|pos| match scalar(pos) {
+                        Crossing::Miss => false,
+                        seen => visit(pos, seen),
+                    })
+                },
+            );
+            return;
+        }
         if self.root.volume.ray_entry(pr, max_t).is_none() {
             return;
         }
@@ -496,8 +515,33 @@ impl<V: BoundingVolume> Bvh<V> {
         let mut sp = 0;
         loop {
             if let Some(packets) = leaf_packets(link) {
-                if leaf(&self.packets[packets]) {
-                    return;
+                for p in &self.packets[packets] {
+                    let lanes = p.hits(&ray, max_t);
+                    let (mut hit, mut exact) = (lanes.hit, lanes.exact);
+                    while hit != 0 {
+                        let lane = hit.trailing_zeros() as usize & 3;
+                        hit &= hit - 1;
+                        let seen = Crossing::Hit(TriangleHit {
+                            t: lanes.t[lane],
+                            barycentric: lanes.barycentric(lane),
+                        });
+                        if visit(p.pos[lane] as usize, seen) {
+                            return;
+                        }
+                    }
+                    while exact != 0 {
+                        let lane = exact.trailing_zeros() as usize & 3;
+                        exact &= exact - 1;
+                        let pos = p.pos[lane] as usize;
+                        match scalar(pos) {
+                            Crossing::Miss => {}
+                            seen => {
+                                if visit(pos, seen) {
+                                    return;
+                                }
+                            }
+                        }
+                    }
                 }
             } else {
                 let node = &self.wide[link as usize];
@@ -527,42 +571,11 @@ impl<V: BoundingVolume> Bvh<V> {
             return false;
         }
         let mut hit = false;
-        if !self.wide.is_empty() {
-            let ray = WideRay::new(&pr);
-            self.ray_packets(&pr, max_t, |packets| {
-                hit = packets.iter().any(|p| {
-                    let lanes = p.hits(&ray, max_t);
-                    lanes.hit != 0
-                        || self.exact_lanes(p, lanes.exact, |pos| {
-                            let [a, b, c] = self.tris[pos];
-                            intersect(&pr, a, b, c, max_t).is_some()
-                        })
-                });
-                hit
-            });
-            return hit;
-        }
-        self.ray_leaves(&pr, max_t, |lo, hi| {
-            hit = self.tris[lo..hi]
-                .iter()
-                .any(|&[a, b, c]| intersect(&pr, a, b, c, max_t).is_some());
+        self.ray_crossings(&pr, max_t, |_, seen| {
+            hit = matches!(seen, Crossing::Hit(_));
             hit
         });
         hit
-    }
-
-    /// Whether `test` holds for the leaf position of one of the packet's `exact` lanes
-    /// (those the lanes cannot decide, for the scalar test), in lane order.
-    #[inline(always)]
-    fn exact_lanes(&self, p: &Packet, mut exact: u32, mut test: impl FnMut(usize) -> bool) -> bool {
-        while exact != 0 {
-            let pos = p.pos[exact.trailing_zeros() as usize & 3] as usize;
-            exact &= exact - 1;
-            if test(pos) {
-                return true;
-            }
-        }
-        false
     }
 
     /// Every hit within `[0, max_t]`, sorted by `t` then triangle, into `out` (cleared).
@@ -572,39 +585,12 @@ impl<V: BoundingVolume> Bvh<V> {
         if !pr.valid || max_t.is_nan() || max_t < 0.0 {
             return;
         }
-        if !self.wide.is_empty() {
-            let ray = WideRay::new(&pr);
-            self.ray_packets(&pr, max_t, |packets| {
-                for p in packets {
-                    let lanes = p.hits(&ray, max_t);
-                    let mut hit = lanes.hit;
-                    while hit != 0 {
-                        let lane = hit.trailing_zeros() as usize & 3;
-                        hit &= hit - 1;
-                        let pos = p.pos[lane] as usize;
-                        out.push(self.hit_at(pos, lanes.t[lane], lanes.barycentric(lane)));
-                    }
-                    self.exact_lanes(p, lanes.exact, |pos| {
-                        let [a, b, c] = self.tris[pos];
-                        if let Some(h) = intersect(&pr, a, b, c, max_t) {
-                            out.push(self.hit_at(pos, h.t, h.barycentric));
-                        }
-                        false
-                    });
-                }
-                false
-            });
-        } else {
-            self.ray_leaves(&pr, max_t, |lo, hi| {
-                for pos in lo..hi {
-                    let [a, b, c] = self.tris[pos];
-                    if let Some(h) = intersect(&pr, a, b, c, max_t) {
-                        out.push(self.hit_at(pos, h.t, h.barycentric));
-                    }
-                }
-                false
-            });
-        }
+        self.ray_crossings(&pr, max_t, |pos, seen| {
+            if let Crossing::Hit(h) = seen {
+                out.push(self.hit_at(pos, h.t, h.barycentric));
+            }
+            false
+        });
         out.sort_unstable_by(|x, y| x.t.total_cmp(&y.t).then(x.triangle.cmp(&y.triangle)));
     }
 
@@ -616,35 +602,11 @@ impl<V: BoundingVolume> Bvh<V> {
         if !pr.valid {
             return (0, false);
         }
-        if !self.wide.is_empty() {
-            // A lane the lanes decide is a plain hit or miss (an edge-on triangle has an
-            // edge function of zero, so it is one of the exact lanes).
-            let ray = WideRay::new(&pr);
-            self.ray_packets(&pr, f32::INFINITY, |packets| {
-                for p in packets {
-                    let lanes = p.hits(&ray, f32::INFINITY);
-                    count += lanes.hit.count_ones();
-                    self.exact_lanes(p, lanes.exact, |pos| {
-                        let [a, b, c] = self.tris[pos];
-                        match cross(&pr, a, b, c, f32::INFINITY) {
-                            Crossing::Hit(_) => count += 1,
-                            Crossing::EdgeOn => edge_on = true,
-                            Crossing::Miss => {}
-                        }
-                        false
-                    });
-                }
-                false
-            });
-            return (count, edge_on);
-        }
-        self.ray_leaves(&pr, f32::INFINITY, |lo, hi| {
-            for &[a, b, c] in &self.tris[lo..hi] {
-                match cross(&pr, a, b, c, f32::INFINITY) {
-                    Crossing::Hit(_) => count += 1,
-                    Crossing::EdgeOn => edge_on = true,
-                    Crossing::Miss => {}
-                }
+        self.ray_crossings(&pr, f32::INFINITY, |_, seen| {
+            match seen {
+                Crossing::Hit(_) => count += 1,
+                Crossing::EdgeOn => edge_on = true,
+                Crossing::Miss => {}
             }
             false
         });

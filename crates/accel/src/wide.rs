@@ -26,7 +26,7 @@ pub(crate) struct Node4 {
     /// unused lane holds the inverted empty box (`+∞` minima, `−∞` maxima), which no
     /// ray enters through the sign-ordered test (a min/max slab test would take it for
     /// the whole space).
-    pub planes: [Vec4; 6],
+    planes: [Vec4; 6],
     /// Each lane's link: a wide-node index, or a [`leaf_link`].
     pub link: [u32; 4],
     /// Per direction octant (bit `a` set when the direction's component `a` is
