@@ -545,16 +545,21 @@ fn sphere_pair(
     let (va, vb) = (Vec3A::from(sa.translation), Vec3A::from(sb.translation));
     let slop = match given {
         Some(s) => s,
-        // `default_slop` on finite radii: the smaller unless it is not positive.
+        // `default_slop` on two positive radii, whose fraction of the smaller radius is
+        // almost always above the floor of a few ulps of the coordinates. The floor and
+        // a zero radius branch to the general path (which answers the same) instead of
+        // being folded in by `max`: the cast's chain of square roots and divisions then
+        // starts from the radii, not from the sweeps' reach.
         None => {
-            let (lo, hi) = if rb < ra { (rb, ra) } else { (ra, rb) };
-            let size = if lo > 0.0 { lo } else { hi };
+            let size = if rb < ra { rb } else { ra };
+            let slop = DEFAULT_SLOP_FRACTION * size;
             let reach = reach(sa).max(reach(sb)).max_element();
             let magnitude = at_least(at_least(reach, size), f32::MIN_POSITIVE);
-            at_least(
-                DEFAULT_SLOP_FRACTION * size,
-                32.0 * f32::EPSILON * magnitude,
-            )
+            let floor = 32.0 * f32::EPSILON * magnitude;
+            if !(size > 0.0) || floor > slop {
+                return general(a, sa, b, sb, options);
+            }
+            slop
         }
     };
     // Centred spheres (the usual case) skip both rotations at once.

@@ -443,3 +443,37 @@ fn plane_sweep_is_not_read_so_a_nan_one_changes_nothing() {
         assert_eq!(flipped.normal, -expected.normal);
     }
 }
+
+#[test]
+fn slop_floor_of_small_spheres_far_from_the_origin_box2d_linear_slop() {
+    // The default slop is a fraction of the smaller radius (Box2D's `b2_linearSlop` on
+    // a 1 m body) but never under a few ulps of the coordinates the sweeps reach: a
+    // 1 mm ball 10 km from the origin takes the ulp floor, and a point (radius 0) its
+    // partner's size. Both answer exactly as with that slop given explicitly.
+    let far = 1.0e4;
+    let cases = [(1.0e-3, 2.0e-3, far), (0.0, 0.2, 3.0), (0.3, 0.1, 3.0)];
+    for (ra, rb, x) in cases {
+        let shot = Sweep::linear(
+            Pose::from_translation(Vec3::new(x, 0.0, 0.0)),
+            Vec3::new(2.0, 0.0, 0.0),
+        );
+        let still = Sweep::still(Pose::from_translation(Vec3::new(x + 1.0, 0.0, 0.0)));
+        let (a, b) = (ball(ra), ball(rb));
+        let default = time_of_impact(&a, shot, &b, still, ToiOptions::default());
+        let size = if ra > 0.0 { ra.min(rb) } else { rb };
+        // The furthest coordinate a sweep reaches: the shot's start plus its travel.
+        let reach = x + 2.0;
+        let slop = (DEFAULT_SLOP_FRACTION * size).max(32.0 * f32::EPSILON * reach.max(size));
+        let given = ToiOptions {
+            linear_slop: Some(slop),
+            ..ToiOptions::default()
+        };
+        let explicit = time_of_impact(&a, shot, &b, still, given);
+        assert_eq!(default.state, ToiState::Hit, "{ra} {rb} {x}");
+        assert_eq!(default, explicit, "{ra} {rb} {x}");
+        // The centres end `target` apart: ra + rb - slop, or the slop for a point.
+        let gap = (x + 1.0) - (x + 2.0 * default.t);
+        let target = (ra + rb - slop).max(slop);
+        assert!((gap - target).abs() <= slop, "{gap} {target} {slop}");
+    }
+}
