@@ -173,13 +173,19 @@ fn measure_kind<V: BoundingVolume>(
             .is_some()
     });
     let library_ns = per_ray(&|r| bvh.ray_first(r, f32::INFINITY).is_some());
-    // C_v and C_p on each ray against a node volume and a triangle drawn at random.
+    // C_v and C_p on each ray against a node volume and a triangle drawn at random,
+    // each copied beside its ray: the tests are timed on data in cache, so a large
+    // tree's cache misses stay out of C_v, as they stay out of C_p.
     let volumes: Vec<V> = bvh.node_volumes().copied().collect();
     let mut rng = SplitMix64::new(config.seed ^ 0xB7);
     let prepared: Vec<PreparedRay> = rays.iter().map(PreparedRay::new).collect();
-    let vol_pairs: Vec<(usize, usize)> = (0..prepared.len())
-        .map(|i| (i, rng.below(volumes.len().max(1) as u64) as usize))
-        .collect();
+    let vol_pairs: Vec<(usize, V)> = if volumes.is_empty() {
+        Vec::new()
+    } else {
+        (0..prepared.len())
+            .map(|i| (i, volumes[rng.below(volumes.len() as u64) as usize]))
+            .collect()
+    };
     let tri_pairs: Vec<(usize, [Vec3; 3])> = (0..prepared.len())
         .map(|i| {
             let t = rng.below(scene.mesh.triangles().len() as u64) as usize;
@@ -192,9 +198,9 @@ fn measure_kind<V: BoundingVolume>(
         ns_per_call(budget, || {
             vol_pairs
                 .iter()
-                .filter(|&&(i, j)| {
-                    black_box(&volumes[j])
-                        .ray_entry(&prepared[i], f32::INFINITY)
+                .filter(|(i, v)| {
+                    black_box(v)
+                        .ray_entry(&prepared[*i], f32::INFINITY)
                         .is_some()
                 })
                 .count()
@@ -277,10 +283,10 @@ pub(crate) fn section(config: &ReportConfig, rows: &[BvhVolumeRow], plot: &str) 
          the rows differ only in the volume: N_v = 2 × nodes visited (both children are \
          tested), C_v = one ray entry test of the kind, N_p = triangles tested, C_p = one \
          watertight ray–triangle test, both timed on the rays against a node volume and a \
-         triangle drawn at random. The last column is `ray_first` as a user calls it: the \
-         AABB's 4-wide layout, the binary descent for the others. On the two large meshes \
-         only the kinds whose parents merge their children (AABB, k-DOPs) are built; the \
-         others refit every node from its triangles.\n\n",
+         triangle drawn at random and copied beside each ray (in cache). The last column \
+         is `ray_first` as a user calls it: the AABB's 4-wide layout, the binary descent \
+         for the others. On the two large meshes only the kinds whose parents merge their \
+         children (AABB, k-DOPs) are built; the others refit every node from its triangles.\n\n",
         if config.quick {
             " (quick mode: small versions)"
         } else {
