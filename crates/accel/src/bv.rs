@@ -206,13 +206,44 @@ macro_rules! kdop_volume {
                 Volume::$variant(*self)
             }
             fn transformed(&self, pose: &Pose) -> Self {
-                self.rebound(pose)
+                moved_box_kdop(self, pose)
             }
             fn bounds(&self) -> Aabb {
                 self.aabb()
             }
         }
     };
+}
+
+/// A bound of the k-DOP `k` moved by `pose`: the k-DOP of its box's eight moved corners,
+/// each slab widened by the rounding of the move and of the projections. Looser than
+/// re-bounding `k`'s own polytope ([`Kdop::rebound`]: the diagonal slabs are dropped
+/// before the move) and hundreds of times cheaper (no polytope is built), which is what
+/// a hierarchy pair query can afford per node test; the triangle tests stay exact.
+fn moved_box_kdop<const K: usize>(k: &Kdop<K>, pose: &Pose) -> Kdop<K> {
+    let b = k.aabb();
+    let corners = (0..8).map(|i| {
+        let pick = |bit: usize, lo: f32, hi: f32| if i >> bit & 1 == 0 { lo } else { hi };
+        pose.transform_point(Vec3::new(
+            pick(0, b.min.x, b.max.x),
+            pick(1, b.min.y, b.max.y),
+            pick(2, b.min.z, b.max.z),
+        ))
+    });
+    let Some(mut out) = Kdop::<K>::from_points(corners) else {
+        // Not finite: the box moved by the pose bounds nothing better than itself.
+        return *k;
+    };
+    // A moved corner is within a few ulps of its largest coordinate, and so is each
+    // projection of it on an axis (length at most √3).
+    let reach = pose.translation.abs().max_element()
+        + b.min.abs().max(b.max.abs()).max_element() * 3.0f32.sqrt();
+    for i in 0..Kdop::<K>::AXIS_COUNT {
+        let margin = 32.0 * f32::EPSILON * reach * Kdop::<K>::axis(i).length();
+        out.slabs[2 * i] -= margin;
+        out.slabs[2 * i + 1] += margin;
+    }
+    out
 }
 
 kdop_volume!(6, "kdop6", Kdop6);

@@ -6,8 +6,8 @@
 //! is placed at a random pose, and the simultaneous descent of
 //! [`Bvh::overlapping_pairs`] finds *every* pair of overlapping triangles (as contact
 //! generation needs, no early exit). A node test moves B's volume to the pose (sphere,
-//! OBB and capsule exactly, an AABB bounds its moved box, a k-DOP re-bounds its own
-//! polytope) and runs the exact overlap test through the `Volume` enum; the primitive
+//! OBB and capsule exactly, an AABB bounds its moved box, a k-DOP bounds the moved
+//! corners of its box) and runs the exact overlap test through the `Volume` enum; the primitive
 //! test is the library's exact triangle–triangle test.
 
 use crate::table::{sig, Table};
@@ -204,7 +204,7 @@ pub(crate) fn section(config: &ReportConfig, rows: &[CostRow]) -> String {
          (random rotation, offset up to 1.6 major radii) and find every overlapping \
          triangle pair (`Bvh::overlapping_pairs`). N_v and N_p are counted; C_v is the \
          node test (B's volume moved to the pose — sphere, OBB, capsule exactly, AABB \
-         re-bounding its moved box, k-DOPs re-bounding their own polytope — then the \
+         re-bounding its moved box, k-DOPs the moved corners of their box — then the \
          overlap test through the `Volume` enum), C_p the exact triangle–triangle test, \
          both timed on every 8th pair the traversals tested; the model's T is compared \
          with the measured query.\n\n",
