@@ -250,3 +250,42 @@ kdop_volume!(6, "kdop6", Kdop6);
 kdop_volume!(14, "kdop14", Kdop14);
 kdop_volume!(18, "kdop18", Kdop18);
 kdop_volume!(26, "kdop26", Kdop26);
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use impact_rng::SplitMix64;
+
+    /// Every vertex of a k-DOP, moved by the pose, inside the moved bound; far from the
+    /// origin too, where the move's rounding is largest.
+    fn check_moved_kdops_contain_their_moved_vertices<const K: usize>()
+    where
+        Kdop<K>: BoundingVolume,
+    {
+        let mut rng = SplitMix64::new(0xB0D5 + K as u64);
+        for case in 0..200 {
+            let far = [1.0, 1.0e3, 1.0e5][case % 3];
+            let mut point =
+                || Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 2.0 - Vec3::ONE;
+            let centre = point() * far;
+            let points: Vec<Vec3> = (0..6).map(|_| centre + point()).collect();
+            let k = Kdop::<K>::from_points(points.iter().copied()).unwrap();
+            let pose = Pose::new(point() * far, rng.next_rotation()).unwrap();
+            let moved = k.transformed(&pose);
+            for &v in k.polytope().vertices() {
+                let p = pose.transform_point(v);
+                assert!(moved.contains(p), "{K}-DOP, case {case}: {p:?} outside");
+            }
+        }
+    }
+
+    #[test]
+    fn moved_kdops_contain_their_moved_vertices_klosowski_1998() {
+        // Klosowski et al. 1998 (k-DOP hierarchies) re-bound a rotated k-DOP
+        // approximately; any approximation must stay a bound.
+        check_moved_kdops_contain_their_moved_vertices::<6>();
+        check_moved_kdops_contain_their_moved_vertices::<14>();
+        check_moved_kdops_contain_their_moved_vertices::<18>();
+        check_moved_kdops_contain_their_moved_vertices::<26>();
+    }
+}
