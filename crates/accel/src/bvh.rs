@@ -208,6 +208,7 @@ impl<V: BoundingVolume> Bvh<V> {
             let (nodes, spans) = (&self.nodes, &spans);
             let (wide, packets) = collapse(
                 self.root.index,
+                nodes.len(),
                 &|b| {
                     nodes[b as usize].children.map(|c| {
                         // A subtree that fits one packet becomes one leaf: a 4-wide triangle

@@ -90,21 +90,30 @@ pub(crate) struct BinaryChild {
     pub count: u32,
 }
 
-/// Collapses the binary tree (children of each node via `children`) below the inner root
-/// node `root` into wide nodes, the root wide node 0, and its leaves into packets of the
-/// triangles `tris` (in leaf order).
+/// Collapses the binary tree of `binary_nodes` inner nodes (children of each via
+/// `children`) below the inner root node `root` into wide nodes, the root wide node 0,
+/// and its leaves into packets of the triangles `tris` (in leaf order).
 pub(crate) fn collapse(
     root: u32,
+    binary_nodes: usize,
     children: &dyn Fn(u32) -> [BinaryChild; 2],
     tris: &[[Vec3; 3]],
 ) -> (Vec<Node4>, Vec<Packet>) {
+    // Reserved at their bounds (a wide node takes at least one inner node, a packet at
+    // least one triangle) instead of grown by doubling, which on a large mesh copied
+    // every array once more and faulted in its pages twice; the unused tail is never
+    // touched, and is handed back in place.
+    let mut nodes = Vec::with_capacity(binary_nodes.max(1));
+    nodes.push(empty());
     let mut out = Collapsed {
-        nodes: vec![empty()],
-        packets: Vec::new(),
+        nodes,
+        packets: Vec::with_capacity(tris.len()),
         children,
         tris,
     };
     out.fill(0, root);
+    out.nodes.shrink_to_fit();
+    out.packets.shrink_to_fit();
     (out.nodes, out.packets)
 }
 
