@@ -54,7 +54,7 @@ fn bench_pair(c: &mut Criterion, pair_index: usize) {
         bench.iter(|| {
             i = (i + 1) % CASTS;
             let k = &casts[i];
-            let (sa, sb) = sweeps[i];
+            let (sa, sb) = &sweeps[i];
             black_box(time_of_impact(&k.a, sa, &k.b, sb, ToiOptions::default()))
         })
     });

@@ -263,9 +263,9 @@ fn toi_against_parry_settled_by_an_f64_reference() {
             };
             let ours = time_of_impact(
                 &c.a,
-                Sweep::still(c.pose_a),
+                &Sweep::still(c.pose_a),
                 &c.b,
-                Sweep::linear(c.pose_b, c.cast),
+                &Sweep::linear(c.pose_b, c.cast),
                 options,
             );
             let ours_claim = match ours.state {

@@ -175,7 +175,7 @@ pub fn toi(data: &[u8]) {
         t_max: n.f32(),
         max_iterations: u32::from(n.input.byte()),
     };
-    let r = time_of_impact(&a, sweep_a, &b, sweep_b, options);
+    let r = time_of_impact(&a, &sweep_a, &b, &sweep_b, options);
     assert!(!r.t.is_nan(), "toi t is NaN: {r:?}");
     if r.state == ToiState::Hit {
         assert!(

@@ -48,7 +48,12 @@ pub const DEFAULT_MAX_ITERATIONS: u32 = 64;
 /// The motion of a body over the sweep's time `t ∈ [0, 1]`: its rotation centre moves
 /// along a straight line while the body turns at a constant rate about a fixed
 /// world axis through that centre (several turns if the angle is large).
+// `repr(C)` in this field order puts the start pose's translation and the sweep's
+// translation on 16-byte boundaries: a caller's fresh copy of a sweep (a by-value
+// argument) is then read by single aligned loads that the copy's stores forward to,
+// where a load across two of them would wait for both to reach the cache.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(C)]
 pub struct Sweep {
     /// The point the body turns about, in its local frame (its centre of mass).
     pub local_center: Vec3,
@@ -249,33 +254,35 @@ pub struct ToiResult {
 /// let wall = Shape::cuboid(Vec3::new(0.05, 2.0, 2.0)).unwrap();
 /// let shot = Sweep::linear(Pose::IDENTITY, Vec3::new(1000.0 / 60.0, 0.0, 0.0));
 /// let still = Sweep::still(Pose::from_translation(Vec3::new(5.0, 0.0, 0.0)));
-/// let hit = time_of_impact(&ball, shot, &wall, still, ToiOptions::default());
+/// let hit = time_of_impact(&ball, &shot, &wall, &still, ToiOptions::default());
 /// assert_eq!(hit.state, ToiState::Hit);
 /// // The ball's front reaches the wall's face (x = 4.95) within the slop.
 /// let front = 1000.0 / 60.0 * hit.t + 0.05;
 /// assert!((front - 4.95).abs() < 1e-3);
 /// assert_eq!(hit.normal, Vec3::X);
 /// ```
-// Not inlined: the dispatch is one call however many pairs a caller's code names.
+// Not inlined: the dispatch is one call however many pairs a caller's code names. The
+// sweeps by reference: a sweep is 80 bytes, and a copy made for the call would be read
+// back before its stores have left the store buffer.
 #[inline(never)]
 pub fn time_of_impact(
     a: &Shape,
-    sweep_a: Sweep,
+    sweep_a: &Sweep,
     b: &Shape,
-    sweep_b: Sweep,
+    sweep_b: &Sweep,
     options: ToiOptions,
 ) -> ToiResult {
     match (a, b) {
         (Shape::Sphere(p), Shape::Sphere(q)) => {
-            sphere_pair((a, p), &sweep_a, (b, q), &sweep_b, &options)
+            sphere_pair((a, p), sweep_a, (b, q), sweep_b, &options)
         }
         (Shape::Plane { .. }, _) | (_, Shape::Plane { .. }) => {
-            plane_pair(a, &sweep_a, b, &sweep_b, &options)
+            plane_pair(a, sweep_a, b, sweep_b, &options)
         }
         (Shape::Box { .. } | Shape::Convex(_), Shape::Box { .. } | Shape::Convex(_)) => {
-            polytope_pair(a, &sweep_a, b, &sweep_b, &options)
+            polytope_pair(a, sweep_a, b, sweep_b, &options)
         }
-        _ => general(a, &sweep_a, b, &sweep_b, &options),
+        _ => general(a, sweep_a, b, sweep_b, &options),
     }
 }
 
@@ -485,7 +492,11 @@ fn plain_pair(sa: &Sweep, sb: &Sweep, extra: Vec3A) -> bool {
         + v(sb.start.translation)
         + v(sb.translation)
         + extra;
-    let turns = v(sa.rotation).abs() + v(sb.rotation).abs();
+    // The turns one coordinate at a time: a turn is the one field of a sweep that lies
+    // across two of a copy's 16-byte stores (see `Sweep`), which one wide load would
+    // wait on.
+    let magnitude = |r: Vec3| r.x.abs() + r.y.abs() + r.z.abs();
+    let turns = Vec3A::splat(magnitude(sa.rotation) + magnitude(sb.rotation));
     let zeros = sum * Vec3A::ZERO + turns;
     zeros.cmpeq(Vec3A::ZERO).all() & units(sa.start.rotation, sb.start.rotation)
 }
@@ -1019,5 +1030,20 @@ fn at_least(a: f32, b: f32) -> f32 {
         b
     } else {
         a
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::mem::offset_of;
+
+    #[test]
+    fn sweep_translations_sit_on_16_byte_boundaries() {
+        // What `Sweep`'s `repr(C)` field order is for (see its definition).
+        let start = offset_of!(Sweep, start) + offset_of!(Pose, translation);
+        assert_eq!(start % 16, 0);
+        assert_eq!(offset_of!(Sweep, translation) % 16, 0);
+        assert_eq!(std::mem::align_of::<Sweep>(), 16);
     }
 }

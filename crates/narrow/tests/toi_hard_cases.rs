@@ -37,7 +37,7 @@ fn ball_at_wall(speed: f32, scale: f32) -> (f32, f32) {
         let apart = shape_distance(&ball(r), &end, &wall, &wall_pose).unwrap();
         assert!(apart.distance > 0.0, "the end pose has passed the wall");
     }
-    let hit = time_of_impact(&ball(r), shot, &wall, still, ToiOptions::default());
+    let hit = time_of_impact(&ball(r), &shot, &wall, &still, ToiOptions::default());
     assert_eq!(hit.state, ToiState::Hit, "speed {speed} scale {scale}");
     assert!(finite(&hit));
     assert!((hit.normal - Vec3::X).length() < 1e-5, "{:?}", hit.normal);
@@ -87,7 +87,7 @@ fn spinning_capsule(turn_time: f32) -> (impact_narrow::toi::ToiResult, Sweep, f3
     let pose = Pose::from_translation(Vec3::new(2.5, 0.0, 0.0));
     let spin = Sweep::from_velocity(pose, Vec3::ZERO, Vec3::ZERO, Vec3::Z * 50.0, turn_time);
     let options = ToiOptions::default();
-    let hit = time_of_impact(&capsule, spin, &wall, Sweep::still(wall_pose), options);
+    let hit = time_of_impact(&capsule, &spin, &wall, &Sweep::still(wall_pose), options);
     // The slop rule: 0.5 % of the smaller bounding radius (the capsule's 5.02 m); the
     // radius is below the slop, so the core stops one slop from the face.
     let slop = DEFAULT_SLOP_FRACTION * 5.02;
@@ -139,9 +139,9 @@ fn already_overlapping_at_start_ball_in_box_and_box_in_box() {
     let inside = Sweep::linear(Pose::from_translation(Vec3::new(0.2, 0.0, 0.0)), Vec3::X);
     let r = time_of_impact(
         &ball(0.1),
-        inside,
+        &inside,
         &cube,
-        Sweep::still(Pose::IDENTITY),
+        &Sweep::still(Pose::IDENTITY),
         ToiOptions::default(),
     );
     assert_eq!((r.state, r.t), (ToiState::Overlapping, 0.0));
@@ -150,9 +150,9 @@ fn already_overlapping_at_start_ball_in_box_and_box_in_box() {
     let deep = Sweep::linear(Pose::from_translation(Vec3::new(0.57, 0.0, 0.0)), Vec3::X);
     let r = time_of_impact(
         &ball(0.1),
-        deep,
+        &deep,
         &cube,
-        Sweep::still(Pose::IDENTITY),
+        &Sweep::still(Pose::IDENTITY),
         ToiOptions::default(),
     );
     assert_eq!(r.state, ToiState::Overlapping);
@@ -160,9 +160,9 @@ fn already_overlapping_at_start_ball_in_box_and_box_in_box() {
     let turned = Pose::new(Vec3::new(0.6, 0.3, 0.0), Quat::from_rotation_z(0.7)).unwrap();
     let r = time_of_impact(
         &cube,
-        Sweep::linear(turned, Vec3::Y),
+        &Sweep::linear(turned, Vec3::Y),
         &cube,
-        Sweep::still(Pose::IDENTITY),
+        &Sweep::still(Pose::IDENTITY),
         ToiOptions::default(),
     );
     assert_eq!((r.state, r.t), (ToiState::Overlapping, 0.0));
@@ -180,9 +180,9 @@ fn parallel_sliding_never_hits_box_on_ground_and_capsule_along_wall() {
     for floor in [&ground, &plane] {
         let r = time_of_impact(
             &cube,
-            slide,
+            &slide,
             floor,
-            Sweep::still(Pose::IDENTITY),
+            &Sweep::still(Pose::IDENTITY),
             ToiOptions::default(),
         );
         assert_eq!(r.state, ToiState::Separated);
@@ -200,9 +200,9 @@ fn parallel_sliding_never_hits_box_on_ground_and_capsule_along_wall() {
     );
     let r = time_of_impact(
         &capsule,
-        along,
+        &along,
         &wall,
-        Sweep::still(Pose::IDENTITY),
+        &Sweep::still(Pose::IDENTITY),
         ToiOptions::default(),
     );
     assert_eq!(r.state, ToiState::Separated);
@@ -217,9 +217,9 @@ fn moving_apart_from_contact_reports_a_hit_at_zero_box2d_touching() {
     let touching = Pose::from_translation(Vec3::new(1.0 + slop, 0.0, 0.0));
     let r = time_of_impact(
         &cube,
-        Sweep::linear(touching, Vec3::X),
+        &Sweep::linear(touching, Vec3::X),
         &cube,
-        Sweep::still(Pose::IDENTITY),
+        &Sweep::still(Pose::IDENTITY),
         ToiOptions::default(),
     );
     assert_eq!((r.state, r.t), (ToiState::Hit, 0.0));
@@ -255,7 +255,7 @@ fn nan_and_infinite_poses_fail_typed_never_nan() {
     ];
     for sweep in bad {
         for (sa, sb) in [(sweep, good), (good, sweep)] {
-            let r = time_of_impact(&cube, sa, &ball(0.1), sb, ToiOptions::default());
+            let r = time_of_impact(&cube, &sa, &ball(0.1), &sb, ToiOptions::default());
             assert_eq!(r.state, ToiState::Failed(ToiFailure::InvalidInput));
             assert!(finite(&r), "{r:?}");
         }
@@ -266,9 +266,9 @@ fn nan_and_infinite_poses_fail_typed_never_nan() {
     };
     let r = time_of_impact(
         &nan_box,
-        good,
+        &good,
         &cube,
-        Sweep::still(Pose::IDENTITY),
+        &Sweep::still(Pose::IDENTITY),
         ToiOptions::default(),
     );
     assert_eq!(r.state, ToiState::Failed(ToiFailure::InvalidInput));
@@ -276,7 +276,7 @@ fn nan_and_infinite_poses_fail_typed_never_nan() {
         linear_slop: Some(f32::NAN),
         ..ToiOptions::default()
     };
-    let r = time_of_impact(&cube, good, &cube, Sweep::still(Pose::IDENTITY), options);
+    let r = time_of_impact(&cube, &good, &cube, &Sweep::still(Pose::IDENTITY), options);
     assert_eq!(r.state, ToiState::Failed(ToiFailure::InvalidInput));
     assert!(shape_distance(&cube, &nan_pose, &cube, &Pose::IDENTITY).is_err());
 }
@@ -295,7 +295,7 @@ fn iteration_cap_answers_the_last_safe_time() {
         max_iterations: 2,
         ..ToiOptions::default()
     };
-    let r = time_of_impact(&capsule, spin, &wall, Sweep::still(wall_pose), options);
+    let r = time_of_impact(&capsule, &spin, &wall, &Sweep::still(wall_pose), options);
     assert_eq!(r.state, ToiState::Failed(ToiFailure::OutOfIterations));
     assert!(r.t < full.t && r.t > 0.0);
     assert!(r.distance > 0.0);
@@ -343,16 +343,16 @@ fn invalid_input_of_the_closed_forms_fails_typed_sphere_sphere_and_plane_pairs()
         for (sa, sb) in [(sweep, other), (other, sweep)] {
             invalid(time_of_impact(
                 &ball(0.1),
-                sa,
+                &sa,
                 &ball(0.2),
-                sb,
+                &sb,
                 ToiOptions::default(),
             ));
         }
         for shape in [ball(0.1), capsule.clone(), cube.clone()] {
             let options = ToiOptions::default();
-            invalid(time_of_impact(&plane, other, &shape, sweep, options));
-            invalid(time_of_impact(&shape, sweep, &plane, other, options));
+            invalid(time_of_impact(&plane, &other, &shape, &sweep, options));
+            invalid(time_of_impact(&shape, &sweep, &plane, &other, options));
         }
     }
     // Shapes built by hand with a NaN radius or centre, and bad options.
@@ -367,16 +367,16 @@ fn invalid_input_of_the_closed_forms_fails_typed_sphere_sphere_and_plane_pairs()
     for shape in [&nan_radius, &nan_centre] {
         invalid(time_of_impact(
             shape,
-            good,
+            &good,
             &ball(0.1),
-            other,
+            &other,
             ToiOptions::default(),
         ));
         invalid(time_of_impact(
             &plane,
-            other,
+            &other,
             shape,
-            good,
+            &good,
             ToiOptions::default(),
         ));
     }
@@ -386,9 +386,9 @@ fn invalid_input_of_the_closed_forms_fails_typed_sphere_sphere_and_plane_pairs()
     };
     invalid(time_of_impact(
         &nan_plane,
-        other,
+        &other,
         &cube,
-        good,
+        &good,
         ToiOptions::default(),
     ));
     for options in [
@@ -409,8 +409,14 @@ fn invalid_input_of_the_closed_forms_fails_typed_sphere_sphere_and_plane_pairs()
             ..ToiOptions::default()
         },
     ] {
-        invalid(time_of_impact(&ball(0.1), good, &ball(0.2), other, options));
-        invalid(time_of_impact(&plane, other, &capsule, good, options));
+        invalid(time_of_impact(
+            &ball(0.1),
+            &good,
+            &ball(0.2),
+            &other,
+            options,
+        ));
+        invalid(time_of_impact(&plane, &other, &capsule, &good, options));
     }
 }
 
@@ -434,11 +440,11 @@ fn plane_sweep_is_not_read_so_a_nan_one_changes_nothing() {
         1.0,
     );
     for shape in [ball(0.1), Shape::cuboid(Vec3::splat(0.5)).unwrap()] {
-        let expected = time_of_impact(&plane, still, &shape, shot, ToiOptions::default());
+        let expected = time_of_impact(&plane, &still, &shape, &shot, ToiOptions::default());
         assert_eq!(expected.state, ToiState::Hit);
-        let r = time_of_impact(&plane, nan, &shape, shot, ToiOptions::default());
+        let r = time_of_impact(&plane, &nan, &shape, &shot, ToiOptions::default());
         assert_eq!(r, expected);
-        let flipped = time_of_impact(&shape, shot, &plane, nan, ToiOptions::default());
+        let flipped = time_of_impact(&shape, &shot, &plane, &nan, ToiOptions::default());
         assert_eq!((flipped.state, flipped.t), (expected.state, expected.t));
         assert_eq!(flipped.normal, -expected.normal);
     }
@@ -459,7 +465,7 @@ fn slop_floor_of_small_spheres_far_from_the_origin_box2d_linear_slop() {
         );
         let still = Sweep::still(Pose::from_translation(Vec3::new(x + 1.0, 0.0, 0.0)));
         let (a, b) = (ball(ra), ball(rb));
-        let default = time_of_impact(&a, shot, &b, still, ToiOptions::default());
+        let default = time_of_impact(&a, &shot, &b, &still, ToiOptions::default());
         let size = if ra > 0.0 { ra.min(rb) } else { rb };
         // The furthest coordinate a sweep reaches: the shot's start plus its travel.
         let reach = x + 2.0;
@@ -468,7 +474,7 @@ fn slop_floor_of_small_spheres_far_from_the_origin_box2d_linear_slop() {
             linear_slop: Some(slop),
             ..ToiOptions::default()
         };
-        let explicit = time_of_impact(&a, shot, &b, still, given);
+        let explicit = time_of_impact(&a, &shot, &b, &still, given);
         assert_eq!(default.state, ToiState::Hit, "{ra} {rb} {x}");
         assert_eq!(default, explicit, "{ra} {rb} {x}");
         // The centres end `target` apart: ra + rb - slop, or the slop for a point.

@@ -343,9 +343,9 @@ impl World {
             };
             let toi = time_of_impact(
                 shape,
-                Sweep::linear(*pose, motion),
+                &Sweep::linear(*pose, motion),
                 &body.shape,
-                Sweep::still(body.pose),
+                &Sweep::still(body.pose),
                 options,
             );
             let t = match toi.state {

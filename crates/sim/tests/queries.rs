@@ -168,9 +168,9 @@ fn check_casts(world: &World, rng: &mut Rng, n: usize, what: &str) -> usize {
             .filter_map(|(id, b)| {
                 let toi = time_of_impact(
                     &shape,
-                    Sweep::linear(pose, translation * max_t),
+                    &Sweep::linear(pose, translation * max_t),
                     b.shape(),
-                    Sweep::still(b.pose()),
+                    &Sweep::still(b.pose()),
                     ToiOptions::default(),
                 );
                 (toi.state != ToiState::Separated).then_some((toi.t * max_t, id))

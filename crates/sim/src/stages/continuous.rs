@@ -100,7 +100,7 @@ pub(crate) fn continuous(
                 t_max: *best,
                 ..ToiOptions::default()
             };
-            let toi = time_of_impact(&body.shape, sweep, &other.shape, other_sweep, options);
+            let toi = time_of_impact(&body.shape, &sweep, &other.shape, &other_sweep, options);
             // A failed cast still proves the shapes apart up to its `t`; at t = 0 they
             // touch already and the contact solver has them.
             let counts = matches!(toi.state, ToiState::Hit | ToiState::Failed(_));
