@@ -210,11 +210,7 @@ fn space_partitions(c: &mut Criterion, s: &Scene, segments: &[(Ray, f32)], point
 /// through the fastest hierarchy.
 fn membership_100k(c: &mut Criterion) {
     let mesh = generate::torus_with_triangles(100_000).unwrap();
-    let b = mesh.aabb();
-    let bounds = Aabb {
-        min: b.center() - b.half_extents() * 1.2,
-        max: b.center() + b.half_extents() * 1.2,
-    };
+    let bounds = generate::around(&mesh);
     let points: Vec<Vec3> = generate::random_rays(&bounds, 16_384, 11)
         .iter()
         .map(|r| r.origin)

@@ -41,11 +41,7 @@ pub fn scene(name: &str) -> Option<Scene> {
     let mesh = scene_mesh(name)?;
     let camera = |eye: Vec3, target: Vec3| generate::camera_rays(eye, target, 0.9, 256, 256);
     let incoherent = |b: Aabb| generate::random_rays(&b, 65_536, 7);
-    let b = mesh.aabb();
-    let around = Aabb {
-        min: b.center() - b.half_extents() * 1.2,
-        max: b.center() + b.half_extents() * 1.2,
-    };
+    let around = generate::around(&mesh);
     let (name, coherent, incoherent, all_kinds) = match name {
         "teapot-in-stadium" => (
             "teapot-in-stadium",

@@ -10,7 +10,6 @@
 
 use glam::Vec3;
 use impact_accel::{build_structure, generate, MeshQuery};
-use impact_narrow::Aabb;
 use std::hint::black_box;
 use std::time::Instant;
 
@@ -18,11 +17,7 @@ const STRUCTURES: [&str; 4] = ["bvh-aabb", "bsp", "kdtree", "grid"];
 
 fn main() {
     let mesh = generate::torus_with_triangles(100_000).expect("generator parameters are valid");
-    let b = mesh.aabb();
-    let bounds = Aabb {
-        min: b.center() - b.half_extents() * 1.2,
-        max: b.center() + b.half_extents() * 1.2,
-    };
+    let bounds = generate::around(&mesh);
     let points: Vec<Vec3> = generate::random_rays(&bounds, 16_384, 11)
         .iter()
         .map(|r| r.origin)

@@ -13,7 +13,7 @@
 
 use glam::Vec3;
 use impact_accel::{build_structure, generate, MeshQuery, STRUCTURES};
-use impact_narrow::{Aabb, Ray};
+use impact_narrow::Ray;
 use std::hint::black_box;
 
 #[inline(never)]
@@ -78,11 +78,7 @@ fn main() {
         }
     };
     let mesh = mesh.expect("generator parameters are valid");
-    let b = mesh.aabb();
-    let bounds = Aabb {
-        min: b.center() - b.half_extents() * 1.2,
-        max: b.center() + b.half_extents() * 1.2,
-    };
+    let bounds = generate::around(&mesh);
     let coherent = generate::camera_rays(eye, target, 0.9, 64, 64);
     let incoherent = generate::random_rays(&bounds, 4096, 7);
     let points: Vec<Vec3> = incoherent.iter().take(1024).map(|r| r.origin).collect();

@@ -222,14 +222,7 @@ macro_rules! kdop_volume {
 /// a hierarchy pair query can afford per node test; the triangle tests stay exact.
 fn moved_box_kdop<const K: usize>(k: &Kdop<K>, pose: &Pose) -> Kdop<K> {
     let b = k.aabb();
-    let corners = (0..8).map(|i| {
-        let pick = |bit: usize, lo: f32, hi: f32| if i >> bit & 1 == 0 { lo } else { hi };
-        pose.transform_point(Vec3::new(
-            pick(0, b.min.x, b.max.x),
-            pick(1, b.min.y, b.max.y),
-            pick(2, b.min.z, b.max.z),
-        ))
-    });
+    let corners = b.corners().map(|c| pose.transform_point(c));
     let Some(mut out) = Kdop::<K>::from_points(corners) else {
         // Not finite: the box moved by the pose bounds nothing better than itself.
         return *k;

@@ -214,6 +214,16 @@ pub fn camera_rays(eye: Vec3, target: Vec3, fov_y: f32, width: u32, height: u32)
     rays
 }
 
+/// The box the benchmarks draw random ray origins and points in: the mesh's box grown by
+/// 20 % about its centre, so that some start outside the mesh on every side.
+pub fn around(mesh: &TriMesh) -> Aabb {
+    let b = mesh.aabb();
+    Aabb {
+        min: b.center() - b.half_extents() * 1.2,
+        max: b.center() + b.half_extents() * 1.2,
+    }
+}
+
 /// `count` incoherent rays: origins uniform in `bounds`, directions uniform on the
 /// sphere (unit length).
 pub fn random_rays(bounds: &Aabb, count: usize, seed: u64) -> Vec<Ray> {

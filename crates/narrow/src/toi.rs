@@ -49,9 +49,9 @@ pub const DEFAULT_MAX_ITERATIONS: u32 = 64;
 /// along a straight line while the body turns at a constant rate about a fixed
 /// world axis through that centre (several turns if the angle is large).
 // `repr(C)` in this field order puts the start pose's translation and the sweep's
-// translation on 16-byte boundaries: a caller's fresh copy of a sweep (a by-value
-// argument) is then read by single aligned loads that the copy's stores forward to,
-// where a load across two of them would wait for both to reach the cache.
+// translation on 16-byte boundaries: a sweep the caller has just written is then read by
+// single aligned loads that its stores forward to, where a load across two of them
+// would wait for both to reach the cache.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[repr(C)]
 pub struct Sweep {
@@ -467,7 +467,7 @@ fn plane_core(
 fn plain(s: &Sweep, extra: Vec3A) -> bool {
     let v = Vec3A::from;
     let sum = v(s.local_center) + v(s.start.translation) + v(s.translation) + extra;
-    let zeros = sum * Vec3A::ZERO + v(s.rotation).abs();
+    let zeros = sum * Vec3A::ZERO + Vec3A::splat(turn(s.rotation));
     zeros.cmpeq(Vec3A::ZERO).all() & unit(s.start.rotation)
 }
 
@@ -492,13 +492,17 @@ fn plain_pair(sa: &Sweep, sb: &Sweep, extra: Vec3A) -> bool {
         + v(sb.start.translation)
         + v(sb.translation)
         + extra;
-    // The turns one coordinate at a time: a turn is the one field of a sweep that lies
-    // across two of a copy's 16-byte stores (see `Sweep`), which one wide load would
-    // wait on.
-    let magnitude = |r: Vec3| r.x.abs() + r.y.abs() + r.z.abs();
-    let turns = Vec3A::splat(magnitude(sa.rotation) + magnitude(sb.rotation));
+    let turns = Vec3A::splat(turn(sa.rotation) + turn(sb.rotation));
     let zeros = sum * Vec3A::ZERO + turns;
     zeros.cmpeq(Vec3A::ZERO).all() & units(sa.start.rotation, sb.start.rotation)
+}
+
+/// The size of a turn, zero exactly when it is zero (NaN for a NaN), read one coordinate
+/// at a time: the turn is the one field of a sweep that lies across two 16-byte stores
+/// of a freshly written sweep (see [`Sweep`]), which one wide load would wait on.
+#[inline(always)]
+fn turn(r: Vec3) -> f32 {
+    r.x.abs() + r.y.abs() + r.z.abs()
 }
 
 /// [`unit`] of two rotations at once: both squared lengths summed in the order of

@@ -150,10 +150,7 @@ fn scenes(config: &ReportConfig) -> Result<Vec<Scene>, ReportError> {
         .into_iter()
         .map(|(name, mesh, eye, target)| {
             let b = mesh.aabb();
-            let around = Aabb {
-                min: b.center() - b.half_extents() * 1.2,
-                max: b.center() + b.half_extents() * 1.2,
-            };
+            let around = generate::around(&mesh);
             let reach = 0.2 * (b.max - b.min).length();
             let segments = generate::random_rays(&around, side * side, config.seed)
                 .into_iter()
