@@ -23,7 +23,7 @@ pub enum Split {
 pub struct BuildOptions {
     /// Split strategy.
     pub split: Split,
-    /// Most triangles per leaf, 1 to 16.
+    /// Most triangles per leaf, 1 to 16: a node of this many or fewer is a leaf.
     pub max_leaf: u32,
 }
 
@@ -162,7 +162,12 @@ impl Builder {
             index: lo as u32,
             count: count as u32,
         };
-        if count <= 1 {
+        // A node that fits a leaf is one, with no split costed: about a third of all
+        // nodes are this small, and binning them, splitting them, fitting the extra
+        // nodes and collapsing them again was a fifth of the build; the wide layout
+        // flattens any subtree of up to four triangles into one packet anyway, and
+        // pair queries reject a leaf's non-meeting triangles by their boxes.
+        if count <= self.options.max_leaf as usize {
             return leaf;
         }
         let median = |b: &mut Builder| {
@@ -174,20 +179,13 @@ impl Builder {
             Split::Sah { bins } if depth < MEDIAN_DEPTH => {
                 // Small nodes get as many bins as triangles: more only cost sweeps.
                 match self.sah(lo, hi, clo, chi, (bins as usize).min(count.max(4))) {
-                    Some(Some(split)) => split,
-                    Some(None) => return leaf,
+                    Some(split) => split,
                     // Coincident centroids (the two halves of a quad share their box):
-                    // a small node stays a leaf, as no plane can separate it.
-                    None if count <= self.options.max_leaf as usize => return leaf,
+                    // no plane separates them.
                     None => median(self),
                 }
             }
-            _ => {
-                if count <= self.options.max_leaf as usize {
-                    return leaf;
-                }
-                median(self)
-            }
+            _ => median(self),
         };
         let index = self.nodes.len() as u32;
         self.nodes.push([leaf; 2]);
@@ -220,8 +218,7 @@ impl Builder {
         mid
     }
 
-    /// The SAH split: `Some(Some((mid, left centroid box, right centroid box)))` to split
-    /// there, `Some(None)` for a leaf (cheaper than any split and small enough), `None`
+    /// The SAH split: `Some((mid, left centroid box, right centroid box))`, or `None`
     /// when no plane separates the centroids.
     #[allow(clippy::type_complexity)]
     fn sah(
@@ -231,7 +228,7 @@ impl Builder {
         clo: Vec3A,
         chi: Vec3A,
         bins: usize,
-    ) -> Option<Option<(usize, (Vec3A, Vec3A), (Vec3A, Vec3A))>> {
+    ) -> Option<(usize, (Vec3A, Vec3A), (Vec3A, Vec3A))> {
         let count = hi - lo;
         let extent = chi - clo;
         let scale = Vec3A::select(
@@ -273,7 +270,6 @@ impl Builder {
             }
         }
         let mut best = (f32::INFINITY, 0usize, 0usize);
-        let (mut parent_lo, mut parent_hi) = (Vec3A::INFINITY, Vec3A::NEG_INFINITY);
         for axis in axes {
             if extent[axis].is_nan() || extent[axis] <= 0.0 {
                 continue;
@@ -305,22 +301,9 @@ impl Builder {
                     best = (cost, axis, k + 1);
                 }
             }
-            parent_lo = parent_lo.min(llo.min(bl[bins - 1]));
-            parent_hi = parent_hi.max(lhi.max(bh[bins - 1]));
         }
         if !best.0.is_finite() {
             return None;
-        }
-        let parent = half_area(parent_lo, parent_hi);
-        // Traversal costs one triangle test; a leaf costs its triangles.
-        let split_cost = 1.0
-            + if parent > 0.0 {
-                best.0 / parent
-            } else {
-                count as f32
-            };
-        if count <= self.options.max_leaf as usize && split_cost >= count as f32 {
-            return Some(None);
         }
         let (_, axis, plane) = best;
         // The partition also bounds both sides' centroids, saving a pass over each.
@@ -342,7 +325,7 @@ impl Builder {
                 rhi = rhi.max(c);
             }
         }
-        Some(Some((lo + left, (llo, lhi), (rlo, rhi))))
+        Some((lo + left, (llo, lhi), (rlo, rhi)))
     }
 }
 

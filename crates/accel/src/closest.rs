@@ -248,6 +248,14 @@ pub fn triangle_distance_squared(s: [Vec3; 3], t: [Vec3; 3]) -> f64 {
 
 /// Whether two triangles share a point (closed sets).
 pub fn triangles_meet(s: [Vec3; 3], t: [Vec3; 3]) -> bool {
+    // The boxes first, in f32: the half-space sets are built in f64 (normalised
+    // normals), and many of the pairs two leaves hand over are apart. The comparison is the
+    // one `meets` makes on the same boxes (f32 to f64 is exact), so it answers the same.
+    let (slo, shi) = (s[0].min(s[1]).min(s[2]), s[0].max(s[1]).max(s[2]));
+    let (tlo, thi) = (t[0].min(t[1]).min(t[2]), t[0].max(t[1]).max(t[2]));
+    if slo.max(tlo).cmpgt(shi.min(thi)).any() {
+        return false;
+    }
     Flat::triangle(s[0], s[1], s[2]).meets(&Flat::triangle(t[0], t[1], t[2]))
 }
 
