@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
-"""Copy the accuracy report's main tables into docs/accuracy.md.
+"""Copy the accuracy report's tables into the docs that show them.
 
-`impact report accuracy` writes benches/report/report.md; docs/accuracy.md shows two of its
-tables verbatim between markers
+`impact report accuracy` writes benches/report/report.md; docs/accuracy.md (sections 1 and
+2), docs/bvh-volumes.md (5) and docs/space-decomposition.md (6) show its tables verbatim
+between markers
 
     <!-- report:<section> -->
     ...
@@ -19,8 +20,7 @@ from pathlib import Path
 
 root = Path(__file__).resolve().parent.parent
 report = (root / "benches/report/report.md").read_text()
-readme_path = root / "docs/accuracy.md"
-readme = readme_path.read_text()
+DOCS = ["docs/accuracy.md", "docs/bvh-volumes.md", "docs/space-decomposition.md"]
 
 
 def first_table(section: str) -> str:
@@ -42,16 +42,18 @@ def first_table(section: str) -> str:
     return "\n".join(lines)
 
 
-def replace(text: str) -> str:
+def replace(name: str, text: str) -> str:
     def sub(m: re.Match) -> str:
         section = m.group(1)
         return f"<!-- report:{section} -->\n{first_table(section)}\n<!-- /report:{section} -->"
 
     new, n = re.subn(r"<!-- report:(\d+) -->.*?<!-- /report:\1 -->", sub, text, flags=re.S)
     if n == 0:
-        sys.exit("docs/accuracy.md has no <!-- report:N --> markers")
+        sys.exit(f"{name} has no <!-- report:N --> markers")
     return new
 
 
-readme_path.write_text(replace(readme))
-print("docs/accuracy.md tables synced from benches/report/report.md")
+for name in DOCS:
+    path = root / name
+    path.write_text(replace(name, path.read_text()))
+    print(f"{name}: tables synced from benches/report/report.md")
