@@ -21,7 +21,7 @@ use crate::error::MeshError;
 use crate::mesh::{triangle_normal, TriMesh};
 use crate::triangle::{cross, intersect, Crossing, PreparedRay, TriangleHit};
 use crate::wide::{
-    collapse, leaf_packets, BinaryChild, FirstHit, Node4, Packet, WideRay, MAX_PACKETS,
+    collapse, leaf_packets, prefetch, BinaryChild, FirstHit, Node4, Packet, WideRay, MAX_PACKETS,
     MAX_WIDE_STACK, ORDERS, PACKET, SLOTS,
 };
 use glam::Vec3;
@@ -446,8 +446,10 @@ impl<V: BoundingVolume> Bvh<V> {
                                 current = (node.link[lane], near[lane]);
                                 break;
                             }
+                            let pushed = node.link[lane];
+                            prefetch(&self.wide, &self.packets, pushed);
                             stack[sp & (MAX_WIDE_STACK - 1)] =
-                                MaybeUninit::new((node.link[lane], near[lane]));
+                                MaybeUninit::new((pushed, near[lane]));
                             sp += 1;
                         }
                         continue;
@@ -550,6 +552,10 @@ impl<V: BoundingVolume> Bvh<V> {
                 while mask != 0 {
                     let lane = mask.trailing_zeros() as usize & 3;
                     mask &= mask - 1;
+                    // The last lane pushed is the next one popped: no time to fetch it.
+                    if mask != 0 {
+                        prefetch(&self.wide, &self.packets, node.link[lane]);
+                    }
                     stack[sp & (MAX_WIDE_STACK - 1)] = MaybeUninit::new(node.link[lane]);
                     sp += 1;
                 }

@@ -273,6 +273,33 @@ pub(crate) fn leaf_packets(link: u32) -> Option<std::ops::Range<usize>> {
     })
 }
 
+/// Asks the cache for the first line of what `link` points to (a wide node or a leaf's
+/// first packet). A traversal pushes an entry and visits it only after the nearer
+/// lanes' subtrees, by when the read has landed; on a tree larger than the caches the
+/// reads of nodes and packets are most of a ray's time. One line measured as fast as
+/// both of a node's: the neighbouring line arrives with it.
+#[inline(always)]
+pub(crate) fn prefetch(nodes: &[Node4], packets: &[Packet], link: u32) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use core::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+        let at: *const i8 = if link & LEAF != 0 {
+            packets
+                .as_ptr()
+                .wrapping_add(((link & !LEAF) >> 2) as usize)
+                .cast()
+        } else {
+            nodes.as_ptr().wrapping_add(link as usize).cast()
+        };
+        // SAFETY: a prefetch is a hint that reads nothing; any address is allowed.
+        unsafe {
+            _mm_prefetch(at, _MM_HINT_T0);
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = (nodes, packets, link);
+}
+
 /// Four triangles of a leaf in lanes, for the first-hit traversal's 4-wide watertight
 /// test; 160 bytes.
 #[derive(Clone, Copy, Debug)]
