@@ -39,7 +39,7 @@ use crate::error::MeshError;
 use crate::kdtree::{Clipped, KdCore};
 use crate::membership::surface_tolerance;
 use crate::mesh::TriMesh;
-use crate::space::{pad_for, partition_queries, Partition};
+use crate::space::{pad_for, partition_queries, triangle_box, Partition};
 use crate::triangle::{cross, Crossing, PreparedRay};
 use glam::{DVec3, Vec3};
 use impact_narrow::{Aabb, Ray, Volume};
@@ -296,8 +296,10 @@ impl BspTree {
         let near = ids.iter().any(|&id| {
             let t = self.tris[id as usize];
             // The distance to the triangle's box bounds the distance to it from below.
-            let (lo, hi) = (t[0].min(t[1]).min(t[2]), t[0].max(t[1]).max(t[2]));
-            let gap = (lo.as_dvec3() - q).max(q - hi.as_dvec3()).max(DVec3::ZERO);
+            let b = triangle_box(&t);
+            let gap = (b.min.as_dvec3() - q)
+                .max(q - b.max.as_dvec3())
+                .max(DVec3::ZERO);
             gap.length_squared() <= tol2 && point_triangle_distance_squared(p, t) <= tol2
         });
         if near {

@@ -5,6 +5,7 @@
 //! (about 1e-16 relative), far below the f32 inputs' own spacing: a tie in f32 geometry is
 //! decided the same way by the BVH and by brute force, and touching counts as overlapping.
 
+use crate::space::{boxes_meet, triangle_box};
 use glam::{DVec3, Vec3};
 use impact_narrow::polytope::halfspaces_meet;
 use impact_narrow::{Aabb, Capsule, Kdop, Obb, Sphere, Volume};
@@ -251,9 +252,7 @@ pub fn triangles_meet(s: [Vec3; 3], t: [Vec3; 3]) -> bool {
     // The boxes first, in f32: the half-space sets are built in f64 (normalised
     // normals), and many of the pairs two leaves hand over are apart. The comparison is the
     // one `meets` makes on the same boxes (f32 to f64 is exact), so it answers the same.
-    let (slo, shi) = (s[0].min(s[1]).min(s[2]), s[0].max(s[1]).max(s[2]));
-    let (tlo, thi) = (t[0].min(t[1]).min(t[2]), t[0].max(t[1]).max(t[2]));
-    if slo.max(tlo).cmpgt(shi.min(thi)).any() {
+    if !boxes_meet(&triangle_box(&s), &triangle_box(&t)) {
         return false;
     }
     Flat::triangle(s[0], s[1], s[2]).meets(&Flat::triangle(t[0], t[1], t[2]))

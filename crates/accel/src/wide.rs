@@ -268,9 +268,15 @@ pub(crate) fn leaf_link(first: usize, count: usize) -> u32 {
 #[inline(always)]
 pub(crate) fn leaf_packets(link: u32) -> Option<std::ops::Range<usize>> {
     (link & LEAF != 0).then(|| {
-        let first = ((link & !LEAF) >> 2) as usize;
+        let first = first_packet(link);
         first..first + (link & 3) as usize + 1
     })
+}
+
+/// The first packet of a leaf link.
+#[inline(always)]
+fn first_packet(link: u32) -> usize {
+    ((link & !LEAF) >> 2) as usize
 }
 
 /// Asks the cache for the first line of what `link` points to (a wide node or a leaf's
@@ -284,10 +290,7 @@ pub(crate) fn prefetch(nodes: &[Node4], packets: &[Packet], link: u32) {
     {
         use core::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
         let at: *const i8 = if link & LEAF != 0 {
-            packets
-                .as_ptr()
-                .wrapping_add(((link & !LEAF) >> 2) as usize)
-                .cast()
+            packets.as_ptr().wrapping_add(first_packet(link)).cast()
         } else {
             nodes.as_ptr().wrapping_add(link as usize).cast()
         };

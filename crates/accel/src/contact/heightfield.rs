@@ -2,6 +2,7 @@
 //! made on the fly.
 
 use super::{inflated, moved, shape_aabb, triangle_contact, ContactOptions, PartContact};
+use crate::space::{boxes_meet, triangle_box};
 use crate::{triangle_normal, HeightField};
 use glam::Vec3;
 use impact_narrow::contact::triangle::TriangleQuery;
@@ -42,11 +43,7 @@ pub fn shape_heightfield(
             }
             for (half, tri) in [[p00, p10, p01], [p10, p11, p01]].into_iter().enumerate() {
                 let id = (2 * (r * w + c) + half) as u32;
-                let (tlo, thi) = (
-                    tri[0].min(tri[1]).min(tri[2]),
-                    tri[0].max(tri[1]).max(tri[2]),
-                );
-                if tlo.cmpgt(b.max).any() || thi.cmplt(b.min).any() {
+                if !boxes_meet(&triangle_box(&tri), &b) {
                     continue;
                 }
                 let front = || triangle_normal(tri[0], tri[1], tri[2]);
